@@ -35,6 +35,10 @@ find_package(catkin REQUIRED COMPONENTS
   nav_msgs
   std_msgs
   visualization_msgs
+  sensor_msgs
+  rosgraph_msgs
+  tf2
+  tf2_ros
   message_generation
 )
 find_package(yaml-cpp REQUIRED)
@@ -67,6 +71,7 @@ endif()
 # generate_messages() adds the generated headers' directory (devel/include, which holds
 # only point_push/<Msg>.h) to every target of this directory, the core's included.
 # --------------------------------------------------------------------------------------
+add_message_files(FILES BoxState.msg)
 add_service_files(FILES PlanPush.srv)
 generate_messages(DEPENDENCIES geometry_msgs nav_msgs std_msgs)
 
@@ -74,6 +79,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES point_push_core point_push_ros
   CATKIN_DEPENDS message_runtime roscpp geometry_msgs nav_msgs std_msgs visualization_msgs
+    sensor_msgs rosgraph_msgs tf2 tf2_ros
 )
 
 # --------------------------------------------------------------------------------------

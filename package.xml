@@ -42,6 +42,9 @@
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>visualization_msgs</depend>
+  <depend>rosgraph_msgs</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
   <!-- launch/*.launch use $(find ...) and $(eval ...) -->
   <exec_depend>roslaunch</exec_depend>
 

@@ -11,6 +11,7 @@
 
 #include "point_push/mechanics/body.h"
 #include "point_push/ros/conversions.h"
+#include "point_push/ros/parameters.h"
 
 namespace point_push {
 
@@ -22,39 +23,6 @@ std::string got(double value) {
   std::ostringstream s;
   s << " (got " << value << ")";
   return s.str();
-}
-
-// Typed readers over the raw XmlRpc value: NodeHandle::getParam(int&) would round a double
-// (6.7 -> 7) and param() would fall back to the default on a wrong type, silently either way.
-// Each returns "" (value set, or left alone when the parameter is absent) or the problem.
-std::string readDouble(const XmlRpc::XmlRpcValue& all, const std::string& name, double* value) {
-  if (!all.hasMember(name)) return "";
-  XmlRpc::XmlRpcValue v = all[name];  // operator[] is non-const in XmlRpc++
-  if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) {
-    *value = static_cast<double>(v);
-  } else if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) {
-    *value = static_cast<int>(v);
-  } else {
-    return name + ": must be a number";
-  }
-  return "";
-}
-
-std::string readInt(const XmlRpc::XmlRpcValue& all, const std::string& name, int* value) {
-  if (!all.hasMember(name)) return "";
-  XmlRpc::XmlRpcValue v = all[name];
-  if (v.getType() != XmlRpc::XmlRpcValue::TypeInt) return name + ": must be an integer";
-  *value = static_cast<int>(v);
-  return "";
-}
-
-std::string readString(const XmlRpc::XmlRpcValue& all, const std::string& name,
-                       std::string* value) {
-  if (!all.hasMember(name)) return "";
-  XmlRpc::XmlRpcValue v = all[name];
-  if (v.getType() != XmlRpc::XmlRpcValue::TypeString) return name + ": must be a string";
-  *value = static_cast<std::string>(v);
-  return "";
 }
 
 }  // namespace
@@ -76,26 +44,15 @@ std::string PlannerNodeParams::validate() const {
 }
 
 std::string readParameters(const ros::NodeHandle& private_nh, PlannerNodeParams* params) {
-  XmlRpc::XmlRpcValue all;
-  // Everything under the node's private namespace, as one struct (none set: keep the defaults).
-  if (!ros::param::get(private_nh.getNamespace(), all)) return params->validate();
-  if (all.getType() != XmlRpc::XmlRpcValue::TypeStruct) return params->validate();
-
-  static const std::set<std::string> kKnown = {"body_file", "speed", "segments", "max_angle",
-                                               "frame_id"};
-  for (const auto& member : all) {
-    if (kKnown.count(member.first) == 0) {
-      return member.first +
-             ": unknown parameter (known: body_file, speed, segments, max_angle, frame_id)";
-    }
-  }
-  for (const std::string& error : {readString(all, "body_file", &params->body_file),
-                                   readDouble(all, "speed", &params->defaults.speed),
-                                   readInt(all, "segments", &params->defaults.segments),
-                                   readDouble(all, "max_angle", &params->defaults.max_angle),
-                                   readString(all, "frame_id", &params->frame_id)}) {
-    if (!error.empty()) return error;
-  }
+  const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
+  const std::string error = firstError(
+      {checkKnown(all, {"body_file", "speed", "segments", "max_angle", "frame_id"}),
+       readString(all, "body_file", &params->body_file),
+       readDouble(all, "speed", &params->defaults.speed),
+       readInt(all, "segments", &params->defaults.segments),
+       readDouble(all, "max_angle", &params->defaults.max_angle),
+       readString(all, "frame_id", &params->frame_id)});
+  if (!error.empty()) return error;
   return params->validate();
 }
 

@@ -1,0 +1,40 @@
+// Typed, strict readers of a node's private parameters, shared by every node (DESIGN.md:
+// "every parameter validated at start-up with a clear error naming it").
+//
+// ros::NodeHandle::getParam(int&) rounds a double (6.7 -> 7) and param() falls back to the
+// default on a wrong type, silently either way; these read the raw XmlRpc value instead. Each
+// reader returns "" (value set, or left alone when the parameter is absent) or
+// "<name>: <what is wrong>".
+#pragma once
+
+#include <ros/node_handle.h>
+#include <xmlrpcpp/XmlRpcValue.h>
+
+#include <set>
+#include <string>
+#include <vector>
+
+namespace point_push {
+
+/// Everything under the node's private namespace as one struct value (empty struct when none is
+/// set).
+XmlRpc::XmlRpcValue privateParameters(const ros::NodeHandle& private_nh);
+
+/// "" if every member of `all` is in `known`, else "<name>: unknown parameter (known: ...)": a
+/// typo would otherwise be silently ignored.
+std::string checkKnown(const XmlRpc::XmlRpcValue& all, const std::set<std::string>& known);
+
+/// A number (an integer where a double is expected is accepted; nothing else is converted).
+std::string readDouble(const XmlRpc::XmlRpcValue& all, const std::string& name, double* value);
+std::string readInt(const XmlRpc::XmlRpcValue& all, const std::string& name, int* value);
+std::string readBool(const XmlRpc::XmlRpcValue& all, const std::string& name, bool* value);
+std::string readString(const XmlRpc::XmlRpcValue& all, const std::string& name,
+                       std::string* value);
+/// A list of numbers; with size > 0 it must have exactly that many.
+std::string readDoubles(const XmlRpc::XmlRpcValue& all, const std::string& name,
+                        std::vector<double>* value, int size = 0);
+
+/// The first non-empty message of `errors`, or "".
+std::string firstError(std::initializer_list<std::string> errors);
+
+}  // namespace point_push
