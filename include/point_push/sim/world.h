@@ -1,0 +1,135 @@
+// The simulated world (MuJoCo 2.2): the body of the body YAML sliding on small spheres at its
+// support points (each with its own floor friction mu_i), inside a box-shaped shell that the robot
+// and the laser see but that does not touch the floor; a Turtlebot-style round base with
+// differential-drive kinematics, driven through velocity commands by force-limited wheel servos
+// (a real dynamic body, not a mocap body: MuJoCo treats a mocap body's velocity as zero, which
+// corrupts the contact friction — DESIGN.md); robot-box contact friction mu_c; walls and
+// obstacles from the world YAML; the simulated Hokuyo (laser.h) ray cast from its mount on the
+// robot. It shares no code and no assumptions with the planner's model (point_contact_model.h):
+// the closed loop is tested against physics, not against itself. MuJoCo types stay in the .cpp.
+//
+// Frames: the world frame is REP 105's odom (the robot starts wherever the YAML says; odometry is
+// perfect). Poses are (x [m], y [m], theta [rad]); the box's is its body frame (the centre of
+// mass, x along the footprint's length), the robot's its base_link (x forward, REP 103).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "point_push/mechanics/body.h"
+#include "point_push/perception/box_tracker.h"
+#include "point_push/sim/laser.h"
+#include "point_push/sim/pin_push_harness.h"  // SimError
+
+namespace point_push {
+
+/// A wall or obstacle: a fixed box standing on the floor.
+struct Wall {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  ///< [m]
+  Eigen::Vector2d size{1.0, 0.1};                     ///< [m] along its own x and y
+  double yaw = 0.0;                                   ///< [rad]
+  double height = 0.5;                                ///< [m]
+};
+
+/// The round base. Defaults: a Turtlebot 2 (Kobuki base, 0.165 m radius, about 6.3 kg with its
+/// plates and a laser; 0.7 m/s and 3.14 rad/s rated).
+struct RobotSpec {
+  double radius = 0.165;         ///< [m] bumper radius
+  double mass = 6.3;             ///< [kg]
+  double contact_friction = 0.5; ///< [-] mu_c, bumper-box (atan 0.5 = 0.46 rad, the thesis's 0.45 cone)
+  double max_linear = 0.7;       ///< [m/s] commands are clamped to these ...
+  double max_angular = 3.14;     ///< [rad/s]
+  double max_linear_accel = 1.0; ///< [m/s^2] ... and the wheel servos' reference ramps at these
+  double max_angular_accel = 5.0;  ///< [rad/s^2]
+  /// [N] traction of the wheels along the heading (about 0.8 m g): the servo's force limit.
+  double max_force = 50.0;
+  /// [N] side grip of the wheels (the non-holonomic constraint, as a force-limited servo on zero
+  /// lateral velocity).
+  double max_lateral_force = 50.0;
+  double max_torque = 8.0;       ///< [N m] about the vertical axis (0.8 m g times half the track)
+  /// [s] the wheel servos' time constant (PI: proportional gain m / tau, integral time 5 tau).
+  double servo_time_constant = 0.01;
+};
+
+/// The laser's pose on the robot (base_link) and the scanner.
+struct LaserMount {
+  Eigen::Vector3d position{0.0, 0.0, 0.1};  ///< [m] x, y, z in base_link
+  double yaw = 0.0;                         ///< [rad]
+  LaserSpec spec;
+};
+
+struct WorldConfig {
+  double timestep = 0.001;  ///< [s] MuJoCo step
+  std::uint64_t seed = 1;   ///< the laser noise's seed
+  RobotSpec robot;
+  Eigen::Vector3d robot_start = Eigen::Vector3d::Zero();  ///< odom pose
+  LaserMount laser;
+  Eigen::Vector3d box_start{0.8, 0.0, 0.0};  ///< odom pose of the body frame
+  double box_height = 0.2;    ///< [m] the shell's top, what the laser sees (it starts 3 mm up)
+  /// [m] height of the box's centre of mass. The planar model has none: the floor friction then
+  /// tilts no load between the supports; 1.5 cm keeps that load transfer (mu h / half the support
+  /// spacing, 3 %) small, and the bumper pushes at this height (no tilting moment).
+  double com_height = 0.015;
+  double support_radius = 0.005;  ///< [m] the spheres standing for the support points
+  double wall_friction = 0.5;     ///< [-] box and robot against walls
+  std::vector<Wall> walls;
+
+  /// Reads a world YAML (config/world.yaml documents every field); throws FieldError naming the
+  /// file and the field.
+  static WorldConfig fromYamlFile(const std::string& path);
+  static WorldConfig fromYamlString(const std::string& text, const std::string& origin = "<string>");
+  /// What is wrong ("<field>: ..."), or empty.
+  std::string validate() const;
+};
+
+class World {
+ public:
+  /// Builds the MuJoCo model; throws SimError on an invalid config or a model MuJoCo refuses.
+  World(const Body& body, const WorldConfig& config);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// The velocity command (cmd_vel): forward [m/s], counter-clockwise [rad/s], held until the
+  /// next. Clamped to the limits; a non-finite command is refused (false) and stops the robot.
+  bool command(double v, double omega);
+  /// One MuJoCo step.
+  void step();
+  /// Steps until time() >= t.
+  void advanceTo(double t);
+  double time() const;
+  double timestep() const;
+
+  Eigen::Vector3d robotPose() const;      ///< base_link in odom
+  Eigen::Vector2d robotVelocity() const;  ///< measured forward [m/s] and angular [rad/s] velocity
+  Eigen::Vector3d boxPose() const;        ///< body frame in odom
+  Eigen::Vector3d boxVelocity() const;    ///< [m/s, m/s, rad/s] in odom
+  Eigen::Vector3d laserPose() const;      ///< laser in odom
+  /// The bumper touches the box.
+  bool robotTouchesBox() const;
+
+  /// The laser scan now (stamp = time()), in the laser frame. Rendered at one instant (no sweep
+  /// skew: the robot moves at most 7 cm during a 10 Hz sweep), each beam the first surface along
+  /// its ray (box shell, walls; not the robot itself, the floor or the support spheres), then
+  /// the sensor model of laser.h.
+  Scan scan();
+  /// The noise-free ranges (+inf: nothing hit) and the surface ids they hit.
+  std::vector<double> trueRanges(std::vector<int>* surfaces = nullptr) const;
+
+  /// Moves the box / the robot to a pose, at rest.
+  void placeBox(const Eigen::Vector3d& pose);
+  void placeRobot(const Eigen::Vector3d& pose);
+
+  const WorldConfig& config() const;
+  const Body& body() const;
+  const std::string& mjcf() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace point_push

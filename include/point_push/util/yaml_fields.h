@@ -1,0 +1,39 @@
+// Strict readers of YAML configuration fields (yaml-cpp): a missing, mistyped, non-finite or
+// unknown field is an error that names it ("laser.noise_sigma: must be a number (got 'x')").
+// Used by the configuration files that are not the body's (body.cpp has its own, older copy,
+// with the body's error type).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace point_push {
+
+/// A bad field; what() is "<field>: <what is wrong>".
+class FieldError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A finite number.
+double yamlNumber(const YAML::Node& n, const std::string& field);
+/// `n` if present, else `fallback`.
+double yamlNumber(const YAML::Node& n, const std::string& field, double fallback);
+/// A whole number.
+int yamlInt(const YAML::Node& n, const std::string& field, int fallback);
+std::string yamlString(const YAML::Node& n, const std::string& field, const std::string& fallback);
+/// A list of exactly `size` finite numbers.
+Eigen::VectorXd yamlNumbers(const YAML::Node& n, const std::string& field, int size);
+/// Throws FieldError naming the first key of the mapping `n` that is not in `known`.
+void yamlRejectUnknown(const YAML::Node& n, const std::set<std::string>& known, const std::string& where);
+/// Parses `text`; a syntax error is a FieldError "<origin>: malformed YAML at line L: ...".
+YAML::Node yamlLoad(const std::string& text, const std::string& origin);
+/// The whole file, or FieldError "<path>: cannot be read".
+std::string readTextFile(const std::string& path);
+
+}  // namespace point_push
