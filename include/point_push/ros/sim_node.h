@@ -1,0 +1,80 @@
+// The sim node: the simulated world (sim/world.h, MuJoCo) on ROS. Publishes /clock (run the other
+// nodes with use_sim_time), `scan` (sensor_msgs/LaserScan, frame ~laser_frame, at the scanner's
+// rate), `odom` (nav_msgs/Odometry) and the tf odom -> base_link (at ~odom_rate), the static tf
+// base_link -> laser, the true box pose on `ground_truth/box_pose` (geometry_msgs/PoseStamped,
+// at ~odom_rate and at every scan's stamp) and rviz markers on `~markers` (robot, true box,
+// walls); subscribes `cmd_vel` (geometry_msgs/Twist). Runs headless at ~rate_factor times real
+// time (0: as fast as it can). Parameters: config/sim.yaml is their reference.
+#pragma once
+
+#include <geometry_msgs/Twist.h>
+#include <ros/node_handle.h>
+#include <ros/publisher.h>
+#include <ros/subscriber.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "point_push/mechanics/body.h"
+#include "point_push/sim/world.h"
+
+namespace point_push {
+
+struct SimNodeParams {
+  std::string world_file;   ///< ~world_file: the world YAML (config/world.yaml); required
+  std::string body_file;    ///< ~body_file: the body YAML (config/box.yaml); required
+  double rate_factor = 1.0; ///< ~rate_factor: simulated seconds per wall second; 0 = unpaced
+  double odom_rate = 50.0;  ///< ~odom_rate [Hz] odom, tf and ground truth
+  double clock_rate = 200.0;  ///< ~clock_rate [Hz] /clock (and how often cmd_vel is read)
+  double cmd_vel_timeout = 0.5;  ///< ~cmd_vel_timeout [s] no command for this long: stop (as a Kobuki does)
+  /// ~wait_for_subscribers: before t = 0, wait (up to 30 s of wall time) until `scan` has a
+  /// subscriber (rosbag record: the bag then starts at t = 0).
+  bool wait_for_subscribers = false;
+  double duration = 0.0;    ///< ~duration [s] of simulated time, then the node exits; 0 = forever
+  /// ~script: [[duration s, v m/s, omega rad/s], ...] driven from t = 0 instead of cmd_vel (for
+  /// recording bags); cmd_vel takes over when it ends.
+  std::vector<Eigen::Vector3d> script;
+  /// ~robot_start, ~box_start: [x, y, theta] overriding the world file's (launch arguments).
+  std::optional<Eigen::Vector3d> robot_start, box_start;
+  std::string odom_frame = "odom";      ///< ~odom_frame
+  std::string base_frame = "base_link"; ///< ~base_frame
+  std::string laser_frame = "laser";    ///< ~laser_frame
+  /// "" or "<name>: <what is wrong>" (files are not opened here).
+  std::string validate() const;
+};
+
+/// Reads the private parameters (unknown names refused, types checked) and validates them.
+std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* params);
+
+class SimNode {
+ public:
+  SimNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh);
+  /// Parameters, body and world; on a problem logs ROS_FATAL naming it and returns false.
+  bool initialize();
+  /// Steps the world until ros::ok() is false or ~duration is reached.
+  void run();
+
+ private:
+  void commandCallback(const geometry_msgs::Twist& msg);
+  void publishState(const ros::Time& stamp);
+  void publishScan(const ros::Time& stamp);
+  void publishMarkers(const ros::Time& stamp);
+
+  ros::NodeHandle nh_, private_nh_;
+  SimNodeParams params_;
+  std::unique_ptr<Body> body_;
+  std::unique_ptr<World> world_;
+  ros::Publisher clock_pub_, scan_pub_, odom_pub_, truth_pub_, marker_pub_;
+  ros::Subscriber cmd_sub_;
+  tf2_ros::TransformBroadcaster tf_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
+  double last_command_ = -1e9;  ///< [s] sim time of the last cmd_vel
+  bool have_command_ = false;
+};
+
+}  // namespace point_push

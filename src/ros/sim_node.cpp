@@ -1,0 +1,299 @@
+#include "point_push/ros/sim_node.h"
+
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/console.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/LaserScan.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "point_push/ros/conversions.h"
+#include "point_push/ros/parameters.h"
+#include "point_push/util/yaml_fields.h"
+
+namespace point_push {
+
+namespace {
+
+std::string got(double value) {
+  std::ostringstream s;
+  s << " (got " << value << ")";
+  return s.str();
+}
+
+std::string checkFrame(const std::string& name, const std::string& frame) {
+  if (frame.empty()) return name + ": must not be empty";
+  if (frame.front() == '/') return name + ": must not start with '/' (tf2 frame ids do not)";
+  return "";
+}
+
+geometry_msgs::TransformStamped transform(const std::string& parent, const std::string& child, const ros::Time& stamp,
+                                          double x, double y, double z, double yaw) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = parent;
+  t.child_frame_id = child;
+  t.transform.translation.x = x;
+  t.transform.translation.y = y;
+  t.transform.translation.z = z;
+  t.transform.rotation = yawToQuaternion(yaw);
+  return t;
+}
+
+}  // namespace
+
+std::string SimNodeParams::validate() const {
+  if (world_file.empty()) return "world_file: required (the world YAML, e.g. config/world.yaml)";
+  if (body_file.empty()) return "body_file: required (the body YAML, e.g. config/box.yaml)";
+  if (!(rate_factor >= 0.0 && std::isfinite(rate_factor))) return "rate_factor: must be >= 0 (0: unpaced)" + got(rate_factor);
+  if (!(odom_rate > 0.0 && odom_rate <= 1000.0)) return "odom_rate: must be in (0, 1000] Hz" + got(odom_rate);
+  if (!(clock_rate > 0.0 && clock_rate <= 1000.0)) return "clock_rate: must be in (0, 1000] Hz" + got(clock_rate);
+  if (!(cmd_vel_timeout > 0.0 && std::isfinite(cmd_vel_timeout)))
+    return "cmd_vel_timeout: must be finite and > 0 s" + got(cmd_vel_timeout);
+  if ((robot_start && !robot_start->allFinite()) || (box_start && !box_start->allFinite()))
+    return "robot_start, box_start: must be finite [x, y, theta]";
+  if (!(duration >= 0.0 && std::isfinite(duration))) return "duration: must be >= 0 s (0: forever)" + got(duration);
+  for (size_t i = 0; i < script.size(); ++i)
+    if (!script[i].allFinite() || script[i](0) <= 0.0)
+      return "script[" + std::to_string(i) + "]: must be [duration > 0, v, omega], finite";
+  for (const auto& [name, frame] : {std::pair<std::string, std::string>{"odom_frame", odom_frame},
+                                    {"base_frame", base_frame},
+                                    {"laser_frame", laser_frame}})
+    if (const std::string e = checkFrame(name, frame); !e.empty()) return e;
+  return "";
+}
+
+std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) {
+  const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
+  std::vector<double> script;
+  std::string error = firstError(
+      {checkKnown(all, {"world_file", "body_file", "rate_factor", "odom_rate", "clock_rate", "cmd_vel_timeout",
+                        "duration", "wait_for_subscribers", "script", "robot_start", "box_start", "odom_frame", "base_frame",
+                        "laser_frame"}),
+       readString(all, "world_file", &p->world_file), readString(all, "body_file", &p->body_file),
+       readDouble(all, "rate_factor", &p->rate_factor), readDouble(all, "odom_rate", &p->odom_rate),
+       readDouble(all, "clock_rate", &p->clock_rate), readDouble(all, "cmd_vel_timeout", &p->cmd_vel_timeout),
+       readDouble(all, "duration", &p->duration),
+       readBool(all, "wait_for_subscribers", &p->wait_for_subscribers), readString(all, "odom_frame", &p->odom_frame),
+       readString(all, "base_frame", &p->base_frame), readString(all, "laser_frame", &p->laser_frame)});
+  if (!error.empty()) return error;
+  for (const auto& [name, field] : {std::pair<std::string, std::optional<Eigen::Vector3d>*>{"robot_start", &p->robot_start},
+                                    {"box_start", &p->box_start}}) {
+    std::vector<double> v;
+    if (const std::string e = readDoubles(all, name, &v, 3); !e.empty()) return e;
+    if (!v.empty()) *field = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
+  if (all.hasMember("script")) {
+    XmlRpc::XmlRpcValue copy = all;  // operator[] is non-const in XmlRpc++
+    XmlRpc::XmlRpcValue list = copy["script"];
+    if (list.getType() != XmlRpc::XmlRpcValue::TypeArray) return "script: must be a list of [duration, v, omega]";
+    p->script.clear();
+    for (int i = 0; i < list.size(); ++i) {
+      XmlRpc::XmlRpcValue item;
+      item.begin();
+      item["step"] = list[i];
+      std::vector<double> v;
+      if (const std::string e = readDoubles(item, "step", &v, 3); !e.empty())
+        return "script[" + std::to_string(i) + "]: must be [duration, v, omega]";
+      p->script.emplace_back(v[0], v[1], v[2]);
+    }
+  }
+  return p->validate();
+}
+
+SimNode::SimNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh) : nh_(nh), private_nh_(private_nh) {}
+
+bool SimNode::initialize() {
+  const std::string ns = private_nh_.getNamespace();
+  if (const std::string e = readParameters(private_nh_, &params_); !e.empty()) {
+    ROS_FATAL_STREAM("bad parameter " << ns << "/" << e);
+    return false;
+  }
+  try {
+    body_ = std::make_unique<Body>(Body::fromYamlFile(params_.body_file));
+  } catch (const BodyError& e) {
+    ROS_FATAL_STREAM("bad parameter " << ns << "/body_file: " << e.what());
+    return false;
+  }
+  try {
+    WorldConfig config = WorldConfig::fromYamlFile(params_.world_file);
+    if (params_.robot_start) config.robot_start = *params_.robot_start;
+    if (params_.box_start) config.box_start = *params_.box_start;
+    world_ = std::make_unique<World>(*body_, config);
+  } catch (const FieldError& e) {
+    ROS_FATAL_STREAM("bad parameter " << ns << "/world_file: " << e.what());
+    return false;
+  } catch (const SimError& e) {
+    ROS_FATAL_STREAM("the simulated world could not be built: " << e.what());
+    return false;
+  }
+  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 10);
+  odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
+  truth_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("ground_truth/box_pose", 10);
+  marker_pub_ = private_nh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
+  cmd_sub_ = nh_.subscribe("cmd_vel", 10, &SimNode::commandCallback, this);
+  const LaserMount& l = world_->config().laser;
+  static_tf_.sendTransform(transform(params_.base_frame, params_.laser_frame, ros::Time(0), l.position.x(),
+                                     l.position.y(), l.position.z(), l.yaw));
+  ROS_INFO_STREAM("simulated world: body " << params_.body_file << ", world " << params_.world_file << ", laser "
+                                           << l.spec.model << " at " << l.spec.rate << " Hz, rate factor "
+                                           << params_.rate_factor << (params_.script.empty() ? "" : ", scripted"));
+  return true;
+}
+
+void SimNode::commandCallback(const geometry_msgs::Twist& msg) {
+  last_command_ = world_->time();
+  have_command_ = true;
+  if (!world_->command(msg.linear.x, msg.angular.z)) {
+    ROS_WARN_STREAM_THROTTLE(1.0, "cmd_vel: non-finite command (" << msg.linear.x << ", " << msg.angular.z
+                                                                  << ") refused: the robot stops");
+  }
+}
+
+void SimNode::publishState(const ros::Time& stamp) {
+  const Eigen::Vector3d r = world_->robotPose();
+  const Eigen::Vector2d v = world_->robotVelocity();
+  tf_.sendTransform(transform(params_.odom_frame, params_.base_frame, stamp, r.x(), r.y(), 0.0, r.z()));
+  nav_msgs::Odometry odom;
+  odom.header.stamp = stamp;
+  odom.header.frame_id = params_.odom_frame;
+  odom.child_frame_id = params_.base_frame;
+  odom.pose.pose.position.x = r.x();
+  odom.pose.pose.position.y = r.y();
+  odom.pose.pose.orientation = yawToQuaternion(r.z());
+  odom.twist.twist.linear.x = v(0);
+  odom.twist.twist.angular.z = v(1);
+  // Perfect odometry (the world frame is odom): small variances for x, y, yaw and their rates,
+  // z, roll and pitch held fixed.
+  for (const int i : {0, 7, 35}) odom.pose.covariance[i] = odom.twist.covariance[i] = 1e-6;
+  for (const int i : {14, 21, 28}) odom.pose.covariance[i] = odom.twist.covariance[i] = 1e-9;
+  odom_pub_.publish(odom);
+  geometry_msgs::PoseStamped truth;
+  truth.header = odom.header;
+  const Eigen::Vector3d b = world_->boxPose();
+  truth.pose.position.x = b.x();
+  truth.pose.position.y = b.y();
+  truth.pose.orientation = yawToQuaternion(b.z());
+  truth_pub_.publish(truth);
+}
+
+void SimNode::publishScan(const ros::Time& stamp) {
+  const Scan s = world_->scan();
+  const LaserSpec& spec = world_->config().laser.spec;
+  sensor_msgs::LaserScan msg;
+  msg.header.stamp = stamp;
+  msg.header.frame_id = params_.laser_frame;
+  msg.angle_min = static_cast<float>(s.angle_min);
+  msg.angle_max = static_cast<float>(s.angle_max);
+  msg.angle_increment = static_cast<float>(s.angle_increment);
+  msg.time_increment = 0.0f;  // rendered at one instant (World::scan)
+  msg.scan_time = static_cast<float>(1.0 / spec.rate);
+  msg.range_min = static_cast<float>(s.range_min);
+  msg.range_max = static_cast<float>(s.range_max);
+  msg.ranges = s.ranges;
+  scan_pub_.publish(msg);
+}
+
+void SimNode::publishMarkers(const ros::Time& stamp) {
+  visualization_msgs::MarkerArray markers;
+  visualization_msgs::Marker m;
+  m.header.stamp = stamp;
+  m.header.frame_id = params_.odom_frame;
+  m.action = visualization_msgs::Marker::ADD;
+  m.pose.orientation.w = 1.0;
+  // The true box footprint (green) and the robot (grey cylinder).
+  m.ns = "true_box";
+  m.id = 0;
+  m.type = visualization_msgs::Marker::LINE_STRIP;
+  m.scale.x = 0.01;
+  m.color.g = 0.8, m.color.a = 1.0;
+  m.points = footprintOutline(*body_, world_->boxPose());
+  markers.markers.push_back(m);
+  m.points.clear();
+  m.ns = "robot";
+  m.type = visualization_msgs::Marker::CYLINDER;
+  const Eigen::Vector3d r = world_->robotPose();
+  const double radius = world_->config().robot.radius;
+  m.pose.position.x = r.x(), m.pose.position.y = r.y(), m.pose.position.z = 0.05;
+  m.pose.orientation = yawToQuaternion(r.z());
+  m.scale.x = m.scale.y = 2 * radius, m.scale.z = 0.1;
+  m.color.r = m.color.g = m.color.b = 0.5, m.color.a = 0.6;
+  markers.markers.push_back(m);
+  m.ns = "walls";
+  m.type = visualization_msgs::Marker::CUBE;
+  m.color.r = m.color.g = m.color.b = 0.3, m.color.a = 0.8;
+  const auto& walls = world_->config().walls;
+  for (size_t i = 0; i < walls.size(); ++i) {
+    m.id = static_cast<int>(i);
+    m.pose.position.x = walls[i].center.x(), m.pose.position.y = walls[i].center.y();
+    m.pose.position.z = walls[i].height / 2;
+    m.pose.orientation = yawToQuaternion(walls[i].yaw);
+    m.scale.x = walls[i].size.x(), m.scale.y = walls[i].size.y(), m.scale.z = walls[i].height;
+    markers.markers.push_back(m);
+  }
+  marker_pub_.publish(markers);
+}
+
+void SimNode::run() {
+  const double dt = world_->timestep();
+  auto every = [dt](double rate) { return std::max<long>(1, std::lround(1.0 / (rate * dt))); };
+  const long clock_every = every(params_.clock_rate), odom_every = every(params_.odom_rate);
+  const long scan_every = every(world_->config().laser.spec.rate), marker_every = every(10.0);
+  // The script's segments as end steps.
+  std::vector<long> script_end;
+  long end = 0;
+  for (const Eigen::Vector3d& s : params_.script) script_end.push_back(end += std::lround(s(0) / dt));
+  size_t segment = 0;
+  if (params_.wait_for_subscribers) {
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30.0);
+    while (ros::ok() && scan_pub_.getNumSubscribers() == 0 && ros::WallTime::now() < give_up)
+      ros::WallDuration(0.05).sleep();
+    if (scan_pub_.getNumSubscribers() == 0) ROS_WARN("wait_for_subscribers: nobody subscribed to scan in 30 s: starting");
+    ros::WallDuration(0.5).sleep();  // the other topics' subscriptions connect too
+  }
+  rosgraph_msgs::Clock clock;
+  clock_pub_.publish(clock);  // t = 0
+  const ros::WallTime start = ros::WallTime::now();
+  for (long k = 1; ros::ok(); ++k) {
+    const double t_before = (k - 1) * dt;
+    if (segment < script_end.size()) {
+      while (segment < script_end.size() && k > script_end[segment]) ++segment;
+      if (segment < script_end.size()) {
+        world_->command(params_.script[segment](1), params_.script[segment](2));
+      } else {
+        world_->command(0.0, 0.0);  // the script ended: stop until a cmd_vel comes
+        ROS_INFO("script finished: cmd_vel drives the robot from now on");
+      }
+    } else if (have_command_ && t_before - last_command_ > params_.cmd_vel_timeout) {
+      world_->command(0.0, 0.0);
+      have_command_ = false;
+      ROS_WARN_STREAM("cmd_vel: none for " << params_.cmd_vel_timeout << " s: the robot stops");
+    }
+    world_->step();
+    const ros::Time stamp(k * dt);
+    if (k % odom_every == 0 || k % scan_every == 0) publishState(stamp);
+    if (k % scan_every == 0) publishScan(stamp);
+    if (k % marker_every == 0) publishMarkers(stamp);
+    if (k % clock_every == 0) {
+      clock.clock = stamp;
+      clock_pub_.publish(clock);
+      ros::spinOnce();
+      if (params_.rate_factor > 0.0) {
+        const ros::WallTime due = start + ros::WallDuration(k * dt / params_.rate_factor);
+        const ros::WallDuration wait = due - ros::WallTime::now();
+        if (wait > ros::WallDuration(0)) wait.sleep();
+      }
+    }
+    if (params_.duration > 0.0 && k * dt >= params_.duration - 0.5 * dt) {
+      ROS_INFO_STREAM("simulated " << params_.duration << " s: done");
+      break;
+    }
+  }
+}
+
+}  // namespace point_push
