@@ -80,6 +80,7 @@ double outlineDistance(const Eigen::Vector2d& p, const Eigen::Vector3d& pose, do
 std::string validate(const Scan& scan) {
   if (!std::isfinite(scan.stamp)) return describe("stamp", scan.stamp, "not finite");
   if (!std::isfinite(scan.angle_min)) return describe("angle_min", scan.angle_min, "not finite");
+  if (!std::isfinite(scan.angle_max)) return describe("angle_max", scan.angle_max, "not finite");
   if (!std::isfinite(scan.angle_increment))
     return describe("angle_increment", scan.angle_increment, "not finite");
   // Breakpoints, free ends and corner convexity assume counter-clockwise beams; a scanner
@@ -96,6 +97,25 @@ std::string validate(const Scan& scan) {
     std::ostringstream s;
     s << "ranges: " << scan.ranges.size() << " beams of angle_increment " << scan.angle_increment
       << " rad span " << span << " rad, more than one turn (mismatched fields)";
+    return s.str();
+  }
+  // The angles imply (angle_max - angle_min) / angle_increment + 1 beams; rounded, that must be
+  // the number of ranges. Half an increment is far above the float32 rounding of the message's
+  // fields (about 1e-7 rad; 2e-5 increments on the empty-room bag's Hokuyos) and refuses a scan
+  // whose ranges are one beam short or long (truncated, or filled by a driver that counts
+  // differently from its own angle fields): which beam is which is then not known.
+  const double last_error = scan.angle_min + span - scan.angle_max;
+  if (std::abs(last_error) >= 0.5 * scan.angle_increment) {
+    std::ostringstream s;
+    s << "angle_max = " << scan.angle_max << ": not the angle of the last of the "
+      << scan.ranges.size() << " ranges (angle_min + angle_increment (n - 1) = "
+      << scan.angle_min + span << " rad; angles and ranges disagree)";
+    return s.str();
+  }
+  if (scan.intensities != 0 && scan.intensities != scan.ranges.size()) {
+    std::ostringstream s;
+    s << "intensities: " << scan.intensities << " values for " << scan.ranges.size()
+      << " ranges (must be none or one per range)";
     return s.str();
   }
   return {};

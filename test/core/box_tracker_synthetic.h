@@ -23,6 +23,7 @@ inline Scan emptyScan(double stamp, int beams = 1081, double fov = 270.0 * M_PI 
   s.stamp = stamp;
   s.angle_min = -0.5 * fov;
   s.angle_increment = fov / (beams - 1);
+  s.angle_max = 0.5 * fov;
   s.range_min = 0.1;
   s.range_max = 30.0;
   s.ranges.assign(beams, std::numeric_limits<float>::infinity());

@@ -65,6 +65,20 @@ Scan boxScan(const Eigen::Vector3d& box, double length, double width, double sig
 // --------------------------------------------------------------------------------------
 TEST(ScanValidate, GoodScanPasses) { EXPECT_EQ(validate(synthetic::emptyScan(1.0)), ""); }
 
+TEST(ScanValidate, AngleMaxAndIntensitiesWithinTheirToleranceAreAccepted) {
+  // What a real message carries: float32 angles (rounding about 1e-7 rad, far inside the half
+  // increment validate() allows), and intensities either absent or one per range.
+  Scan s = synthetic::emptyScan(1.0);
+  s.angle_max = static_cast<float>(s.angle_max);
+  s.angle_min = static_cast<float>(s.angle_min);
+  s.angle_increment = static_cast<float>(s.angle_increment);
+  EXPECT_EQ(validate(s), "");
+  s.angle_max += 0.49 * s.angle_increment;  // just inside: still the same last beam
+  EXPECT_EQ(validate(s), "");
+  s.intensities = s.ranges.size();
+  EXPECT_EQ(validate(s), "");
+}
+
 TEST(ScanValidate, BadFieldsAreNamedAndGiveNoPose) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
@@ -87,6 +101,13 @@ TEST(ScanValidate, BadFieldsAreNamedAndGiveNoPose) {
       {"range_max", [](Scan& s) { s.range_max = 0.05; }},  // below range_min
       {"ranges", [](Scan& s) { s.ranges.clear(); }},
       {"ranges", [](Scan& s) { s.angle_increment = 0.01; }},  // 1081 beams x 0.01 rad > 2 pi
+      {"angle_max", [](Scan& s) { s.angle_max = s_nan; }},
+      {"angle_max", [](Scan& s) { s.ranges.pop_back(); }},        // one beam short of the angles
+      {"angle_max", [](Scan& s) { s.ranges.push_back(1.0f); }},   // one beam too many
+      {"angle_max", [](Scan& s) { s.angle_max = -s.angle_max; }},  // the field itself wrong
+      {"angle_max", [](Scan& s) { s.angle_increment *= 0.99; }},  // 1080 x 1 % = 10.8 beams off
+      {"intensities", [](Scan& s) { s.intensities = s.ranges.size() - 1; }},
+      {"intensities", [](Scan& s) { s.intensities = 1; }},
   };
   std::mt19937 rng(7);
   BoxTracker tracker{BoxTrackerParams{}};

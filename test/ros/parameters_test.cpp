@@ -1,7 +1,7 @@
-// rostest (test/ros/parameters.test): the planner node's start-up checks against a real master.
-// PlannerNodeParams::validate() (ranges), readParameters() (types, unknown names) on parameters
-// this test sets, and the real planner_node executable exiting 1 with a ROS_FATAL that names the
-// parameter.
+// rostest (test/ros/parameters.test): the planner's and the box tracker's start-up checks against
+// a real master. PlannerNodeParams / BoxTrackerNodeParams::validate() (ranges), readParameters()
+// (types, unknown names) on parameters this test sets, and the real planner_node and
+// box_tracker_node executables exiting 1 with a ROS_FATAL that names the parameter.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sys/wait.h>
@@ -9,19 +9,25 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
+#include <vector>
 
+#include "point_push/ros/box_tracker_node.h"
 #include "point_push/ros/planner_node.h"
 
 namespace {
 
+using point_push::BoxTrackerNodeParams;
+using point_push::BoxTrackerParams;
 using point_push::PlannerNodeParams;
 using point_push::readParameters;
 
 const std::string kBoxFile = std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml";
 
-/// "" stays "", an error is reduced to the parameter name it starts with.
-std::string named(const std::string& error) { return error.substr(0, error.find(':')); }
+/// "" stays "", an error is reduced to the parameter name it starts with ("<name>: ..." from the
+/// nodes, "<name> = <value>: ..." from the tracker core's BoxTrackerParams::validate()).
+std::string named(const std::string& error) { return error.substr(0, error.find_first_of(": ")); }
 
 PlannerNodeParams validParams() {
   PlannerNodeParams p;
@@ -133,13 +139,13 @@ struct NodeRun {
   std::string output;
 };
 
-/// Runs the real planner_node (under this test's master) with command-line arguments, bounded
+/// Runs a real node executable (under this test's master) with command-line arguments, bounded
 /// by `timeout` [s] (coreutils timeout exits 124 when it fires).
-NodeRun runPlannerNode(const std::string& args) {
+NodeRun runNode(const std::string& executable, const std::string& args) {
   double timeout = 30.0;
   ros::NodeHandle("~").getParam("exit_timeout", timeout);
   const std::string command =
-      "timeout " + std::to_string(timeout) + " " + PLANNER_NODE_EXECUTABLE + " " + args + " 2>&1";
+      "timeout " + std::to_string(timeout) + " " + executable + " " + args + " 2>&1";
   NodeRun run;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return run;
@@ -148,6 +154,16 @@ NodeRun runPlannerNode(const std::string& args) {
   const int raw = pclose(pipe);
   if (raw != -1 && WIFEXITED(raw)) run.status = WEXITSTATUS(raw);
   return run;
+}
+
+NodeRun runPlannerNode(const std::string& args) { return runNode(PLANNER_NODE_EXECUTABLE, args); }
+
+/// The box tracker node's executable. The build defines only PLANNER_NODE_EXECUTABLE for the
+/// tests; every node is built into the same devel lib directory (src/nodes/<name>_node.cpp ->
+/// <name>_node), so the tracker is found beside the planner.
+std::string trackerNodeExecutable() {
+  const std::string planner = PLANNER_NODE_EXECUTABLE;
+  return planner.substr(0, planner.rfind('/') + 1) + "box_tracker_node";
 }
 
 TEST(PlannerNodeStartUp, BadParameterExitsOneNamingIt) {
@@ -161,6 +177,113 @@ TEST(PlannerNodeStartUp, MissingBodyFileExitsOneNamingIt) {
   const NodeRun run = runPlannerNode("__name:=no_body_planner _body_file:=/nonexistent/box.yaml");
   EXPECT_EQ(run.status, 1) << run.output;
   EXPECT_NE(run.output.find("/no_body_planner/body_file"), std::string::npos) << run.output;
+}
+
+// --------------------------------------------------------------------------------------
+// The box tracker node
+// --------------------------------------------------------------------------------------
+TEST(BoxTrackerNodeParams, DefaultsAreValidAndEachBadValueIsNamed) {
+  EXPECT_EQ(BoxTrackerNodeParams().validate(), "");
+  struct Case {
+    const char* name;
+    std::function<void(BoxTrackerNodeParams&)> spoil;
+  };
+  const double nan = std::nan("");
+  const Case cases[] = {
+      // the core's own, through BoxTrackerParams::validate()
+      {"length", [](BoxTrackerNodeParams& p) { p.tracker.length = -0.3; }},
+      {"width", [nan](BoxTrackerNodeParams& p) { p.tracker.width = nan; }},
+      {"min_segment_points", [](BoxTrackerNodeParams& p) { p.tracker.min_segment_points = 1; }},
+      {"lost_timeout", [](BoxTrackerNodeParams& p) { p.tracker.lost_timeout = 0.0; }},
+      // the node's
+      {"fixed_frame", [](BoxTrackerNodeParams& p) { p.fixed_frame = ""; }},
+      {"fixed_frame", [](BoxTrackerNodeParams& p) { p.fixed_frame = "/odom"; }},
+      {"transform_timeout", [](BoxTrackerNodeParams& p) { p.transform_timeout = -0.01; }},
+      {"transform_timeout", [nan](BoxTrackerNodeParams& p) { p.transform_timeout = nan; }},
+      {"frame_velocity_interval", [](BoxTrackerNodeParams& p) { p.frame_velocity_interval = 0.0; }},
+      {"marker_lifetime", [](BoxTrackerNodeParams& p) { p.marker_lifetime = -1.0; }},
+  };
+  for (const Case& c : cases) {
+    BoxTrackerNodeParams p;
+    c.spoil(p);
+    EXPECT_EQ(named(p.validate()), c.name) << p.validate();
+  }
+}
+
+TEST_F(ReadParameters, TrackerReadsEveryParameter) {
+  // Every numeric parameter set to its default + 10 % (all still valid), read back exactly.
+  const std::vector<std::pair<const char*, double BoxTrackerParams::*>> core = {
+      {"length", &BoxTrackerParams::length},
+      {"width", &BoxTrackerParams::width},
+      {"side_tolerance", &BoxTrackerParams::side_tolerance},
+      {"corner_angle_tolerance", &BoxTrackerParams::corner_angle_tolerance},
+      {"outline_tolerance", &BoxTrackerParams::outline_tolerance},
+      {"max_fit_rms", &BoxTrackerParams::max_fit_rms},
+      {"breakpoint_lambda", &BoxTrackerParams::breakpoint_lambda},
+      {"range_sigma", &BoxTrackerParams::range_sigma},
+      {"split_distance", &BoxTrackerParams::split_distance},
+      {"search_x_min", &BoxTrackerParams::search_x_min},
+      {"search_x_max", &BoxTrackerParams::search_x_max},
+      {"search_y_min", &BoxTrackerParams::search_y_min},
+      {"search_y_max", &BoxTrackerParams::search_y_max},
+      {"gate_distance", &BoxTrackerParams::gate_distance},
+      {"gate_angle", &BoxTrackerParams::gate_angle},
+      {"lost_timeout", &BoxTrackerParams::lost_timeout},
+      {"accel_sigma", &BoxTrackerParams::accel_sigma},
+      {"angular_accel_sigma", &BoxTrackerParams::angular_accel_sigma},
+      {"measurement_sigma_xy", &BoxTrackerParams::measurement_sigma_xy},
+      {"measurement_sigma_theta", &BoxTrackerParams::measurement_sigma_theta},
+      {"initial_speed_sigma", &BoxTrackerParams::initial_speed_sigma},
+      {"initial_angular_speed_sigma", &BoxTrackerParams::initial_angular_speed_sigma}};
+  const std::vector<std::pair<const char*, double BoxTrackerNodeParams::*>> node = {
+      {"transform_timeout", &BoxTrackerNodeParams::transform_timeout},
+      {"frame_velocity_interval", &BoxTrackerNodeParams::frame_velocity_interval},
+      {"marker_lifetime", &BoxTrackerNodeParams::marker_lifetime}};
+  const BoxTrackerNodeParams d;
+  ros::NodeHandle nh = caseNamespace();
+  for (const auto& [name, field] : core) nh.setParam(name, 1.1 * (d.tracker.*field));
+  for (const auto& [name, field] : node) nh.setParam(name, 1.1 * (d.*field));
+  nh.setParam("min_segment_points", d.tracker.min_segment_points + 1);
+  nh.setParam("confirm_detections", d.tracker.confirm_detections + 1);
+  nh.setParam("fixed_frame", "map");
+
+  BoxTrackerNodeParams p;
+  ASSERT_EQ(readParameters(nh, &p), "");
+  for (const auto& [name, field] : core)
+    EXPECT_EQ(p.tracker.*field, 1.1 * (d.tracker.*field)) << name;
+  for (const auto& [name, field] : node) EXPECT_EQ(p.*field, 1.1 * (d.*field)) << name;
+  EXPECT_EQ(p.tracker.min_segment_points, d.tracker.min_segment_points + 1);
+  EXPECT_EQ(p.tracker.confirm_detections, d.tracker.confirm_detections + 1);
+  EXPECT_EQ(p.fixed_frame, "map");
+}
+
+TEST_F(ReadParameters, TrackerWrongTypesAndUnknownNamesAreNamed) {
+  ros::NodeHandle nh = caseNamespace();
+  BoxTrackerNodeParams p;
+  nh.setParam("confirm_detections", 2.5);  // not rounded to 2 or 3
+  EXPECT_EQ(readParameters(nh, &p), "confirm_detections: must be an integer");
+  nh.setParam("confirm_detections", 3);
+  nh.setParam("length", "big");
+  EXPECT_EQ(readParameters(nh, &p), "length: must be a number");
+  nh.setParam("length", 0.3);
+  nh.setParam("fixed_frame", 3);
+  EXPECT_EQ(readParameters(nh, &p), "fixed_frame: must be a string");
+  nh.setParam("fixed_frame", "odom");
+  EXPECT_EQ(readParameters(nh, &p), "");
+  nh.setParam("lenght", 0.4);  // a typo of length: silently ignored, the box would be 0.3 m
+  EXPECT_EQ(named(readParameters(nh, &p)), "lenght");
+}
+
+TEST(BoxTrackerNodeStartUp, BadParameterExitsOneNamingIt) {
+  const NodeRun run = runNode(trackerNodeExecutable(), "__name:=bad_length_tracker _length:=-0.3");
+  EXPECT_EQ(run.status, 1) << run.output;
+  EXPECT_NE(run.output.find("/bad_length_tracker/length"), std::string::npos) << run.output;
+}
+
+TEST(BoxTrackerNodeStartUp, UnknownParameterExitsOneNamingIt) {
+  const NodeRun run = runNode(trackerNodeExecutable(), "__name:=typo_tracker _lenght:=0.3");
+  EXPECT_EQ(run.status, 1) << run.output;
+  EXPECT_NE(run.output.find("/typo_tracker/lenght"), std::string::npos) << run.output;
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -20,10 +21,14 @@ namespace point_push {
 struct Scan {
   double stamp = 0.0;            ///< [s] time of the scan
   double angle_min = 0.0;        ///< [rad] angle of ranges[0]
+  double angle_max = 0.0;        ///< [rad] angle of the last range (only checked, see validate)
   double angle_increment = 0.0;  ///< [rad] between beams, > 0 (counter-clockwise order)
   double range_min = 0.0;        ///< [m]
   double range_max = 0.0;        ///< [m]
   std::vector<float> ranges;     ///< [m]
+  /// Number of intensities the message carried: 0 (the scanner gives none) or one per range. Only
+  /// checked (the tracker does not use them): any other count is a malformed message.
+  std::size_t intensities = 0;
 };
 
 /// A Scan from a sensor_msgs/LaserScan (or anything with its fields), without including ROS: the
@@ -33,17 +38,21 @@ Scan scanFromMessage(const LaserScan& msg) {
   Scan s;
   s.stamp = msg.header.stamp.toSec();
   s.angle_min = msg.angle_min;
+  s.angle_max = msg.angle_max;
   s.angle_increment = msg.angle_increment;
   s.range_min = msg.range_min;
   s.range_max = msg.range_max;
   s.ranges.assign(msg.ranges.begin(), msg.ranges.end());
+  s.intensities = msg.intensities.size();
   return s;
 }
 
 /// Empty if the scan can be used; otherwise what is wrong with it (the first problem found): a
 /// non-finite stamp or angle field, an increment <= 0, range limits not 0 <= range_min < range_max,
-/// no ranges, or beams spanning more than one turn. Single invalid ranges are not an error (they
-/// are skipped).
+/// no ranges, beams spanning more than one turn, an angle_max that is not the angle of the last
+/// range (angle_min + increment (n - 1), to half an increment: the angles and the number of ranges
+/// disagree), or intensities neither absent nor one per range. Single invalid ranges are not an
+/// error (they are skipped).
 std::string validate(const Scan& scan);
 
 /// Tracker parameters. Defaults (here and only here) are for a 0.3 m x 0.3 m box and a Hokuyo
