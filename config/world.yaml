@@ -19,6 +19,11 @@ robot:                    # a Turtlebot 2 (Kobuki base)
   max_lateral_force: 50.0 # [N] wheel side grip (the non-holonomic constraint)
   max_torque: 8.0         # [N m] about the vertical axis
   servo_time_constant: 0.01  # [s] PI wheel servos (proportional gain m / tau, integral time 5 tau)
+  # The pushing implement (thesis Sec. 3.3.2): a round tip ahead of the bumper, at the box's
+  # centre-of-mass height. The bumper itself (radius ~ half the box face) would roll the contact
+  # along the face by radius x (change of relative heading): the pushing angle could not be held.
+  pusher_x: 0.215         # [m] tip centre ahead of the robot centre (5 cm past the bumper)
+  pusher_radius: 0.01     # [m]
 
 laser:
   model: urg-04lx         # preset: urg-04lx (682 beams, 240 deg, 10 Hz, 0.02-5.6 m) or utm-30lx

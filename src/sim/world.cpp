@@ -46,7 +46,7 @@ std::string WorldConfig::validate() const {
       {"robot.max_linear", r.max_linear}, {"robot.max_angular", r.max_angular},
       {"robot.max_linear_accel", r.max_linear_accel}, {"robot.max_angular_accel", r.max_angular_accel},
       {"robot.max_force", r.max_force},   {"robot.max_lateral_force", r.max_lateral_force},
-      {"robot.max_torque", r.max_torque}, {"box.height", box_height},
+      {"robot.max_torque", r.max_torque}, {"robot.pusher_radius", r.pusher_radius}, {"box.height", box_height},
       {"box.com_height", com_height},     {"box.support_radius", support_radius}};
   for (const auto& [name, value] : positive)
     if (!(value > 0.0 && std::isfinite(value))) return bad(name, "must be finite and > 0", value);
@@ -54,6 +54,8 @@ std::string WorldConfig::validate() const {
     return bad("robot.contact_friction", "must be finite and >= 0", r.contact_friction);
   if (!(r.servo_time_constant >= 2.0 * timestep && r.servo_time_constant <= 1.0))
     return bad("robot.servo_time_constant", "must be in [2 timestep, 1] s (stable servo)", r.servo_time_constant);
+  if (!(r.pusher_x >= r.radius && r.pusher_x - r.pusher_radius < r.radius + 0.2 && std::isfinite(r.pusher_x)))
+    return bad("robot.pusher_x", "must put the tip ahead of the bumper by at most 0.2 m", r.pusher_x);
   if (!(wall_friction >= 0.0 && std::isfinite(wall_friction)))
     return bad("box.wall_friction", "must be finite and >= 0", wall_friction);
   if (!(support_radius < com_height)) return bad("box.support_radius", "must be < box.com_height", support_radius);
@@ -88,7 +90,7 @@ WorldConfig WorldConfig::fromYamlString(const std::string& text, const std::stri
       yamlRejectUnknown(r,
                         {"start", "radius", "mass", "contact_friction", "max_linear", "max_angular",
                          "max_linear_accel", "max_angular_accel", "max_force", "max_lateral_force", "max_torque",
-                         "servo_time_constant"},
+                         "servo_time_constant", "pusher_x", "pusher_radius"},
                         "robot.");
       if (r["start"]) c.robot_start = pose3(r["start"], "robot.start");
       RobotSpec& s = c.robot;
@@ -104,6 +106,8 @@ WorldConfig WorldConfig::fromYamlString(const std::string& text, const std::stri
       s.max_torque = yamlNumber(r["max_torque"], "robot.max_torque", s.max_torque);
       s.servo_time_constant =
           yamlNumber(r["servo_time_constant"], "robot.servo_time_constant", s.servo_time_constant);
+      s.pusher_x = yamlNumber(r["pusher_x"], "robot.pusher_x", s.pusher_x);
+      s.pusher_radius = yamlNumber(r["pusher_radius"], "robot.pusher_radius", s.pusher_radius);
     }
     if (const YAML::Node l = root["laser"]) {
       if (!l.IsMap()) throw FieldError("laser: must be a mapping");
@@ -183,7 +187,15 @@ struct World::Impl {
   std::string xml;
   mjModel* m = nullptr;
   mjData* d = nullptr;
-  int robot_body = -1, box_body = -1, bumper_geom = -1, shell_geom = -1;
+  int robot_body = -1, box_body = -1, bumper_geom = -1, pusher_geom = -1, shell_geom = -1;
+  bool touches(int geom) const {
+    for (int i = 0; i < d->ncon; ++i) {
+      const mjContact& k = d->contact[i];
+      if ((k.geom1 == geom && k.geom2 == shell_geom) || (k.geom2 == geom && k.geom1 == shell_geom)) return true;
+    }
+    return false;
+  }
+  std::vector<int> support_geoms;  // in the body's support order
   int rx = 0, ry = 0, ryaw = 0;  // robot joints' qpos = dof addresses (slides and hinge: 1 each)
   int box_q = 0, box_v = 0;      // free joint addresses
   double v_cmd = 0, w_cmd = 0;   // clamped command
@@ -235,6 +247,10 @@ World::World(const Body& body, const WorldConfig& config) {
     << "<geom name='bumper' type='sphere' size='" << rs.radius << "' pos='0 0 " << zc << "' friction='"
     << rs.contact_friction << " 0 0' priority='2' condim='3' solref='0.004 1' contype='2' conaffinity='2' "
        "group='1' mass='0'/>"
+    // The pushing tip, likewise (its rod is left out: it is above the box's top in a real robot).
+    << "<geom name='pusher' type='sphere' size='" << rs.pusher_radius << "' pos='" << rs.pusher_x << " 0 " << zc
+    << "' friction='" << rs.contact_friction << " 0 0' priority='2' condim='3' solref='0.004 1' contype='2' "
+       "conaffinity='2' group='1' mass='0'/>"
     << "</body>";
   const Eigen::Vector2d half = body.footprint() / 2, fc = body.footprintCentre();
   x << "<body name='box' pos='0 0 " << zc << "'><freejoint name='box_free'/>"
@@ -242,7 +258,7 @@ World::World(const Body& body, const WorldConfig& config) {
     << body.inertia() / 2 << ' ' << body.inertia() << "'/>";
   for (const auto& s : body.supports())
     // priority 1: the sphere's friction (mu_i) is the floor contact's, not the floor's.
-    x << "<geom type='sphere' size='" << r << "' pos='" << s.position.x() << ' ' << s.position.y() << ' ' << r - zc
+    x << "<geom name='support_" << &s - body.supports().data() << "' type='sphere' size='" << r << "' pos='" << s.position.x() << ' ' << s.position.y() << ' ' << r - zc
       << "' friction='" << s.mu << " 0 0' condim='3' solref='0.004 1' priority='1' contype='1' conaffinity='1' "
          "group='3' mass='0'/>";
   const double shell_bottom = clearance, shell_top = c.box_height;
@@ -266,7 +282,10 @@ World::World(const Body& body, const WorldConfig& config) {
   impl_->robot_body = mj_name2id(m, mjOBJ_BODY, "robot");
   impl_->box_body = mj_name2id(m, mjOBJ_BODY, "box");
   impl_->bumper_geom = mj_name2id(m, mjOBJ_GEOM, "bumper");
+  impl_->pusher_geom = mj_name2id(m, mjOBJ_GEOM, "pusher");
   impl_->shell_geom = mj_name2id(m, mjOBJ_GEOM, "shell");
+  for (size_t i = 0; i < body.supports().size(); ++i)
+    impl_->support_geoms.push_back(mj_name2id(m, mjOBJ_GEOM, ("support_" + std::to_string(i)).c_str()));
   impl_->rx = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "robot_x")];
   impl_->ry = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "robot_y")];
   impl_->ryaw = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "robot_yaw")];
@@ -302,6 +321,23 @@ void World::placeBox(const Eigen::Vector3d& pose) {
   q[3] = std::cos(pose.z() / 2), q[4] = 0.0, q[5] = 0.0, q[6] = std::sin(pose.z() / 2);
   for (int k = 0; k < 6; ++k) s.d->qvel[s.box_v + k] = 0.0;
   mj_forward(s.m, s.d);
+}
+
+void World::setSupportFriction(int i, double mu) {
+  Impl& s = *impl_;
+  if (i < 0 || i >= static_cast<int>(s.support_geoms.size()))
+    throw SimError("world: no support " + std::to_string(i) + " (the body has " +
+                   std::to_string(s.support_geoms.size()) + ")");
+  if (!(mu >= 0.0 && std::isfinite(mu))) throw SimError("world: support friction must be finite and >= 0");
+  // priority 1 on the spheres: this coefficient is the contact's (MuJoCo reads the model's
+  // friction at every collision, so a change takes effect at the next step).
+  s.m->geom_friction[3 * s.support_geoms[static_cast<size_t>(i)]] = mu;
+}
+
+double World::supportFriction(int i) const {
+  const Impl& s = *impl_;
+  if (i < 0 || i >= static_cast<int>(s.support_geoms.size())) throw SimError("world: no support " + std::to_string(i));
+  return s.m->geom_friction[3 * s.support_geoms[static_cast<size_t>(i)]];
 }
 
 bool World::command(double v, double omega) {
@@ -381,15 +417,8 @@ Eigen::Vector3d World::laserPose() const {
   return {r.x() + c * p.x() - s * p.y(), r.y() + s * p.x() + c * p.y(), r.z() + impl_->c.laser.yaw};
 }
 
-bool World::robotTouchesBox() const {
-  const Impl& s = *impl_;
-  for (int i = 0; i < s.d->ncon; ++i) {
-    const mjContact& k = s.d->contact[i];
-    if ((k.geom1 == s.bumper_geom && k.geom2 == s.shell_geom) || (k.geom2 == s.bumper_geom && k.geom1 == s.shell_geom))
-      return true;
-  }
-  return false;
-}
+bool World::pusherTouchesBox() const { return impl_->touches(impl_->pusher_geom); }
+bool World::bumperTouchesBox() const { return impl_->touches(impl_->bumper_geom); }
 
 std::vector<double> World::trueRanges(std::vector<int>* surfaces) const {
   const Impl& s = *impl_;

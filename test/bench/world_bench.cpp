@@ -15,7 +15,7 @@ void pushSecond(benchmark::State& state, const std::string& laser) {
   WorldConfig c = WorldConfig::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/world.yaml");
   if (!laser.empty()) c.laser.spec = LaserSpec::preset(laser);
   c.robot_start = {-1.0, 0.0, 0.0};
-  c.box_start = {-1.0 + 0.165 + 0.15, 0.0, 0.2};  // in contact, turned: the push is not trivial
+  c.box_start = {-1.0 + 0.225 + 0.15, 0.0, 0.2};  // the tip in contact, turned: not a trivial push
   World w(Body::thesisBox(), c);
   w.command(0.1, 0.05);
   const long steps = std::lround(1.0 / w.timestep());

@@ -125,11 +125,12 @@ TEST(World, SameSeedSameScan) {
   EXPECT_FALSE(sameRanges(ra, d.scan().ranges));
 }
 
-// The robot drives into the box's face centre at 0.1 m/s: the box sits still until touched, then
-// slides along with the robot (a centred push on a symmetric box turns it not at all), in contact.
+// The robot drives its pushing tip into the box's face centre at 0.1 m/s: the box sits still until
+// touched, then slides along with the robot (a centred push on a symmetric box turns it not at
+// all), in contact with the tip only.
 TEST(World, TheRobotPushesTheBox) {
   WorldConfig c;
-  c.box_start = {0.165 + 0.15 + 0.05, 0.0, 0.0};  // 5 cm gap
+  c.box_start = {0.215 + 0.01 + 0.15 + 0.05, 0.0, 0.0};  // 5 cm gap
   World w(Body::thesisBox(), c);
   w.advanceTo(0.5);
   EXPECT_LT((w.boxPose() - c.box_start).norm(), 1e-4);  // at rest on its supports
@@ -141,8 +142,9 @@ TEST(World, TheRobotPushesTheBox) {
   while (w.time() < 5.0) {
     w.step();
     ++steps;
-    touching += w.robotTouchesBox();
-    max_gap = std::max(max_gap, w.boxPose().x() - 0.15 - w.robotPose().x() - 0.165);
+    touching += w.pusherTouchesBox();
+    EXPECT_FALSE(w.bumperTouchesBox());
+    max_gap = std::max(max_gap, w.boxPose().x() - 0.15 - w.robotPose().x() - 0.225);
   }
   // Mean speed over the last second: the robot's (MuJoCo's stiff contact chatters at about
   // 100 Hz, +-8 % in the box's instantaneous speed, but the bumper never leaves the face by more

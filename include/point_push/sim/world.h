@@ -50,6 +50,12 @@ struct RobotSpec {
   /// lateral velocity).
   double max_lateral_force = 50.0;
   double max_torque = 8.0;       ///< [N m] about the vertical axis (0.8 m g times half the track)
+  /// The pushing implement (thesis Sec. 3.3.2): a small round tip on a short rod ahead of the
+  /// bumper, at the box's centre-of-mass height. With the bumper itself (its radius about half the
+  /// box's face) the contact would roll r * (change of relative heading) along the face, and the
+  /// point-contact model's pushing angle could not be realised; the tip rolls only its own radius.
+  double pusher_x = 0.215;        ///< [m] the tip's centre ahead of the robot's centre (5 cm past the bumper)
+  double pusher_radius = 0.01;    ///< [m]
   /// [s] the wheel servos' time constant (PI: proportional gain m / tau, integral time 5 tau).
   double servo_time_constant = 0.01;
 };
@@ -108,8 +114,9 @@ class World {
   Eigen::Vector3d boxPose() const;        ///< body frame in odom
   Eigen::Vector3d boxVelocity() const;    ///< [m/s, m/s, rad/s] in odom
   Eigen::Vector3d laserPose() const;      ///< laser in odom
-  /// The bumper touches the box.
-  bool robotTouchesBox() const;
+  /// The pushing tip / the bumper (the robot's body) touches the box.
+  bool pusherTouchesBox() const;
+  bool bumperTouchesBox() const;
 
   /// The laser scan now (stamp = time()), in the laser frame. Rendered at one instant (no sweep
   /// skew: the robot moves at most 7 cm during a 10 Hz sweep), each beam the first surface along
@@ -118,6 +125,11 @@ class World {
   Scan scan();
   /// The noise-free ranges (+inf: nothing hit) and the surface ids they hit.
   std::vector<double> trueRanges(std::vector<int>* surfaces = nullptr) const;
+
+  /// Sets support `i`'s floor friction coefficient (a friction disturbance, thesis Sec. 4.3);
+  /// throws SimError for a bad index or a negative / non-finite mu.
+  void setSupportFriction(int i, double mu);
+  double supportFriction(int i) const;
 
   /// Moves the box / the robot to a pose, at rest.
   void placeBox(const Eigen::Vector3d& pose);

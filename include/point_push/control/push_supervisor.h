@@ -1,0 +1,129 @@
+// What the controller node does between a goal and the motors, ROS-free: the approach to the
+// contact point, the push with the feedback law (push_controller.h, thesis ch. 4), the stop at the
+// goal — and every safety stop (a stale or lost box pose, lost contact, the box outside the
+// table's domain, a cancel, a non-finite pose). One update per control tick: inputs are the robot
+// and box poses in one fixed frame, the output a base command that is always finite and within
+// the limits. Unit-tested without ROS, and run in the MuJoCo world with the laser tracker
+// (whole_loop_test.cpp); the controller node (ros/controller_node.h) wraps it.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "point_push/control/feedback_table.h"
+#include "point_push/control/push_controller.h"
+#include "point_push/mechanics/body.h"
+
+namespace point_push {
+
+enum class PushPhase {
+  IDLE,      ///< no goal
+  APPROACH,  ///< driving to the pre-contact pose behind the contact point, then turning to push
+  CONTACT,   ///< creeping forward until the bumper touches the face
+  PUSH,      ///< pushing with the feedback law
+  DONE,      ///< the box is at the goal: stopped
+  STOPPED,   ///< a safety stop (reason says which): stopped until the next goal
+};
+const char* phaseName(PushPhase phase);
+
+struct SupervisorParams {
+  SupervisorParams() { push.bumper_point = {0.215, 0.0}; }
+  /// speed, angle clamp, goal tolerances, base limits, and push.bumper_point: the centre of the
+  /// robot's round pushing tip in the robot frame (default (0.215, 0): config/world.yaml's
+  /// pusher_x; the thesis's "pushing implement", Sec. 3.3.2). The base moves that point with the
+  /// law's contact velocity (baseCommand); a tip of small radius rolls only pusher_radius times
+  /// the change of relative heading along the face, so the point-contact model holds.
+  PushControllerParams push;
+  double pusher_radius = 0.01;  ///< [m] the tip's radius
+  double box_timeout = 0.3;   ///< [s] a box pose older than this stops the robot
+  /// [m] during the push, a bumper this much short of the face (the contact is lost) stops it.
+  double contact_loss_distance = 0.04;
+  double approach_standoff = 0.12;   ///< [m] the pre-contact pose: bumper this far behind the contact
+  double approach_speed = 0.2;       ///< [m/s] driving to it
+  double approach_angular_speed = 0.8;  ///< [rad/s] turning
+  double approach_position_tolerance = 0.02;  ///< [m] pre-contact pose reached within this ...
+  double approach_heading_tolerance = 0.03;   ///< [rad] ... and this (then CONTACT)
+  double contact_speed = 0.05;       ///< [m/s] creeping to the face
+  double contact_distance = 0.005;   ///< [m] bumper this close to the face: PUSH
+  /// [1/s] during the push the bumper point is pulled towards the contact point at this rate
+  /// (on top of the law's contact velocity): it keeps the robot on the face's contact point
+  /// against drift along the face. 0.3: in the MuJoCo world (whole_loop_test) 0 and 0.3 both
+  /// deliver the undisturbed thesis starts, 0.3 also the 50 % disturbed ones; 1 and 3 fail.
+  double contact_gain = 0.3;
+  /// [m], [rad] Pushing can only move the box on: when it crosses the goal line (the line through
+  /// the goal across the goal's heading) before it is within push.goal_*_tolerance, the robot
+  /// stops; DONE if the box is then within these, else STOPPED ("passed the goal").
+  double final_position_tolerance = 0.05;
+  double final_angle_tolerance = 0.1;
+  /// The table's domain: the bounding box of its samples (goal frame) grown by these margins
+  /// [m, m, rad]. Inside it and outside the samples' convex hull the law uses the hull fallback
+  /// (reported: inside_table = false); outside it the robot stops.
+  Eigen::Vector3d domain_margin{0.1, 0.1, 0.2};
+  std::string validate() const;  ///< what is wrong ("<name>: ..."), or empty
+};
+
+struct SupervisorInput {
+  double time = 0.0;                               ///< [s] now
+  Eigen::Vector3d robot = Eigen::Vector3d::Zero(); ///< robot pose (base frame in the fixed frame)
+  bool have_box = false;                           ///< a box pose was ever received
+  Eigen::Vector3d box = Eigen::Vector3d::Zero();   ///< latest box pose (body frame), fixed frame
+  double box_stamp = 0.0;                          ///< [s] its stamp
+  bool box_lost = false;                           ///< the tracker says LOST
+};
+
+struct SupervisorOutput {
+  BaseCommand command;            ///< always finite, within the limits; zero unless moving
+  PushPhase phase = PushPhase::IDLE;
+  std::string reason;             ///< why it stopped (STOPPED/DONE), else empty
+  double distance_to_goal = 0.0;  ///< [m] box centre to goal (0 without a goal or box)
+  double angle_to_goal = 0.0;     ///< [rad] box heading to goal's
+  double phi = 0.0;               ///< [rad] the law's pushing angle (PUSH)
+  bool inside_table = false;      ///< the table interpolated (PUSH); false: its hull fallback
+  double contact_gap = 0.0;       ///< [m] bumper point to the face along its normal (> 0: short of it)
+};
+
+class PushSupervisor {
+ public:
+  /// Throws std::invalid_argument on invalid params or a body whose contact is at a corner.
+  PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params);
+
+  /// Starts pushing to `goal` (box pose, fixed frame). Returns "" or why it is refused: a non-
+  /// finite goal, no box pose yet or a stale one, or the box outside the table's domain for this
+  /// goal. On refusal the state is unchanged.
+  std::string start(const Eigen::Vector3d& goal, const SupervisorInput& now);
+  /// Stops (STOPPED, reason "cancelled").
+  void cancel();
+  SupervisorOutput update(const SupervisorInput& in);
+
+  PushPhase phase() const { return phase_; }
+  const Eigen::Vector3d& goal() const { return goal_; }
+  /// The pushing tip's point facing the box's contact face (where it touches the face it pushes),
+  /// the contact point, the pre-contact robot pose; all in the fixed frame.
+  Eigen::Vector2d bumperPoint(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const;
+  Eigen::Vector2d contactPoint(const Eigen::Vector3d& box) const;
+  Eigen::Vector3d preContactPose(const Eigen::Vector3d& box) const;
+
+ private:
+  SupervisorOutput stop(SupervisorOutput out, PushPhase phase, const std::string& reason);
+  double gap(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const;
+  /// The base command that moves the pushing tip with `velocity` (fixed frame).
+  BaseCommand moveBumper(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot, const Eigen::Vector3d& box,
+                         double dt) const;
+
+  const Body& body_;
+  const FeedbackTable& table_;
+  SupervisorParams p_;
+  bool inDomain(const Eigen::Vector3d& box, const Eigen::Vector3d& goal) const;
+
+  Eigen::Vector2d normal_;  ///< inward normal of the contact face, body frame
+  Eigen::Vector3d domain_min_, domain_max_;  ///< goal frame
+  PushPhase phase_ = PushPhase::IDLE;
+  std::string reason_;
+  Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
+  BaseCommand previous_;
+  double previous_time_ = 0.0;
+  bool have_previous_time_ = false;
+  FeedbackTable::Cursor cursor_;
+};
+
+}  // namespace point_push

@@ -1,0 +1,266 @@
+#include "point_push/control/push_supervisor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace point_push {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double wrap(double a) { return std::remainder(a, 2.0 * kPi); }
+
+Eigen::Matrix2d rotation(double theta) {
+  const double c = std::cos(theta), s = std::sin(theta);
+  return (Eigen::Matrix2d() << c, -s, s, c).finished();
+}
+
+double clampAbs(double x, double limit) { return std::max(-limit, std::min(limit, x)); }
+
+}  // namespace
+
+const char* phaseName(PushPhase phase) {
+  switch (phase) {
+    case PushPhase::IDLE: return "idle";
+    case PushPhase::APPROACH: return "approach";
+    case PushPhase::CONTACT: return "contact";
+    case PushPhase::PUSH: return "push";
+    case PushPhase::DONE: return "done";
+    case PushPhase::STOPPED: return "stopped";
+  }
+  return "?";
+}
+
+std::string SupervisorParams::validate() const {
+  if (const std::string e = push.validate(); !e.empty()) return e;
+  const std::pair<const char*, double> positive[] = {
+      {"box_timeout", box_timeout},
+      {"contact_loss_distance", contact_loss_distance},
+      {"approach_standoff", approach_standoff},
+      {"approach_speed", approach_speed},
+      {"approach_angular_speed", approach_angular_speed},
+      {"approach_position_tolerance", approach_position_tolerance},
+      {"approach_heading_tolerance", approach_heading_tolerance},
+      {"contact_speed", contact_speed},
+      {"contact_distance", contact_distance},
+      {"final_position_tolerance", final_position_tolerance},
+      {"final_angle_tolerance", final_angle_tolerance}};
+  for (const auto& [name, v] : positive) {
+    if (!(v > 0.0 && std::isfinite(v))) {
+      std::ostringstream s;
+      s << name << ": must be finite and > 0 (got " << v << ")";
+      return s.str();
+    }
+  }
+  if (!(pusher_radius >= 0.0 && pusher_radius < 0.1)) return "pusher_radius: must be in [0, 0.1) m";
+  if (!domain_margin.allFinite() || (domain_margin.array() < 0.0).any()) return "domain_margin: must be finite and >= 0";
+  if (!(contact_gain >= 0.0 && contact_gain <= 20.0)) return "contact_gain: must be in [0, 20] 1/s";
+  if (approach_speed > push.limits.max_linear) return "approach_speed: must not exceed the base's max_linear";
+  if (contact_speed > approach_speed) return "contact_speed: must not exceed approach_speed";
+  if (contact_distance >= contact_loss_distance) return "contact_distance: must be < contact_loss_distance";
+  return "";
+}
+
+PushSupervisor::PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params)
+    : body_(body), table_(table), p_(params) {
+  if (const std::string e = params.validate(); !e.empty()) throw std::invalid_argument(e);
+  const auto n = body.contactFaceNormal();
+  if (!n) throw std::invalid_argument("body: the contact is at a corner; the supervisor pushes on a face");
+  normal_ = *n;
+  if (table.samples().empty()) throw std::invalid_argument("table: no samples");
+  domain_min_ = domain_max_ = table.samples().front().pose;
+  for (const TableSample& t : table.samples()) {
+    domain_min_ = domain_min_.cwiseMin(t.pose);
+    domain_max_ = domain_max_.cwiseMax(t.pose);
+  }
+  domain_min_ -= params.domain_margin;
+  domain_max_ += params.domain_margin;
+}
+
+bool PushSupervisor::inDomain(const Eigen::Vector3d& box, const Eigen::Vector3d& goal) const {
+  const Eigen::Vector3d rel = poseInGoalFrame(box, goal);
+  return (rel.array() >= domain_min_.array()).all() && (rel.array() <= domain_max_.array()).all();
+}
+
+Eigen::Vector2d PushSupervisor::bumperPoint(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const {
+  // The tip's centre, then its surface point facing the face (-n is the face's outward normal).
+  const Eigen::Vector2d tip = robot.head<2>() + rotation(robot.z()) * p_.push.bumper_point;
+  return tip + p_.pusher_radius * (rotation(box.z()) * normal_);
+}
+
+Eigen::Vector2d PushSupervisor::contactPoint(const Eigen::Vector3d& box) const {
+  return box.head<2>() + rotation(box.z()) * body_.contact();
+}
+
+Eigen::Vector3d PushSupervisor::preContactPose(const Eigen::Vector3d& box) const {
+  // Heading along the face's inward normal (phi = 0), the tip approach_standoff behind the
+  // contact point.
+  const Eigen::Vector2d n = rotation(box.z()) * normal_;
+  const double heading = std::atan2(n.y(), n.x());
+  const Eigen::Vector2d tip = contactPoint(box) - (p_.approach_standoff + p_.pusher_radius) * n;
+  const Eigen::Vector2d centre = tip - rotation(heading) * p_.push.bumper_point;
+  return {centre.x(), centre.y(), heading};
+}
+
+double PushSupervisor::gap(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const {
+  const Eigen::Vector2d n = rotation(box.z()) * normal_;
+  return (contactPoint(box) - bumperPoint(robot, box)).dot(n);
+}
+
+BaseCommand PushSupervisor::moveBumper(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot,
+                                       const Eigen::Vector3d&, double dt) const {
+  // The tip's centre is a robot-fixed point off the wheel axis: a unicycle moves it with any
+  // velocity (baseCommand).
+  return baseCommand(velocity, robot.z(), p_.push, previous_, dt);
+}
+
+std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorInput& now) {
+  if (!goal.allFinite()) return "goal: must be finite";
+  if (!now.have_box) return "no box pose yet: is the tracker running and the box in view?";
+  if (now.box_lost) return "the tracker has lost the box";
+  if (!now.box.allFinite()) return "the box pose is not finite";
+  if (now.time - now.box_stamp > p_.box_timeout) {
+    std::ostringstream s;
+    s << "the box pose is " << now.time - now.box_stamp << " s old (box_timeout " << p_.box_timeout << " s)";
+    return s.str();
+  }
+  FeedbackTable::Cursor cursor;
+  const PushDecision d = decide(table_, p_.push, now.box, goal, &cursor);
+  if (!inDomain(now.box, goal) && !d.at_goal) {
+    const Eigen::Vector3d rel = poseInGoalFrame(now.box, goal);
+    std::ostringstream s;
+    s << "the box, at (" << rel.x() << ", " << rel.y() << ", " << rel.z()
+      << ") relative to the goal, is outside the feedback table's domain";
+    return s.str();
+  }
+  goal_ = goal;
+  phase_ = PushPhase::APPROACH;
+  reason_.clear();
+  previous_ = BaseCommand{};
+  have_previous_time_ = false;
+  cursor_ = cursor;
+  return "";
+}
+
+void PushSupervisor::cancel() {
+  if (phase_ == PushPhase::IDLE || phase_ == PushPhase::DONE || phase_ == PushPhase::STOPPED) return;
+  phase_ = PushPhase::STOPPED;
+  reason_ = "cancelled";
+  previous_ = BaseCommand{};
+}
+
+SupervisorOutput PushSupervisor::stop(SupervisorOutput out, PushPhase phase, const std::string& reason) {
+  phase_ = phase;
+  reason_ = reason;
+  previous_ = BaseCommand{};
+  out.command = BaseCommand{};
+  out.phase = phase;
+  out.reason = reason;
+  return out;
+}
+
+SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
+  SupervisorOutput out;
+  out.phase = phase_;
+  out.reason = reason_;
+  const double dt = have_previous_time_ ? std::max(0.0, in.time - previous_time_) : 0.05;
+  previous_time_ = in.time;
+  have_previous_time_ = true;
+  if (in.have_box && in.box.allFinite() && phase_ != PushPhase::IDLE) {
+    const Eigen::Vector3d rel = poseInGoalFrame(in.box, goal_);
+    out.distance_to_goal = rel.head<2>().norm();
+    out.angle_to_goal = rel.z();
+    if (in.robot.allFinite()) out.contact_gap = gap(in.robot, in.box);
+  }
+  if (phase_ == PushPhase::IDLE || phase_ == PushPhase::DONE || phase_ == PushPhase::STOPPED) {
+    previous_ = BaseCommand{};
+    return out;  // zero command
+  }
+  // Safety first, in every moving phase.
+  if (!std::isfinite(in.time) || !in.robot.allFinite()) return stop(out, PushPhase::STOPPED, "robot pose not finite");
+  if (!in.have_box) return stop(out, PushPhase::STOPPED, "no box pose");
+  if (in.box_lost) return stop(out, PushPhase::STOPPED, "box lost by the tracker");
+  if (!in.box.allFinite()) return stop(out, PushPhase::STOPPED, "box pose not finite");
+  if (in.time - in.box_stamp > p_.box_timeout) {
+    std::ostringstream s;
+    s << "box pose stale (" << in.time - in.box_stamp << " s old)";
+    return stop(out, PushPhase::STOPPED, s.str());
+  }
+
+  const BaseLimits& lim = p_.push.limits;
+  BaseCommand cmd;
+  if (phase_ == PushPhase::CONTACT || phase_ == PushPhase::PUSH) {
+    const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
+    if (std::abs(wrap(std::atan2(n.y(), n.x()) - in.robot.z())) > 1.2)
+      return stop(out, PushPhase::STOPPED, "the robot has turned away from the contact face");
+  }
+  if (phase_ == PushPhase::APPROACH) {
+    const Eigen::Vector3d target = preContactPose(in.box);
+    const Eigen::Vector2d to = target.head<2>() - in.robot.head<2>();
+    const double distance = to.norm();
+    if (distance > p_.approach_position_tolerance) {
+      // Turn towards the pre-contact point, then drive to it steering (a unicycle go-to-point).
+      const double bearing = wrap(std::atan2(to.y(), to.x()) - in.robot.z());
+      cmd.omega = clampAbs(2.0 * bearing, p_.approach_angular_speed);
+      cmd.v = std::abs(bearing) > 0.3 ? 0.0 : std::min(p_.approach_speed, 1.0 * distance) * std::cos(bearing);
+    } else {
+      const double error = wrap(target.z() - in.robot.z());
+      if (std::abs(error) <= p_.approach_heading_tolerance) {
+        phase_ = PushPhase::CONTACT;
+      } else {
+        cmd.omega = clampAbs(2.0 * error, p_.approach_angular_speed);
+      }
+    }
+  }
+  if (phase_ == PushPhase::CONTACT) {
+    if (out.contact_gap <= p_.contact_distance) {
+      phase_ = PushPhase::PUSH;
+    } else if (out.contact_gap > p_.approach_standoff + 0.1) {
+      return stop(out, PushPhase::STOPPED, "the box moved away during the approach");
+    } else {
+      // Creep along the face normal, steering the bumper point onto the contact point.
+      const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
+      const Eigen::Vector2d lateral = contactPoint(in.box) - bumperPoint(in.robot, in.box) - out.contact_gap * n;
+      const Eigen::Vector2d v = p_.contact_speed * n + 1.0 * lateral;
+      cmd = moveBumper(v, in.robot, in.box, dt);
+    }
+  }
+  if (phase_ == PushPhase::PUSH) {
+    if (out.contact_gap > p_.contact_loss_distance) {
+      std::ostringstream s;
+      s << "contact lost (bumper " << out.contact_gap << " m short of the face)";
+      return stop(out, PushPhase::STOPPED, s.str());
+    }
+    const PushDecision d = decide(table_, p_.push, in.box, goal_, &cursor_);
+    out.phi = d.phi;
+    out.inside_table = d.inside_table;
+    if (d.at_goal) return stop(out, PushPhase::DONE, "goal reached");
+    const Eigen::Vector3d rel = poseInGoalFrame(in.box, goal_);
+    if (rel.x() >= 0.0) {
+      std::ostringstream s;
+      s << "crossed the goal line " << std::abs(rel.y()) << " m and " << std::abs(rel.z()) << " rad off the goal";
+      if (std::abs(rel.y()) <= p_.final_position_tolerance && std::abs(rel.z()) <= p_.final_angle_tolerance)
+        return stop(out, PushPhase::DONE, s.str() + " (within the final tolerances)");
+      return stop(out, PushPhase::STOPPED, "passed the goal: " + s.str());
+    }
+    if (!inDomain(in.box, goal_)) return stop(out, PushPhase::STOPPED, "the box left the feedback table's domain");
+    // The law's contact velocity, plus a pull of the bumper point onto the contact point.
+    const Eigen::Vector2d v = contactVelocity(p_.push.speed, in.box.z(), d.phi) +
+                              p_.contact_gain * (contactPoint(in.box) - bumperPoint(in.robot, in.box));
+    cmd = moveBumper(v, in.robot, in.box, dt);
+  }
+  // Never a non-finite or over-limit command.
+  if (!std::isfinite(cmd.v) || !std::isfinite(cmd.omega)) return stop(out, PushPhase::STOPPED, "non-finite command");
+  cmd.v = clampAbs(cmd.v, lim.max_linear);
+  cmd.omega = clampAbs(cmd.omega, lim.max_angular);
+  previous_ = cmd;
+  out.command = cmd;
+  out.phase = phase_;
+  out.reason = reason_;
+  return out;
+}
+
+}  // namespace point_push
