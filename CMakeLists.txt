@@ -39,6 +39,7 @@ find_package(catkin REQUIRED COMPONENTS
   rosgraph_msgs
   tf2
   tf2_ros
+  std_srvs
   message_generation
 )
 find_package(yaml-cpp REQUIRED)
@@ -71,15 +72,15 @@ endif()
 # generate_messages() adds the generated headers' directory (devel/include, which holds
 # only point_push/<Msg>.h) to every target of this directory, the core's included.
 # --------------------------------------------------------------------------------------
-add_message_files(FILES BoxState.msg)
-add_service_files(FILES PlanPush.srv)
+add_message_files(FILES BoxState.msg PushStatus.msg)
+add_service_files(FILES PlanPush.srv PushTo.srv LoadTable.srv)
 generate_messages(DEPENDENCIES geometry_msgs nav_msgs std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES point_push_core point_push_ros
   CATKIN_DEPENDS message_runtime roscpp geometry_msgs nav_msgs std_msgs visualization_msgs
-    sensor_msgs rosgraph_msgs tf2 tf2_ros
+    sensor_msgs rosgraph_msgs tf2 tf2_ros std_srvs
 )
 
 # --------------------------------------------------------------------------------------

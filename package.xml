@@ -45,6 +45,7 @@
   <depend>rosgraph_msgs</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
+  <depend>std_srvs</depend>
   <!-- launch/*.launch use $(find ...) and $(eval ...) -->
   <exec_depend>roslaunch</exec_depend>
 

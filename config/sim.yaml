@@ -12,6 +12,8 @@ wait_for_subscribers: false  # wait (<= 30 s wall) for a scan subscriber before 
 duration: 0.0         # [s] simulated time after which the node exits; 0 = run until shut down
 
 # script: [[duration, v, omega], ...]  # [s, m/s, rad/s] driven from t = 0 instead of cmd_vel (bags)
+# friction_disturbance: [[support, scale, t_start, t_end], ...]  # support i's mu times scale
+#                                      # between the simulated times [s] (thesis Sec. 4.3)
 # robot_start: [x, y, theta]           # [m, m, rad] override the world file's starts
 # box_start: [x, y, theta]
 

@@ -198,6 +198,16 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
       return stop(out, PushPhase::STOPPED, "the robot has turned away from the contact face");
   }
   if (phase_ == PushPhase::APPROACH) {
+    // Already lined up between the pre-contact pose and the face (heading along the normal, the
+    // tip on the normal through the contact point): creep on from here instead of backing up.
+    const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
+    const Eigen::Vector2d off = contactPoint(in.box) - bumperPoint(in.robot, in.box) - out.contact_gap * n;
+    if (std::abs(wrap(std::atan2(n.y(), n.x()) - in.robot.z())) <= p_.approach_heading_tolerance &&
+        off.norm() <= p_.approach_position_tolerance && out.contact_gap >= -p_.contact_distance &&
+        out.contact_gap <= p_.approach_standoff + p_.approach_position_tolerance)
+      phase_ = PushPhase::CONTACT;
+  }
+  if (phase_ == PushPhase::APPROACH) {
     const Eigen::Vector3d target = preContactPose(in.box);
     const Eigen::Vector2d to = target.head<2>() - in.robot.head<2>();
     const double distance = to.norm();
@@ -213,6 +223,14 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
       } else {
         cmd.omega = clampAbs(2.0 * error, p_.approach_angular_speed);
       }
+    }
+    if (phase_ == PushPhase::APPROACH) {
+      // Within the acceleration limits as well: the go-to-point's (v, omega) as the tip centre's
+      // velocity, which baseCommand maps back to (v, omega) and ramps from the previous command.
+      const Eigen::Vector2d& b = p_.push.bumper_point;
+      const Eigen::Vector2d tip_velocity =
+          rotation(in.robot.z()) * Eigen::Vector2d(cmd.v - cmd.omega * b.y(), cmd.omega * b.x());
+      cmd = moveBumper(tip_velocity, in.robot, in.box, dt);
     }
   }
   if (phase_ == PushPhase::CONTACT) {

@@ -54,6 +54,11 @@ std::string SimNodeParams::validate() const {
   if (!(clock_rate > 0.0 && clock_rate <= 1000.0)) return "clock_rate: must be in (0, 1000] Hz" + got(clock_rate);
   if (!(cmd_vel_timeout > 0.0 && std::isfinite(cmd_vel_timeout)))
     return "cmd_vel_timeout: must be finite and > 0 s" + got(cmd_vel_timeout);
+  for (size_t i = 0; i < disturbances.size(); ++i) {
+    const Eigen::Vector4d& d = disturbances[i];
+    if (!d.allFinite() || d(0) < 0 || d(0) != std::floor(d(0)) || d(1) < 0 || d(3) < d(2))
+      return "friction_disturbance[" + std::to_string(i) + "]: needs a support index >= 0, scale >= 0, t_end >= t_start";
+  }
   if ((robot_start && !robot_start->allFinite()) || (box_start && !box_start->allFinite()))
     return "robot_start, box_start: must be finite [x, y, theta]";
   if (!(duration >= 0.0 && std::isfinite(duration))) return "duration: must be >= 0 s (0: forever)" + got(duration);
@@ -72,7 +77,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) 
   std::vector<double> script;
   std::string error = firstError(
       {checkKnown(all, {"world_file", "body_file", "rate_factor", "odom_rate", "clock_rate", "cmd_vel_timeout",
-                        "duration", "wait_for_subscribers", "script", "robot_start", "box_start", "odom_frame", "base_frame",
+                        "duration", "wait_for_subscribers", "script", "friction_disturbance", "robot_start", "box_start", "odom_frame", "base_frame",
                         "laser_frame"}),
        readString(all, "world_file", &p->world_file), readString(all, "body_file", &p->body_file),
        readDouble(all, "rate_factor", &p->rate_factor), readDouble(all, "odom_rate", &p->odom_rate),
@@ -86,6 +91,21 @@ std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) 
     std::vector<double> v;
     if (const std::string e = readDoubles(all, name, &v, 3); !e.empty()) return e;
     if (!v.empty()) *field = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
+  if (all.hasMember("friction_disturbance")) {
+    XmlRpc::XmlRpcValue copy = all;
+    XmlRpc::XmlRpcValue list = copy["friction_disturbance"];
+    if (list.getType() != XmlRpc::XmlRpcValue::TypeArray)
+      return "friction_disturbance: must be a list of [support, scale, t_start, t_end]";
+    for (int i = 0; i < list.size(); ++i) {
+      XmlRpc::XmlRpcValue item;
+      item.begin();
+      item["d"] = list[i];
+      std::vector<double> v;
+      if (!readDoubles(item, "d", &v, 4).empty())
+        return "friction_disturbance[" + std::to_string(i) + "]: must be [support, scale, t_start, t_end]";
+      p->disturbances.emplace_back(v[0], v[1], v[2], v[3]);
+    }
   }
   if (all.hasMember("script")) {
     XmlRpc::XmlRpcValue copy = all;  // operator[] is non-const in XmlRpc++
@@ -124,6 +144,7 @@ bool SimNode::initialize() {
     if (params_.robot_start) config.robot_start = *params_.robot_start;
     if (params_.box_start) config.box_start = *params_.box_start;
     world_ = std::make_unique<World>(*body_, config);
+    for (const Eigen::Vector4d& d : params_.disturbances) world_->supportFriction(static_cast<int>(d(0)));  // index check
   } catch (const FieldError& e) {
     ROS_FATAL_STREAM("bad parameter " << ns << "/world_file: " << e.what());
     return false;
@@ -273,6 +294,11 @@ void SimNode::run() {
       world_->command(0.0, 0.0);
       have_command_ = false;
       ROS_WARN_STREAM("cmd_vel: none for " << params_.cmd_vel_timeout << " s: the robot stops");
+    }
+    for (const Eigen::Vector4d& d : params_.disturbances) {
+      const int i = static_cast<int>(d(0));
+      const double t = k * dt, mu = body_->supports()[static_cast<size_t>(i)].mu;
+      world_->setSupportFriction(i, t >= d(2) && t < d(3) ? mu * d(1) : mu);
     }
     world_->step();
     const ros::Time stamp(k * dt);

@@ -39,6 +39,9 @@ struct SimNodeParams {
   /// ~script: [[duration s, v m/s, omega rad/s], ...] driven from t = 0 instead of cmd_vel (for
   /// recording bags); cmd_vel takes over when it ends.
   std::vector<Eigen::Vector3d> script;
+  /// ~friction_disturbance: [[support, scale, t_start s, t_end s], ...]: support i's floor friction
+  /// multiplied by scale between the (simulated) times (thesis Sec. 4.3's disturbances).
+  std::vector<Eigen::Vector4d> disturbances;
   /// ~robot_start, ~box_start: [x, y, theta] overriding the world file's (launch arguments).
   std::optional<Eigen::Vector3d> robot_start, box_start;
   std::string odom_frame = "odom";      ///< ~odom_frame

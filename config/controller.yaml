@@ -1,0 +1,40 @@
+# The controller node (point_push controller_node): pushes the tracked box to a goal with the
+# feedback table. Loaded privately (~); every parameter is checked at start-up and an unknown one
+# is an error. The pushing speed and angle limit are the table's own (it was planned for them).
+
+# table_file: required, a feedback table (`point_push build-table`; config/default.table is the
+#             thesis grid for config/box.yaml); set by the launch files
+# body_file: required, the body YAML the table was built for (checked against the table)
+
+rate: 20.0                  # [Hz] control ticks (a stale pose is noticed within one)
+fixed_frame: odom           # frame of box_pose, of goals (push_to transforms into it) and of the status
+base_frame: base_link       # the robot (tf2: fixed_frame -> base_frame)
+
+# --- goal
+goal_position_tolerance: 0.02   # [m] stop within this of the goal position ...
+goal_angle_tolerance: 0.05      # [rad] ... and of its heading (thesis Sec. 4.2)
+final_position_tolerance: 0.05  # [m] pushing only moves the box on: if it crosses the goal line
+final_angle_tolerance: 0.1      # [rad] first, stop; DONE within these, else STOPPED "passed the goal"
+
+# --- the robot
+pusher_point: [0.215, 0.0]  # [m] centre of the round pushing tip in base_link (config/world.yaml's pusher_x)
+pusher_radius: 0.01         # [m] its radius
+max_linear: 0.7             # [m/s] base limits (Turtlebot 2): every cmd_vel is within them
+max_angular: 3.14           # [rad/s]
+max_linear_accel: 0.3       # [m/s^2] (the Kobuki velocity smoother's)
+max_angular_accel: 3.5      # [rad/s^2]
+
+# --- safety
+box_timeout: 0.25           # [s] a box pose older than this stops the robot (one 10 Hz scan may be missed)
+contact_loss_distance: 0.04 # [m] while pushing, the tip this far short of the face: contact lost, stop
+domain_margin: [0.1, 0.1, 0.2]  # [m, m, rad] the table's domain: its samples' bounding box grown by this
+
+# --- approach
+approach_standoff: 0.12     # [m] pre-contact pose: the tip this far behind the contact point
+approach_speed: 0.2         # [m/s]
+approach_angular_speed: 0.8 # [rad/s]
+approach_position_tolerance: 0.02  # [m]
+approach_heading_tolerance: 0.03   # [rad]
+contact_speed: 0.05         # [m/s] creeping to the face
+contact_distance: 0.005     # [m] the tip this close to the face: push
+contact_gain: 0.3           # [1/s] pull of the tip onto the contact point while pushing

@@ -1,0 +1,46 @@
+<!-- The whole pusher in the simulated world: the sim node (MuJoCo world, simulated Hokuyo), the box
+     tracker (the only source of the box pose), the planner, the controller with the feedback
+     table, and (push:=true) a push_goal client that sends the goal once the box is tracked and
+     reports the outcome. Default: the thesis's start [-0.9, -0.7, 0.5] relative to the goal.
+       roslaunch point_push sim.launch rviz:=true
+       roslaunch point_push sim.launch goal_x:=1.2 goal_y:=0.0 goal_theta:=0.0 -->
+<launch>
+  <arg name="rviz" default="false" doc="open rviz with config/point_push.rviz"/>
+  <arg name="goal_x" default="1.2" doc="box goal [m] in odom"/>
+  <arg name="goal_y" default="0.0"/>
+  <arg name="goal_theta" default="0.0" doc="[rad]"/>
+  <arg name="box_start" default="[0.3, -0.7, 0.5]" doc="box start [x, y, theta] in odom"/>
+  <arg name="robot_start" default="[-0.398, -1.081, 0.5]"
+       doc="robot start in odom (default: 0.3 m behind the pre-contact pose of the default box start)"/>
+  <arg name="friction_disturbance" default="[]" doc="[[support, scale, t_start, t_end], ...] (config/sim.yaml)"/>
+  <arg name="rate_factor" default="1.0" doc="simulated seconds per wall second"/>
+  <arg name="push" default="true" doc="send the goal (push_goal node) and report the outcome"/>
+  <arg name="exit_when_done" default="false" doc="shut everything down when push_goal ends (make demo)"/>
+  <arg name="out_dir" default="" doc="push_goal writes paths.csv and outcome.json here"/>
+  <arg name="world_file" default="$(find point_push)/config/world.yaml"/>
+  <arg name="body_file" default="$(find point_push)/config/box.yaml"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <node pkg="point_push" type="sim_node" name="sim" output="screen" clear_params="true">
+    <rosparam command="load" file="$(find point_push)/config/sim.yaml"/>
+    <param name="world_file" value="$(arg world_file)"/>
+    <param name="body_file" value="$(arg body_file)"/>
+    <param name="rate_factor" value="$(arg rate_factor)"/>
+    <rosparam param="robot_start" subst_value="true">$(arg robot_start)</rosparam>
+    <rosparam param="box_start" subst_value="true">$(arg box_start)</rosparam>
+    <rosparam param="friction_disturbance" subst_value="true">$(arg friction_disturbance)</rosparam>
+  </node>
+  <include file="$(find point_push)/launch/box_tracker.launch"/>
+  <include file="$(find point_push)/launch/planner.launch">
+    <arg name="body_file" value="$(arg body_file)"/>
+  </include>
+  <include file="$(find point_push)/launch/controller.launch">
+    <arg name="body_file" value="$(arg body_file)"/>
+  </include>
+  <node if="$(arg push)" pkg="point_push" type="push_goal_node" name="push_goal" output="screen"
+        required="$(arg exit_when_done)">
+    <rosparam param="goal" subst_value="true">[$(arg goal_x), $(arg goal_y), $(arg goal_theta)]</rosparam>
+    <param name="out_dir" value="$(arg out_dir)"/>
+  </node>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find point_push)/config/point_push.rviz"/>
+</launch>

@@ -1,0 +1,352 @@
+#include "point_push/ros/controller_node.h"
+
+#include <geometry_msgs/Twist.h>
+#include <ros/console.h>
+#include <tf2/LinearMath/Matrix3x3.h>
+#include <tf2/LinearMath/Quaternion.h>
+#include <tf2/LinearMath/Transform.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "point_push/PushStatus.h"
+#include "point_push/ros/conversions.h"
+#include "point_push/ros/parameters.h"
+
+namespace point_push {
+
+namespace {
+
+std::string got(double value) {
+  std::ostringstream s;
+  s << " (got " << value << ")";
+  return s.str();
+}
+
+double yawOf(const geometry_msgs::Quaternion& q) {
+  return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
+}
+
+uint8_t phaseCode(PushPhase p) {
+  switch (p) {
+    case PushPhase::IDLE: return PushStatus::IDLE;
+    case PushPhase::APPROACH: return PushStatus::APPROACH;
+    case PushPhase::CONTACT: return PushStatus::CONTACT;
+    case PushPhase::PUSH: return PushStatus::PUSH;
+    case PushPhase::DONE: return PushStatus::DONE;
+    case PushPhase::STOPPED: return PushStatus::STOPPED;
+  }
+  return PushStatus::STOPPED;
+}
+
+}  // namespace
+
+std::string ControllerNodeParams::validate() const {
+  if (table_file.empty()) return "table_file: required (a feedback table, e.g. config/default.table)";
+  if (body_file.empty()) return "body_file: required (the body YAML the table was built for)";
+  if (!(rate >= 1.0 && rate <= 200.0)) return "rate: must be in [1, 200] Hz" + got(rate);
+  for (const auto& [name, f] :
+       {std::pair<std::string, std::string>{"fixed_frame", fixed_frame}, {"base_frame", base_frame}}) {
+    if (f.empty()) return name + ": must not be empty";
+    if (f.front() == '/') return name + ": must not start with '/' (tf2 frame ids do not)";
+  }
+  return supervisor.validate();
+}
+
+std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodeParams* p) {
+  const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
+  SupervisorParams& s = p->supervisor;
+  PushControllerParams& c = s.push;
+  std::vector<double> pusher, margin;
+  const std::string error = firstError(
+      {checkKnown(all, {"table_file", "body_file", "rate", "fixed_frame", "base_frame", "goal_position_tolerance",
+                        "goal_angle_tolerance", "final_position_tolerance", "final_angle_tolerance", "pusher_point",
+                        "pusher_radius", "max_linear", "max_angular", "max_linear_accel", "max_angular_accel",
+                        "box_timeout", "contact_loss_distance", "approach_standoff", "approach_speed",
+                        "approach_angular_speed", "approach_position_tolerance", "approach_heading_tolerance",
+                        "contact_speed", "contact_distance", "contact_gain", "domain_margin"}),
+       readString(all, "table_file", &p->table_file), readString(all, "body_file", &p->body_file),
+       readDouble(all, "rate", &p->rate), readString(all, "fixed_frame", &p->fixed_frame),
+       readString(all, "base_frame", &p->base_frame),
+       readDouble(all, "goal_position_tolerance", &c.goal_position_tolerance),
+       readDouble(all, "goal_angle_tolerance", &c.goal_angle_tolerance),
+       readDouble(all, "final_position_tolerance", &s.final_position_tolerance),
+       readDouble(all, "final_angle_tolerance", &s.final_angle_tolerance),
+       readDoubles(all, "pusher_point", &pusher, 2), readDouble(all, "pusher_radius", &s.pusher_radius),
+       readDouble(all, "max_linear", &c.limits.max_linear), readDouble(all, "max_angular", &c.limits.max_angular),
+       readDouble(all, "max_linear_accel", &c.limits.max_linear_accel),
+       readDouble(all, "max_angular_accel", &c.limits.max_angular_accel),
+       readDouble(all, "box_timeout", &s.box_timeout),
+       readDouble(all, "contact_loss_distance", &s.contact_loss_distance),
+       readDouble(all, "approach_standoff", &s.approach_standoff),
+       readDouble(all, "approach_speed", &s.approach_speed),
+       readDouble(all, "approach_angular_speed", &s.approach_angular_speed),
+       readDouble(all, "approach_position_tolerance", &s.approach_position_tolerance),
+       readDouble(all, "approach_heading_tolerance", &s.approach_heading_tolerance),
+       readDouble(all, "contact_speed", &s.contact_speed), readDouble(all, "contact_distance", &s.contact_distance),
+       readDouble(all, "contact_gain", &s.contact_gain), readDoubles(all, "domain_margin", &margin, 3)});
+  if (!error.empty()) return error;
+  if (!pusher.empty()) c.bumper_point = {pusher[0], pusher[1]};
+  if (!margin.empty()) s.domain_margin = {margin[0], margin[1], margin[2]};
+  return p->validate();
+}
+
+ControllerNode::ControllerNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
+    : nh_(nh), private_nh_(private_nh) {}
+
+ControllerNode::~ControllerNode() {
+  if (cmd_pub_) publishZero();  // leave the base standing
+}
+
+std::string ControllerNode::openTable(const std::string& path, std::unique_ptr<FeedbackTable>* table) const {
+  try {
+    auto t = std::make_unique<FeedbackTable>(FeedbackTable::load(path));
+    TableInfo expected;
+    expected.body_description = body_->canonicalDescription();
+    expected.speed = t->info().speed;        // the table's own speed and angle limit are
+    expected.max_angle = t->info().max_angle;  // the controller's: only the body can disagree
+    t->checkCompatible(expected);
+    *table = std::move(t);
+    return "";
+  } catch (const TableError& e) {
+    return e.what();
+  }
+}
+
+bool ControllerNode::initialize() {
+  const std::string ns = private_nh_.getNamespace();
+  if (const std::string e = readParameters(private_nh_, &params_); !e.empty()) {
+    ROS_FATAL_STREAM("bad parameter " << ns << "/" << e);
+    return false;
+  }
+  try {
+    body_ = std::make_unique<Body>(Body::fromYamlFile(params_.body_file));
+  } catch (const BodyError& e) {
+    ROS_FATAL_STREAM("bad parameter " << ns << "/body_file: " << e.what());
+    return false;
+  }
+  if (const std::string e = openTable(params_.table_file, &table_); !e.empty()) {
+    ROS_FATAL_STREAM("bad parameter " << ns << "/table_file: " << e);
+    return false;
+  }
+  params_.supervisor.push.speed = table_->info().speed;
+  params_.supervisor.push.max_angle = table_->info().max_angle;
+  try {
+    supervisor_ = std::make_unique<PushSupervisor>(*body_, *table_, params_.supervisor);
+  } catch (const std::invalid_argument& e) {
+    ROS_FATAL_STREAM("bad parameter " << ns << ": " << e.what());
+    return false;
+  }
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
+  cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
+  status_pub_ = nh_.advertise<PushStatus>("push_status", 10);
+  marker_pub_ = private_nh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
+  box_pose_sub_ = nh_.subscribe("box_pose", 10, &ControllerNode::boxPoseCallback, this);
+  box_state_sub_ = nh_.subscribe("box_state", 10, &ControllerNode::boxStateCallback, this);
+  push_service_ = nh_.advertiseService("push_to", &ControllerNode::pushTo, this);
+  cancel_service_ = nh_.advertiseService("cancel", &ControllerNode::cancel, this);
+  table_service_ = nh_.advertiseService("load_table", &ControllerNode::loadTable, this);
+  timer_ = nh_.createTimer(ros::Duration(1.0 / params_.rate), &ControllerNode::tick, this);
+  ROS_INFO_STREAM("controller: table " << params_.table_file << " (" << table_->info().plans_solved << " plans, speed "
+                                       << table_->info().speed << " m/s), body " << params_.body_file << ", "
+                                       << params_.rate << " Hz, frames " << params_.fixed_frame << " -> "
+                                       << params_.base_frame);
+  return true;
+}
+
+void ControllerNode::boxPoseCallback(const geometry_msgs::PoseWithCovarianceStamped& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (msg.header.frame_id != params_.fixed_frame) {
+    ROS_WARN_STREAM_THROTTLE(1.0, "box_pose in frame '" << msg.header.frame_id << "', not ~fixed_frame '"
+                                                        << params_.fixed_frame << "': ignored");
+    return;
+  }
+  const Eigen::Vector3d pose(msg.pose.pose.position.x, msg.pose.pose.position.y, yawOf(msg.pose.pose.orientation));
+  if (!pose.allFinite()) {
+    ROS_WARN_THROTTLE(1.0, "box_pose: not finite, ignored");
+    return;
+  }
+  box_ = pose;
+  box_stamp_ = msg.header.stamp;
+  have_box_ = true;
+}
+
+void ControllerNode::boxStateCallback(const BoxState& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  box_lost_ = msg.status == BoxState::LOST;
+}
+
+bool ControllerNode::inputs(SupervisorInput* in, std::string* error) {
+  in->time = ros::Time::now().toSec();
+  in->have_box = have_box_;
+  in->box = box_;
+  in->box_stamp = box_stamp_.toSec();
+  in->box_lost = box_lost_;
+  try {
+    const auto t = tf_buffer_.lookupTransform(params_.fixed_frame, params_.base_frame, ros::Time(0));
+    in->robot = {t.transform.translation.x, t.transform.translation.y, yawOf(t.transform.rotation)};
+    // A robot pose older than the box timeout is as bad as a stale box pose.
+    if (in->time - t.header.stamp.toSec() > params_.supervisor.box_timeout) {
+      *error = "robot pose (tf " + params_.fixed_frame + " -> " + params_.base_frame + ") is stale";
+      return false;
+    }
+  } catch (const tf2::TransformException& e) {
+    *error = std::string("no robot pose: ") + e.what();
+    return false;
+  }
+  return true;
+}
+
+void ControllerNode::publishZero() { cmd_pub_.publish(geometry_msgs::Twist()); }
+
+void ControllerNode::tick(const ros::TimerEvent&) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  SupervisorInput in;
+  std::string tf_error;
+  const bool have_robot = inputs(&in, &tf_error);
+  if (!have_robot) {
+    if (supervisor_->phase() != PushPhase::IDLE && supervisor_->phase() != PushPhase::DONE &&
+        supervisor_->phase() != PushPhase::STOPPED) {
+      ROS_WARN_STREAM("stopping: " << tf_error);
+    }
+    in.robot = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());  // the supervisor stops
+  }
+  const SupervisorOutput out = supervisor_->update(in);
+  geometry_msgs::Twist cmd;
+  cmd.linear.x = out.command.v;
+  cmd.angular.z = out.command.omega;
+  cmd_pub_.publish(cmd);
+
+  PushStatus s;
+  s.header.stamp = ros::Time::now();
+  s.header.frame_id = params_.fixed_frame;
+  s.phase = phaseCode(out.phase);
+  s.phase_name = phaseName(out.phase);
+  s.goal = toPose2D(supervisor_->goal());
+  s.distance_to_goal = out.distance_to_goal;
+  s.angle_to_goal = out.angle_to_goal;
+  s.phi = out.phi;
+  s.table_status = out.phase != PushPhase::PUSH ? PushStatus::TABLE_UNUSED
+                   : out.inside_table          ? PushStatus::TABLE_INTERPOLATED
+                                               : PushStatus::TABLE_FALLBACK;
+  s.contact_gap = out.contact_gap;
+  s.reason = (!have_robot && out.phase == PushPhase::STOPPED) ? tf_error : out.reason;
+  s.command = cmd;
+  status_pub_.publish(s);
+  static PushPhase last = PushPhase::IDLE;
+  if (out.phase != last) {
+    ROS_INFO_STREAM("phase " << phaseName(out.phase) << (s.reason.empty() ? "" : ": " + s.reason));
+    last = out.phase;
+  }
+
+  // rviz: the goal footprint, the contact point and the pre-contact pose.
+  if (supervisor_->phase() != PushPhase::IDLE && have_box_) {
+    visualization_msgs::MarkerArray markers;
+    visualization_msgs::Marker m;
+    m.header = s.header;
+    m.ns = "goal";
+    m.type = visualization_msgs::Marker::LINE_STRIP;
+    m.pose.orientation.w = 1.0;
+    m.scale.x = 0.01;
+    m.color.r = 1.0, m.color.g = 0.5, m.color.a = 1.0;
+    m.points = footprintOutline(*body_, supervisor_->goal());
+    markers.markers.push_back(m);
+    m.points.clear();
+    m.ns = "contact";
+    m.type = visualization_msgs::Marker::SPHERE;
+    const Eigen::Vector2d c = supervisor_->contactPoint(box_);
+    m.pose.position.x = c.x(), m.pose.position.y = c.y();
+    m.scale.x = m.scale.y = m.scale.z = 0.03;
+    m.color.r = 1.0, m.color.g = 0.0, m.color.b = 0.0;
+    markers.markers.push_back(m);
+    marker_pub_.publish(markers);
+  }
+}
+
+bool ControllerNode::pushTo(PushTo::Request& request, PushTo::Response& response) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto& g = request.goal;
+  const Eigen::Vector3d raw(g.pose.position.x, g.pose.position.y, yawOf(g.pose.orientation));
+  if (!raw.allFinite() || !std::isfinite(g.pose.orientation.w)) {
+    response.success = false;
+    response.message = "goal: not finite";
+    return true;
+  }
+  Eigen::Vector3d goal = raw;
+  const std::string frame = g.header.frame_id.empty() ? params_.fixed_frame : g.header.frame_id;
+  if (frame != params_.fixed_frame) {
+    try {
+      const auto t = tf_buffer_.lookupTransform(params_.fixed_frame, frame, g.header.stamp, ros::Duration(0.2));
+      const double yaw = yawOf(t.transform.rotation), c = std::cos(yaw), s = std::sin(yaw);
+      goal = {t.transform.translation.x + c * raw.x() - s * raw.y(), t.transform.translation.y + s * raw.x() + c * raw.y(),
+              raw.z() + yaw};
+    } catch (const tf2::TransformException& e) {
+      response.success = false;
+      response.message = "goal: cannot transform from '" + frame + "' to '" + params_.fixed_frame + "': " + e.what();
+      return true;
+    }
+  }
+  SupervisorInput in;
+  std::string tf_error;
+  if (!inputs(&in, &tf_error)) {
+    response.success = false;
+    response.message = tf_error;
+    return true;
+  }
+  const std::string refused = supervisor_->start(goal, in);
+  response.success = refused.empty();
+  response.message = refused.empty() ? "pushing to (" + std::to_string(goal.x()) + ", " + std::to_string(goal.y()) +
+                                           ", " + std::to_string(goal.z()) + ") in " + params_.fixed_frame
+                                     : refused;
+  if (refused.empty()) {
+    ROS_INFO_STREAM("push_to: " << response.message);
+  } else {
+    ROS_WARN_STREAM("push_to refused: " << response.message);
+  }
+  return true;
+}
+
+bool ControllerNode::cancel(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  supervisor_->cancel();
+  publishZero();
+  response.success = true;
+  response.message = std::string("cancelled; phase ") + phaseName(supervisor_->phase());
+  return true;
+}
+
+bool ControllerNode::loadTable(LoadTable::Request& request, LoadTable::Response& response) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const PushPhase p = supervisor_->phase();
+  if (p == PushPhase::APPROACH || p == PushPhase::CONTACT || p == PushPhase::PUSH) {
+    response.success = false;
+    response.message = "a push is running: cancel it first";
+    return true;
+  }
+  std::unique_ptr<FeedbackTable> table;
+  if (const std::string e = openTable(request.path, &table); !e.empty()) {
+    response.success = false;
+    response.message = e;
+    return true;
+  }
+  SupervisorParams sp = params_.supervisor;
+  sp.push.speed = table->info().speed;
+  sp.push.max_angle = table->info().max_angle;
+  try {
+    auto supervisor = std::make_unique<PushSupervisor>(*body_, *table, sp);
+    supervisor_ = std::move(supervisor);  // before the table it refers to is replaced
+    table_ = std::move(table);
+  } catch (const std::invalid_argument& e) {
+    response.success = false;
+    response.message = e.what();
+    return true;
+  }
+  params_.supervisor = sp;
+  response.success = true;
+  response.message = "loaded " + request.path + " (" + std::to_string(table_->info().plans_solved) + " plans)";
+  ROS_INFO_STREAM("load_table: " << response.message);
+  return true;
+}
+
+}  // namespace point_push
