@@ -37,4 +37,4 @@ approach_position_tolerance: 0.02  # [m]
 approach_heading_tolerance: 0.03   # [rad]
 contact_speed: 0.05         # [m/s] creeping to the face
 contact_distance: 0.005     # [m] the tip this close to the face: push
-contact_gain: 0.3           # [1/s] pull of the tip onto the contact point while pushing
+contact_gain: 0.5           # [1/s] pull of the tip onto the contact point while pushing

@@ -166,7 +166,9 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
   SupervisorOutput out;
   out.phase = phase_;
   out.reason = reason_;
-  const double dt = have_previous_time_ ? std::max(0.0, in.time - previous_time_) : 0.05;
+  // baseCommand skips its acceleration limit for dt = 0: two updates at one time may not change
+  // the command at all (1 us lets it move by the limit's 1e-6 share only).
+  const double dt = have_previous_time_ ? std::max(1e-6, in.time - previous_time_) : 0.05;
   previous_time_ = in.time;
   have_previous_time_ = true;
   if (in.have_box && in.box.allFinite() && phase_ != PushPhase::IDLE) {

@@ -49,9 +49,10 @@ struct SupervisorParams {
   double contact_distance = 0.005;   ///< [m] bumper this close to the face: PUSH
   /// [1/s] during the push the bumper point is pulled towards the contact point at this rate
   /// (on top of the law's contact velocity): it keeps the robot on the face's contact point
-  /// against drift along the face. 0.3: in the MuJoCo world (whole_loop_test) 0 and 0.3 both
-  /// deliver the undisturbed thesis starts, 0.3 also the 50 % disturbed ones; 1 and 3 fail.
-  double contact_gain = 0.3;
+  /// against drift along the face. 0.5: in the MuJoCo world (whole_loop_test, approach with
+  /// acceleration limits) 0, 0.15 and 0.5 deliver both undisturbed thesis starts, only 0.5 also
+  /// both 50 % disturbed ones (worst 4.1 cm off); 1 and 3 fail.
+  double contact_gain = 0.5;
   /// [m], [rad] Pushing can only move the box on: when it crosses the goal line (the line through
   /// the goal across the goal's heading) before it is within push.goal_*_tolerance, the robot
   /// stops; DONE if the box is then within these, else STOPPED ("passed the goal").

@@ -1,0 +1,542 @@
+// The supervisor's state machine (push_supervisor.h) without MuJoCo: parameter validation, the
+// refusals of start(), the pre-contact geometry, the phase sequence APPROACH -> CONTACT -> PUSH on a
+// kinematic unicycle (robot pose += dt (v cos th, v sin th, omega)) with a static box, every safety
+// stop from PUSH, the stop at the goal, and the limits on the command. The real table
+// (config/default.table, built for config/box.yaml = Body::thesisBox()) is used, so the domain
+// and the law's angles are the ones the controller node runs with.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "point_push/control/feedback_table.h"
+#include "point_push/control/push_supervisor.h"
+#include "point_push/mechanics/body.h"
+
+namespace point_push {
+namespace {
+
+const std::string kRoot = POINT_PUSH_SOURCE_DIR;
+constexpr double kDt = 0.05;  ///< [s] the controller node's tick (20 Hz)
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+Eigen::Matrix2d rot(double theta) {
+  const double c = std::cos(theta), s = std::sin(theta);
+  return (Eigen::Matrix2d() << c, -s, s, c).finished();
+}
+
+bool isZero(const BaseCommand& c) { return c.v == 0.0 && c.omega == 0.0; }
+
+// Euler step of the unicycle: exactly the model the supervisor's commands are meant for.
+Eigen::Vector3d integrate(const Eigen::Vector3d& robot, const BaseCommand& c, double dt) {
+  return robot + dt * Eigen::Vector3d(c.v * std::cos(robot.z()), c.v * std::sin(robot.z()), c.omega);
+}
+
+class PushSupervisorTest : public ::testing::Test {
+ protected:
+  // Loading and triangulating the 10530 samples takes a while: once for the suite.
+  static void SetUpTestSuite() {
+    table_ = std::make_unique<FeedbackTable>(FeedbackTable::load(kRoot + "/config/default.table"));
+  }
+  static void TearDownTestSuite() { table_.reset(); }
+
+  // A turned goal, so that every pose goes through the goal frame (x along the goal's heading).
+  const Eigen::Vector3d goal_{1.2, 0.3, 0.4};
+  const Body body_ = Body::thesisBox();
+  SupervisorParams params_;
+
+  /// The box pose (fixed frame) at `rel` in the goal frame.
+  Eigen::Vector3d fromGoal(const Eigen::Vector3d& rel) const {
+    const Eigen::Vector2d p = goal_.head<2>() + rot(goal_.z()) * rel.head<2>();
+    return {p.x(), p.y(), goal_.z() + rel.z()};
+  }
+  /// A start well inside the table's domain (x in [-1.12, 0.1], |y| <= 1.05, |theta| <= 1.77
+  /// with the default margins): the thesis's turned start (whole_loop_test.cpp).
+  Eigen::Vector3d box() const { return fromGoal({-0.9, -0.7, 0.5}); }
+
+  static SupervisorInput input(double time, const Eigen::Vector3d& robot, const Eigen::Vector3d& box) {
+    SupervisorInput in;
+    in.time = time;
+    in.robot = robot;
+    in.have_box = true;
+    in.box = box;
+    in.box_stamp = time;
+    return in;
+  }
+
+  /// The robot pose whose tip centre is r behind the contact point (the bumper point on it, gap
+  /// 0), shifted `along` the face (tangent R(theta) (0, 1) for this face) and with its heading
+  /// `turn` off the face's inward normal.
+  Eigen::Vector3d touching(const PushSupervisor& s, const Eigen::Vector3d& box, double along = 0.0,
+                           double turn = 0.0) const {
+    const Eigen::Vector2d n = rot(box.z()) * Eigen::Vector2d(1.0, 0.0), t(-n.y(), n.x());
+    const Eigen::Vector2d tip = s.contactPoint(box) - params_.pusher_radius * n + along * t;
+    const double heading = box.z() + turn;
+    const Eigen::Vector2d centre = tip - rot(heading) * params_.push.bumper_point;
+    return {centre.x(), centre.y(), heading};
+  }
+
+  /// 0.3 m behind the pre-contact pose, facing it (as in whole_loop_test.cpp).
+  static Eigen::Vector3d behind(const PushSupervisor& s, const Eigen::Vector3d& box) {
+    const Eigen::Vector3d pre = s.preContactPose(box);
+    return pre - 0.3 * Eigen::Vector3d(std::cos(pre.z()), std::sin(pre.z()), 0.0);
+  }
+
+  struct Run {
+    std::vector<SupervisorInput> inputs;
+    std::vector<SupervisorOutput> outputs;
+    SupervisorInput last;  ///< the input of the last update
+  };
+  /// Starts from `robot` and integrates the commands with the box static until the phase is
+  /// `until` (or not moving any more, or max_ticks).
+  Run drive(PushSupervisor& s, Eigen::Vector3d robot, const Eigen::Vector3d& box, PushPhase until,
+            int max_ticks = 2000) const {
+    Run r;
+    double t = 10.0;
+    EXPECT_EQ(s.start(goal_, input(t, robot, box)), "");
+    for (int k = 0; k < max_ticks; ++k) {
+      const SupervisorInput in = input(t, robot, box);
+      const SupervisorOutput out = s.update(in);
+      r.inputs.push_back(in);
+      r.outputs.push_back(out);
+      r.last = in;
+      if (out.phase == until || out.phase == PushPhase::DONE || out.phase == PushPhase::STOPPED) break;
+      robot = integrate(robot, out.command, kDt);
+      t += kDt;
+    }
+    return r;
+  }
+  /// A supervisor in PUSH, reached by the approach from 0.3 m behind the pre-contact pose.
+  SupervisorInput reachPush(PushSupervisor& s) const {
+    const Run r = drive(s, behind(s, box()), box(), PushPhase::PUSH);
+    EXPECT_EQ(r.outputs.back().phase, PushPhase::PUSH) << r.outputs.back().reason;
+    return r.last;
+  }
+
+  static std::unique_ptr<FeedbackTable> table_;
+};
+
+std::unique_ptr<FeedbackTable> PushSupervisorTest::table_;
+
+// ---------------------------------------------------------------------------------------------
+// 1. Parameters: each bad field is named first in the message, and the constructor refuses it.
+
+TEST_F(PushSupervisorTest, DefaultParamsAreValid) { EXPECT_EQ(params_.validate(), ""); }
+
+TEST_F(PushSupervisorTest, EachBadParamIsNamed) {
+  struct Case {
+    const char* name;
+    void (*spoil)(SupervisorParams&);
+  };
+  const Case cases[] = {
+      {"box_timeout", [](SupervisorParams& p) { p.box_timeout = -0.1; }},
+      {"box_timeout", [](SupervisorParams& p) { p.box_timeout = kNaN; }},
+      {"contact_loss_distance", [](SupervisorParams& p) { p.contact_loss_distance = 0.0; }},
+      {"approach_standoff", [](SupervisorParams& p) { p.approach_standoff = -0.05; }},
+      {"approach_angular_speed", [](SupervisorParams& p) { p.approach_angular_speed = 0.0; }},
+      {"approach_position_tolerance", [](SupervisorParams& p) { p.approach_position_tolerance = kNaN; }},
+      {"contact_speed", [](SupervisorParams& p) { p.contact_speed = -0.01; }},
+      {"final_angle_tolerance", [](SupervisorParams& p) { p.final_angle_tolerance = 0.0; }},
+      {"pusher_radius", [](SupervisorParams& p) { p.pusher_radius = -0.01; }},
+      {"pusher_radius", [](SupervisorParams& p) { p.pusher_radius = 0.2; }},
+      {"domain_margin", [](SupervisorParams& p) { p.domain_margin.y() = -0.1; }},
+      {"contact_gain", [](SupervisorParams& p) { p.contact_gain = 25.0; }},
+      // Relations between fields.
+      {"approach_speed", [](SupervisorParams& p) { p.approach_speed = p.push.limits.max_linear + 0.1; }},
+      {"contact_speed", [](SupervisorParams& p) { p.contact_speed = p.approach_speed + 0.01; }},
+      {"contact_distance", [](SupervisorParams& p) { p.contact_distance = p.contact_loss_distance; }},
+      // The law's own parameters (PushControllerParams::validate) come through.
+      {"max_linear", [](SupervisorParams& p) { p.push.limits.max_linear = -1.0; }},
+      {"bumper_point", [](SupervisorParams& p) { p.push.bumper_point = {0.0, 0.0}; }},
+  };
+  for (const Case& c : cases) {
+    SupervisorParams p;
+    c.spoil(p);
+    const std::string e = p.validate();
+    EXPECT_EQ(e.rfind(c.name, 0), 0u) << "expected a message naming " << c.name << ", got \"" << e << "\"";
+    EXPECT_THROW((PushSupervisor{body_, *table_, p}), std::invalid_argument) << c.name;
+  }
+}
+
+TEST_F(PushSupervisorTest, RefusesAContactAtACorner) {
+  const Body corner = body_.withContact({-0.15, 0.15});
+  EXPECT_THROW((PushSupervisor{corner, *table_, params_}), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. start() refusals: a message saying why, the phase stays IDLE and update() commands nothing.
+
+TEST_F(PushSupervisorTest, StartRefusals) {
+  PushSupervisor s(body_, *table_, params_);
+  const Eigen::Vector3d robot = behind(s, box());
+  const double t = 10.0;
+  struct Case {
+    const char* what;
+    Eigen::Vector3d goal;
+    SupervisorInput in;
+    const char* message;  ///< a part of the message that says why
+  };
+  std::vector<Case> cases;
+  cases.push_back({"NaN goal", {kNaN, 0.0, 0.0}, input(t, robot, box()), "goal"});
+  cases.push_back({"infinite goal", {1.0, 0.0, std::numeric_limits<double>::infinity()}, input(t, robot, box()), "goal"});
+  SupervisorInput no_box = input(t, robot, box());
+  no_box.have_box = false;
+  cases.push_back({"no box", goal_, no_box, "no box pose yet"});
+  SupervisorInput stale = input(t, robot, box());
+  stale.box_stamp = t - params_.box_timeout - 0.05;
+  cases.push_back({"stale box", goal_, stale, "box_timeout"});
+  SupervisorInput lost = input(t, robot, box());
+  lost.box_lost = true;
+  cases.push_back({"lost box", goal_, lost, "lost"});
+  cases.push_back({"NaN box", goal_, input(t, robot, {kNaN, 0.0, 0.0}), "not finite"});
+  // 3 m behind the goal: the table's samples reach x = -1.02 m (domain -1.12 m with the margin).
+  cases.push_back({"outside the domain", goal_, input(t, robot, fromGoal({-3.0, 0.0, 0.0})), "domain"});
+  cases.push_back({"beside the domain", goal_, input(t, robot, fromGoal({-0.5, 1.2, 0.0})), "domain"});
+  for (const Case& c : cases) {
+    const std::string why = s.start(c.goal, c.in);
+    EXPECT_NE(why.find(c.message), std::string::npos) << c.what << ": \"" << why << "\"";
+    EXPECT_EQ(s.phase(), PushPhase::IDLE) << c.what;
+    const SupervisorOutput out = s.update(input(t, robot, box()));
+    EXPECT_EQ(out.phase, PushPhase::IDLE) << c.what;
+    EXPECT_TRUE(isZero(out.command)) << c.what;
+  }
+  // Good inputs are accepted (the refusals above were for the stated reason), a box pose 50 ms
+  // younger than box_timeout included.
+  SupervisorInput fresh = input(t, robot, box());
+  fresh.box_stamp = t - params_.box_timeout + 0.05;
+  EXPECT_EQ(s.start(goal_, fresh), "");
+  EXPECT_EQ(s.phase(), PushPhase::APPROACH);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. The pre-contact pose, for a turned box: the tip centre (robot + R bumper_point) lies
+// approach_standoff + pusher_radius behind the contact point along the face's inward normal,
+// the heading along it. A few rotations and additions of O(1) numbers: 1e-12.
+
+TEST_F(PushSupervisorTest, PreContactPoseGeometry) {
+  PushSupervisor s(body_, *table_, params_);
+  for (double theta : {0.0, 0.8, -2.5, 3.1}) {
+    const Eigen::Vector3d b(0.5, -0.3, theta);
+    const Eigen::Vector2d n = rot(theta) * Eigen::Vector2d(1.0, 0.0);  // the -x face's inward normal
+    const Eigen::Vector2d contact = b.head<2>() + rot(theta) * Eigen::Vector2d(-0.15, 0.0);
+    EXPECT_LT((s.contactPoint(b) - contact).norm(), 1e-12);
+    const Eigen::Vector3d pre = s.preContactPose(b);
+    EXPECT_NEAR(std::remainder(pre.z() - theta, 2 * M_PI), 0.0, 1e-12) << theta;
+    const Eigen::Vector2d tip = pre.head<2>() + rot(pre.z()) * params_.push.bumper_point;
+    const Eigen::Vector2d d = contact - tip;
+    EXPECT_NEAR(d.dot(n), params_.approach_standoff + params_.pusher_radius, 1e-12) << theta;
+    EXPECT_NEAR(d.x() * n.y() - d.y() * n.x(), 0.0, 1e-12) << theta;  // on the normal through the contact
+    // The tip's surface point facing the face is approach_standoff short of it.
+    EXPECT_LT((s.bumperPoint(pre, b) - (contact - params_.approach_standoff * n)).norm(), 1e-12);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. The phase sequence on the kinematic unicycle with the box static.
+
+TEST_F(PushSupervisorTest, ApproachContactPushSequence) {
+  PushSupervisor s(body_, *table_, params_);
+  const Run r = drive(s, behind(s, box()), box(), PushPhase::PUSH);
+  std::vector<PushPhase> seq;
+  for (const SupervisorOutput& o : r.outputs)
+    if (seq.empty() || seq.back() != o.phase) seq.push_back(o.phase);
+  ASSERT_EQ(seq, (std::vector<PushPhase>{PushPhase::APPROACH, PushPhase::CONTACT, PushPhase::PUSH}))
+      << "ended in " << phaseName(r.outputs.back().phase) << " (" << r.outputs.back().reason << ")";
+  // It takes 0.3 m at <= 0.2 m/s and 0.12 m at 0.05 m/s (+ ramps): more than 4 s, well under 30 s.
+  EXPECT_GT(r.outputs.size() * kDt, 4.0);
+  EXPECT_LT(r.outputs.size() * kDt, 30.0);
+
+  const BaseLimits& lim = params_.push.limits;
+  for (size_t k = 0; k < r.outputs.size(); ++k) {
+    const SupervisorOutput& o = r.outputs[k];
+    ASSERT_TRUE(std::isfinite(o.command.v) && std::isfinite(o.command.omega)) << k;
+    EXPECT_LE(std::abs(o.command.v), lim.max_linear) << k;
+    EXPECT_LE(std::abs(o.command.omega), lim.max_angular) << k;
+    if (o.phase == PushPhase::APPROACH || o.phase == PushPhase::CONTACT) {
+      // The approach's own speeds; 1e-9 only forgives rounding.
+      EXPECT_LE(std::abs(o.command.v), params_.approach_speed + 1e-9) << k;
+      EXPECT_LE(std::abs(o.command.omega), params_.approach_angular_speed + 1e-9) << k;
+    }
+    if (o.phase == PushPhase::CONTACT) {
+      // The creep: contact_speed along the normal plus the lateral correction (gain 1/s on an
+      // offset within the approach's 2 cm): at most 2 cm/s more.
+      EXPECT_LE(std::abs(o.command.v), params_.contact_speed + 0.02) << k;
+    }
+  }
+  // CONTACT starts where the approach says: within its position and heading tolerances of the
+  // pre-contact pose (the pose of that update's input).
+  size_t first_contact = 0;
+  while (r.outputs[first_contact].phase != PushPhase::CONTACT) ++first_contact;
+  const Eigen::Vector3d pre = s.preContactPose(box()), at = r.inputs[first_contact].robot;
+  EXPECT_LE((at.head<2>() - pre.head<2>()).norm(), params_.approach_position_tolerance);
+  EXPECT_LE(std::abs(std::remainder(at.z() - pre.z(), 2 * M_PI)), params_.approach_heading_tolerance);
+  // PUSH starts when the bumper reaches the face, and not before.
+  const SupervisorOutput& push = r.outputs.back();
+  EXPECT_LE(push.contact_gap, params_.contact_distance);
+  EXPECT_GT(push.contact_gap, -0.01);  // it did not drive through the face to get there
+  EXPECT_GT(r.outputs[r.outputs.size() - 2].contact_gap, params_.contact_distance);
+  // ... on the contact point: the creep steers the bumper point's offset along the face from the
+  // approach's 2 cm tolerance towards 0 (gain 1/s over > 2 s: well under 1 cm).
+  const Eigen::Vector2d n = rot(box().z()) * Eigen::Vector2d(1.0, 0.0);
+  const Eigen::Vector2d off = s.bumperPoint(r.last.robot, box()) - s.contactPoint(box());
+  EXPECT_LT(std::abs(off.x() * n.y() - off.y() * n.x()), 0.01);
+  // The push commands motion towards the face.
+  EXPECT_GT(push.command.v, 0.0);
+}
+
+// Acceleration limits hold in every moving phase, the approach included (the header promises
+// "a base command that is always finite and within the limits"; BaseLimits has the Kobuki
+// smoother's 0.3 m/s^2 and 3.5 rad/s^2). 1e-9 forgives rounding.
+TEST_F(PushSupervisorTest, AccelerationLimitsFromStartToPush) {
+  PushSupervisor s(body_, *table_, params_);
+  // Starting beside the box, facing away from the pre-contact pose: a large turn first.
+  Eigen::Vector3d robot = behind(s, box());
+  robot.z() += 2.5;
+  const Run r = drive(s, robot, box(), PushPhase::PUSH);
+  ASSERT_EQ(r.outputs.back().phase, PushPhase::PUSH) << r.outputs.back().reason;
+  const BaseLimits& lim = params_.push.limits;
+  BaseCommand previous;  // start() begins from rest
+  for (size_t k = 0; k < r.outputs.size(); ++k) {
+    const BaseCommand& c = r.outputs[k].command;
+    EXPECT_LE(std::abs(c.v - previous.v), lim.max_linear_accel * kDt + 1e-9)
+        << "tick " << k << " (" << phaseName(r.outputs[k].phase) << "): v " << previous.v << " -> " << c.v;
+    EXPECT_LE(std::abs(c.omega - previous.omega), lim.max_angular_accel * kDt + 1e-9)
+        << "tick " << k << " (" << phaseName(r.outputs[k].phase) << "): omega " << previous.omega << " -> " << c.omega;
+    previous = c;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. Safety stops from PUSH: each stops on the very update that sees it, with a zero command.
+
+TEST_F(PushSupervisorTest, StaleBoxPoseStops) {
+  PushSupervisor s(body_, *table_, params_);
+  SupervisorInput in = reachPush(s);
+  const double stamp = in.time;
+  // The robot held still, the pose not renewed: ages up to 10 ms short of box_timeout keep
+  // pushing, 10 ms beyond it stops (10 ms: far above rounding, below a tick).
+  const double timeout = params_.box_timeout;
+  for (double age : {0.4 * timeout, 0.8 * timeout, timeout - 0.01}) {
+    in.time = stamp + age;
+    const SupervisorOutput out = s.update(in);
+    ASSERT_EQ(out.phase, PushPhase::PUSH) << age << ": " << out.reason;
+    EXPECT_FALSE(isZero(out.command)) << age;
+  }
+  in.time = stamp + timeout + 0.01;
+  const SupervisorOutput out = s.update(in);
+  EXPECT_EQ(out.phase, PushPhase::STOPPED);
+  EXPECT_NE(out.reason.find("stale"), std::string::npos) << out.reason;
+  EXPECT_TRUE(isZero(out.command));
+}
+
+TEST_F(PushSupervisorTest, LostBoxStops) {
+  PushSupervisor s(body_, *table_, params_);
+  SupervisorInput in = reachPush(s);
+  in.time += kDt;
+  in.box_stamp = in.time;
+  in.box_lost = true;
+  const SupervisorOutput out = s.update(in);
+  EXPECT_EQ(out.phase, PushPhase::STOPPED);
+  EXPECT_NE(out.reason.find("lost"), std::string::npos) << out.reason;
+  EXPECT_TRUE(isZero(out.command));
+}
+
+TEST_F(PushSupervisorTest, LostContactStops) {
+  PushSupervisor s(body_, *table_, params_);
+  SupervisorInput in = reachPush(s);
+  const Eigen::Vector2d n = rot(in.box.z()) * Eigen::Vector2d(1.0, 0.0);
+  const Eigen::Vector3d at = in.box;
+  // 3 cm away (gap <= 3.5 cm, within contact_loss_distance = 4 cm): still pushing.
+  in.time += kDt;
+  in.box_stamp = in.time;
+  in.box.head<2>() = at.head<2>() + 0.03 * n;
+  SupervisorOutput out = s.update(in);
+  ASSERT_EQ(out.phase, PushPhase::PUSH) << out.reason;
+  // 10 cm away from the tip: the contact is lost.
+  in.time += kDt;
+  in.box_stamp = in.time;
+  in.box.head<2>() = at.head<2>() + 0.1 * n;
+  out = s.update(in);
+  EXPECT_EQ(out.phase, PushPhase::STOPPED);
+  EXPECT_NE(out.reason.find("contact lost"), std::string::npos) << out.reason;
+  EXPECT_NEAR(out.contact_gap, 0.1, params_.contact_distance + 1e-9);  // it was <= 5 mm short before
+  EXPECT_TRUE(isZero(out.command));
+}
+
+TEST_F(PushSupervisorTest, CancelStops) {
+  PushSupervisor s(body_, *table_, params_);
+  SupervisorInput in = reachPush(s);
+  s.cancel();
+  EXPECT_EQ(s.phase(), PushPhase::STOPPED);
+  in.time += kDt;
+  in.box_stamp = in.time;
+  const SupervisorOutput out = s.update(in);
+  EXPECT_EQ(out.phase, PushPhase::STOPPED);
+  EXPECT_EQ(out.reason, "cancelled");
+  EXPECT_TRUE(isZero(out.command));
+}
+
+TEST_F(PushSupervisorTest, NonFiniteRobotPoseStops) {
+  for (int i = 0; i < 3; ++i) {
+    PushSupervisor s(body_, *table_, params_);
+    SupervisorInput in = reachPush(s);
+    in.time += kDt;
+    in.box_stamp = in.time;
+    in.robot(i) = i == 1 ? std::numeric_limits<double>::infinity() : kNaN;
+    const SupervisorOutput out = s.update(in);
+    EXPECT_EQ(out.phase, PushPhase::STOPPED) << i;
+    EXPECT_NE(out.reason.find("not finite"), std::string::npos) << out.reason;
+    EXPECT_TRUE(isZero(out.command)) << i;
+  }
+}
+
+// After a stop, good inputs do not restart the motion; only a new start() does.
+TEST_F(PushSupervisorTest, StoppedStaysStoppedUntilANewStart) {
+  PushSupervisor s(body_, *table_, params_);
+  SupervisorInput in = reachPush(s);
+  in.time += kDt;
+  in.box_stamp = in.time;
+  in.box_lost = true;
+  ASSERT_EQ(s.update(in).phase, PushPhase::STOPPED);
+  in.box_lost = false;
+  for (int k = 0; k < 20; ++k) {
+    in.time += kDt;
+    in.box_stamp = in.time;
+    const SupervisorOutput out = s.update(in);
+    EXPECT_EQ(out.phase, PushPhase::STOPPED) << k;
+    EXPECT_NE(out.reason.find("lost"), std::string::npos) << out.reason;  // the reason is kept
+    EXPECT_TRUE(isZero(out.command)) << k;
+  }
+  s.cancel();  // cancelling a stopped push changes nothing
+  EXPECT_NE(s.update(in).reason.find("lost"), std::string::npos);
+  // A new goal moves again (from rest: the first command within one tick's acceleration).
+  ASSERT_EQ(s.start(goal_, in), "");
+  in.robot = behind(s, in.box);
+  const SupervisorOutput out = s.update(in);
+  EXPECT_EQ(out.phase, PushPhase::APPROACH);
+  EXPECT_EQ(out.reason, "");
+  EXPECT_FALSE(isZero(out.command));
+}
+
+// The robot placed lined up with the face (heading along the normal, the tip on the normal through
+// the contact point) needs no approach: touching, it pushes within a tick or two; 5 cm short, it
+// creeps on. Either way it never backs up (v >= 0) nor turns away (heading within the approach's
+// 0.03 rad of the normal). Placed 5 cm beside the contact point it is not lined up and does
+// approach (the pre-contact pose, 12 cm behind, is then straight behind it: it turns around).
+TEST_F(PushSupervisorTest, FromALinedUpPoseItPushesWithoutBackingUp) {
+  const Eigen::Vector2d n = rot(box().z()) * Eigen::Vector2d(1.0, 0.0);
+  for (double short_of_face : {0.0, 0.05}) {
+    PushSupervisor s(body_, *table_, params_);
+    Eigen::Vector3d robot = touching(s, box());
+    robot.head<2>() -= short_of_face * n;
+    const Run r = drive(s, robot, box(), PushPhase::PUSH);
+    ASSERT_EQ(r.outputs.back().phase, PushPhase::PUSH) << short_of_face << ": " << r.outputs.back().reason;
+    // Touching: at most 2 ticks; 5 cm at 0.05 m/s after a 0.17 s ramp: about 1.1 s (22 ticks) + 50 %.
+    EXPECT_LE(r.outputs.size(), short_of_face == 0.0 ? 2u : 33u) << short_of_face;
+    for (size_t k = 0; k < r.outputs.size(); ++k) {
+      EXPECT_NE(r.outputs[k].phase, PushPhase::APPROACH) << short_of_face << " tick " << k;
+      EXPECT_GE(r.outputs[k].command.v, 0.0) << short_of_face << " tick " << k;
+      const double heading_error = std::remainder(r.inputs[k].robot.z() - box().z(), 2 * M_PI);
+      EXPECT_LE(std::abs(heading_error), params_.approach_heading_tolerance) << short_of_face << " tick " << k;
+    }
+  }
+  PushSupervisor s(body_, *table_, params_);
+  const Run r = drive(s, touching(s, box(), 0.05), box(), PushPhase::PUSH);
+  ASSERT_EQ(r.outputs.back().phase, PushPhase::PUSH) << r.outputs.back().reason;
+  EXPECT_EQ(r.outputs.front().phase, PushPhase::APPROACH);
+  EXPECT_GT(r.outputs.size(), 40u);  // turn, drive back, turn, creep 12 cm: several seconds
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6. The stop at the goal, and the goal line.
+
+TEST_F(PushSupervisorTest, DoneAtTheGoalAndAtTheGoalLine) {
+  struct Case {
+    Eigen::Vector3d rel;  ///< box relative to the goal
+    PushPhase phase;
+    const char* reason;
+  };
+  // push.goal_*_tolerance 0.02 m, 0.05 rad; final_*_tolerance 0.05 m, 0.1 rad. Each case sits a
+  // clear margin (>= 5 mm, 0.02 rad) from the tolerance it tests.
+  const Case cases[] = {
+      {{0.005, 0.01, 0.02}, PushPhase::DONE, "goal reached"},
+      {{-0.01, -0.01, -0.03}, PushPhase::DONE, "goal reached"},
+      {{0.01, 0.04, 0.08}, PushPhase::DONE, "within the final tolerances"},   // past the line, inside final
+      {{0.02, -0.03, -0.07}, PushPhase::DONE, "within the final tolerances"},
+      {{0.01, 0.07, 0.0}, PushPhase::STOPPED, "passed the goal"},  // 7 cm off: beyond 5 cm
+      {{0.01, 0.0, 0.15}, PushPhase::STOPPED, "passed the goal"},  // 0.15 rad: beyond 0.1 rad
+      {{-0.01, 0.07, 0.0}, PushPhase::PUSH, ""},  // not yet at the line: pushing on
+      {{-0.03, 0.0, 0.0}, PushPhase::PUSH, ""},   // 3 cm short: not yet within 2 cm
+  };
+  for (const Case& c : cases) {
+    PushSupervisor s(body_, *table_, params_);
+    SupervisorInput in = reachPush(s);
+    in.time += kDt;
+    in.box_stamp = in.time;
+    in.box = fromGoal(c.rel);
+    in.robot = touching(s, in.box);
+    const SupervisorOutput out = s.update(in);
+    EXPECT_EQ(out.phase, c.phase) << c.rel.transpose() << ": " << out.reason;
+    EXPECT_NE(out.reason.find(c.reason), std::string::npos) << c.rel.transpose() << ": " << out.reason;
+    EXPECT_NEAR(out.distance_to_goal, c.rel.head<2>().norm(), 1e-12);
+    EXPECT_NEAR(out.angle_to_goal, c.rel.z(), 1e-12);
+    if (c.phase == PushPhase::PUSH) {
+      EXPECT_FALSE(isZero(out.command));
+    } else {
+      EXPECT_TRUE(isZero(out.command));
+      EXPECT_EQ(s.phase(), c.phase);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 7. Limits under extreme inputs: a fixed-seed sequence of jumps of the box across the domain
+// (far to the side: the law at its 0.45 rad clamp), the tip up to 30 cm along the face from the
+// contact point with contact_gain 20 (a 6 m/s pull), the heading up to 1 rad off the normal, and
+// uneven ticks. Every command within the velocity limits (1e-12: rounding of the clamp) and
+// within the acceleration limits of the previous one over that tick (1e-9: rounding).
+
+TEST_F(PushSupervisorTest, LimitsHoldUnderExtremeInputs) {
+  params_.contact_gain = 20.0;  // the largest validate() allows
+  PushSupervisor s(body_, *table_, params_);
+  SupervisorInput in = reachPush(s);
+  const BaseLimits& lim = params_.push.limits;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(-0.9, -0.3), uy(-1.0, 1.0), uth(-1.5, 1.5), ualong(-0.3, 0.3),
+      uturn(-1.0, 1.0), udt(0.01, 0.1);
+  BaseCommand previous = s.update(in).command;
+  ASSERT_EQ(s.phase(), PushPhase::PUSH);
+  int limited = 0, at_angular_limit = 0;
+  for (int k = 0; k < 400; ++k) {
+    const double dt = udt(rng);
+    in.time += dt;
+    in.box_stamp = in.time;
+    // Ten ticks at each pose: the command ramps towards what the law wants there.
+    if (k % 10 == 0) {
+      in.box = fromGoal({ux(rng), uy(rng), uth(rng)});
+      in.robot = touching(s, in.box, ualong(rng), uturn(rng));
+    }
+    const SupervisorOutput out = s.update(in);
+    ASSERT_EQ(out.phase, PushPhase::PUSH) << k << ": " << out.reason;
+    const BaseCommand& c = out.command;
+    ASSERT_TRUE(std::isfinite(c.v) && std::isfinite(c.omega)) << k;
+    EXPECT_LE(std::abs(c.v), lim.max_linear + 1e-12) << k;
+    EXPECT_LE(std::abs(c.omega), lim.max_angular + 1e-12) << k;
+    EXPECT_LE(std::abs(c.v - previous.v), lim.max_linear_accel * dt + 1e-9) << k;
+    EXPECT_LE(std::abs(c.omega - previous.omega), lim.max_angular_accel * dt + 1e-9) << k;
+    limited += c.limited;
+    at_angular_limit += std::abs(c.omega) > 0.9 * lim.max_angular;
+    previous = c;
+  }
+  // The inputs were extreme: the limits acted on most ticks, and omega reached its limit.
+  EXPECT_GT(limited, 300);
+  EXPECT_GT(at_angular_limit, 10);
+}
+
+}  // namespace
+}  // namespace point_push
