@@ -1,6 +1,8 @@
 # point_push — developer entry points (Debian bookworm).
 #
-#   make demo    build, then recompute case study 1, the curved fence, planning and control
+#   make demo    build, then push the box in the simulated world with the whole ROS stack
+#                (build/demo/: demo.png, outcome.json; GUI=1 opens rviz)
+#   make figures build, then recompute case study 1, the curved fence, planning and control
 #                (build/case-study-1/, build/curved-fence/, build/planning/, build/control/)
 #   make test    build, then build and run all unit tests (gtest) and ROS tests (rostest); the
 #                verdict is catkin_test_results'
@@ -66,7 +68,7 @@ CATKIN_MAKE  := $(PYTHON) /usr/bin/catkin_make -C $(WS) \
 SUDO         := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 APT_GET      := $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get -y -q
 
-.PHONY: all deps build test demo bench clean
+.PHONY: all deps build test demo figures bench clean
 
 all: build
 
@@ -172,9 +174,34 @@ test: build
 	[ "$$rc" -eq 0 ] && [ "$$src" -eq 0 ]
 
 # --------------------------------------------------------------------------------------
-# demo: the README quick start.
+# demo: the README quick start. The whole system in the simulated world (launch/sim.launch:
+# MuJoCo world with the simulated Hokuyo, box tracker, planner, controller with the feedback
+# table, push_goal client): the default box from the thesis's start [-0.9, -0.7, 0.5] to the goal
+# (1.2, 0, 0); writes $(BUILD)/demo/{paths.csv,outcome.json,demo.png}; the outcome JSON (from
+# the world's true box pose) is the last line. Headless at DEMO_RATE x real time; GUI=1 opens
+# rviz and runs in real time. Its own master on DEMO_PORT (not a roscore you may be running).
+# figures: the thesis's figures and tables recomputed (case study 1, curved fence, planning,
+# control) into $(BUILD)/<study>/.
 # --------------------------------------------------------------------------------------
+GUI       ?=
+DEMO_RATE ?= 3.0
+DEMO_PORT ?= 11611
+
+demo: export ROS_HOME := $(BUILD)/ros
 demo: build
+	@rm -rf $(BUILD)/demo && mkdir -p $(BUILD)/demo
+	@echo "make demo: the simulated push (log: $(BUILD_SHOWN)/demo/roslaunch.log) ..."
+	@set +u && source $(WS)/devel/setup.bash && export ROS_MASTER_URI=http://localhost:$(DEMO_PORT) && \
+	rc=0; roslaunch -p $(DEMO_PORT) point_push sim.launch exit_when_done:=true out_dir:=$(BUILD)/demo \
+	  $(if $(GUI),rviz:=true rate_factor:=1.0,rate_factor:=$(DEMO_RATE)) > $(BUILD)/demo/roslaunch.log 2>&1 || rc=$$?; \
+	grep -E "phase |push_goal: " $(BUILD)/demo/roslaunch.log | sed -e 's/\x1b\[[0-9;]*m//g' -e 's/^/  /' || true; \
+	if [ ! -s $(BUILD)/demo/outcome.json ]; then \
+	  echo "make demo: no outcome (roslaunch exit status $$rc); the end of the log:" >&2; \
+	  tail -20 $(BUILD)/demo/roslaunch.log >&2; exit 1; fi
+	@$(PYTHON) $(ROOT)/scripts/plot_demo.py $(BUILD)/demo | sed 's/^/  /'
+	@cat $(BUILD)/demo/outcome.json
+
+figures: build
 	$(BUILD)/bin/point_push reproduce case-study-1 --out $(BUILD)/case-study-1
 	$(BUILD)/bin/point_push reproduce curved-fence --out $(BUILD)/curved-fence
 	$(BUILD)/bin/point_push reproduce planning --out $(BUILD)/planning
