@@ -17,6 +17,7 @@
   <arg name="push" default="true" doc="send the goal (push_goal node) and report the outcome"/>
   <arg name="exit_when_done" default="false" doc="shut everything down when push_goal ends (make demo)"/>
   <arg name="out_dir" default="" doc="push_goal writes paths.csv and outcome.json here"/>
+  <arg name="wait_for_subscribers" default="false" doc="the sim waits for a scan subscriber (rosbag record) before t = 0"/>
   <arg name="world_file" default="$(find point_push)/config/world.yaml"/>
   <arg name="body_file" default="$(find point_push)/config/box.yaml"/>
 
@@ -26,6 +27,7 @@
     <param name="world_file" value="$(arg world_file)"/>
     <param name="body_file" value="$(arg body_file)"/>
     <param name="rate_factor" value="$(arg rate_factor)"/>
+    <param name="wait_for_subscribers" value="$(arg wait_for_subscribers)"/>
     <rosparam param="robot_start" subst_value="true">$(arg robot_start)</rosparam>
     <rosparam param="box_start" subst_value="true">$(arg box_start)</rosparam>
     <rosparam param="friction_disturbance" subst_value="true">$(arg friction_disturbance)</rosparam>
