@@ -25,7 +25,8 @@ max_linear_accel: 0.3       # [m/s^2] (the Kobuki velocity smoother's)
 max_angular_accel: 3.5      # [rad/s^2]
 
 # --- safety
-box_timeout: 0.25           # [s] a box pose older than this stops the robot (one 10 Hz scan may be missed)
+box_timeout: 0.2            # [s] a box pose older than this stops the robot: the zero cmd_vel follows
+                            # within 0.25 s (one 20 Hz tick later); poses come every 0.1 s (10 Hz scans)
 contact_loss_distance: 0.04 # [m] while pushing, the tip this far short of the face: contact lost, stop
 domain_margin: [0.1, 0.1, 0.2]  # [m, m, rad] the table's domain: its samples' bounding box grown by this
 
