@@ -32,6 +32,8 @@ DEB_PACKAGES += libtf2-ros-dev
 DEB_PACKAGES += libyaml-cpp-dev libeigen3-dev coinor-libipopt-dev libcgal-dev libmujoco-dev
 # unit tests and micro-benchmarks
 DEB_PACKAGES += libgtest-dev libbenchmark-dev
+# the viewer (make demo GUI=1, the launch files' rviz:=true)
+DEB_PACKAGES += rviz
 # figures and scripts (Debian's python3, not whatever python3 is first on PATH)
 DEB_PACKAGES += python3-matplotlib python3-numpy python3-yaml
 
