@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Draws the planning figures (thesis Figs. 3.3-3.6, 3.8, 3.12) from the CSV files that
 `point_push reproduce planning --out DIR` writes: for each figure NAME, NAME_path.csv (series,
-t, x, y, theta) and NAME_input.csv (series, t_start, t_end, phi). Usage: plot_planning.py DIR"""
+t, x, y, theta) and NAME_input.csv (series, t_start, t_end, phi; or omega for the curved fence, Figs. 3.9-3.11). Usage: plot_planning.py DIR"""
 import math
 import os
 import sys
@@ -18,6 +18,8 @@ TITLES = {
     "fig3_5": "Fig. 3.5: goal [1, 0.1, -0.75] (|φ| ≤ 0.6)",
     "fig3_6": "Fig. 3.6: pushing speed",
     "fig3_8": "Fig. 3.8: perfectly rough contact (|φ| ≤ 1.5)",
+    "fig3_9": "Fig. 3.9: curved fence, 50 mm robot, goal [1, 0.3, 0], N = 6, 0.1 m/s",
+    "fig3_10_11": "Figs. 3.10-3.11: curved fence, robot radii 50-500 mm",
     "fig3_12": "Fig. 3.12: the 0.1 m/s plan executed at other speeds",
 }
 
@@ -49,15 +51,17 @@ def figure(directory, name):
     ax.set_title("(a) object path", fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
+    column = "phi"
     for i, (label, rows) in enumerate(inputs.items()):
         ts, ps = [], []
+        column = "omega" if "omega" in rows[0] else "phi"
         for r in rows:
             ts += [float(r["t_start"]), float(r["t_end"])]
-            ps += [float(r["phi"])] * 2
+            ps += [float(r[column])] * 2
         bx.plot(ts, ps, "-", color="C%d" % i, label=label)
     bx.axhline(0.0, color="k", lw=0.5)
     bx.set_xlabel("time [s]")
-    bx.set_ylabel("pushing angle φ [rad]")
+    bx.set_ylabel("robot angular velocity ω [rad/s]" if column == "omega" else "pushing angle φ [rad]")
     bx.set_title("(b) input", fontsize=9)
     bx.grid(True, alpha=0.3)
     bx.legend(fontsize=7)

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "point_push/mechanics/integrators.h"
+#include "contact_equations.h"
 
 namespace point_push {
 namespace {
@@ -22,13 +23,6 @@ inline Eigen::Matrix2d rotation(double th) {
   return r;
 }
 inline double sign(double x) { return x >= 0.0 ? 1.0 : -1.0; }
-
-// Rate of the tip centre relative to the object in the body frame, w = R^T (P - o):
-// w_dot = R^T (P_dot - v_o) - omega D w.
-inline Eigen::Vector2d tipRate(const Eigen::Matrix2d& R, const Eigen::Vector2d& w,
-                               const ContactState& s, const Eigen::Vector2d& tip_velocity) {
-  return R.transpose() * (tip_velocity - s.segment<2>(si::kVx)) - s(si::kOmega) * perp(w);
-}
 
 // Gap [m] at which a separated tip counts as touching again.
 constexpr double kTouchTol = 1e-9;
@@ -138,66 +132,24 @@ ContactDynamics::Geometry ContactDynamics::geometry(const ContactState& s) const
 
 ContactDynamics::Solution ContactDynamics::solve(const ContactState& s, const PusherCommand& cmd,
                                                  ContactMode mode, double slip_sign) const {
-  const Geometry g = geometry(s);
-  const Eigen::Matrix2d& R = g.R;
-  const Eigen::Vector2d vo = s.segment<2>(si::kVx);
-  const double omega = s(si::kOmega);
-  const double m = body_.mass(), I = body_.inertia(), r = p_.pusher_radius;
-
-  // Support friction (Eq. 2.11) on the rigid body's velocity field.
-  Eigen::Vector2d F = Eigen::Vector2d::Zero();
-  double M = 0.0;
+  namespace ce = contact_equations;
+  const ce::Command<double> c{cmd.velocity, cmd.acceleration, cmd.angular_velocity, cmd.angular_acceleration};
+  const ce::Solution<double> e = ce::solve<double>(body_, ce::Face{n_b_, t_b_, d_}, p_.pusher_radius,
+                                                   p_.contact_friction, p_.stabilisation,
+                                                   p_.friction_regularisation, s, c, mode, slip_sign);
   Solution sol;
-  sol.support_power = 0.0;
-  for (const auto& sp : body_.supports()) {
-    const Eigen::Vector2d rho = R * sp.position;
-    const Eigen::Vector2d vi = vo + omega * perp(rho);
-    const Eigen::Vector2d f = supportFriction(vi, sp.mu * sp.normal_force, p_.friction_regularisation);
-    F += f;
-    M += cross(rho, f);
-    sol.support_power += f.dot(vi);
-  }
-  // w_ddot = R^T (P_ddot - a) - alpha D w - omega D R^T (P_dot - v_o) - omega D w_dot.
-  const Eigen::Vector2d rel = R.transpose() * (cmd.velocity - vo);
-  const Eigen::Vector2d w_dot = tipRate(R, g.w, s, cmd.velocity);
-  // Slip of the pusher's surface over the face: sigma = s_dot + r (omega - omega_pusher).
-  sol.slip = t_b_.dot(w_dot) + r * (omega - cmd.angular_velocity);
-  if (mode == ContactMode::Separated) {
-    sol.acc << F / m, M / I;
-    sol.lambda_n = sol.lambda_t = sol.pusher_power = 0.0;
-    return sol;
-  }
-  const Eigen::Vector2d known =
-      R.transpose() * cmd.acceleration - omega * perp(rel) - omega * perp(w_dot);
-  const double gap_dot = n_b_.dot(w_dot);
-  const Eigen::Vector2d nw = R * n_b_, tw = R * t_b_;
-  const Eigen::Vector2d Dw = perp(g.w);
-  const double k = p_.stabilisation;
-
-  // Unknowns z = (ax, ay, alpha, lambda_n, lambda_t); contact force on the body -lambda_n nw + lambda_t tw.
-  Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>::Zero();
-  Eigen::Matrix<double, 5, 1> b;
-  A(0, 0) = m, A(0, 3) = nw.x(), A(0, 4) = -tw.x(), b(0) = F.x();  // Newton
-  A(1, 1) = m, A(1, 3) = nw.y(), A(1, 4) = -tw.y(), b(1) = F.y();
-  A(2, 2) = I, A(2, 3) = cross(g.lever, nw), A(2, 4) = -cross(g.lever, tw), b(2) = M;  // Euler
-  // Gap: g_ddot = n_b . w_ddot = -2 k g_dot - k^2 g (critically damped drift); n_b^T R^T a = nw . a.
-  A(3, 0) = -nw.x(), A(3, 1) = -nw.y(), A(3, 2) = -n_b_.dot(Dw);
-  b(3) = -2.0 * k * gap_dot - k * k * g.gap - n_b_.dot(known);
-  if (mode == ContactMode::Stick) {
-    // Rolling without slip: sigma_dot = t_b . w_ddot + r (alpha - alpha_pusher) = -k sigma.
-    A(4, 0) = -tw.x(), A(4, 1) = -tw.y(), A(4, 2) = -t_b_.dot(Dw) + r;
-    b(4) = -k * sol.slip - t_b_.dot(known) + r * cmd.angular_acceleration;
-  } else {
-    // Sliding: the force on the cone's edge, friction dragging the body along the tip's slip.
-    A(4, 4) = 1.0, A(4, 3) = -p_.contact_friction * slip_sign, b(4) = 0.0;
-  }
-  const Eigen::Matrix<double, 5, 1> z = A.partialPivLu().solve(b);
-  sol.acc = z.head<3>();
-  sol.lambda_n = z(3);
-  sol.lambda_t = z(4);
+  sol.acc = e.acc;
+  sol.lambda_n = e.lambda_n;
+  sol.lambda_t = e.lambda_t;
+  sol.support_power = e.support_power;
+  sol.slip = e.slip;
   // The pusher's surface at the contact moves at P_dot + omega_p D (c - P) = P_dot - r omega_p tw.
+  const Eigen::Matrix2d R = rotation(s(si::kTheta));
+  const Eigen::Vector2d nw = R * n_b_, tw = R * t_b_;
   const Eigen::Vector2d force = -sol.lambda_n * nw + sol.lambda_t * tw;
-  sol.pusher_power = force.dot(cmd.velocity - r * cmd.angular_velocity * tw);
+  sol.pusher_power = mode == ContactMode::Separated
+                         ? 0.0
+                         : force.dot(cmd.velocity - p_.pusher_radius * cmd.angular_velocity * tw);
   return sol;
 }
 

@@ -6,6 +6,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "point_push/planning/push_planner.h"
+#include "point_push/planning/rolling_problem.h"
 
 namespace point_push {
 namespace cli {
@@ -15,6 +16,8 @@ const char* kPlanHelp =
     "usage: point_push plan --body B.yaml --start X,Y,THETA --goal X,Y,THETA --speed V --segments N\n"
     "                       [--contact X,Y] [--max-angle A] [--method ipopt|nelder-mead]\n"
     "                       [--multi-start] [--max-time T] [--count-turns]\n"
+    "       point_push plan --body B.yaml --start .. --goal .. --speed V --segments N\n"
+    "                       --robot-radius R [--max-omega W] [--max-time T]\n"
     "\n"
     "Plans the pushing angles phi_1..phi_N (piecewise constant over N equal segments, body frame) and\n"
     "the final time that bring the object from the start pose to the goal pose fastest at constant\n"
@@ -35,7 +38,14 @@ const char* kPlanHelp =
     "  --method M               ipopt (default) or nelder-mead (the thesis's method, a baseline)\n"
     "  --multi-start            try every deterministic initial guess and keep the fastest plan\n"
     "  --max-time T             longest plan accepted [s] (default: 20 (distance + 1 m) / speed)\n"
-    "  --count-turns            the final heading must equal the goal's exactly, not modulo 2 pi\n";
+    "  --count-turns            the final heading must equal the goal's exactly, not modulo 2 pi\n"
+    "\n"
+    "With --robot-radius: the curved-fence variant (Sec. 3.3.2): a round robot of radius R [m] pushes\n"
+    "with its bumper in rolling contact at forward speed V; the plan is the robot's angular velocity,\n"
+    "piecewise constant over N segments (|omega| <= --max-omega, default 1 rad/s), and the final\n"
+    "time; the contact may not roll off the face. Ipopt with exact derivatives (automatic\n"
+    "differentiation through the integrator); the JSON has \"angular_velocities\" [rad/s] instead of\n"
+    "\"angles\", and \"robot_path\" [[t, x, y, heading], ...].\n";
 
 template <class V>
 std::string array(const V& v, int n) {
@@ -44,12 +54,47 @@ std::string array(const V& v, int n) {
   return out + "]";
 }
 
+// The curved-fence variant (--robot-radius).
+int runRollingPlan(const Options& o, const Body& body, const PlanRequest& r, double radius) {
+  if (o.has("method") || o.has("max-angle") || o.has("multi-start") || o.has("count-turns"))
+    throw UsageError("--robot-radius plans angular velocities with Ipopt: --method, --max-angle, --multi-start "
+                     "and --count-turns do not apply");
+  RollingPlanRequest q;
+  q.start = r.start;
+  q.goal = r.goal;
+  q.speed = r.speed;
+  q.segments = r.segments;
+  q.robot_radius = radius;
+  q.max_omega = o.optionalNumber("max-omega").value_or(q.max_omega);
+  if (const auto t = o.optionalNumber("max-time")) q.max_final_time = *t;
+  if (const std::string e = q.validate(); !e.empty()) throw UsageError(e);
+  std::cerr << "planning the curved-fence push (radius " << radius << " m, " << q.segments
+            << " segments; several starts, seconds to a minute)...\n";
+  const RollingPlanResult p = planRolling(body, q);
+  if (p.message.rfind("invalid", 0) == 0) throw UsageError(p.message);
+  const Eigen::Vector3d final_pose = q.goal + p.terminal_error;
+  std::ostringstream os;
+  os << "{\"success\": " << (p.success ? "true" : "false") << ", \"status\": " << jsonString(p.success ? "solved" : "unreachable")
+     << ", \"message\": " << jsonString(p.message) << ", \"method\": \"ipopt\", \"robot_radius\": " << jsonNumber(radius)
+     << ", \"final_time\": " << jsonNumber(p.final_time)
+     << ", \"angular_velocities\": " << array(p.omegas, p.omegas.size()) << ", \"final_pose\": "
+     << (p.success ? array(final_pose, 3) : "null") << ", \"terminal_error\": " << (p.success ? array(p.terminal_error, 3) : "null")
+     << ", \"iterations\": " << p.iterations << ", \"solve_ms\": " << jsonNumber(p.solve_ms) << ", \"path\": [";
+  for (size_t i = 0; i < p.path.size(); i += 10) os << (i ? ", " : "") << array(p.path[i], 4);
+  os << "], \"robot_path\": [";
+  for (size_t i = 0; i < p.robot_path.size(); i += 10) os << (i ? ", " : "") << array(p.robot_path[i], 4);
+  os << "]}\n";
+  std::cout << os.str();
+  return p.success ? 0 : 1;
+}
+
 }  // namespace
 
 int runPlan(const std::vector<std::string>& args) {
   const Options o(args, {{"body", true}, {"contact", true}, {"start", true}, {"goal", true}, {"speed", true},
                          {"segments", true}, {"max-angle", true}, {"method", true}, {"multi-start", false},
-                         {"max-time", true}, {"count-turns", false}, {"help", false}});
+                         {"max-time", true}, {"count-turns", false}, {"robot-radius", true}, {"max-omega", true},
+                         {"help", false}});
   if (o.has("help")) {
     std::cout << kPlanHelp;
     return 0;
@@ -69,6 +114,7 @@ int runPlan(const std::vector<std::string>& args) {
   r.segments = static_cast<int>(n);
   r.max_angle = o.optionalNumber("max-angle").value_or(0.45);
   if (!(r.max_angle > 0.0 && r.max_angle < M_PI / 2)) throw UsageError("--max-angle: must be in (0, pi/2) rad");
+  if (const auto radius = o.optionalNumber("robot-radius")) return runRollingPlan(o, body, r, *radius);
   PlannerOptions po;
   po.multi_start = o.has("multi-start");
   po.heading_on_circle = !o.has("count-turns");

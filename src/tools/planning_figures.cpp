@@ -1,5 +1,5 @@
 // `point_push reproduce planning`: the thesis's point-contact planning results (Sec. 3.3.1,
-// Figs. 3.3-3.6, 3.8, 3.12; Tables 3.1-3.7) recomputed with the Ipopt planner and the corrected
+// Figs. 3.3-3.6, 3.8-3.12; Tables 3.1-3.7) recomputed with the Ipopt planner and the corrected
 // dynamic model, as CSV, PNG (scripts/plot_planning.py) and tables.md beside the thesis's numbers.
 #include <algorithm>
 #include <cmath>
@@ -11,6 +11,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "point_push/planning/push_planner.h"
+#include "point_push/planning/rolling_problem.h"
 
 namespace point_push {
 namespace cli {
@@ -41,6 +42,25 @@ void writePlan(std::ostream& paths, std::ostream& inputs, const std::string& lab
   const double dt = p.final_time / p.angles.size();
   for (size_t k = 0; k < p.angles.size(); ++k)
     inputs << label << ',' << csvNumber(k * dt, 6) << ',' << csvNumber((k + 1) * dt, 6) << ',' << csvNumber(p.angles[k], 6) << '\n';
+}
+
+// Figs. 3.9-3.11: the curved-fence plans (robot angular velocity per segment) under radius labels.
+void writeRollingFigure(const std::string& dir, const std::string& name,
+                        const std::vector<std::pair<std::string, RollingPlanResult>>& plans) {
+  AtomicFile paths(dir + "/" + name + "_path.csv"), inputs(dir + "/" + name + "_input.csv");
+  paths.stream() << "series,t,x,y,theta\n";
+  inputs.stream() << "series,t_start,t_end,omega\n";
+  for (const auto& [label, p] : plans) {
+    for (size_t i = 0; i < p.path.size(); i += 5)
+      paths.stream() << label << ',' << csvNumber(p.path[i](0), 6) << ',' << csvNumber(p.path[i](1), 6) << ','
+                     << csvNumber(p.path[i](2), 6) << ',' << csvNumber(p.path[i](3), 6) << '\n';
+    const double dt = p.omegas.empty() ? 0.0 : p.final_time / p.omegas.size();
+    for (size_t k = 0; k < p.omegas.size(); ++k)
+      inputs.stream() << label << ',' << csvNumber(k * dt, 6) << ',' << csvNumber((k + 1) * dt, 6) << ','
+                      << csvNumber(p.omegas[k], 6) << '\n';
+  }
+  paths.commit();
+  inputs.commit();
 }
 
 struct Figure {
@@ -95,6 +115,18 @@ int reproducePlanning(const std::string& dir, bool plots) {
   // Fig. 3.8: a perfectly rough contact, no practical limit on the angle (1.5 rad).
   for (double v : {0.1, 0.25, 0.5}) f38.plans.emplace_back("v=" + csvNumber(v, 6) + " m/s", planner.plan(thesisCase(sym, 6, v, 1.5)));
   for (const Figure* f : {&f34, &f35, &f36, &f38}) writeFigure(dir, *f);
+  // Figs. 3.9-3.11: the curved fence, goal [1, 0.3, 0], N = 6, 0.1 m/s, robot radii 50-500 mm.
+  std::cerr << "      Figs. 3.9-3.11: curved-fence plans for 6 robot radii (about 15 s each)\n";
+  std::vector<std::pair<std::string, RollingPlanResult>> fence;
+  for (double radius : {0.05, 0.1, 0.2, 0.3, 0.4, 0.5}) {
+    RollingPlanRequest q;
+    q.robot_radius = radius;
+    fence.emplace_back("r=" + std::to_string(static_cast<int>(std::lround(radius * 1000))) + " mm", planRolling(box, q));
+    const RollingPlanResult& p = fence.back().second;
+    std::cerr << "        " << fence.back().first << ": " << p.message << ", t_f " << p.final_time << " s\n";
+  }
+  writeRollingFigure(dir, "fig3_9", {fence.front()});
+  writeRollingFigure(dir, "fig3_10_11", fence);
 
   std::cerr << "[2/4] Table 3.1: solve times against N\n";
   struct Timing {

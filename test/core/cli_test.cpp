@@ -213,6 +213,15 @@ TEST(Cli, PlanPrintsOneJsonObject) {
   expectUserError(base + "--goal 1,0.3,0 --segments 6 --max-angle 2", "--max-angle");
   expectUserError(base + "--goal 1,0.3,0 --segments 6 --method simplex", "--method");
   expectUserError("plan --body " + kBox + " --start 0,0,0 --speed -1 --goal 1,0,0 --segments 3", "--speed");
+  // The curved-fence variant: angular velocities (a straight goal: all 0, t_f 10 s; see
+  // rolling_planner_test.cpp), and its refusals.
+  const CliRun fence = run(base + "--goal 1,0,0 --segments 2 --robot-radius 0.2");
+  ASSERT_EQ(fence.code, 0) << fence.err;
+  EXPECT_NEAR(jsonNumber(fence.out, "final_time"), 10.0, 1e-3);
+  EXPECT_NE(fence.out.find("\"angular_velocities\": ["), std::string::npos);
+  EXPECT_NE(fence.out.find("\"robot_path\": [["), std::string::npos);
+  expectUserError(base + "--goal 1,0,0 --segments 2 --robot-radius -0.2", "robot_radius");
+  expectUserError(base + "--goal 1,0,0 --segments 2 --robot-radius 0.2 --max-angle 0.3", "--max-angle");
 }
 
 // build-table on a small grid (3 positions x 2 headings, mirrored: 9 plans), table-info on it,
