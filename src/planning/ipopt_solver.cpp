@@ -125,6 +125,7 @@ NlpSolution solveWithIpopt(const NlpProblem& problem, const Eigen::VectorXd& x0,
   app->Options()->SetIntegerValue("mumps_mem_percent", s.mumps_mem_percent);
   app->Options()->SetIntegerValue("limited_memory_max_history", s.limited_memory_max_history);
   app->Options()->SetIntegerValue("min_refinement_steps", s.min_refinement_steps);
+  app->Options()->SetStringValue("limited_memory_aug_solver", s.limited_memory_aug_solver);
   app->Options()->SetNumericValue("mu_init", s.mu_init);
   app->Options()->SetNumericValue("bound_push", s.bound_push);
   app->Options()->SetNumericValue("bound_frac", s.bound_frac);

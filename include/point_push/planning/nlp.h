@@ -42,6 +42,12 @@ struct IpoptSettings {
   /// Ipopt `limited_memory_max_history` (Ipopt: 6): each stored L-BFGS pair adds linear solves per
   /// iteration; with 2 the thesis cases converge in as many iterations, 25 % faster.
   int limited_memory_max_history = 2;
+  /// Ipopt `limited_memory_aug_solver`. Ipopt's "sherman-morrison" adds the L-BFGS low-rank
+  /// update by extra back-solves per iteration, and every MUMPS 5.5 solve call spends most of its
+  /// time in dmumps_compute_memory_save (callgrind: 35 % of a whole plan); "extended" puts the
+  /// update into the augmented system instead: one factorisation, one solve. Same iterates here,
+  /// 28 % faster (planner_bench, N = 6: 8.9 -> 6.5 ms).
+  std::string limited_memory_aug_solver = "extended";
   /// Ipopt `min_refinement_steps` (iterative refinement of every linear solve; 0 lets Ipopt skip it
   /// when the residual is already small).
   int min_refinement_steps = 0;
