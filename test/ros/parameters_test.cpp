@@ -1,12 +1,15 @@
 // rostest (test/ros/parameters.test): the planner's and the box tracker's start-up checks against
 // a real master. PlannerNodeParams / BoxTrackerNodeParams::validate() (ranges), readParameters()
 // (types, unknown names) on parameters this test sets, and the real planner_node and
-// box_tracker_node executables exiting 1 with a ROS_FATAL that names the parameter.
+// box_tracker_node, sim_node and controller_node executables exiting 1 with a ROS_FATAL that
+// names the parameter (or the file and its problem).
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sys/wait.h>
 
 #include <array>
+#include <fstream>
+#include <iterator>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -284,6 +287,64 @@ TEST(BoxTrackerNodeStartUp, UnknownParameterExitsOneNamingIt) {
   const NodeRun run = runNode(trackerNodeExecutable(), "__name:=typo_tracker _lenght:=0.3");
   EXPECT_EQ(run.status, 1) << run.output;
   EXPECT_NE(run.output.find("/typo_tracker/lenght"), std::string::npos) << run.output;
+}
+
+// --------------------------------------------------------------------------------------
+// The sim node and the controller node: their start-up refusals (the parameter, or the file and
+// its field, named; exit status 1; nothing advertised, so no robot moves)
+// --------------------------------------------------------------------------------------
+
+std::string nodeExecutable(const std::string& name) {  // beside the planner, as above
+  const std::string planner = PLANNER_NODE_EXECUTABLE;
+  return planner.substr(0, planner.rfind('/') + 1) + name;
+}
+
+std::string writeFile(const std::string& name, const std::string& text) {
+  const std::string path = "/tmp/point_push_parameters_test_" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+const std::string kWorldFile = std::string(POINT_PUSH_SOURCE_DIR) + "/config/world.yaml";
+const std::string kTableFile = std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table";
+
+TEST(SimNodeStartUp, BadParameterOrWorldFileExitsOneNamingIt) {
+  NodeRun run = runNode(nodeExecutable("sim_node"), "__name:=bad_rate_sim _body_file:=" + kBoxFile +
+                                                        " _world_file:=" + kWorldFile + " _rate_factor:=-1");
+  EXPECT_EQ(run.status, 1) << run.output;
+  EXPECT_NE(run.output.find("/bad_rate_sim/rate_factor"), std::string::npos) << run.output;
+  const std::string world = writeFile("world.yaml", "robot: {radius: -1}\n");
+  run = runNode(nodeExecutable("sim_node"),
+                "__name:=bad_world_sim _body_file:=" + kBoxFile + " _world_file:=" + world);
+  EXPECT_EQ(run.status, 1) << run.output;
+  EXPECT_NE(run.output.find("/bad_world_sim/world_file"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("robot.radius"), std::string::npos) << run.output;
+}
+
+TEST(ControllerNodeStartUp, BadParameterOrTableExitsOneNamingIt) {
+  const std::string base = " _body_file:=" + kBoxFile;
+  NodeRun run = runNode(nodeExecutable("controller_node"),
+                        "__name:=bad_timeout_controller" + base + " _table_file:=" + kTableFile + " _box_timeout:=-1");
+  EXPECT_EQ(run.status, 1) << run.output;
+  EXPECT_NE(run.output.find("box_timeout"), std::string::npos) << run.output;
+  // One digit changed in the middle of the table: the checksum refuses it.
+  std::ifstream in(kTableFile);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t i = text.find_first_of("123456789", text.size() / 2);
+  text[i] = text[i] == '1' ? '2' : '1';
+  run = runNode(nodeExecutable("controller_node"),
+                "__name:=bad_table_controller" + base + " _table_file:=" + writeFile("bad.table", text));
+  EXPECT_EQ(run.status, 1) << run.output;
+  EXPECT_NE(run.output.find("/bad_table_controller/table_file"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("checksum"), std::string::npos) << run.output;
+  // A table built for another body (the default table with a 3 kg box).
+  std::ifstream box_in(kBoxFile);
+  std::string box((std::istreambuf_iterator<char>(box_in)), std::istreambuf_iterator<char>());
+  box.replace(box.find("mass: 2.0"), 9, "mass: 3.0");
+  run = runNode(nodeExecutable("controller_node"), "__name:=other_body_controller _body_file:=" +
+                                                       writeFile("heavy.yaml", box) + " _table_file:=" + kTableFile);
+  EXPECT_EQ(run.status, 1) << run.output;
+  EXPECT_NE(run.output.find("body"), std::string::npos) << run.output;
 }
 
 }  // namespace
