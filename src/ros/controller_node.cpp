@@ -234,10 +234,9 @@ void ControllerNode::tick(const ros::TimerEvent&) {
   s.reason = (!have_robot && out.phase == PushPhase::STOPPED) ? tf_error : out.reason;
   s.command = cmd;
   status_pub_.publish(s);
-  static PushPhase last = PushPhase::IDLE;
-  if (out.phase != last) {
+  if (out.phase != logged_phase_) {
     ROS_INFO_STREAM("phase " << phaseName(out.phase) << (s.reason.empty() ? "" : ": " + s.reason));
-    last = out.phase;
+    logged_phase_ = out.phase;
   }
 
   // rviz: the goal footprint, the contact point and the pre-contact pose.
@@ -265,7 +264,8 @@ void ControllerNode::tick(const ros::TimerEvent&) {
 }
 
 bool ControllerNode::pushTo(PushTo::Request& request, PushTo::Response& response) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  // The goal's transform is looked up without waiting: the node spins one thread, so a service
+  // that waited for tf would delay the control tick's safety stops.
   const auto& g = request.goal;
   const Eigen::Vector3d raw(g.pose.position.x, g.pose.position.y, yawOf(g.pose.orientation));
   if (!raw.allFinite() || !std::isfinite(g.pose.orientation.w)) {
@@ -277,7 +277,7 @@ bool ControllerNode::pushTo(PushTo::Request& request, PushTo::Response& response
   const std::string frame = g.header.frame_id.empty() ? params_.fixed_frame : g.header.frame_id;
   if (frame != params_.fixed_frame) {
     try {
-      const auto t = tf_buffer_.lookupTransform(params_.fixed_frame, frame, g.header.stamp, ros::Duration(0.2));
+      const auto t = tf_buffer_.lookupTransform(params_.fixed_frame, frame, g.header.stamp);
       const double yaw = yawOf(t.transform.rotation), c = std::cos(yaw), s = std::sin(yaw);
       goal = {t.transform.translation.x + c * raw.x() - s * raw.y(), t.transform.translation.y + s * raw.x() + c * raw.y(),
               raw.z() + yaw};
@@ -287,6 +287,7 @@ bool ControllerNode::pushTo(PushTo::Request& request, PushTo::Response& response
       return true;
     }
   }
+  std::lock_guard<std::mutex> lock(mutex_);
   SupervisorInput in;
   std::string tf_error;
   if (!inputs(&in, &tf_error)) {

@@ -80,6 +80,7 @@ class ControllerNode {
   bool have_box_ = false, box_lost_ = false;
   Eigen::Vector3d box_ = Eigen::Vector3d::Zero();
   ros::Time box_stamp_;
+  PushPhase logged_phase_ = PushPhase::IDLE;  ///< the last phase logged (ROS_INFO on a change)
 };
 
 }  // namespace point_push
