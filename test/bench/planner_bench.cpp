@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "point_push/planning/push_planner.h"
+#include "point_push/planning/rolling_problem.h"
 
 using namespace point_push;
 
@@ -52,6 +53,20 @@ void BM_PlanNelderMead(benchmark::State& state) {
   report(state, p);
 }
 BENCHMARK(BM_PlanNelderMead)->Arg(6)->Unit(benchmark::kMillisecond)->Repetitions(3)->DisplayAggregatesOnly(true);
+
+// The curved-fence variant (Sec. 3.3.2, Fig. 3.9's case: 50 mm robot, N = 6), all five starts of
+// planRolling; one plan per repetition (seconds each).
+void BM_PlanRollingFence(benchmark::State& state) {
+  RollingPlanRequest q;
+  q.robot_radius = state.range(0) / 1000.0;
+  RollingPlanResult p;
+  for (auto _ : state) benchmark::DoNotOptimize(p = planRolling(box(), q));
+  state.counters["final_time_s"] = p.final_time;
+  state.counters["iterations"] = p.iterations;
+  state.counters["success"] = p.success ? 1 : 0;
+  state.counters["ms_per_iteration"] = p.iterations > 0 ? p.solve_ms / p.iterations : 0.0;
+}
+BENCHMARK(BM_PlanRollingFence)->Arg(50)->Arg(500)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 
