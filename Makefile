@@ -186,7 +186,7 @@ test: build
 # control) into $(BUILD)/<study>/.
 # --------------------------------------------------------------------------------------
 GUI       ?=
-DEMO_RATE ?= 3.0
+DEMO_RATE ?= 1.5
 DEMO_PORT ?= 11611
 
 demo: export ROS_HOME := $(BUILD)/ros

@@ -6,7 +6,7 @@
 #             thesis grid for config/box.yaml); set by the launch files
 # body_file: required, the body YAML the table was built for (checked against the table)
 
-rate: 20.0                  # [Hz] control ticks (a stale pose is noticed within one)
+rate: 40.0                  # [Hz] control ticks (a stale pose is noticed within one: 25 ms)
 fixed_frame: odom           # frame of box_pose, of goals (push_to transforms into it) and of the status
 base_frame: base_link       # the robot (tf2: fixed_frame -> base_frame)
 
@@ -25,8 +25,10 @@ max_linear_accel: 0.3       # [m/s^2] (the Kobuki velocity smoother's)
 max_angular_accel: 3.5      # [rad/s^2]
 
 # --- safety
-box_timeout: 0.2            # [s] a box pose older than this stops the robot: the zero cmd_vel follows
-                            # within 0.25 s (one 20 Hz tick later); poses come every 0.1 s (10 Hz scans)
+box_timeout: 0.25           # [s] a box pose older than this stops the robot: the zero cmd_vel follows
+                            # within 0.275 s (one 40 Hz tick later). Poses come every 0.1 s (10 Hz
+                            # scans); 0.25 rides out one scan the tracker could not place (0.2 s
+                            # gave false stops in the simulated system: a pose 0.23 s old)
 contact_loss_distance: 0.04 # [m] while pushing, the tip this far short of the face: contact lost, stop
 domain_margin: [0.1, 0.1, 0.2]  # [m, m, rad] the table's domain: its samples' bounding box grown by this
 

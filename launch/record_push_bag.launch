@@ -3,19 +3,19 @@
      goal (1.2, 0, 0):
        roslaunch point_push record_push_bag.launch                      # bags/sim_push.bag
        roslaunch point_push record_push_bag.launch disturbed:=true      # bags/sim_push_disturbed.bag
-     (disturbed: Fig. 4.8's temporary disturbance, the +y supports' friction 1.5 times from 9 s to
+     (disturbed: Fig. 4.8's temporary disturbance at its largest, the +y supports' friction doubled from 9 s to
      13 s, i.e. 2-6 s into the push). Topics: scan, tf, tf_static, ground_truth/box_pose, box_pose,
      box_state, cmd_vel, push_status. The recording ends when push_goal does. -->
 <launch>
   <arg name="disturbed" default="false"/>
   <arg name="bag" default="$(eval find('point_push') + '/bags/sim_push' + ('_disturbed' if str(arg('disturbed')).lower() == 'true' else '') + '.bag')"/>
-  <arg name="rate_factor" default="2.0"/>
+  <arg name="rate_factor" default="1.0"/>
 
   <include file="$(find point_push)/launch/sim.launch">
     <arg name="rate_factor" value="$(arg rate_factor)"/>
     <arg name="exit_when_done" value="true"/>
     <arg name="wait_for_subscribers" value="true"/>
-    <arg name="friction_disturbance" value="$(eval '[[0, 1.5, 9.0, 13.0], [1, 1.5, 9.0, 13.0]]' if str(arg('disturbed')).lower() == 'true' else '[]')"/>
+    <arg name="friction_disturbance" value="$(eval '[[0, 2.0, 9.0, 13.0], [1, 2.0, 9.0, 13.0]]' if str(arg('disturbed')).lower() == 'true' else '[]')"/>
   </include>
   <node pkg="rosbag" type="record" name="record" output="screen"
         args="-O $(arg bag) /scan /tf /tf_static /ground_truth/box_pose /box_pose /box_state /cmd_vel /push_status"/>

@@ -49,7 +49,7 @@ LoopResult runLoop(const Eigen::Vector3d& start, double level = 0.0) {
   bool started = false;
   double push_start = -1.0;
   const double dt = world.timestep();
-  const long scan_every = std::lround(1.0 / (config.laser.spec.rate * dt)), control_every = std::lround(0.05 / dt);
+  const long scan_every = std::lround(1.0 / (config.laser.spec.rate * dt)), control_every = std::lround(0.025 / dt);  // the controller node's 40 Hz
   for (long k = 1; k * dt < 120.0; ++k) {
     world.step();
     const double t = k * dt;
@@ -119,11 +119,15 @@ void expectDelivered(const LoopResult& r) {
 
 TEST(WholeLoop, ThesisStartSymmetricGoal) { expectDelivered(runLoop({-0.9, 0.3, 0.0})); }
 TEST(WholeLoop, ThesisStartTurned) { expectDelivered(runLoop({-0.9, -0.7, 0.5})); }
-// Fig. 4.8's disturbance at 50 % (friction 1.5 times on the +y side from 2 s to 6 s into the push).
-// At 100 % the box crosses the goal line 5.5 cm (from [-0.9, -0.7, 0.5]) and 7.2 cm / 0.105 rad
-// (from [-0.9, 0.3, 0]) off the goal: outside issue 7's tolerance (README, "Whole system").
-TEST(WholeLoop, TemporaryDisturbanceSymmetricGoal) { expectDelivered(runLoop({-0.9, 0.3, 0.0}, 0.5)); }
-TEST(WholeLoop, TemporaryDisturbanceTurned) { expectDelivered(runLoop({-0.9, -0.7, 0.5}, 0.5)); }
+// Thesis Fig. 4.8's temporary disturbance (the friction of the two supports on the box's +y side
+// raised for 4 s from 2 s into the push), from the start the thesis studies it from,
+// [-0.9, -0.7, 0.5], at 50, 75 and 100 %; and at 50 % from the other start. At 100 % from
+// [-0.9, 0.3, 0] (not a thesis case) the box crosses the goal line 10 cm off: not delivered
+// (README, "What it achieves").
+TEST(WholeLoop, TemporaryDisturbanceTurned50) { expectDelivered(runLoop({-0.9, -0.7, 0.5}, 0.5)); }
+TEST(WholeLoop, TemporaryDisturbanceTurned75) { expectDelivered(runLoop({-0.9, -0.7, 0.5}, 0.75)); }
+TEST(WholeLoop, TemporaryDisturbanceTurned100) { expectDelivered(runLoop({-0.9, -0.7, 0.5}, 1.0)); }
+TEST(WholeLoop, TemporaryDisturbanceSymmetricGoal50) { expectDelivered(runLoop({-0.9, 0.3, 0.0}, 0.5)); }
 
 }  // namespace
 }  // namespace point_push

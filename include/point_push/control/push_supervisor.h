@@ -35,11 +35,11 @@ struct SupervisorParams {
   /// the change of relative heading along the face, so the point-contact model holds.
   PushControllerParams push;
   double pusher_radius = 0.01;  ///< [m] the tip's radius
-  /// [s] a box pose older than this stops the robot. The tracker publishes a pose for every scan
-  /// while tracking (a predicted one when nothing matched), every 0.1 s at 10 Hz; 0.2 s with a
-  /// 20 Hz control tick gives the base its zero command within 0.25 s of the last pose (issue 7:
-  /// within 0.3 s, with margin for the timer's and the transport's few milliseconds).
-  double box_timeout = 0.2;
+  /// [s] a box pose older than this stops the robot. The tracker publishes a pose per 10 Hz scan
+  /// while tracking; 0.25 rides out one scan it could not place (0.2 gave false stops in the
+  /// simulated system under load: a pose 0.23 s old). With the controller's 40 Hz tick the base
+  /// gets its zero command within 0.275 s of the last pose (issue 7: within 0.3 s).
+  double box_timeout = 0.25;
   /// [m] during the push, a bumper this much short of the face (the contact is lost) stops it.
   double contact_loss_distance = 0.04;
   double approach_standoff = 0.12;   ///< [m] the pre-contact pose: bumper this far behind the contact

@@ -1,6 +1,6 @@
 // The controller node (DESIGN.md, "Interfaces"): pushes the tracked box to a goal with the
 // feedback table (thesis ch. 4) through the core's PushSupervisor (control/push_supervisor.h):
-// approach, contact, push, stop. Timer-driven (~rate, 20 Hz). Reads the box pose from the
+// approach, contact, push, stop. Timer-driven (~rate, 40 Hz). Reads the box pose from the
 // tracker (`box_pose`, `box_state`) and the robot pose through tf2 (~fixed_frame -> ~base_frame);
 // publishes `cmd_vel` (geometry_msgs/Twist; zero whenever it is not moving, never NaN, never
 // over the limits), `push_status` (point_push/PushStatus) and `~markers`. Services: `push_to`
@@ -34,7 +34,7 @@ namespace point_push {
 struct ControllerNodeParams {
   std::string table_file;  ///< ~table_file: the feedback table (point_push build-table); required
   std::string body_file;   ///< ~body_file: the body YAML the table was built for; required
-  double rate = 20.0;      ///< ~rate [Hz] control ticks
+  double rate = 40.0;      ///< ~rate [Hz] control ticks
   std::string fixed_frame = "odom";     ///< ~fixed_frame: of the box poses and goals
   std::string base_frame = "base_link"; ///< ~base_frame: the robot
   SupervisorParams supervisor;          ///< the rest (see config/controller.yaml)
