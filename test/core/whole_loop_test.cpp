@@ -25,6 +25,7 @@ struct LoopResult {
   Eigen::Vector3d error = Eigen::Vector3d::Zero();  ///< true box pose minus goal (theta wrapped)
   double push_time = 0.0;                           ///< [s] from the first push command
   double max_tracking_error = 0.0;                  ///< [m] tracked vs true box centre
+  int bumper_contacts = 0;                          ///< steps with the robot's body touching the box
 };
 
 // `start` relative to the goal (the goal frame is the world's, turned by nothing); a temporary
@@ -52,6 +53,7 @@ LoopResult runLoop(const Eigen::Vector3d& start, double level = 0.0) {
   const long scan_every = std::lround(1.0 / (config.laser.spec.rate * dt)), control_every = std::lround(0.025 / dt);  // the controller node's 40 Hz
   for (long k = 1; k * dt < 120.0; ++k) {
     world.step();
+    r.bumper_contacts += world.bumperTouchesBox();
     const double t = k * dt;
     if (push_start >= 0.0 && level > 0.0) {
       const bool on = t - push_start >= 2.0 && t - push_start < 6.0;
@@ -81,6 +83,7 @@ LoopResult runLoop(const Eigen::Vector3d& start, double level = 0.0) {
       }
       const SupervisorOutput out = supervisor.update(in);
       if (out.phase == PushPhase::PUSH && push_start < 0.0) push_start = t;
+      // WHOLE_LOOP_TRACE=1: a line every 0.5 s (debugging aid; nothing is asserted on it).
       if (std::getenv("WHOLE_LOOP_TRACE") && k % (10 * control_every) == 0) {
         const Eigen::Vector3d b = world.boxPose(), rb = world.robotPose();
         const Eigen::Vector2d touch = supervisor.bumperPoint(rb, b) - b.head<2>();
@@ -113,6 +116,7 @@ LoopResult runLoop(const Eigen::Vector3d& start, double level = 0.0) {
 // errors come on top).
 void expectDelivered(const LoopResult& r) {
   EXPECT_EQ(r.phase, PushPhase::DONE) << r.reason;
+  EXPECT_EQ(r.bumper_contacts, 0) << "the robot's body touched the box: only the pushing tip may";
   EXPECT_LE(r.error.head<2>().norm(), 0.05);
   EXPECT_LE(std::abs(r.error.z()), 0.1);
 }
