@@ -1,9 +1,10 @@
 #include "point_push/sim/pin_push_harness.h"
 
+#include "mujoco_model.h"
+
 #include <mujoco/mujoco.h>
 
 #include <cmath>
-#include <cstring>
 #include <sstream>
 
 namespace point_push {
@@ -51,15 +52,7 @@ PinPushHarness::PinPushHarness(const Body& body, const PinHarnessParams& params)
     << " 0' contype='0' conaffinity='0' mass='0'/></body></worldbody></mujoco>";
   impl_->xml = x.str();
 
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  if (mj_makeEmptyFileVFS(vfs.get(), "pin_push.xml", static_cast<int>(impl_->xml.size())) != 0)
-    throw SimError("pin harness: cannot build MuJoCo's virtual file");
-  std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), "pin_push.xml")], impl_->xml.data(), impl_->xml.size());
-  char error[1000] = "";
-  impl_->model = mj_loadXML("pin_push.xml", vfs.get(), error, sizeof error);
-  mj_deleteVFS(vfs.get());
-  if (!impl_->model) throw SimError(std::string("pin harness: MuJoCo refused the model: ") + error);
+  impl_->model = mujoco_model::load(impl_->xml, "pin harness");
   impl_->box = mj_name2id(impl_->model, mjOBJ_BODY, "box");
 }
 
@@ -83,7 +76,7 @@ double PinPushHarness::steadyOmega(double v, double phi, double duration, double
   long n = 0;
   for (double t = 0; t < duration; t += dt) {
     const mjtNum* q = d->qpos + 3;  // free joint quaternion (w, x, y, z)
-    const double th = std::atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] * q[2] + q[3] * q[3]));
+    const double th = mujoco_model::yaw(q);
     const double ct = std::cos(th), st = std::sin(th);
     const double rx = ct * xc - st * yc, ry = st * xc + ct * yc;  // contact relative to the centre
     mjtNum vel[6];  // (angular, linear) at the body's origin, world frame

@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <sstream>
 
+#include "mujoco_model.h"
 #include "point_push/util/yaml_fields.h"
 
 namespace point_push {
@@ -20,10 +20,6 @@ std::string bad(const std::string& field, const std::string& what, double got) {
   std::ostringstream s;
   s << field << ": " << what << " (got " << got << ")";
   return s.str();
-}
-
-double yawOfQuaternion(const mjtNum* q) {  // (w, x, y, z)
-  return std::atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] * q[2] + q[3] * q[3]));
 }
 
 double clampAbs(double x, double limit) { return std::max(-limit, std::min(limit, x)); }
@@ -268,15 +264,7 @@ World::World(const Body& body, const WorldConfig& config) {
     << " 0 0' contype='2' conaffinity='2' group='0' mass='0'/></body></worldbody></mujoco>";
   impl_->xml = x.str();
 
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  if (mj_makeEmptyFileVFS(vfs.get(), "world.xml", static_cast<int>(impl_->xml.size())) != 0)
-    throw SimError("world: cannot build MuJoCo's virtual file");
-  std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), "world.xml")], impl_->xml.data(), impl_->xml.size());
-  char error[1000] = "";
-  impl_->m = mj_loadXML("world.xml", vfs.get(), error, sizeof error);
-  mj_deleteVFS(vfs.get());
-  if (!impl_->m) throw SimError(std::string("world: MuJoCo refused the model: ") + error);
+  impl_->m = mujoco_model::load(impl_->xml, "world");
   mjModel* m = impl_->m;
   impl_->d = mj_makeData(m);
   impl_->robot_body = mj_name2id(m, mjOBJ_BODY, "robot");
@@ -399,7 +387,7 @@ Eigen::Vector2d World::robotVelocity() const {
 Eigen::Vector3d World::boxPose() const {
   const Impl& s = *impl_;
   const mjtNum* q = s.d->qpos + s.box_q;
-  return {q[0], q[1], yawOfQuaternion(q + 3)};
+  return {q[0], q[1], mujoco_model::yaw(q + 3)};
 }
 
 Eigen::Vector3d World::boxVelocity() const {
