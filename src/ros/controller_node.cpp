@@ -24,9 +24,6 @@ std::string got(double value) {
   return s.str();
 }
 
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
-}
 
 uint8_t phaseCode(PushPhase p) {
   switch (p) {
@@ -162,7 +159,7 @@ void ControllerNode::boxPoseCallback(const geometry_msgs::PoseWithCovarianceStam
                                                         << params_.fixed_frame << "': ignored");
     return;
   }
-  const Eigen::Vector3d pose(msg.pose.pose.position.x, msg.pose.pose.position.y, yawOf(msg.pose.pose.orientation));
+  const Eigen::Vector3d pose(msg.pose.pose.position.x, msg.pose.pose.position.y, quaternionToYaw(msg.pose.pose.orientation));
   if (!pose.allFinite()) {
     ROS_WARN_THROTTLE(1.0, "box_pose: not finite, ignored");
     return;
@@ -185,7 +182,7 @@ bool ControllerNode::inputs(SupervisorInput* in, std::string* error) {
   in->box_lost = box_lost_;
   try {
     const auto t = tf_buffer_.lookupTransform(params_.fixed_frame, params_.base_frame, ros::Time(0));
-    in->robot = {t.transform.translation.x, t.transform.translation.y, yawOf(t.transform.rotation)};
+    in->robot = {t.transform.translation.x, t.transform.translation.y, quaternionToYaw(t.transform.rotation)};
     // A robot pose older than the box timeout is as bad as a stale box pose.
     if (in->time - t.header.stamp.toSec() > params_.supervisor.box_timeout) {
       *error = "robot pose (tf " + params_.fixed_frame + " -> " + params_.base_frame + ") is stale";
@@ -267,7 +264,7 @@ bool ControllerNode::pushTo(PushTo::Request& request, PushTo::Response& response
   // The goal's transform is looked up without waiting: the node spins one thread, so a service
   // that waited for tf would delay the control tick's safety stops.
   const auto& g = request.goal;
-  const Eigen::Vector3d raw(g.pose.position.x, g.pose.position.y, yawOf(g.pose.orientation));
+  const Eigen::Vector3d raw(g.pose.position.x, g.pose.position.y, quaternionToYaw(g.pose.orientation));
   if (!raw.allFinite() || !std::isfinite(g.pose.orientation.w)) {
     response.success = false;
     response.message = "goal: not finite";
@@ -278,7 +275,7 @@ bool ControllerNode::pushTo(PushTo::Request& request, PushTo::Response& response
   if (frame != params_.fixed_frame) {
     try {
       const auto t = tf_buffer_.lookupTransform(params_.fixed_frame, frame, g.header.stamp);
-      const double yaw = yawOf(t.transform.rotation), c = std::cos(yaw), s = std::sin(yaw);
+      const double yaw = quaternionToYaw(t.transform.rotation), c = std::cos(yaw), s = std::sin(yaw);
       goal = {t.transform.translation.x + c * raw.x() - s * raw.y(), t.transform.translation.y + s * raw.x() + c * raw.y(),
               raw.z() + yaw};
     } catch (const tf2::TransformException& e) {

@@ -16,6 +16,10 @@ geometry_msgs::Pose2D toPose2D(const Eigen::Vector3d& pose) {
   return msg;
 }
 
+double quaternionToYaw(const geometry_msgs::Quaternion& q) {
+  return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
+}
+
 geometry_msgs::Quaternion yawToQuaternion(double theta) {
   geometry_msgs::Quaternion q;
   q.x = 0.0;

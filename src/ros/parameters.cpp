@@ -95,6 +95,24 @@ std::string readDoubles(const XmlRpc::XmlRpcValue& all, const std::string& name,
   return "";
 }
 
+std::string readDoubleRows(const XmlRpc::XmlRpcValue& all, const std::string& name, int width,
+                           const std::string& shape, std::vector<std::vector<double>>* rows) {
+  if (!has(all, name)) return "";
+  const XmlRpc::XmlRpcValue list = member(all, name);
+  if (list.getType() != XmlRpc::XmlRpcValue::TypeArray) return name + ": must be a list of " + shape;
+  std::vector<std::vector<double>> out;
+  for (int i = 0; i < list.size(); ++i) {
+    XmlRpc::XmlRpcValue row;
+    row.begin();  // a struct holding the row, for readDoubles
+    row["row"] = XmlRpc::XmlRpcValue(list)[i];
+    std::vector<double> v;
+    if (!readDoubles(row, "row", &v, width).empty()) return name + "[" + std::to_string(i) + "]: must be " + shape;
+    out.push_back(v);
+  }
+  *rows = out;
+  return "";
+}
+
 std::string firstError(std::initializer_list<std::string> errors) {
   for (const std::string& e : errors) {
     if (!e.empty()) return e;

@@ -18,9 +18,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
-}
 
 std::string number(double v) {
   if (!std::isfinite(v)) return "null";
@@ -87,12 +84,12 @@ int PushGoalNode::run() {
   });
   ros::Subscriber b = nh_.subscribe<geometry_msgs::PoseStamped>(
       "ground_truth/box_pose", 10, [&](const geometry_msgs::PoseStamped::ConstPtr& m) {
-        truth = {m->pose.position.x, m->pose.position.y, yawOf(m->pose.orientation)};
+        truth = {m->pose.position.x, m->pose.position.y, quaternionToYaw(m->pose.orientation)};
         have_truth = true;
       });
   ros::Subscriber c = nh_.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
       "box_pose", 10, [&](const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
-        tracked = {m->pose.pose.position.x, m->pose.pose.position.y, yawOf(m->pose.pose.orientation)};
+        tracked = {m->pose.pose.position.x, m->pose.pose.position.y, quaternionToYaw(m->pose.pose.orientation)};
         have_tracked = true;
       });
   tf2_ros::Buffer buffer;
@@ -136,7 +133,7 @@ int PushGoalNode::run() {
       Eigen::Vector3d robot = Eigen::Vector3d::Constant(NAN);
       try {
         const auto t = buffer.lookupTransform(params_.frame_id, params_.base_frame, ros::Time(0));
-        robot = {t.transform.translation.x, t.transform.translation.y, yawOf(t.transform.rotation)};
+        robot = {t.transform.translation.x, t.transform.translation.y, quaternionToYaw(t.transform.rotation)};
       } catch (const tf2::TransformException&) {
       }
       samples.push_back({(now - start).toSec(), robot, truth, tracked});

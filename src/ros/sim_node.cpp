@@ -74,11 +74,10 @@ std::string SimNodeParams::validate() const {
 
 std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) {
   const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
-  std::vector<double> script;
   std::string error = firstError(
       {checkKnown(all, {"world_file", "body_file", "rate_factor", "odom_rate", "clock_rate", "cmd_vel_timeout",
-                        "duration", "wait_for_subscribers", "script", "friction_disturbance", "robot_start", "box_start", "odom_frame", "base_frame",
-                        "laser_frame"}),
+                        "duration", "wait_for_subscribers", "script", "friction_disturbance", "robot_start", "box_start",
+                        "odom_frame", "base_frame", "laser_frame"}),
        readString(all, "world_file", &p->world_file), readString(all, "body_file", &p->body_file),
        readDouble(all, "rate_factor", &p->rate_factor), readDouble(all, "odom_rate", &p->odom_rate),
        readDouble(all, "clock_rate", &p->clock_rate), readDouble(all, "cmd_vel_timeout", &p->cmd_vel_timeout),
@@ -92,35 +91,17 @@ std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) 
     if (const std::string e = readDoubles(all, name, &v, 3); !e.empty()) return e;
     if (!v.empty()) *field = Eigen::Vector3d(v[0], v[1], v[2]);
   }
+  std::vector<std::vector<double>> disturbances, script;
+  error = firstError({readDoubleRows(all, "friction_disturbance", 4, "[support, scale, t_start, t_end]", &disturbances),
+                      readDoubleRows(all, "script", 3, "[duration, v, omega]", &script)});
+  if (!error.empty()) return error;
   if (all.hasMember("friction_disturbance")) {
-    XmlRpc::XmlRpcValue copy = all;
-    XmlRpc::XmlRpcValue list = copy["friction_disturbance"];
-    if (list.getType() != XmlRpc::XmlRpcValue::TypeArray)
-      return "friction_disturbance: must be a list of [support, scale, t_start, t_end]";
-    for (int i = 0; i < list.size(); ++i) {
-      XmlRpc::XmlRpcValue item;
-      item.begin();
-      item["d"] = list[i];
-      std::vector<double> v;
-      if (!readDoubles(item, "d", &v, 4).empty())
-        return "friction_disturbance[" + std::to_string(i) + "]: must be [support, scale, t_start, t_end]";
-      p->disturbances.emplace_back(v[0], v[1], v[2], v[3]);
-    }
+    p->disturbances.clear();
+    for (const auto& d : disturbances) p->disturbances.emplace_back(d[0], d[1], d[2], d[3]);
   }
   if (all.hasMember("script")) {
-    XmlRpc::XmlRpcValue copy = all;  // operator[] is non-const in XmlRpc++
-    XmlRpc::XmlRpcValue list = copy["script"];
-    if (list.getType() != XmlRpc::XmlRpcValue::TypeArray) return "script: must be a list of [duration, v, omega]";
     p->script.clear();
-    for (int i = 0; i < list.size(); ++i) {
-      XmlRpc::XmlRpcValue item;
-      item.begin();
-      item["step"] = list[i];
-      std::vector<double> v;
-      if (const std::string e = readDoubles(item, "step", &v, 3); !e.empty())
-        return "script[" + std::to_string(i) + "]: must be [duration, v, omega]";
-      p->script.emplace_back(v[0], v[1], v[2]);
-    }
+    for (const auto& d : script) p->script.emplace_back(d[0], d[1], d[2]);
   }
   return p->validate();
 }

@@ -25,6 +25,8 @@ geometry_msgs::Pose2D toPose2D(const Eigen::Vector3d& pose);
 
 /// Rotation by `theta` [rad] about z (a planar heading as a 3-D orientation).
 geometry_msgs::Quaternion yawToQuaternion(double theta);
+/// The heading [rad] of an orientation: its rotation about z (roll and pitch ignored).
+double quaternionToYaw(const geometry_msgs::Quaternion& q);
 
 /// The planner's query from a service request: a zero speed, segments or max_angle takes the
 /// value of `defaults` (the node's parameters); everything else is passed on unchanged, so the

@@ -34,6 +34,11 @@ std::string readString(const XmlRpc::XmlRpcValue& all, const std::string& name,
 std::string readDoubles(const XmlRpc::XmlRpcValue& all, const std::string& name,
                         std::vector<double>* value, int size = 0);
 
+/// A list of rows of exactly `width` numbers each (e.g. [[1, 2, 3], [4, 5, 6]]); `shape` describes
+/// a row for the messages: "<name>: must be a list of <shape>", "<name>[i]: must be <shape>".
+std::string readDoubleRows(const XmlRpc::XmlRpcValue& all, const std::string& name, int width,
+                           const std::string& shape, std::vector<std::vector<double>>* rows);
+
 /// The first non-empty message of `errors`, or "".
 std::string firstError(std::initializer_list<std::string> errors);
 
