@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "mujoco_model.h"
 #include "point_push/util/yaml_fields.h"
@@ -23,6 +26,21 @@ std::string bad(const std::string& field, const std::string& what, double got) {
 }
 
 double clampAbs(double x, double limit) { return std::max(-limit, std::min(limit, x)); }
+
+// One mapping section of the world file: its numeric fields, read as "<section>.<name>".
+using NumberFields = std::vector<std::pair<std::string, double*>>;
+
+// Refuses keys that are neither `numbers` nor `others`.
+void rejectUnknown(const YAML::Node& n, const std::string& section, const NumberFields& numbers,
+                   std::set<std::string> others) {
+  for (const auto& field : numbers) others.insert(field.first);
+  yamlRejectUnknown(n, others, section + ".");
+}
+
+// Reads each number present; absent ones keep their values.
+void readNumbers(const YAML::Node& n, const std::string& section, const NumberFields& numbers) {
+  for (const auto& [name, value] : numbers) *value = yamlNumber(n[name], section + "." + name, *value);
+}
 
 Eigen::Vector3d pose3(const YAML::Node& n, const std::string& field) {
   const Eigen::VectorXd v = yamlNumbers(n, field, 3);
@@ -83,35 +101,39 @@ WorldConfig WorldConfig::fromYamlString(const std::string& text, const std::stri
     c.seed = static_cast<std::uint64_t>(std::max(0, yamlInt(root["seed"], "seed", static_cast<int>(c.seed))));
     if (const YAML::Node r = root["robot"]) {
       if (!r.IsMap()) throw FieldError("robot: must be a mapping");
-      yamlRejectUnknown(r,
-                        {"start", "radius", "mass", "contact_friction", "max_linear", "max_angular",
-                         "max_linear_accel", "max_angular_accel", "max_force", "max_lateral_force", "max_torque",
-                         "servo_time_constant", "pusher_x", "pusher_radius"},
-                        "robot.");
-      if (r["start"]) c.robot_start = pose3(r["start"], "robot.start");
       RobotSpec& s = c.robot;
-      s.radius = yamlNumber(r["radius"], "robot.radius", s.radius);
-      s.mass = yamlNumber(r["mass"], "robot.mass", s.mass);
-      s.contact_friction = yamlNumber(r["contact_friction"], "robot.contact_friction", s.contact_friction);
-      s.max_linear = yamlNumber(r["max_linear"], "robot.max_linear", s.max_linear);
-      s.max_angular = yamlNumber(r["max_angular"], "robot.max_angular", s.max_angular);
-      s.max_linear_accel = yamlNumber(r["max_linear_accel"], "robot.max_linear_accel", s.max_linear_accel);
-      s.max_angular_accel = yamlNumber(r["max_angular_accel"], "robot.max_angular_accel", s.max_angular_accel);
-      s.max_force = yamlNumber(r["max_force"], "robot.max_force", s.max_force);
-      s.max_lateral_force = yamlNumber(r["max_lateral_force"], "robot.max_lateral_force", s.max_lateral_force);
-      s.max_torque = yamlNumber(r["max_torque"], "robot.max_torque", s.max_torque);
-      s.servo_time_constant =
-          yamlNumber(r["servo_time_constant"], "robot.servo_time_constant", s.servo_time_constant);
-      s.pusher_x = yamlNumber(r["pusher_x"], "robot.pusher_x", s.pusher_x);
-      s.pusher_radius = yamlNumber(r["pusher_radius"], "robot.pusher_radius", s.pusher_radius);
+      const NumberFields numbers{{"radius", &s.radius},
+                                 {"mass", &s.mass},
+                                 {"contact_friction", &s.contact_friction},
+                                 {"max_linear", &s.max_linear},
+                                 {"max_angular", &s.max_angular},
+                                 {"max_linear_accel", &s.max_linear_accel},
+                                 {"max_angular_accel", &s.max_angular_accel},
+                                 {"max_force", &s.max_force},
+                                 {"max_lateral_force", &s.max_lateral_force},
+                                 {"max_torque", &s.max_torque},
+                                 {"servo_time_constant", &s.servo_time_constant},
+                                 {"pusher_x", &s.pusher_x},
+                                 {"pusher_radius", &s.pusher_radius}};
+      rejectUnknown(r, "robot", numbers, {"start"});
+      if (r["start"]) c.robot_start = pose3(r["start"], "robot.start");
+      readNumbers(r, "robot", numbers);
     }
     if (const YAML::Node l = root["laser"]) {
       if (!l.IsMap()) throw FieldError("laser: must be a mapping");
-      yamlRejectUnknown(l,
-                        {"model", "mount", "beams", "fov", "rate", "range_min", "range_max", "noise_sigma",
-                         "noise_sigma_per_m", "bias_sigma", "quantization", "dropout_probability",
-                         "mixed_pixel_jump", "mixed_pixel_probability"},
-                        "laser.");
+      LaserSpec& s = c.laser.spec;  // the preset's values, then overridden field by field
+      const NumberFields numbers{{"fov", &s.fov},
+                                 {"rate", &s.rate},
+                                 {"range_min", &s.range_min},
+                                 {"range_max", &s.range_max},
+                                 {"noise_sigma", &s.noise_sigma},
+                                 {"noise_sigma_per_m", &s.noise_sigma_per_m},
+                                 {"bias_sigma", &s.bias_sigma},
+                                 {"quantization", &s.quantization},
+                                 {"dropout_probability", &s.dropout_probability},
+                                 {"mixed_pixel_jump", &s.mixed_pixel_jump},
+                                 {"mixed_pixel_probability", &s.mixed_pixel_probability}};
+      rejectUnknown(l, "laser", numbers, {"model", "mount", "beams"});
       try {
         c.laser.spec = LaserSpec::preset(yamlString(l["model"], "laser.model", "urg-04lx"));
       } catch (const std::invalid_argument& e) {
@@ -122,30 +144,18 @@ WorldConfig WorldConfig::fromYamlString(const std::string& text, const std::stri
         c.laser.position = m.head<3>();
         c.laser.yaw = m(3);
       }
-      LaserSpec& s = c.laser.spec;
+      readNumbers(l, "laser", numbers);
       s.beams = yamlInt(l["beams"], "laser.beams", s.beams);
-      s.fov = yamlNumber(l["fov"], "laser.fov", s.fov);
-      s.rate = yamlNumber(l["rate"], "laser.rate", s.rate);
-      s.range_min = yamlNumber(l["range_min"], "laser.range_min", s.range_min);
-      s.range_max = yamlNumber(l["range_max"], "laser.range_max", s.range_max);
-      s.noise_sigma = yamlNumber(l["noise_sigma"], "laser.noise_sigma", s.noise_sigma);
-      s.noise_sigma_per_m = yamlNumber(l["noise_sigma_per_m"], "laser.noise_sigma_per_m", s.noise_sigma_per_m);
-      s.bias_sigma = yamlNumber(l["bias_sigma"], "laser.bias_sigma", s.bias_sigma);
-      s.quantization = yamlNumber(l["quantization"], "laser.quantization", s.quantization);
-      s.dropout_probability =
-          yamlNumber(l["dropout_probability"], "laser.dropout_probability", s.dropout_probability);
-      s.mixed_pixel_jump = yamlNumber(l["mixed_pixel_jump"], "laser.mixed_pixel_jump", s.mixed_pixel_jump);
-      s.mixed_pixel_probability =
-          yamlNumber(l["mixed_pixel_probability"], "laser.mixed_pixel_probability", s.mixed_pixel_probability);
     }
     if (const YAML::Node b = root["box"]) {
       if (!b.IsMap()) throw FieldError("box: must be a mapping");
-      yamlRejectUnknown(b, {"start", "height", "com_height", "support_radius", "wall_friction"}, "box.");
+      const NumberFields numbers{{"height", &c.box_height},
+                                 {"com_height", &c.com_height},
+                                 {"support_radius", &c.support_radius},
+                                 {"wall_friction", &c.wall_friction}};
+      rejectUnknown(b, "box", numbers, {"start"});
       if (b["start"]) c.box_start = pose3(b["start"], "box.start");
-      c.box_height = yamlNumber(b["height"], "box.height", c.box_height);
-      c.com_height = yamlNumber(b["com_height"], "box.com_height", c.com_height);
-      c.support_radius = yamlNumber(b["support_radius"], "box.support_radius", c.support_radius);
-      c.wall_friction = yamlNumber(b["wall_friction"], "box.wall_friction", c.wall_friction);
+      readNumbers(b, "box", numbers);
     }
     if (const YAML::Node w = root["walls"]) {
       if (!w.IsSequence()) throw FieldError("walls: must be a list of {center, size, yaw, height}");

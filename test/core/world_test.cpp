@@ -32,6 +32,17 @@ TEST(WorldConfig, TheShippedFileIsValidAndEveryFieldIsChecked) {
   EXPECT_EQ(c.validate(), "");
   EXPECT_EQ(c.laser.spec.model, "urg-04lx");
   EXPECT_FALSE(c.walls.empty());
+  // The file's values reach the config (robot, laser over its preset, box).
+  const WorldConfig with = WorldConfig::fromYamlString(
+      "robot: {pusher_x: 0.25, max_torque: 6}\nlaser: {model: utm-30lx, noise_sigma: 0.004, beams: 541}\n"
+      "box: {com_height: 0.02, start: [1, 2, 0.5]}\n");
+  EXPECT_EQ(with.robot.pusher_x, 0.25);
+  EXPECT_EQ(with.robot.max_torque, 6.0);
+  EXPECT_EQ(with.laser.spec.rate, 40.0);  // the preset's
+  EXPECT_EQ(with.laser.spec.noise_sigma, 0.004);
+  EXPECT_EQ(with.laser.spec.beams, 541);
+  EXPECT_EQ(with.com_height, 0.02);
+  EXPECT_EQ(with.box_start, Eigen::Vector3d(1, 2, 0.5));
 }
 
 TEST(WorldConfig, BadInputNamesTheField) {
