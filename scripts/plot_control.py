@@ -55,8 +55,14 @@ def sweep(d, name, key, xlabel, title, md):
         return
     data = distances(read(path), key)
     fig, axes = plt.subplots(1, len(data), figsize=(5.5 * len(data), 4.0), squeeze=False)
-    md.append("\n## %s\n\n| start | %s | feedback: mean distance [m] (reached) | open loop: mean distance [m] (reached) |\n"
-              "|---|---|---|---|\n" % (title, xlabel))
+    # A "replanned" column (Ipopt re-solved from every measured pose) where the study has one.
+    replanned = any("replanned" in modes for modes in data.values())
+    informed = any("informed-plan" in modes for modes in data.values())
+    md.append("\n## %s\n\n| start | %s | feedback: mean distance [m] (reached) | open loop: mean distance [m] (reached) |%s\n"
+              "|---|---|---|---|%s\n" % (title, xlabel,
+              (" replanned every 0.25 s: mean distance [m] (reached) |" if replanned else "")
+              + (" open loop knowing the disturbance: distance [m] (reached) |" if informed else ""),
+              ("---|" if replanned else "") + ("---|" if informed else "")))
     for ax, (start, modes) in zip(axes[0], data.items()):
         for mode, pts in modes.items():
             ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=mode)
@@ -66,9 +72,15 @@ def sweep(d, name, key, xlabel, title, md):
         ax.set_title(start, fontsize=9)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
-        fb, ol = modes.get("feedback", []), modes.get("open-loop", [])
-        for a, b in zip(fb, ol):
-            md.append("| %s | %g | %.3f (%d/%d) | %.3f (%d/%d) |\n" % (start, a[0], a[1], a[2], a[3], b[1], b[2], b[3]))
+        fb, ol, rp = modes.get("feedback", []), modes.get("open-loop", []), modes.get("replanned", [])
+        inf = modes.get("informed-plan", [])
+        for i, (a, b) in enumerate(zip(fb, ol)):
+            row = "| %s | %g | %.3f (%d/%d) | %.3f (%d/%d) |" % (start, a[0], a[1], a[2], a[3], b[1], b[2], b[3])
+            if replanned:
+                row += " %.3f (%d/%d) |" % (rp[i][1], rp[i][2], rp[i][3]) if i < len(rp) else " |"
+            if informed:
+                row += " %.3f (%d/%d) |" % (inf[i][1], inf[i][2], inf[i][3]) if i < len(inf) else " |"
+            md.append(row + "\n")
     fig.suptitle(title, fontsize=10)
     save(fig, d, name)
 

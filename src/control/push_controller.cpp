@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <optional>
 
 #include "point_push/mechanics/integrators.h"
@@ -85,6 +87,45 @@ PushLaw openLoopLaw(const std::vector<double>& angles, double final_time, const 
     d.at_goal = rel.head<2>().norm() <= p.goal_position_tolerance && std::abs(rel(2)) <= p.goal_angle_tolerance;
     d.inside_table = true;
     d.phi = angles[std::min(angles.size() - 1, static_cast<size_t>(t / (final_time / angles.size())))];
+    return d;
+  };
+}
+
+PushLaw replanningLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
+                      int segments, double replan_period) {
+  if (segments < 1 || !(replan_period > 0.0)) throw BodyError("replanning law: needs segments >= 1 and a period > 0");
+  // State shared by the copies of the law (std::function copies it): the last solve's time and plan.
+  struct Memory {
+    double solved_at = -std::numeric_limits<double>::infinity();
+    double phi = 0.0;
+    std::vector<double> warm;
+  };
+  auto memory = std::make_shared<Memory>();
+  return [&planner, p, goal, segments, replan_period, memory](double t, const Eigen::Vector3d& pose) {
+    PushDecision d;
+    const Eigen::Vector3d rel = poseInGoalFrame(pose, goal);
+    d.at_goal = rel.head<2>().norm() <= p.goal_position_tolerance && std::abs(rel(2)) <= p.goal_angle_tolerance;
+    d.inside_table = true;
+    if (t - memory->solved_at >= replan_period - 1e-9) {
+      PlanRequest r;
+      r.start = pose;
+      r.goal = goal;
+      r.speed = p.speed;
+      r.segments = segments;
+      r.max_angle = p.max_angle;
+      PlannerOptions o = planner.options();
+      o.warm_start = memory->warm;
+      const PlanResult plan = PushPlanner(planner.body(), o).plan(r);
+      memory->solved_at = t;
+      memory->phi = plan.angles.empty() ? 0.0 : plan.angles.front();
+      // Warm start: the same plan, t seconds later (the angles unchanged, the final time shortened).
+      memory->warm.clear();
+      if (plan.success) {
+        memory->warm = plan.angles;
+        memory->warm.push_back(std::max(plan.final_time - replan_period, 0.5 * plan.final_time));
+      }
+    }
+    d.phi = std::clamp(memory->phi, -p.max_angle, p.max_angle);
     return d;
   };
 }

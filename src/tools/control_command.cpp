@@ -47,6 +47,7 @@ const char* kPushHelp =
     "usage: point_push push --table T.table --body B.yaml --start X,Y,THETA --out traj.csv\n"
     "                       [--goal X,Y,THETA] [--speed V] [--max-time T] [--open-loop]\n"
     "                       [--support-friction-scale I:F[@T0-T1],...] [--control-period DT]\n"
+    "                       [--replan DT]\n"
     "\n"
     "Pushes the box on the model with the feedback law phi = u(pose relative to the goal) read from\n"
     "the table (thesis Sec. 4.2), or with --open-loop the optimal plan from the start, and prints\n"
@@ -58,7 +59,10 @@ const char* kPushHelp =
     "  --goal X,Y,THETA        default 0,0,0\n"
     "  --speed V               default: the table's\n"
     "  --max-time T            give up after T s (default 120)\n"
-    "  --control-period DT     [s] between decisions of the law (default 0.05)\n";
+    "  --control-period DT     [s] between decisions of the law (default 0.05)\n"
+    "  --replan DT             instead of the table, solve the time-optimal problem again from the\n"
+    "                          box's pose every DT s with Ipopt and hold the first angle (a\n"
+    "                          comparison beyond the thesis: the optimizer's own feedback)\n";
 
 std::vector<FrictionDisturbance> parseDisturbances(const std::string& text) {
   std::vector<FrictionDisturbance> out;
@@ -160,7 +164,7 @@ int runTableInfo(const std::vector<std::string>& args) {
 int runPush(const std::vector<std::string>& args) {
   const Options o(args, {{"table", true}, {"body", true}, {"start", true}, {"goal", true}, {"speed", true},
                          {"max-time", true}, {"open-loop", false}, {"support-friction-scale", true},
-                         {"control-period", true}, {"out", true}, {"help", false}});
+                         {"control-period", true}, {"replan", true}, {"out", true}, {"help", false}});
   if (o.has("help")) {
     std::cout << kPushHelp;
     return 0;
@@ -190,7 +194,15 @@ int runPush(const std::vector<std::string>& args) {
   PushLaw law;
   FeedbackTable::Cursor cursor;
   PlanResult plan;
-  if (o.has("open-loop")) {
+  PlannerOptions replan_options;
+  replan_options.max_final_time = 30.0;  // as the table's plans: no loops around the goal
+  const PushPlanner replanner(body, replan_options);
+  if (o.has("open-loop") && o.has("replan")) throw UsageError("--open-loop and --replan exclude each other");
+  if (o.has("replan")) {
+    const double every = *o.optionalNumber("replan");
+    requirePositive("replan", every);
+    law = replanningLaw(replanner, p, goal, table.info().segments, every);
+  } else if (o.has("open-loop")) {
     PlanRequest r;
     r.start = *start;
     r.goal = goal;
@@ -211,7 +223,7 @@ int runPush(const std::vector<std::string>& args) {
   std::cout << "{\"reached\": " << (run.reached ? "true" : "false") << ", \"final_error\": [" << jsonNumber(run.final_error(0))
             << ", " << jsonNumber(run.final_error(1)) << ", " << jsonNumber(run.final_error(2)) << "], \"time\": " << jsonNumber(run.time)
             << ", \"path_length\": " << jsonNumber(run.path_length) << ", \"left_table\": " << run.left_table
-            << ", \"mode\": " << jsonString(o.has("open-loop") ? "open-loop" : "feedback") << "}\n";
+            << ", \"mode\": " << jsonString(o.has("open-loop") ? "open-loop" : o.has("replan") ? "replanned" : "feedback") << "}\n";
   return 0;
 }
 

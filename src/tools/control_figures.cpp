@@ -4,6 +4,7 @@
 // temporary (Figs. 4.8-4.11) and a sustained (Figs. 4.12-4.15) disturbance on one side.
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -11,6 +12,7 @@
 #include "commands.h"
 #include "point_push/control/push_controller.h"
 #include "point_push/control/table_builder.h"
+#include "point_push/planning/nelder_mead.h"
 #include "point_push/planning/push_planner.h"
 
 namespace point_push {
@@ -33,6 +35,47 @@ std::string errorRow(const ClosedLoopRun& r) {
   return std::string(r.reached ? "1" : "0") + ',' + csvNumber(r.final_error(0), 6) + ',' +
          csvNumber(r.final_error(1), 6) + ',' + csvNumber(r.final_error(2), 6) + ',' +
          csvNumber(r.final_error.head<2>().norm(), 6) + ',' + std::to_string(r.left_table);
+}
+
+// A bound from the other side, beyond the thesis: the best open-loop plan found *knowing* the
+// disturbance (what no feedback on the nominal model can know). Nelder-Mead (3 restarts, 3000
+// evaluations each) over 12 pushing angles and the final time (<= 30 s, as the table's plans),
+// minimising the weighted terminal error (heading weighted by the contact's lever arm, 0.15 m/rad)
+// of the run under the disturbance, from the nominal optimal plan. A local search: a miss it
+// reports is the best it found, not a proof that none exists.
+ClosedLoopRun informedPlan(const Body& box, const Eigen::Vector3d& start, const PushControllerParams& p,
+                           const std::vector<FrictionDisturbance>& d) {
+  constexpr int kSegments = 12;
+  PlanRequest r;
+  r.start = start;
+  r.segments = kSegments;
+  r.speed = p.speed;
+  r.max_angle = p.max_angle;
+  const PlanResult nominal = PushPlanner(box).plan(r);
+  Eigen::VectorXd z(kSegments + 1);
+  for (int k = 0; k < kSegments; ++k) z(k) = nominal.angles.empty() ? 0.0 : nominal.angles[k];
+  z(kSegments) = nominal.success ? nominal.final_time : 15.0;
+  PushControllerParams exact = p;  // no stop at the goal tolerance: the error at t_f is the cost
+  exact.goal_position_tolerance = exact.goal_angle_tolerance = 1e-12;
+  auto cost = [&](const Eigen::VectorXd& x) {
+    const std::vector<double> a(x.data(), x.data() + kSegments);
+    const ClosedLoopRun run = runClosedLoop(box, start, Eigen::Vector3d::Zero(), exact, d,
+                                            openLoopLaw(a, x(kSegments), exact, Eigen::Vector3d::Zero()), x(kSegments));
+    if (run.trajectory.empty()) return std::numeric_limits<double>::infinity();
+    const auto& q = run.trajectory.back();
+    return Eigen::Vector3d(q(1), q(2), 0.15 * std::remainder(q(3), 2 * M_PI)).norm();
+  };
+  Eigen::VectorXd lo(kSegments + 1), hi(kSegments + 1);
+  lo.head(kSegments).setConstant(-p.max_angle);
+  hi.head(kSegments).setConstant(p.max_angle);
+  lo(kSegments) = 1.0;
+  hi(kSegments) = 30.0;
+  NelderMeadOptions o;
+  o.max_evaluations = 3000;
+  for (int restart = 0; restart < 3; ++restart) z = nelderMead(cost, z, o, &lo, &hi).x;
+  const std::vector<double> a(z.data(), z.data() + kSegments);
+  return runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, openLoopLaw(a, z(kSegments), p, Eigen::Vector3d::Zero()),
+                       z(kSegments) + 5.0);
 }
 
 }  // namespace
@@ -66,6 +109,9 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
   std::vector<Study> studies = {{"A [-0.9, 0.3, 0]", {-0.9, 0.3, 0.0}, {}},
                                 {"B [-0.9, -0.7, 0.5]", {-0.9, -0.7, 0.5}, {}}};
   const PushPlanner planner(box);
+  PlannerOptions replan_options;
+  replan_options.max_final_time = 30.0;  // as the table's plans: no loops around the goal
+  const PushPlanner replanner(box, replan_options);
   for (auto& s : studies) {
     PlanRequest r;
     r.start = s.start;
@@ -144,8 +190,16 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
         const ClosedLoopRun ol = runClosedLoop(
             box, s.start, Eigen::Vector3d::Zero(), p, d,
             openLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
+        // Beyond the thesis: the optimizer itself as the feedback (replanned every 0.25 s), to
+        // separate what the table's interpolation loses from what no pose feedback can recover.
+        const ClosedLoopRun rp = runClosedLoop(
+            box, s.start, Eigen::Vector3d::Zero(), p, d,
+            replanningLaw(replanner, p, Eigen::Vector3d::Zero(), table.info().segments, 0.25), max_time);
         f.stream() << '"' << s.start_label << "\"," << level << ",feedback," << errorRow(fb) << '\n';
         f.stream() << '"' << s.start_label << "\"," << level << ",open-loop," << errorRow(ol) << '\n';
+        f.stream() << '"' << s.start_label << "\"," << level << ",replanned," << errorRow(rp) << '\n';
+        f.stream() << '"' << s.start_label << "\"," << level << ",informed-plan," << errorRow(informedPlan(box, s.start, p, d))
+                   << '\n';
       }
     }
     f.commit();

@@ -116,3 +116,25 @@ TEST(PushController, ClosedLoopRunnerStopsAndDisturbs) {
   EXPECT_THROW(runClosedLoop(box, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), p, {{7, 2.0}}, straight, 1),
                BodyError);
 }
+
+// The optimizer as the feedback (replanningLaw): from the thesis's start [-0.9, 0.3, 0] it delivers
+// the box undisturbed, and under a temporary disturbance the table law misses (25 % on the +y side,
+// 2-6 s: `reproduce control` shows the table law 6.7 cm off) it re-solves its way to the goal —
+// within the law's stopping tolerances, 2 cm and 0.05 rad, which `reached` checks.
+TEST(PushController, ReplanningLawDeliversUnderATemporaryDisturbance) {
+  const Body box = Body::thesisBox();
+  PushControllerParams p;
+  PlannerOptions o;
+  o.max_final_time = 30.0;
+  const PushPlanner planner(box, o);
+  const Eigen::Vector3d start(-0.9, 0.3, 0.0);
+  const ClosedLoopRun calm = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
+                                           replanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.25), 60);
+  EXPECT_TRUE(calm.reached) << calm.final_error.transpose();
+  const ClosedLoopRun disturbed =
+      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {{0, 1.25, 2.0, 6.0}, {1, 1.25, 2.0, 6.0}},
+                    replanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.25), 60);
+  EXPECT_TRUE(disturbed.reached) << disturbed.final_error.transpose();
+  EXPECT_THROW(replanningLaw(planner, p, Eigen::Vector3d::Zero(), 0, 0.25), BodyError);
+  EXPECT_THROW(replanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.0), BodyError);
+}

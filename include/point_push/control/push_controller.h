@@ -12,6 +12,7 @@
 
 #include "point_push/control/feedback_table.h"
 #include "point_push/mechanics/body.h"
+#include "point_push/planning/push_planner.h"
 
 namespace point_push {
 
@@ -74,6 +75,16 @@ using PushLaw = std::function<PushDecision(double, const Eigen::Vector3d&)>;
 /// one after t_f, whatever the pose; it stops at the goal like the feedback law.
 PushLaw openLoopLaw(const std::vector<double>& angles, double final_time, const PushControllerParams& p,
                     const Eigen::Vector3d& goal);
+
+/// Online re-optimisation as a law — a comparison beyond the thesis, not its method: every
+/// `replan_period` [s] the time-optimal problem (Sec. 3.2) is solved again from the measured pose
+/// to the goal (the planner's deterministic starts, the previous plan as warm start), and the
+/// first segment's angle is held until the next solve; when the goal has become unreachable the
+/// closest-approach plan's first angle is used. It answers what the table's interpolation costs:
+/// the optimizer's own answer from every pose the disturbed box reaches. The object is assumed at
+/// rest in rotation (omega = 0) at every replan, as in the table's pose-only law.
+PushLaw replanningLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
+                      int segments, double replan_period);
 
 /// A support-friction disturbance: support `support` has its mu scaled by `scale` from t_start
 /// to t_end [s] (t_end = infinity: sustained).
