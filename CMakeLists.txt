@@ -51,6 +51,9 @@ find_package(benchmark REQUIRED)
 # (INTERFACE_COMPILE_OPTIONS).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# LAPACK (Debian liblapack-dev, already Ipopt's dependency): the dense KKT solver's Bunch-Kaufman
+# factorisation (src/planning/dense_kkt_solver.cpp, dsytf2/dsytrs).
+find_package(LAPACK REQUIRED)
 # CGAL 5.5 (Debian libcgal-dev), header-only: the feedback table's Delaunay triangulation
 # (src/control/feedback_table.cpp). CGAL::CGAL brings GMP and MPFR (the exact fallback of the
 # Exact_predicates_inexact_constructions_kernel's filtered predicates) and -frounding-math.
@@ -109,7 +112,7 @@ target_include_directories(point_push_core PUBLIC
 target_link_libraries(point_push_core PUBLIC ${POINT_PUSH_YAML_TARGET} Eigen3::Eigen)
 # PRIVATE: Ipopt is the planner's implementation detail (no Ipopt type in a public header),
 # so neither its include path nor -DHAVE_CSTDDEF reaches the core's users.
-target_link_libraries(point_push_core PRIVATE PkgConfig::IPOPT)
+target_link_libraries(point_push_core PRIVATE PkgConfig::IPOPT LAPACK::LAPACK)
 # PRIVATE likewise: CGAL is the feedback table's implementation detail (pimpl, no CGAL type in
 # a public header; checked below), so -frounding-math stays on the core's own sources.
 target_link_libraries(point_push_core PRIVATE CGAL::CGAL)
@@ -225,6 +228,11 @@ if(CATKIN_ENABLE_TESTING)
       POINT_PUSH_CLI="$<TARGET_FILE:point_push>")
     add_dependencies(${_name} point_push)
   endforeach()
+
+  # The dense KKT solver's test calls its MA27 routines, declared in a private header of the core.
+  if(TARGET dense_kkt_solver_test)
+    target_include_directories(dense_kkt_solver_test PRIVATE ${PROJECT_SOURCE_DIR}/src/planning)
+  endif()
 
   # The box tracker's test replays a real bag (/work/shared/data/bags) through the rosbag C++
   # API, without a master: only this test target sees rosbag and sensor_msgs (the core does not).

@@ -1,9 +1,14 @@
-// The one place that includes Ipopt: a TNLP that forwards to an NlpProblem, adding no behaviour.
+// The one place that includes Ipopt: a TNLP that forwards to an NlpProblem, adding no behaviour,
+// and the registration of our dense KKT solver behind Ipopt's MA27 hook.
+#include <HSLLoader.h>
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
 
 #include <cstring>
+#include <mutex>
+#include <type_traits>
 
+#include "dense_kkt_solver.h"
 #include "point_push/planning/nlp.h"
 
 namespace point_push {
@@ -108,6 +113,25 @@ const char* statusText(Ipopt::ApplicationReturnStatus s) {
   }
 }
 
+// Ipopt 3.11's MA27 interface (Ma27TSolverInterface) calls ma27id_ ... ma27cd_, which Debian's
+// libipopt (built without HSL) forwards to the function pointers that LSL_setMA27 sets; once they
+// are set, AlgorithmBuilder's LSL_isMA27available() holds and it never tries to load libhsl.so.
+// The pointers are process-wide, so set once.
+static_assert(std::is_same<ipfint, int>::value, "dense_kkt's MA27 routines take int for Fortran INTEGER");
+void registerDenseKktSolver() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    LSL_setMA27(&dense_kkt::ma27ad, &dense_kkt::ma27bd, &dense_kkt::ma27cd, &dense_kkt::ma27id);
+  });
+}
+
+// An upper bound on the order of Ipopt's augmented system: x, a slack per inequality, a
+// multiplier per constraint, and for L-BFGS with limited_memory_aug_solver "extended" the low-rank
+// update's 2 x history columns (LowRankSSAugSystemSolver, BFGS).
+int kktOrderBound(const NlpProblem& p, const IpoptSettings& s) {
+  return p.numVariables() + 2 * p.numConstraints() + 2 * s.limited_memory_max_history;
+}
+
 }  // namespace
 
 NlpSolution solveWithIpopt(const NlpProblem& problem, const Eigen::VectorXd& x0, const IpoptSettings& s) {
@@ -116,6 +140,17 @@ NlpSolution solveWithIpopt(const NlpProblem& problem, const Eigen::VectorXd& x0,
   // One application per thread, reused: creating one registers Ipopt's several hundred options,
   // which costs about as much as a whole small solve. Every option we use is set again below.
   thread_local Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  if (s.linear_solver != "dense" && s.linear_solver != "mumps") {
+    out.status = "unknown linear_solver \"" + s.linear_solver + "\" (dense or mumps)";
+    return out;
+  }
+  const bool dense = s.linear_solver == "dense" && kktOrderBound(problem, s) <= dense_kkt::kMaxOrder;
+  if (dense) registerDenseKktSolver();
+  app->Options()->SetStringValue("linear_solver", dense ? "ma27" : "mumps");
+  // No scaling of the KKT system, MUMPS's default. With ma27 Ipopt uses the registered default,
+  // which is HSL's MC19 in an Ipopt built with HSL (then loaded from libhsl.so, absent here);
+  // Debian's is "none" already, set anyway so that the dense solver never depends on it.
+  app->Options()->SetStringValue("linear_system_scaling", "none");
   app->Options()->SetNumericValue("tol", s.tol);
   app->Options()->SetNumericValue("constr_viol_tol", s.constr_viol_tol);
   app->Options()->SetIntegerValue("max_iter", s.max_iter);

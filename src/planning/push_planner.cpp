@@ -141,6 +141,8 @@ PushPlanner::PushPlanner(const Body& body, const PlannerOptions& options) : body
       options.max_iterations < 1 || !(options.max_final_time >= 0.0))
     throw BodyError(
         "planner options: rk4_step, tolerances and max_iterations must be > 0, max_final_time >= 0");
+  if (options.linear_solver != "dense" && options.linear_solver != "mumps")
+    throw BodyError("planner options: linear_solver must be dense or mumps, not \"" + options.linear_solver + "\"");
 }
 
 namespace {
@@ -214,6 +216,7 @@ PlanResult PushPlanner::plan(const PlanRequest& r) const {
         const TimeOptimalPushProblem problem(shooting, t_lo, t_hi);
         IpoptSettings settings;
         settings.max_iter = options_.max_iterations;
+        settings.linear_solver = options_.linear_solver;
         std::optional<Eigen::VectorXd> best;
         Eigen::VectorXd closest = setup.starts.front();
         double closest_error = weightedError(shooting.terminalError(closest));

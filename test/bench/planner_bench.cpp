@@ -2,7 +2,8 @@
 // |phi| <= 0.45, contact at the face centre. Ipopt (exact sensitivities, L-BFGS) against the
 // thesis's own method, Nelder-Mead on an exact penalty, on the same model in the same run. The
 // counters report each method's final time [s] and iterations, so "faster at an equal or shorter
-// final time" can be read off one table.
+// final time" can be read off one table. Ipopt with our dense KKT solver (the default) and with
+// MUMPS side by side.
 #include <benchmark/benchmark.h>
 
 #include "point_push/planning/push_planner.h"
@@ -35,15 +36,16 @@ void report(benchmark::State& state, const PlanResult& p) {
 void BM_PlanIpopt(benchmark::State& state) {
   PlannerOptions o;
   o.multi_start = state.range(1) != 0;
+  o.linear_solver = state.range(2) == 0 ? "dense" : "mumps";
   const PushPlanner planner(box(), o);
   const PlanRequest r = thesisCase(static_cast<int>(state.range(0)));
   PlanResult p;
   for (auto _ : state) benchmark::DoNotOptimize(p = planner.plan(r));
   report(state, p);
 }
-// (segments, multi-start)
-BENCHMARK(BM_PlanIpopt)->Args({6, 0})->Args({6, 1})->Args({18, 0})->Unit(benchmark::kMillisecond)
-    ->Repetitions(5)->DisplayAggregatesOnly(true);
+// (segments, multi-start, Ipopt's linear solver: 0 our dense KKT solver, the default; 1 MUMPS)
+BENCHMARK(BM_PlanIpopt)->Args({6, 0, 0})->Args({6, 1, 0})->Args({18, 0, 0})->Args({6, 0, 1})->Args({18, 0, 1})
+    ->Unit(benchmark::kMillisecond)->Repetitions(5)->DisplayAggregatesOnly(true);
 
 void BM_PlanNelderMead(benchmark::State& state) {
   const PushPlanner planner(box());

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "point_push/mechanics/body.h"
+#include "point_push/planning/nlp.h"
 
 namespace point_push {
 
@@ -37,6 +38,8 @@ struct PlannerOptions {
   double position_tolerance = 1e-4;  ///< [m] terminal position error accepted as reached
   double angle_tolerance = 1e-4;     ///< [rad] terminal heading error accepted as reached
   int max_iterations = 300;        ///< per Ipopt solve
+  /// Ipopt's KKT solver, "dense" or "mumps": IpoptSettings::linear_solver, whose default this is.
+  std::string linear_solver = IpoptSettings().linear_solver;
   /// The deterministic starts are: the warm start (if any), a quasi-static Dubins guess at 80 % of
   /// the turning limit, a tighter and a gentler one, and pushing straight. By default the first is solved and the
   /// others only if it does not reach the goal; with multi_start all are tried (stopping once two
