@@ -11,13 +11,34 @@ PushShooting::PushShooting(const PointContactModel& model, const PlanRequest& re
   if (n_ < 1 || m_ < 1) throw std::invalid_argument("PushShooting: segments and steps must be >= 1");
 }
 
+namespace {
+
+// The sensitivities carried through a segment's RK4 steps: d(state) / d(theta, omega at the
+// segment's start, phi_k, t_f through this segment's steps). The state Jacobian A of
+// PointContactModel::derivative (Eq. 2.17) has no x or y column (nothing depends on the
+// position), so d(state) / d(x, y at the segment's start) stays (e_x, e_y) and is not carried.
+using Sens = Eigen::Matrix4d;
+
+// A M for that A: x_dot and y_dot depend on theta and omega only, theta_dot = omega, omega_dot on
+// omega only, so A's nonzeros are A(0..1, 2..3), A(2, 3) = 1 and A(3, 3): 6 rows of M scaled and
+// added instead of a dense 4 x 4 product. The Jacobian test against finite differences checks
+// the structure too.
+Sens timesStateJacobian(const Eigen::Matrix4d& A, const Sens& M) {
+  Sens r;
+  r.row(0) = A(0, 2) * M.row(2) + A(0, 3) * M.row(3);
+  r.row(1) = A(1, 2) * M.row(2) + A(1, 3) * M.row(3);
+  r.row(2) = A(2, 3) * M.row(3);
+  r.row(3) = A(3, 3) * M.row(3);
+  return r;
+}
+
+}  // namespace
+
 void PushShooting::simulate(const Eigen::VectorXd& z, bool with_jac, std::vector<Eigen::Vector4d>* path) const {
   const double v = req_.speed, tf = z(n_);
   const double h = tf / (n_ * m_), dh = 1.0 / (n_ * m_);  // dh = d h / d t_f
   PushState s(req_.start(0), req_.start(1), req_.start(2), 0.0);
-  // Sensitivities per segment, chained at the end: within segment k, M = d(state)/d(state at the
-  // segment's start, phi_k, t_f through this segment's steps) — a fixed 4 x 6, whatever N is.
-  using Sens = Eigen::Matrix<double, 4, 6>;
+  // Sensitivities per segment (Sens above), chained at the end: a fixed 4 x 4, whatever N is.
   std::vector<Eigen::Matrix4d> transition(with_jac ? n_ : 0);
   std::vector<Eigen::Vector4d> by_phi(with_jac ? n_ : 0), by_time(with_jac ? n_ : 0);
   Eigen::Matrix4d A;
@@ -27,7 +48,7 @@ void PushShooting::simulate(const Eigen::VectorXd& z, bool with_jac, std::vector
   for (int k = 0; k < n_; ++k) {
     const double phi = z(k);
     Sens M = Sens::Zero();
-    M.leftCols<4>().setIdentity();
+    M(2, 0) = M(3, 1) = 1.0;
     for (int j = 0; j < m_; ++j) {
       if (!with_jac) {
         const PushState k1 = model_.derivative(s, v, phi);
@@ -37,37 +58,38 @@ void PushShooting::simulate(const Eigen::VectorXd& z, bool with_jac, std::vector
         s += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
       } else {
         // Forward sensitivity of one RK4 step: every stage differentiated; phi enters through b
-        // (column 4), t_f through h (column 5).
+        // (column 2), t_f through h (column 3).
         const PushState k1 = model_.derivative(s, v, phi, A, b);
-        Sens d1 = A * M;
-        d1.col(4) += b;
+        Sens d1 = timesStateJacobian(A, M);
+        d1.col(2) += b;
         Sens Mi = M + 0.5 * h * d1;
-        Mi.col(5) += 0.5 * dh * k1;
+        Mi.col(3) += 0.5 * dh * k1;
         const PushState k2 = model_.derivative(PushState(s + 0.5 * h * k1), v, phi, A, b);
-        Sens d2 = A * Mi;
-        d2.col(4) += b;
+        Sens d2 = timesStateJacobian(A, Mi);
+        d2.col(2) += b;
         Mi = M + 0.5 * h * d2;
-        Mi.col(5) += 0.5 * dh * k2;
+        Mi.col(3) += 0.5 * dh * k2;
         const PushState k3 = model_.derivative(PushState(s + 0.5 * h * k2), v, phi, A, b);
-        Sens d3 = A * Mi;
-        d3.col(4) += b;
+        Sens d3 = timesStateJacobian(A, Mi);
+        d3.col(2) += b;
         Mi = M + h * d3;
-        Mi.col(5) += dh * k3;
+        Mi.col(3) += dh * k3;
         const PushState k4 = model_.derivative(PushState(s + h * k3), v, phi, A, b);
-        Sens d4 = A * Mi;
-        d4.col(4) += b;
+        Sens d4 = timesStateJacobian(A, Mi);
+        d4.col(2) += b;
         const PushState incr = k1 + 2.0 * k2 + 2.0 * k3 + k4;
         M += (h / 6.0) * (d1 + 2.0 * d2 + 2.0 * d3 + d4);
-        M.col(5) += (dh / 6.0) * incr;
+        M.col(3) += (dh / 6.0) * incr;
         s += (h / 6.0) * incr;
       }
       t += h;
       if (path) path->push_back(Eigen::Vector4d(t, s(0), s(1), s(2)));
     }
     if (with_jac) {
-      transition[k] = M.leftCols<4>();
-      by_phi[k] = M.col(4);
-      by_time[k] = M.col(5);
+      transition[k].setIdentity();
+      transition[k].rightCols<2>() = M.leftCols<2>();
+      by_phi[k] = M.col(2);
+      by_time[k] = M.col(3);
     }
   }
   state_ = s;
