@@ -30,6 +30,8 @@ DEB_PACKAGES += libtf2-ros-dev
 # the feedback table's Delaunay triangulation (CGAL 5.5, header-only; it depends on libgmp-dev
 # and libmpfr-dev, which it needs), the simulated world (MuJoCo 2.2)
 DEB_PACKAGES += libyaml-cpp-dev libeigen3-dev coinor-libipopt-dev libcgal-dev libmujoco-dev
+# LAPACK (the planner's dense KKT solver: Bunch-Kaufman LDL^T for Ipopt's small systems)
+DEB_PACKAGES += liblapack-dev
 # unit tests and micro-benchmarks
 DEB_PACKAGES += libgtest-dev libbenchmark-dev
 # the viewer (make demo GUI=1, the launch files' rviz:=true)

@@ -23,6 +23,8 @@
        Linked privately into the core, so not a build_export_depend. -->
   <build_depend>coinor-libipopt-dev</build_depend>
   <exec_depend>coinor-libipopt-dev</exec_depend>
+  <!-- LAPACK for the planner's dense KKT solver (rosdep key `lapack`), linked privately. -->
+  <depend>lapack</depend>
   <!-- the feedback table's Delaunay triangulation: CGAL (rosdep key libcgal-dev; header-only,
        brings GMP and MPFR). Private to the core (pimpl), so not a build_export_depend; the
        core links GMP and MPFR, hence the exec_depend. -->
