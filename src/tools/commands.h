@@ -17,8 +17,9 @@ void writeFenceFigures(const std::string& dir);
 int runStableMap(const std::vector<std::string>& args);
 int runPlan(const std::vector<std::string>& args);
 /// `reproduce control`: the closed-loop studies of ch. 4 into dir (control_figures.cpp); builds the
-/// default table unless table_file names one.
-int reproduceControl(const std::string& dir, const std::string& table_file, bool plots);
+/// default table unless table_file names one; `comparisons`: also the replanned and informed-plan
+/// runs in the disturbance studies.
+int reproduceControl(const std::string& dir, const std::string& table_file, bool comparisons, bool plots);
 int runBuildTable(const std::vector<std::string>& args);
 int runTableInfo(const std::vector<std::string>& args);
 int runPush(const std::vector<std::string>& args);

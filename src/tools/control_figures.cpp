@@ -80,7 +80,7 @@ ClosedLoopRun informedPlan(const Body& box, const Eigen::Vector3d& start, const 
 
 }  // namespace
 
-int reproduceControl(const std::string& dir, const std::string& table_file, bool plots) {
+int reproduceControl(const std::string& dir, const std::string& table_file, bool comparisons, bool plots) {
   const Body box = Body::thesisBox();
   PushControllerParams p;
   FeedbackTable table = [&] {
@@ -192,11 +192,12 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
             openLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
         // Beyond the thesis: the optimizer itself as the feedback (replanned every 0.25 s), to
         // separate what the table's interpolation loses from what no pose feedback can recover.
+        f.stream() << '"' << s.start_label << "\"," << level << ",feedback," << errorRow(fb) << '\n';
+        f.stream() << '"' << s.start_label << "\"," << level << ",open-loop," << errorRow(ol) << '\n';
+        if (!comparisons) continue;
         const ClosedLoopRun rp = runClosedLoop(
             box, s.start, Eigen::Vector3d::Zero(), p, d,
             replanningLaw(replanner, p, Eigen::Vector3d::Zero(), table.info().segments, 0.25), max_time);
-        f.stream() << '"' << s.start_label << "\"," << level << ",feedback," << errorRow(fb) << '\n';
-        f.stream() << '"' << s.start_label << "\"," << level << ",open-loop," << errorRow(ol) << '\n';
         f.stream() << '"' << s.start_label << "\"," << level << ",replanned," << errorRow(rp) << '\n';
         f.stream() << '"' << s.start_label << "\"," << level << ",informed-plan," << errorRow(informedPlan(box, s.start, p, d))
                    << '\n';

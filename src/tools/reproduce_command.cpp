@@ -26,7 +26,7 @@ const char* kReproduceHelp =
     "usage: point_push reproduce case-study-1 --out DIR [--no-plots]\n"
     "       point_push reproduce curved-fence --out DIR [--no-plots]\n"
     "       point_push reproduce planning --out DIR [--no-plots]\n"
-    "       point_push reproduce control --out DIR [--table T.table] [--no-plots]\n"
+    "       point_push reproduce control --out DIR [--table T.table] [--table-law-only] [--no-plots]\n"
     "\n"
     "Recomputes the thesis's case study 1 (Sec. 2.4, Figs. 2.19-2.26) with the corrected dynamic\n"
     "model: steady angular velocity against pushing speed, dynamic and quasi-static, for the default\n"
@@ -49,7 +49,10 @@ const char* kReproduceHelp =
     "control runs the feedback law (a table built on the thesis's grid, or --table) against the\n"
     "open-loop optimal plan from [-0.9, 0.3, 0] and [-0.9, -0.7, 0.5]: undisturbed (Figs. 4.1-4.4),\n"
     "Gaussian support friction (Figs. 4.5-4.7), a temporary (2-6 s) and a sustained disturbance of\n"
-    "the two supports on one side (Figs. 4.8-4.15); final errors as CSV, PNG, control_errors.md.\n";
+    "the two supports on one side (Figs. 4.8-4.15); final errors as CSV, PNG, control_errors.md.\n"
+    "Beside them in the disturbance studies (beyond the thesis): Ipopt re-solving from every pose\n"
+    "4 times a second, and the best open-loop plan found knowing the disturbance. These take a few\n"
+    "minutes; --table-law-only leaves them out.\n";
 
 constexpr double kPhi = 0.5;                   // [rad] pushing angle of the whole study
 constexpr double kTransientSpeed = 0.5;        // [m/s] where inertia visibly shapes the transient
@@ -137,7 +140,7 @@ bool runPlotScript(const std::string& script, const std::string& dir) {
 }
 
 int runReproduce(const std::vector<std::string>& args) {
-  const Options o(args, {{"out", true}, {"no-plots", false}, {"table", true}, {"help", false}});
+  const Options o(args, {{"out", true}, {"no-plots", false}, {"table", true}, {"table-law-only", false}, {"help", false}});
   if (o.has("help")) {
     std::cout << kReproduceHelp;
     return 0;
@@ -146,11 +149,14 @@ int runReproduce(const std::vector<std::string>& args) {
   if (study != "case-study-1" && study != "curved-fence" && study != "planning" && study != "control")
     throw UsageError("expected the study to reproduce: case-study-1, curved-fence, planning or control (see --help)");
   if (o.has("table") && study != "control") throw UsageError("--table goes with `reproduce control` only");
+  if (o.has("table-law-only") && study != "control")
+    throw UsageError("--table-law-only goes with `reproduce control` only");
   const std::string dir = o.text("out");
   makeDirectory(dir);
   if (study == "curved-fence") return reproduceCurvedFence(dir, !o.has("no-plots"));
   if (study == "planning") return reproducePlanning(dir, !o.has("no-plots"));
-  if (study == "control") return reproduceControl(dir, o.optionalText("table").value_or(""), !o.has("no-plots"));
+  if (study == "control") return reproduceControl(dir, o.optionalText("table").value_or(""), !o.has("table-law-only"),
+                                                         !o.has("no-plots"));
   const Body base = Body::thesisBox();  // Table 2.2
 
   std::vector<std::pair<std::string, std::function<void()>>> steps;

@@ -240,8 +240,9 @@ TEST(Cli, FeedbackTableRoundTrip) {
   const CliRun push = run("push --table " + table + " --body " + kBox + " --start -1,0,0 --out " + temp("push.csv"));
   ASSERT_EQ(push.code, 0) << push.err;
   EXPECT_NE(push.out.find("\"reached\": true"), std::string::npos) << push.out;
-  // The closed-loop studies run with this table (data only; the plots are `make demo`'s).
-  const CliRun studies = run("reproduce control --no-plots --table " + table + " --out " + temp("ctl"));
+  // The closed-loop studies run with this table (data only; the plots are `make figures`'). Without
+  // the replanned and informed-plan comparisons, which take minutes (replanningLaw has its own test).
+  const CliRun studies = run("reproduce control --no-plots --table-law-only --table " + table + " --out " + temp("ctl"));
   ASSERT_EQ(studies.code, 0) << studies.err;
   for (const char* f : {"fig4_1_4", "fig4_5_7", "fig4_8_11", "fig4_12_15"})
     EXPECT_TRUE(fs::exists(temp("ctl") + "/" + f + ".csv")) << f;
@@ -259,6 +260,12 @@ TEST(Cli, FeedbackTableRoundTrip) {
                       temp("p4.csv"),
                   "support 9", temp("p4.csv"));
   expectUserError("build-table --body " + kBox + " --positions 0 --out " + temp("x.table"), "positions", temp("x.table"));
+  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --open-loop --replan 0.25 --out " +
+                      temp("p5.csv"),
+                  "exclude", temp("p5.csv"));
+  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --replan 0 --out " + temp("p6.csv"),
+                  "replan", temp("p6.csv"));
+  expectUserError("reproduce planning --table-law-only --out " + temp("pl"), "table-law-only");
 }
 
 // track: the tracker on a real bag without a master (the empty-room scans: no box, so almost
