@@ -14,26 +14,33 @@ namespace point_push {
 
 std::vector<Eigen::Vector3d> TableGrid::starts() const {
   std::vector<Eigen::Vector3d> out;
-  for (int j = 0; j < orientations; ++j) {
-    const double theta = orientations > 1 ? max_orientation * j / (orientations - 1) : 0.0;
-    for (int k = 0; k < positions; ++k) {
-      const double y = spacing * (k - 0.5 * (positions - 1));
-      out.emplace_back(x, y, theta);
-      if (mirror && theta > 0.0) out.emplace_back(x, -y, -theta);
+  std::vector<double> lines{x};
+  lines.insert(lines.end(), more_x.begin(), more_x.end());
+  for (double line : lines)
+    for (int j = 0; j < orientations; ++j) {
+      const double theta = orientations > 1 ? max_orientation * j / (orientations - 1) : 0.0;
+      for (int k = 0; k < positions; ++k) {
+        const double y = spacing * (k - 0.5 * (positions - 1));
+        out.emplace_back(line, y, theta);
+        if (mirror && theta > 0.0) out.emplace_back(line, -y, -theta);
+      }
     }
-  }
   return out;
 }
 
 std::string TableGrid::describe() const {
   std::ostringstream os;
-  os << "x " << x << " m, " << positions << " x " << spacing << " m, " << orientations << " orientations to "
+  os << "x " << x;
+  for (double line : more_x) os << ", " << line;
+  os << " m, " << positions << " x " << spacing << " m, " << orientations << " orientations to "
      << max_orientation << " rad" << (mirror ? ", mirrored" : "") << ", samples every " << sample_interval << " s";
   return os.str();
 }
 
 std::string TableGrid::validate() const {
   if (!std::isfinite(x)) return "grid x: must be finite";
+  for (double line : more_x)
+    if (!std::isfinite(line)) return "grid x: every line must be finite";
   if (positions < 1 || positions > 10000) return "grid positions: must be 1..10000";
   if (!(spacing > 0.0) || !std::isfinite(spacing)) return "grid spacing: must be > 0";
   if (orientations < 1 || orientations > 10000) return "grid orientations: must be 1..10000";

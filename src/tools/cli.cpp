@@ -64,16 +64,25 @@ std::optional<double> Options::optionalNumber(const std::string& name, bool allo
   return parseNumber(name, *t, allow_inf);
 }
 
-std::optional<Eigen::VectorXd> Options::optionalList(const std::string& name, int n) const {
+std::optional<std::vector<double>> Options::optionalNumbers(const std::string& name) const {
   const auto t = optionalText(name);
   if (!t) return std::nullopt;
   std::vector<double> vals;
   std::stringstream ss(*t);
   std::string cell;
   while (std::getline(ss, cell, ',')) vals.push_back(parseNumber(name, cell));
-  if (static_cast<int>(vals.size()) != n || t->back() == ',')
-    throw UsageError("--" + name + ": expected " + std::to_string(n) + " comma-separated numbers (got '" + *t + "')");
-  return Eigen::Map<Eigen::VectorXd>(vals.data(), n);
+  if (vals.empty() || t->back() == ',')
+    throw UsageError("--" + name + ": expected comma-separated numbers (got '" + *t + "')");
+  return vals;
+}
+
+std::optional<Eigen::VectorXd> Options::optionalList(const std::string& name, int n) const {
+  auto vals = optionalNumbers(name);
+  if (!vals) return std::nullopt;
+  if (static_cast<int>(vals->size()) != n)
+    throw UsageError("--" + name + ": expected " + std::to_string(n) + " comma-separated numbers (got '" +
+                     *optionalText(name) + "')");
+  return Eigen::Map<Eigen::VectorXd>(vals->data(), n);
 }
 
 void requirePositive(const std::string& name, double value) {

@@ -31,6 +31,8 @@ class Options {
   /// A finite number (or "inf" where allow_inf); `what` says what it must be, e.g. "> 0".
   double number(const std::string& name) const;
   std::optional<double> optionalNumber(const std::string& name, bool allow_inf = false) const;
+  /// Comma-separated list of one or more finite numbers, e.g. --grid-x -1,-0.7.
+  std::optional<std::vector<double>> optionalNumbers(const std::string& name) const;
   /// Comma-separated list of exactly n finite numbers, e.g. --start X,Y,THETA.
   std::optional<Eigen::VectorXd> optionalList(const std::string& name, int n) const;
   const std::vector<std::string>& positional() const { return positional_; }

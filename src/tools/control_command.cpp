@@ -15,7 +15,7 @@ namespace {
 
 const char* kBuildHelp =
     "usage: point_push build-table --body B.yaml --out T.table [--speed V] [--segments N]\n"
-    "                              [--max-angle A] [--max-time T] [--workers W] [--grid-x X]\n"
+    "                              [--max-angle A] [--max-time T] [--workers W] [--grid-x X[,X2,..]]\n"
     "                              [--positions P] [--spacing S] [--orientations O]\n"
     "                              [--max-orientation THETA] [--no-mirror] [--sample-interval DT]\n"
     "\n"
@@ -30,7 +30,8 @@ const char* kBuildHelp =
     "  --max-angle A           |phi| limit [rad] (default 0.45)\n"
     "  --max-time T            longest plan accepted [s] (default 30: no loops around the goal)\n"
     "  --workers W             worker processes (default: one per core)\n"
-    "  --grid-x X              the line of starts [m] (default -1)\n"
+    "  --grid-x X[,X2,..]      the line of starts [m] (default -1); more lines (e.g. -1,-0.7,-0.4)\n"
+    "                          add plans from nearer the goal, the same positions and headings\n"
     "  --positions P           starts along it (default 20), --spacing S [m] apart (default 0.1)\n"
     "  --orientations O        start headings from 0 to THETA (default 15), --max-orientation THETA\n"
     "                          [rad] (default pi/2), mirrored to negative headings unless --no-mirror\n"
@@ -116,7 +117,10 @@ int runBuildTable(const std::vector<std::string>& args) {
   po.max_final_time = o.optionalNumber("max-time").value_or(30.0);
   requirePositive("max-time", po.max_final_time);
   TableGrid g;
-  g.x = o.optionalNumber("grid-x").value_or(g.x);
+  if (const auto lines = o.optionalNumbers("grid-x")) {
+    g.x = lines->front();
+    g.more_x.assign(lines->begin() + 1, lines->end());
+  }
   g.positions = static_cast<int>(o.optionalNumber("positions").value_or(g.positions));
   g.spacing = o.optionalNumber("spacing").value_or(g.spacing);
   g.orientations = static_cast<int>(o.optionalNumber("orientations").value_or(g.orientations));

@@ -224,19 +224,21 @@ TEST(Cli, PlanPrintsOneJsonObject) {
   expectUserError(base + "--goal 1,0,0 --segments 2 --robot-radius 0.2 --max-angle 0.3", "--max-angle");
 }
 
-// build-table on a small grid (3 positions x 2 headings, mirrored: 9 plans), table-info on it,
+// build-table on a small grid (two lines of 3 positions x 2 headings, mirrored: 2 x 9 plans), table-info on it,
 // push with it; a corrupted table is refused with a message and exit code 2, never half-read.
 TEST(Cli, FeedbackTableRoundTrip) {
   const std::string table = temp("small.table");
   fs::remove(table);
   const CliRun b = run("build-table --body " + kBox +
-                       " --positions 3 --spacing 0.2 --orientations 2 --max-orientation 0.3 --out " + table);
+                       " --positions 3 --spacing 0.2 --orientations 2 --max-orientation 0.3 --grid-x -1,-0.8 --out " +
+                       table);
   ASSERT_EQ(b.code, 0) << b.err;
   EXPECT_NE(b.err.find("plans solved"), std::string::npos) << b.err;
   const CliRun info = run("table-info " + table);
   ASSERT_EQ(info.code, 0) << info.err;
   EXPECT_NEAR(jsonNumber(info.out, "speed"), 0.1, 1e-12);
   EXPECT_GT(jsonNumber(info.out, "samples"), 100);
+  EXPECT_NE(info.out.find("x -1, -0.8 m"), std::string::npos) << info.out;
   const CliRun push = run("push --table " + table + " --body " + kBox + " --start -1,0,0 --out " + temp("push.csv"));
   ASSERT_EQ(push.code, 0) << push.err;
   EXPECT_NE(push.out.find("\"reached\": true"), std::string::npos) << push.out;
@@ -266,6 +268,8 @@ TEST(Cli, FeedbackTableRoundTrip) {
   expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --replan 0 --out " + temp("p6.csv"),
                   "replan", temp("p6.csv"));
   expectUserError("reproduce planning --table-law-only --out " + temp("pl"), "table-law-only");
+  expectUserError("build-table --body " + kBox + " --grid-x -1,x --out " + temp("y.table"), "grid-x", temp("y.table"));
+  expectUserError("build-table --body " + kBox + " --grid-x -1, --out " + temp("y.table"), "grid-x", temp("y.table"));
 }
 
 // track: the tracker on a real bag without a master (the empty-room scans: no box, so almost

@@ -13,6 +13,7 @@
 
 #include "feedback_table_synthetic.h"
 #include "point_push/control/feedback_table.h"
+#include "point_push/control/table_builder.h"
 
 using namespace point_push;
 
@@ -393,4 +394,20 @@ TEST(ThetaScale, DefaultIsMeasuredBest) {
                 at_default / best);
     EXPECT_LE(at_default, limits[k] * best) << line;
   }
+}
+
+// The start grid: the thesis's 580 distinct starts (the theta = 0 row is its own mirror), every
+// further line the same again at its x, named in the description; a non-finite line refused.
+TEST(TableGrid, ThesisGridAndFurtherLines) {
+  TableGrid g;
+  EXPECT_EQ(g.starts().size(), 580u);
+  EXPECT_EQ(g.validate(), "");
+  g.more_x = {-0.7, -0.4};
+  const std::vector<Eigen::Vector3d> s = g.starts();
+  ASSERT_EQ(s.size(), 3 * 580u);
+  for (int line = 0; line < 3; ++line)
+    for (size_t k = 0; k < 580; ++k) EXPECT_EQ(s[line * 580 + k].x(), std::vector<double>({-1.0, -0.7, -0.4})[line]);
+  EXPECT_NE(g.describe().find("x -1, -0.7, -0.4 m"), std::string::npos) << g.describe();
+  g.more_x.push_back(std::nan(""));
+  EXPECT_NE(g.validate(), "");
 }

@@ -20,6 +20,9 @@ namespace point_push {
 /// that row is not doubled: 20 x 29 = 580 distinct plans (the thesis counts 600).
 struct TableGrid {
   double x = -1.0;             ///< [m] the line of starts
+  /// [m] further lines of starts with the same positions and orientations (beyond the thesis: plans
+  /// from nearer the goal fill in poses that a disturbed box passes, README "the feedback law").
+  std::vector<double> more_x;
   int positions = 20;          ///< starts along the line
   double spacing = 0.1;        ///< [m] between starts, centred on y = 0
   int orientations = 15;       ///< from 0 to max_orientation inclusive
