@@ -414,6 +414,10 @@ TEST_F(ControllerSafetyTest, StaleBoxPoseStops) {
   ASSERT_TRUE(r.success) << r.message;
   ASSERT_TRUE(moving(asked, PushStatus::APPROACH)) << "no approach command after push_to";
 
+  // The last box pose is published now, after moving() has seen the approach: a pose stamp from
+  // the 20 Hz timer could predate the push_to call, and the stopped controller's zero commands and
+  // "cancelled" statuses from the previous case would then count as answers to this one.
+  w_->publishBox(kBox);
   const ros::Time last = w_->stopBox();
   const ros::Time zero = zeroAfter(last);
   ASSERT_FALSE(zero.isZero()) << "cmd_vel not zero 2 s after the last box pose";
