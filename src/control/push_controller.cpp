@@ -118,7 +118,7 @@ PushLaw replanningLaw(const PushPlanner& planner, const PushControllerParams& p,
       const PlanResult plan = PushPlanner(planner.body(), o).plan(r);
       memory->solved_at = t;
       memory->phi = plan.angles.empty() ? 0.0 : plan.angles.front();
-      // Warm start: the same plan, t seconds later (the angles unchanged, the final time shortened).
+      // Warm start for the next solve: the same plan a period later (angles kept, final time shortened).
       memory->warm.clear();
       if (plan.success) {
         memory->warm = plan.angles;
