@@ -1,5 +1,7 @@
 #include "point_push/mechanics/body.h"
 
+#include "point_push/util/yaml_fields.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Dense>
@@ -225,38 +227,16 @@ std::optional<Eigen::Vector2d> Body::contactFaceNormal() const {
 
 namespace {
 
-double readNumber(const YAML::Node& n, const std::string& field) {
-  if (!n || n.IsNull()) throw BodyError(field + ": missing");
-  if (!n.IsScalar()) throw BodyError(field + ": must be a number");
-  double v;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    throw BodyError(field + ": must be a number (got '" + n.Scalar() + "')");
-  }
-  requireFinite(v, field);
-  return v;
-}
-
-Eigen::Vector2d readPair(const YAML::Node& n, const std::string& field) {
-  if (!n) throw BodyError(field + ": missing");
-  if (!n.IsSequence() || n.size() != 2) throw BodyError(field + ": must be a list of two numbers [a, b]");
-  return {readNumber(n[0], field + "[0]"), readNumber(n[1], field + "[1]")};
-}
-
-void rejectUnknownKeys(const YAML::Node& n, const std::set<std::string>& known, const std::string& where) {
-  for (const auto& kv : n) {
-    const std::string key = kv.first.as<std::string>();
-    if (!known.count(key)) throw BodyError(where + key + ": unknown field");
-  }
-}
+// The field readers are util/yaml_fields.h's (FieldError); fromYamlString turns their errors into
+// BodyError with the origin in front.
+Eigen::Vector2d readPair(const YAML::Node& n, const std::string& field) { return yamlNumbers(n, field, 2); }
 
 Body bodyFromNode(const YAML::Node& root) {
   if (!root.IsMap()) throw BodyError("the document must be a mapping of fields (mass, inertia, ...)");
-  rejectUnknownKeys(root,
+  yamlRejectUnknown(root,
                     {"mass", "inertia", "footprint", "footprint_center", "contact", "supports", "support_grid"}, "");
-  const double mass = readNumber(root["mass"], "mass");
-  const double inertia = readNumber(root["inertia"], "inertia");
+  const double mass = yamlNumber(root["mass"], "mass");
+  const double inertia = yamlNumber(root["inertia"], "inertia");
   const Eigen::Vector2d footprint = readPair(root["footprint"], "footprint");
   const Eigen::Vector2d centre =
       root["footprint_center"] ? readPair(root["footprint_center"], "footprint_center") : Eigen::Vector2d::Zero();
@@ -267,26 +247,26 @@ Body bodyFromNode(const YAML::Node& root) {
   if (sup && grid) throw BodyError("supports: give either supports or support_grid, not both");
   if (grid) {
     if (!grid.IsMap()) throw BodyError("support_grid: must be a mapping {nx: .., ny: .., mu: ..}");
-    rejectUnknownKeys(grid, {"nx", "ny", "mu"}, "support_grid.");
-    const double nx = readNumber(grid["nx"], "support_grid.nx");
-    const double ny = readNumber(grid["ny"], "support_grid.ny");
+    yamlRejectUnknown(grid, {"nx", "ny", "mu"}, "support_grid.");
+    const double nx = yamlNumber(grid["nx"], "support_grid.nx");
+    const double ny = yamlNumber(grid["ny"], "support_grid.ny");
     if (nx != std::floor(nx) || ny != std::floor(ny) || nx < 1 || ny < 1 || nx * ny > 10000)
       throw BodyError("support_grid: nx and ny must be whole numbers >= 1 (at most 10000 supports)");
     requirePositive(footprint.x(), "footprint[0]");
     requirePositive(footprint.y(), "footprint[1]");
     specs = Body::gridSupports(footprint, static_cast<int>(nx), static_cast<int>(ny),
-                               readNumber(grid["mu"], "support_grid.mu"), centre);
+                               yamlNumber(grid["mu"], "support_grid.mu"), centre);
   } else {
     if (!sup || sup.IsNull()) throw BodyError("supports: missing (give supports or support_grid)");
     if (!sup.IsSequence()) throw BodyError("supports: must be a list of {x, y, mu[, weight]}");
     for (size_t i = 0; i < sup.size(); ++i) {
       const std::string f = "supports[" + std::to_string(i) + "]";
       if (!sup[i].IsMap()) throw BodyError(f + ": must be a mapping {x: .., y: .., mu: ..}");
-      rejectUnknownKeys(sup[i], {"x", "y", "mu", "weight"}, f + ".");
+      yamlRejectUnknown(sup[i], {"x", "y", "mu", "weight"}, f + ".");
       SupportSpec s;
-      s.position = {readNumber(sup[i]["x"], f + ".x"), readNumber(sup[i]["y"], f + ".y")};
-      s.mu = readNumber(sup[i]["mu"], f + ".mu");
-      if (sup[i]["weight"]) s.weight = readNumber(sup[i]["weight"], f + ".weight");
+      s.position = {yamlNumber(sup[i]["x"], f + ".x"), yamlNumber(sup[i]["y"], f + ".y")};
+      s.mu = yamlNumber(sup[i]["mu"], f + ".mu");
+      if (sup[i]["weight"]) s.weight = yamlNumber(sup[i]["weight"], f + ".weight");
       specs.push_back(s);
     }
   }
@@ -296,27 +276,30 @@ Body bodyFromNode(const YAML::Node& root) {
 }  // namespace
 
 Body Body::fromYamlString(const std::string& text, const std::string& origin) {
-  YAML::Node root;
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw BodyError(origin + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  try {
-    return bodyFromNode(root);
-  } catch (const BodyError& e) {
-    throw BodyError(origin + ": " + e.what());
-  } catch (const YAML::Exception& e) {
-    throw BodyError(origin + ": " + e.msg);
+    const YAML::Node root = yamlLoad(text, origin);  // its errors name the origin already
+    try {
+      return bodyFromNode(root);
+    } catch (const FieldError& e) {
+      throw BodyError(origin + ": " + e.what());
+    } catch (const BodyError& e) {
+      throw BodyError(origin + ": " + e.what());
+    } catch (const YAML::Exception& e) {
+      throw BodyError(origin + ": " + e.msg);
+    }
+  } catch (const FieldError& e) {
+    throw BodyError(e.what());
   }
 }
 
 Body Body::fromYamlFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw BodyError(path + ": cannot be read");
-  std::stringstream text;
-  text << in.rdbuf();
-  return fromYamlString(text.str(), path);
+  std::string text;
+  try {
+    text = readTextFile(path);
+  } catch (const FieldError& e) {
+    throw BodyError(e.what());
+  }
+  return fromYamlString(text, path);
 }
 
 }  // namespace point_push

@@ -117,12 +117,9 @@ bool ControllerNode::initialize() {
     ROS_FATAL_STREAM("bad parameter " << ns << "/" << e);
     return false;
   }
-  try {
-    body_ = std::make_unique<Body>(Body::fromYamlFile(params_.body_file));
-  } catch (const BodyError& e) {
-    ROS_FATAL_STREAM("bad parameter " << ns << "/body_file: " << e.what());
-    return false;
-  }
+  std::optional<Body> body = loadBodyParameter(private_nh_, params_.body_file);
+  if (!body) return false;
+  body_ = std::make_unique<Body>(std::move(*body));
   if (const std::string e = openTable(params_.table_file, &table_); !e.empty()) {
     ROS_FATAL_STREAM("bad parameter " << ns << "/table_file: " << e);
     return false;

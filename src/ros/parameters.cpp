@@ -1,5 +1,6 @@
 #include "point_push/ros/parameters.h"
 
+#include <ros/console.h>
 #include <ros/param.h>
 
 namespace point_push {
@@ -118,6 +119,16 @@ std::string firstError(std::initializer_list<std::string> errors) {
     if (!e.empty()) return e;
   }
   return "";
+}
+
+std::optional<Body> loadBodyParameter(const ros::NodeHandle& private_nh, const std::string& file) {
+  try {
+    return Body::fromYamlFile(file);
+  } catch (const BodyError& e) {
+    // what() names the file and the field.
+    ROS_FATAL_STREAM("bad parameter " << private_nh.getNamespace() << "/body_file: " << e.what());
+    return std::nullopt;
+  }
 }
 
 }  // namespace point_push

@@ -65,13 +65,9 @@ bool PlannerNode::initialize() {
     ROS_FATAL_STREAM("bad parameter " << private_nh_.getNamespace() << "/" << error);
     return false;
   }
-  try {
-    planner_.emplace(Body::fromYamlFile(params_.body_file));
-  } catch (const BodyError& e) {
-    // what() names the file and the field.
-    ROS_FATAL_STREAM("bad parameter " << private_nh_.getNamespace() << "/body_file: " << e.what());
-    return false;
-  }
+  const std::optional<Body> body = loadBodyParameter(private_nh_, params_.body_file);
+  if (!body) return false;
+  planner_.emplace(*body);
 
   plan_pub_ = nh_.advertise<nav_msgs::Path>("plan", 1, /*latch=*/true);
   marker_pub_ =

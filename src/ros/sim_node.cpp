@@ -114,12 +114,9 @@ bool SimNode::initialize() {
     ROS_FATAL_STREAM("bad parameter " << ns << "/" << e);
     return false;
   }
-  try {
-    body_ = std::make_unique<Body>(Body::fromYamlFile(params_.body_file));
-  } catch (const BodyError& e) {
-    ROS_FATAL_STREAM("bad parameter " << ns << "/body_file: " << e.what());
-    return false;
-  }
+  std::optional<Body> body = loadBodyParameter(private_nh_, params_.body_file);
+  if (!body) return false;
+  body_ = std::make_unique<Body>(std::move(*body));
   try {
     WorldConfig config = WorldConfig::fromYamlFile(params_.world_file);
     if (params_.robot_start) config.robot_start = *params_.robot_start;

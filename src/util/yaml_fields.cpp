@@ -15,7 +15,7 @@ double yamlNumber(const YAML::Node& n, const std::string& field) {
   } catch (const YAML::Exception&) {
     throw FieldError(field + ": must be a number (got '" + n.Scalar() + "')");
   }
-  if (!std::isfinite(v)) throw FieldError(field + ": must be finite (got '" + n.Scalar() + "')");
+  if (!std::isfinite(v)) throw FieldError(field + ": must be a finite number (got '" + n.Scalar() + "')");
   return v;
 }
 

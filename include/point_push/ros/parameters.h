@@ -10,9 +10,12 @@
 #include <ros/node_handle.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
+
+#include "point_push/mechanics/body.h"
 
 namespace point_push {
 
@@ -41,5 +44,9 @@ std::string readDoubleRows(const XmlRpc::XmlRpcValue& all, const std::string& na
 
 /// The first non-empty message of `errors`, or "".
 std::string firstError(std::initializer_list<std::string> errors);
+
+/// The body file named by the node's `body_file` parameter (`file`), or nullopt after a
+/// ROS_FATAL "bad parameter <ns>/body_file: <what is wrong with the file>".
+std::optional<Body> loadBodyParameter(const ros::NodeHandle& private_nh, const std::string& file);
 
 }  // namespace point_push

@@ -1,7 +1,6 @@
 // Strict readers of YAML configuration fields (yaml-cpp): a missing, mistyped, non-finite or
 // unknown field is an error that names it ("laser.noise_sigma: must be a number (got 'x')").
-// Used by the configuration files that are not the body's (body.cpp has its own, older copy,
-// with the body's error type).
+// Used by every configuration file (the body's turns FieldError into its BodyError).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
