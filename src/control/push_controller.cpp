@@ -91,48 +91,133 @@ PushLaw openLoopLaw(const std::vector<double>& angles, double final_time, const 
   };
 }
 
-PushLaw replanningLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
-                      int segments, double replan_period) {
-  if (segments < 1 || !(replan_period > 0.0)) throw BodyError("replanning law: needs segments >= 1 and a period > 0");
-  // State shared by the copies of the law (std::function copies it): the last solve's time and plan.
-  struct Memory {
-    double solved_at = -std::numeric_limits<double>::infinity();
-    double phi = 0.0;
-    std::vector<double> warm;
-  };
-  auto memory = std::make_shared<Memory>();
-  return [&planner, p, goal, segments, replan_period, memory](double t, const Eigen::Vector3d& pose) {
-    PushDecision d;
-    const Eigen::Vector3d rel = poseInGoalFrame(pose, goal);
-    d.at_goal = rel.head<2>().norm() <= p.goal_position_tolerance && std::abs(rel(2)) <= p.goal_angle_tolerance;
-    d.inside_table = true;
-    if (t - memory->solved_at >= replan_period - 1e-9) {
-      PlanRequest r;
-      r.start = pose;
-      r.goal = goal;
-      r.speed = p.speed;
-      r.segments = segments;
-      r.max_angle = p.max_angle;
-      PlannerOptions o = planner.options();
-      o.warm_start = memory->warm;
-      const PlanResult plan = PushPlanner(planner.body(), o).plan(r);
-      memory->solved_at = t;
-      memory->phi = plan.angles.empty() ? 0.0 : plan.angles.front();
-      // Warm start for the next solve: the same plan a period later (angles kept, final time shortened).
-      memory->warm.clear();
-      if (plan.success) {
-        memory->warm = plan.angles;
-        memory->warm.push_back(std::max(plan.final_time - replan_period, 0.5 * plan.final_time));
+namespace {
+
+// What the replanning laws share (std::function copies the law, so it lives behind a shared_ptr):
+// the last solve's time, its first angle and the warm start for the next solve.
+struct ReplanMemory {
+  double solved_at = -std::numeric_limits<double>::infinity();
+  std::vector<double> angles;  // the last solve's plan (or closest-approach plan), followed until the next
+  double final_time = 0.0;
+  std::vector<double> warm;
+};
+
+PushDecision replanStep(const Body& body, const PlannerOptions& options, const PushControllerParams& p,
+                        const Eigen::Vector3d& goal, int segments, double replan_period, bool allow_loops,
+                        const Body* optimistic, ReplanMemory& memory, double t, const Eigen::Vector3d& pose) {
+  PushDecision d;
+  const Eigen::Vector3d rel = poseInGoalFrame(pose, goal);
+  d.at_goal = rel.head<2>().norm() <= p.goal_position_tolerance && std::abs(rel(2)) <= p.goal_angle_tolerance;
+  d.inside_table = true;
+  if (t - memory.solved_at >= replan_period - 1e-9) {
+    PlanRequest r;
+    r.start = pose;
+    r.goal = goal;
+    r.speed = p.speed;
+    r.segments = segments;
+    r.max_angle = p.max_angle;
+    PlannerOptions o = options;
+    o.warm_start = memory.warm;
+    PlanResult plan = PushPlanner(body, o).plan(r);
+    // A loop around the goal only when no direct approach (the options' own t_f limit) comes
+    // within the goal tolerances — on `body`, nor on the `optimistic` body if one is given (the
+    // nominal one, for a disturbance that may end any moment): the loop is a commitment.
+    auto nearMiss = [&](const PlanResult& q) {
+      return q.terminal_error.head<2>().norm() <= p.goal_position_tolerance &&
+             std::abs(q.terminal_error(2)) <= p.goal_angle_tolerance;
+    };
+    if (!plan.success && !nearMiss(plan) && allow_loops && o.max_final_time > 0.0) {
+      bool direct = false;
+      if (optimistic) {
+        const PlanResult q = PushPlanner(*optimistic, o).plan(r);
+        direct = q.success || nearMiss(q);
+      }
+      if (!direct) {
+        o.max_final_time = 0.0;  // the planner's automatic limit, 20 (d + 1 m) / v: room for loops
+        PlanResult loop = PushPlanner(body, o).plan(r);
+        if (loop.success) plan = std::move(loop);
       }
     }
-    d.phi = std::clamp(memory->phi, -p.max_angle, p.max_angle);
+    memory.solved_at = t;
+    memory.angles = plan.angles;
+    memory.final_time = plan.final_time;
+    // Warm start for the next solve: the same plan a period later (angles kept, final time shortened).
+    memory.warm.clear();
+    if (plan.success) {
+      memory.warm = plan.angles;
+      memory.warm.push_back(std::max(plan.final_time - replan_period, 0.5 * plan.final_time));
+    }
+  }
+  // Between solves the plan itself is followed (its segments may be shorter than the period near
+  // the goal); past its end, its last angle.
+  double phi = 0.0;
+  if (!memory.angles.empty() && memory.final_time > 0.0) {
+    const double segment = memory.final_time / memory.angles.size();
+    phi = memory.angles[std::min(memory.angles.size() - 1, static_cast<size_t>((t - memory.solved_at) / segment))];
+  }
+  d.phi = std::clamp(phi, -p.max_angle, p.max_angle);
+  return d;
+}
+
+}  // namespace
+
+PushLaw replanningLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
+                      int segments, double replan_period, bool allow_loops) {
+  if (segments < 1 || !(replan_period > 0.0)) throw BodyError("replanning law: needs segments >= 1 and a period > 0");
+  auto memory = std::make_shared<ReplanMemory>();
+  return [&planner, p, goal, segments, replan_period, allow_loops, memory](double t, const Eigen::Vector3d& pose) {
+    return replanStep(planner.body(), planner.options(), p, goal, segments, replan_period, allow_loops, nullptr,
+                      *memory, t, pose);
+  };
+}
+
+std::string AdaptiveLawParams::validate() const {
+  if (!(replan_period > 0.0) || !std::isfinite(replan_period)) return "replan_period: must be > 0 [s]";
+  if (!(dead_band >= 0.0) || !std::isfinite(dead_band)) return "dead_band: must be >= 0";
+  return estimator.validate();
+}
+
+PushLaw adaptiveLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
+                    int segments, const AdaptiveLawParams& a, const FeedbackTable* table) {
+  if (segments < 1) throw BodyError("adaptive law: needs segments >= 1");
+  AdaptiveLawParams ap = a;
+  ap.estimator.speed = p.speed;
+  if (const std::string bad = ap.validate(); !bad.empty()) throw BodyError("adaptive law: " + bad);
+  struct Memory {
+    ReplanMemory replan;
+    SideFrictionEstimator estimator;
+    FeedbackTable::Cursor cursor;
+    bool replanning = false;   // a disturbance has been seen: the optimizer decides from then on
+    double last_phi = 0.0;
+    double excess = 0.0;       // the excess the cached body was built with
+    Body body;
+  };
+  auto memory = std::make_shared<Memory>(
+      Memory{{}, SideFrictionEstimator(planner.body(), ap.estimator), {}, table == nullptr, 0.0, 0.0, planner.body()});
+  return [&planner, p, goal, segments, ap, table, memory](double t, const Eigen::Vector3d& pose) {
+    Memory& m = *memory;
+    m.estimator.add(t, pose, m.last_phi);
+    const double c = std::abs(m.estimator.estimate()) < ap.dead_band ? 0.0 : m.estimator.estimate();
+    if (c != 0.0) m.replanning = true;
+    PushDecision d;
+    if (!m.replanning) {
+      d = decide(*table, p, pose, goal, &m.cursor);
+    } else {
+      if (c != m.excess) {
+        m.excess = c;
+        m.body = withSideFriction(planner.body(), c);
+      }
+      d = replanStep(m.body, planner.options(), p, goal, segments, ap.replan_period, ap.allow_loops,
+                     c != 0.0 ? &planner.body() : nullptr, m.replan, t, pose);
+    }
+    m.last_phi = d.phi;
     return d;
   };
 }
 
 ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
                             const PushControllerParams& p, const std::vector<FrictionDisturbance>& disturbances,
-                            const PushLaw& law, double max_time, double control_period) {
+                            const PushLaw& law, double max_time, double control_period, double pass_limit) {
   if (const std::string bad = p.validate(); !bad.empty()) throw BodyError("controller: " + bad);
   for (const auto& d : disturbances)
     if (d.support < 0 || d.support >= static_cast<int>(body.supports().size()) || !(d.scale >= 0.0))
@@ -171,7 +256,7 @@ ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start, cons
       run.final_error = rel;
       break;
     }
-    if (rel(0) > 0.5) break;  // passed the goal: it will not come back
+    if (rel(0) > pass_limit) break;  // passed the goal: the law cannot bring it back
     if (!d.inside_table) ++run.left_table;
     const PointContactModel& m = modelAt(t);
     auto f = [&](double, const PushState& y) { return m.derivative(y, p.speed, d.phi); };

@@ -1,5 +1,7 @@
 // point_push build-table / table-info / push: the feedback law of thesis ch. 4 from the command line.
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <iostream>
 #include <sstream>
 
@@ -48,7 +50,7 @@ const char* kPushHelp =
     "usage: point_push push --table T.table --body B.yaml --start X,Y,THETA --out traj.csv\n"
     "                       [--goal X,Y,THETA] [--speed V] [--max-time T] [--open-loop]\n"
     "                       [--support-friction-scale I:F[@T0-T1],...] [--control-period DT]\n"
-    "                       [--replan DT]\n"
+    "                       [--replan DT | --adaptive DT] [--loops yes|no]\n"
     "\n"
     "Pushes the box on the model with the feedback law phi = u(pose relative to the goal) read from\n"
     "the table (thesis Sec. 4.2), or with --open-loop the optimal plan from the start, and prints\n"
@@ -63,7 +65,15 @@ const char* kPushHelp =
     "  --control-period DT     [s] between decisions of the law (default 0.05)\n"
     "  --replan DT             instead of the table, solve the time-optimal problem again from the\n"
     "                          box's pose every DT s with Ipopt and hold the first angle (a\n"
-    "                          comparison beyond the thesis: the optimizer's own feedback)\n";
+    "                          comparison beyond the thesis: the optimizer's own feedback)\n"
+    "  --adaptive DT           the table's law until one side's extra support friction, estimated\n"
+    "                          online from the last 0.5 s of poses, exceeds 5 %; from then on as\n"
+    "                          --replan DT on the body with that estimate (beyond the thesis: its\n"
+    "                          Sec. 4.4's future work)\n"
+    "  --loops yes|no          with --replan or --adaptive: when the direct approach (plans of at\n"
+    "                          most 30 s, as the table's) would miss the goal, plan a loop around\n"
+    "                          it (default: yes with --adaptive, no with --replan). Without loops a\n"
+    "                          run ends once the box is 0.5 m past the goal.\n";
 
 std::vector<FrictionDisturbance> parseDisturbances(const std::string& text) {
   std::vector<FrictionDisturbance> out;
@@ -168,7 +178,7 @@ int runTableInfo(const std::vector<std::string>& args) {
 int runPush(const std::vector<std::string>& args) {
   const Options o(args, {{"table", true}, {"body", true}, {"start", true}, {"goal", true}, {"speed", true},
                          {"max-time", true}, {"open-loop", false}, {"support-friction-scale", true},
-                         {"control-period", true}, {"replan", true}, {"out", true}, {"help", false}});
+                         {"control-period", true}, {"replan", true}, {"adaptive", true}, {"loops", true}, {"out", true}, {"help", false}});
   if (o.has("help")) {
     std::cout << kPushHelp;
     return 0;
@@ -201,11 +211,23 @@ int runPush(const std::vector<std::string>& args) {
   PlannerOptions replan_options;
   replan_options.max_final_time = 30.0;  // as the table's plans: no loops around the goal
   const PushPlanner replanner(body, replan_options);
-  if (o.has("open-loop") && o.has("replan")) throw UsageError("--open-loop and --replan exclude each other");
-  if (o.has("replan")) {
+  if (o.has("open-loop") + o.has("replan") + o.has("adaptive") > 1)
+    throw UsageError("--open-loop, --replan and --adaptive exclude each other");
+  const std::optional<std::string> loops_text = o.optionalText("loops");
+  if (loops_text && *loops_text != "yes" && *loops_text != "no") throw UsageError("--loops: must be yes or no");
+  if (loops_text && !o.has("replan") && !o.has("adaptive")) throw UsageError("--loops: only with --replan or --adaptive");
+  const bool loops = loops_text ? *loops_text == "yes" : o.has("adaptive");
+  if (o.has("adaptive")) {
+    const double every = *o.optionalNumber("adaptive");
+    requirePositive("adaptive", every);
+    AdaptiveLawParams a;
+    a.replan_period = every;
+    a.allow_loops = loops;
+    law = adaptiveLaw(replanner, p, goal, table.info().segments, a, &table);
+  } else if (o.has("replan")) {
     const double every = *o.optionalNumber("replan");
     requirePositive("replan", every);
-    law = replanningLaw(replanner, p, goal, table.info().segments, every);
+    law = replanningLaw(replanner, p, goal, table.info().segments, every, loops);
   } else if (o.has("open-loop")) {
     PlanRequest r;
     r.start = *start;
@@ -219,7 +241,8 @@ int runPush(const std::vector<std::string>& args) {
   } else {
     law = [&](double, const Eigen::Vector3d& pose) { return decide(table, p, pose, goal, &cursor); };
   }
-  const ClosedLoopRun run = runClosedLoop(body, *start, goal, p, disturbances, law, max_time, period);
+  const ClosedLoopRun run = runClosedLoop(body, *start, goal, p, disturbances, law, max_time, period,
+                                          loops ? std::numeric_limits<double>::infinity() : 0.5);
   AtomicFile f(out);
   f.stream() << "t,x,y,theta,phi\n";
   for (const auto& q : run.trajectory) f.stream() << q(0) << ',' << q(1) << ',' << q(2) << ',' << q(3) << ',' << q(4) << '\n';
@@ -227,7 +250,10 @@ int runPush(const std::vector<std::string>& args) {
   std::cout << "{\"reached\": " << (run.reached ? "true" : "false") << ", \"final_error\": [" << jsonNumber(run.final_error(0))
             << ", " << jsonNumber(run.final_error(1)) << ", " << jsonNumber(run.final_error(2)) << "], \"time\": " << jsonNumber(run.time)
             << ", \"path_length\": " << jsonNumber(run.path_length) << ", \"left_table\": " << run.left_table
-            << ", \"mode\": " << jsonString(o.has("open-loop") ? "open-loop" : o.has("replan") ? "replanned" : "feedback") << "}\n";
+            << ", \"mode\": " << jsonString(o.has("open-loop")  ? "open-loop"
+                                  : o.has("replan")   ? "replanned"
+                                  : o.has("adaptive") ? "adaptive"
+                                                      : "feedback") << "}\n";
   return 0;
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "point_push/control/feedback_table.h"
+#include "point_push/control/friction_estimator.h"
 #include "point_push/mechanics/body.h"
 #include "point_push/planning/push_planner.h"
 
@@ -78,13 +79,40 @@ PushLaw openLoopLaw(const std::vector<double>& angles, double final_time, const 
 
 /// Online re-optimisation as a law — a comparison beyond the thesis, not its method: every
 /// `replan_period` [s] the time-optimal problem (Sec. 3.2) is solved again from the measured pose
-/// to the goal (the planner's deterministic starts, the previous plan as warm start), and the
-/// first segment's angle is held until the next solve; when the goal has become unreachable the
-/// closest-approach plan's first angle is used. It answers what the table's interpolation costs:
-/// the optimizer's own answer from every pose the disturbed box reaches. The object is assumed at
-/// rest in rotation (omega = 0) at every replan, as in the table's pose-only law.
+/// to the goal (the planner's deterministic starts, the previous plan as warm start), and that
+/// plan is followed until the next solve; when the goal has become unreachable, the
+/// closest-approach plan. It answers what the table's interpolation costs: the optimizer's own
+/// answer from every pose the disturbed box reaches. The object is assumed at rest in rotation
+/// (omega = 0) at every replan, as in the table's pose-only law. The plans keep the planner's
+/// options' t_f limit (the table's 30 s: no loops around the goal); with `allow_loops`, when that
+/// direct approach would miss the goal by more than half the goal tolerances, the solve is
+/// repeated with the planner's automatic limit (20 (d + 1 m) / v), which has room for a loop.
+/// The law keeps a reference to `planner`.
 PushLaw replanningLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
-                      int segments, double replan_period);
+                      int segments, double replan_period, bool allow_loops = false);
+
+struct AdaptiveLawParams {
+  double replan_period = 0.25;  ///< [s] between Ipopt solves once replanning
+  bool allow_loops = true;      ///< as replanningLaw's
+  /// Estimates |c| below this are taken as none (friction_estimator.h; c = 0.05 is 5 % more friction
+  /// on one side): the table law stays in charge, and no body is rebuilt for noise.
+  double dead_band = 0.05;
+  SideFrictionEstimatorParams estimator;  ///< its speed is set from the law's
+  std::string validate() const;  ///< what is wrong, or empty
+};
+
+/// The adaptive law — beyond the thesis, its Sec. 4.4's future work ("online estimation
+/// techniques to enable the feedback control law to be updated"). Every control step the pose goes
+/// to a SideFrictionEstimator (friction_estimator.h). While it sees no disturbance, the table law
+/// decides (decide(), the thesis's Sec. 4.2; with `table` null, the optimizer from the start). From
+/// the first estimate outside the dead band on, for the rest of the push, the time-optimal problem
+/// is solved every replan_period from the measured pose on the body with the current estimate, as
+/// if it would last (warm-started, the plan followed between solves, loops as in replanningLaw).
+/// A loop is planned only when no direct approach comes within the goal tolerances on the
+/// estimated body nor on the nominal one (the disturbance may end any moment). The law keeps
+/// references to `planner` (nominal body, solver options) and `table`.
+PushLaw adaptiveLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
+                    int segments, const AdaptiveLawParams& params = {}, const FeedbackTable* table = nullptr);
 
 /// A support-friction disturbance: support `support` has its mu scaled by `scale` from t_start
 /// to t_end [s] (t_end = infinity: sustained).
@@ -106,10 +134,13 @@ struct ClosedLoopRun {
 };
 
 /// Runs a pushing law on the fixed-contact model (point_contact_model.h) of `body`, with the
-/// given disturbances, from `start` until it reaches `goal`, passes it by more than 0.5 m, or
-/// `max_time` [s]. `law(t, box pose) -> phi` is asked every control_period [s] and held between.
+/// given disturbances, from `start` until it reaches `goal`, passes it by more than `pass_limit`
+/// [m] (along the goal's heading: a law without loops cannot bring it back; infinity for one
+/// with), or `max_time` [s]. `law(t, box pose) -> phi` is asked every control_period [s] and held
+/// between.
 ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
                             const PushControllerParams& p, const std::vector<FrictionDisturbance>& disturbances,
-                            const PushLaw& law, double max_time, double control_period = 0.05);
+                            const PushLaw& law, double max_time, double control_period = 0.05,
+                            double pass_limit = 0.5);
 
 }  // namespace point_push
