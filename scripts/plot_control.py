@@ -49,40 +49,65 @@ def distances(rows, key):
     return out
 
 
+# The laws a study may hold, in the order of the error table's columns.
+COLUMNS = [("feedback", "table law"),
+           ("open-loop", "open loop"),
+           ("adaptive", "adaptive law (estimate + replan, loops)"),
+           ("replanned", "replanned every 0.25 s (no loops)"),
+           ("informed-plan", "open loop knowing the disturbance (no loops)")]
+
+
 def sweep(d, name, key, xlabel, title, md):
     path = os.path.join(d, name + ".csv")
     if not os.path.exists(path):
         return
     data = distances(read(path), key)
     fig, axes = plt.subplots(1, len(data), figsize=(5.5 * len(data), 4.0), squeeze=False)
-    # A "replanned" column (Ipopt re-solved from every measured pose) where the study has one.
-    replanned = any("replanned" in modes for modes in data.values())
-    informed = any("informed-plan" in modes for modes in data.values())
-    md.append("\n## %s\n\n| start | %s | feedback: mean distance [m] (reached) | open loop: mean distance [m] (reached) |%s\n"
-              "|---|---|---|---|%s\n" % (title, xlabel,
-              (" replanned every 0.25 s: mean distance [m] (reached) |" if replanned else "")
-              + (" open loop knowing the disturbance: distance [m] (reached) |" if informed else ""),
-              ("---|" if replanned else "") + ("---|" if informed else "")))
+    present = [(m, label) for m, label in COLUMNS if any(m in modes for modes in data.values())]
+    md.append("\n## %s\n\nMean distance [m] (runs that reached the goal / runs)\n\n| start | %s | %s |\n|---|---|%s\n"
+              % (title, xlabel, " | ".join(label for _, label in present), "---|" * len(present)))
     for ax, (start, modes) in zip(axes[0], data.items()):
-        for mode, pts in modes.items():
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=mode)
+        for mode, label in present:
+            pts = modes.get(mode, [])
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
         ax.axhline(0.02, color="k", lw=0.6, ls="--", label="2 cm tolerance")
         ax.set_xlabel(xlabel)
         ax.set_ylabel("final distance to the goal [m]")
         ax.set_title(start, fontsize=9)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
-        fb, ol, rp = modes.get("feedback", []), modes.get("open-loop", []), modes.get("replanned", [])
-        inf = modes.get("informed-plan", [])
-        for i, (a, b) in enumerate(zip(fb, ol)):
-            row = "| %s | %g | %.3f (%d/%d) | %.3f (%d/%d) |" % (start, a[0], a[1], a[2], a[3], b[1], b[2], b[3])
-            if replanned:
-                row += " %.3f (%d/%d) |" % (rp[i][1], rp[i][2], rp[i][3]) if i < len(rp) else " |"
-            if informed:
-                row += " %.3f (%d/%d) |" % (inf[i][1], inf[i][2], inf[i][3]) if i < len(inf) else " |"
-            md.append(row + "\n")
+        ax.legend(fontsize=7)
+        levels = [p[0] for p in modes.get("feedback", [])]
+        for i, lvl in enumerate(levels):
+            cells = []
+            for mode, _ in present:
+                pts = modes.get(mode, [])
+                cells.append("%.3f (%d/%d)" % (pts[i][1], pts[i][2], pts[i][3]) if i < len(pts) else "")
+            md.append("| %s | %g | %s |\n" % (start, lvl, " | ".join(cells)))
     fig.suptitle(title, fontsize=10)
     save(fig, d, name)
+
+
+def adaptive_paths(d, name, title):
+    """The adaptive law's object paths at every disturbance level, one panel per start."""
+    path = os.path.join(d, name + "_adaptive.csv")
+    if not os.path.exists(path):
+        return
+    starts = grouped(read(path), "start")
+    fig, axes = plt.subplots(1, len(starts), figsize=(6 * len(starts), 5), squeeze=False)
+    for ax, (start, rs) in zip(axes[0], starts.items()):
+        for level, ls in grouped(rs, "level").items():
+            t = [float(r["t"]) for r in ls]
+            ax.plot([float(r["x"]) for r in ls], [float(r["y"]) for r in ls],
+                    label="+%g %% (%.0f s)" % (100 * float(level), t[-1]))
+        ax.plot([0], [0], "k+", ms=14)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_title(start, fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    save(fig, d, name + "_adaptive")
 
 
 def draw(d):
@@ -94,6 +119,10 @@ def draw(d):
     sweep(d, "fig4_5_7", "sigma", "σ of the support friction", "Figs. 4.5-4.7: Gaussian support friction (20 draws)", md)
     sweep(d, "fig4_8_11", "level", "extra friction on one side (2-6 s)", "Figs. 4.8-4.11: temporary disturbance", md)
     sweep(d, "fig4_12_15", "level", "extra friction on one side (sustained)", "Figs. 4.12-4.15: sustained disturbance", md)
+    adaptive_paths(d, "fig4_8_11", "Beyond the thesis: the adaptive law's object paths under the temporary disturbance "
+                   "(+y side, 2-6 s; goal +)")
+    adaptive_paths(d, "fig4_12_15", "Beyond the thesis: the adaptive law's object paths under the sustained disturbance "
+                   "(+y side; goal +)")
     with open(os.path.join(d, "control_errors.md"), "w") as f:
         f.write("".join(md))
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -127,6 +128,13 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
     };
   };
   const double max_time = 60.0;
+  // Beyond the thesis: the adaptive law (push_controller.h), which may loop around the goal; a
+  // loop takes about 45 s more, so its runs get 120 s and are not cut off past the goal.
+  auto adaptive = [&](const Body& truth, const Eigen::Vector3d& start, const std::vector<FrictionDisturbance>& d) {
+    return runClosedLoop(truth, start, Eigen::Vector3d::Zero(), p, d,
+                         adaptiveLaw(replanner, p, Eigen::Vector3d::Zero(), table.info().segments, {}, &table), 120.0,
+                         0.05, std::numeric_limits<double>::infinity());
+  };
 
   std::cerr << "[1/4] Figs. 4.1-4.4: optimizer against the feedback law\n";
   {
@@ -171,6 +179,9 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
                      << '\n';
           f.stream() << '"' << s.start_label << "\"," << sigma << ',' << k << ",open-loop," << errorRow(ol)
                      << '\n';
+          if (comparisons)
+            f.stream() << '"' << s.start_label << "\"," << sigma << ',' << k << ",adaptive,"
+                       << errorRow(adaptive(varied, s.start, {})) << '\n';
         }
       }
     f.commit();
@@ -179,8 +190,14 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
   // One side: the two supports at +y (config/box.yaml's first two).
   auto disturbanceStudy = [&](const std::string& file, const std::vector<double>& levels, double t0,
                               double t1) {
-    AtomicFile f(dir + "/" + file);
+    AtomicFile f(dir + "/" + file + ".csv");
     f.stream() << "start,level,mode,reached,dx,dy,dtheta,distance,left_table\n";
+    // The adaptive law's paths, for a figure of their own (it may loop around the goal).
+    std::optional<AtomicFile> paths;
+    if (comparisons) {
+      paths.emplace(dir + "/" + file + "_adaptive.csv");
+      paths->stream() << "start,level,t,x,y,theta,phi\n";
+    }
     for (double level : levels) {
       const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, t0, t1}, {1, 1.0 + level, t0, t1}};
       for (const auto& s : studies) {
@@ -190,11 +207,18 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
         const ClosedLoopRun ol = runClosedLoop(
             box, s.start, Eigen::Vector3d::Zero(), p, d,
             openLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
-        // Beyond the thesis: the optimizer itself as the feedback (replanned every 0.25 s), to
-        // separate what the table's interpolation loses from what no pose feedback can recover.
         f.stream() << '"' << s.start_label << "\"," << level << ",feedback," << errorRow(fb) << '\n';
         f.stream() << '"' << s.start_label << "\"," << level << ",open-loop," << errorRow(ol) << '\n';
         if (!comparisons) continue;
+        const ClosedLoopRun ad = adaptive(box, s.start, d);
+        f.stream() << '"' << s.start_label << "\"," << level << ",adaptive," << errorRow(ad) << '\n';
+        for (const auto& q : ad.trajectory)
+          paths->stream() << '"' << s.start_label << "\"," << level << ',' << csvNumber(q(0), 6) << ','
+                          << csvNumber(q(1), 6) << ',' << csvNumber(q(2), 6) << ',' << csvNumber(q(3), 6) << ','
+                          << csvNumber(q(4), 6) << '\n';
+        // Beyond the thesis: the optimizer itself as the feedback (replanned every 0.25 s, no
+        // loops, as the table), to separate what the table's interpolation loses from what no
+        // pose feedback on the nominal model can recover.
         const ClosedLoopRun rp = runClosedLoop(
             box, s.start, Eigen::Vector3d::Zero(), p, d,
             replanningLaw(replanner, p, Eigen::Vector3d::Zero(), table.info().segments, 0.25), max_time);
@@ -204,11 +228,12 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
       }
     }
     f.commit();
+    if (paths) paths->commit();
   };
   std::cerr << "[3/4] Figs. 4.8-4.11: temporary disturbance 0-100 % on one side, 2-6 s\n";
-  disturbanceStudy("fig4_8_11.csv", {0.0, 0.25, 0.5, 0.75, 1.0}, 2.0, 6.0);
+  disturbanceStudy("fig4_8_11", {0.0, 0.25, 0.5, 0.75, 1.0}, 2.0, 6.0);
   std::cerr << "[4/4] Figs. 4.12-4.15: sustained disturbance 0-50 % on one side\n";
-  disturbanceStudy("fig4_12_15.csv", {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}, 0.0,
+  disturbanceStudy("fig4_12_15", {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}, 0.0,
                    std::numeric_limits<double>::infinity());
   if (!plots) return 0;
   if (!runPlotScript("plot_control.py", dir)) return 1;

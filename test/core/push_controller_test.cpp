@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "point_push/control/push_controller.h"
 
@@ -137,4 +138,83 @@ TEST(PushController, ReplanningLawDeliversUnderATemporaryDisturbance) {
   EXPECT_TRUE(disturbed.reached) << disturbed.final_error.transpose();
   EXPECT_THROW(replanningLaw(planner, p, Eigen::Vector3d::Zero(), 0, 0.25), BodyError);
   EXPECT_THROW(replanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.0), BodyError);
+}
+
+// The adaptive law (beyond the thesis) on the model, the criterion for the closed loop:
+// from both thesis starts, undisturbed and with the temporary disturbance (the two +y supports'
+// friction x (1 + level), 2-6 s) at every level to 100 %, the box ends within the goal tolerances
+// (2 cm, 0.05 rad: PushControllerParams' defaults, thesis Sec. 4.2). From [-0.9, 0.3, 0] at
+// +50 % and more no direct approach exists any more (the informed-plan column of `reproduce
+// control`), so the law loops around the goal: runs get 120 s and are not cut off past the goal.
+TEST(PushController, AdaptiveLawDeliversUnderTheTemporaryDisturbance) {
+  const Body box = Body::thesisBox();
+  const FeedbackTable table = FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
+  PushControllerParams p;
+  PlannerOptions o;
+  o.max_final_time = 30.0;  // direct approaches as the table's plans; loops only when needed
+  const PushPlanner planner(box, o);
+  for (const Eigen::Vector3d& start : {Eigen::Vector3d(-0.9, 0.3, 0.0), Eigen::Vector3d(-0.9, -0.7, 0.5)})
+    for (double level : {0.0, 0.25, 0.5, 0.75, 1.0}) {
+      const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, 2.0, 6.0}, {1, 1.0 + level, 2.0, 6.0}};
+      const ClosedLoopRun run =
+          runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d,
+                        adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 120.0, 0.05, INFINITY);
+      EXPECT_TRUE(run.reached) << "start " << start.transpose() << ", +" << 100 * level << " %: ended "
+                               << run.final_error.transpose() << " after " << run.time << " s";
+    }
+}
+
+// Undisturbed, the estimate stays in the dead band and the adaptive law is the table law: the same
+// angles at every step (bit for bit: the same calls).
+TEST(PushController, AdaptiveLawIsTheTableLawWhileNothingIsSeen) {
+  const Body box = Body::thesisBox();
+  const FeedbackTable table = FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
+  PushControllerParams p;
+  const PushPlanner planner(box);
+  const Eigen::Vector3d start(-0.9, -0.7, 0.5);
+  FeedbackTable::Cursor cursor;
+  const ClosedLoopRun plain = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
+                                            [&](double, const Eigen::Vector3d& pose) {
+                                              return decide(table, p, pose, Eigen::Vector3d::Zero(), &cursor);
+                                            },
+                                            60.0);
+  const ClosedLoopRun adaptive = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
+                                               adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 60.0);
+  ASSERT_TRUE(plain.reached);
+  ASSERT_EQ(plain.trajectory.size(), adaptive.trajectory.size());
+  for (size_t k = 0; k < plain.trajectory.size(); ++k) EXPECT_EQ(plain.trajectory[k](4), adaptive.trajectory[k](4)) << k;
+  AdaptiveLawParams bad;
+  bad.replan_period = 0.0;
+  EXPECT_THROW(adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), BodyError);
+  bad = AdaptiveLawParams();
+  bad.dead_band = -0.1;
+  EXPECT_THROW(adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), BodyError);
+  EXPECT_THROW(adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 0, {}, &table), BodyError);
+}
+
+// Under the sustained disturbance (thesis Figs. 4.12-4.15: both the optimizer and the table law
+// fail) the adaptive law delivers from [-0.9, -0.7, 0.5] at +50 % without a loop (within the
+// thesis's 12 s plan time + 2 s), where the table law ends more than 5 cm away.
+TEST(PushController, AdaptiveLawDeliversUnderTheSustainedDisturbance) {
+  const Body box = Body::thesisBox();
+  const FeedbackTable table = FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
+  PushControllerParams p;
+  PlannerOptions o;
+  o.max_final_time = 30.0;
+  const PushPlanner planner(box, o);
+  const Eigen::Vector3d start(-0.9, -0.7, 0.5);
+  const std::vector<FrictionDisturbance> d = {{0, 1.5}, {1, 1.5}};
+  FeedbackTable::Cursor cursor;
+  const ClosedLoopRun plain = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d,
+                                            [&](double, const Eigen::Vector3d& pose) {
+                                              return decide(table, p, pose, Eigen::Vector3d::Zero(), &cursor);
+                                            },
+                                            60.0);
+  const ClosedLoopRun adaptive =
+      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d,
+                    adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 120.0, 0.05, INFINITY);
+  EXPECT_FALSE(plain.reached);
+  EXPECT_GT(plain.final_error.head<2>().norm(), 0.05);
+  EXPECT_TRUE(adaptive.reached) << adaptive.final_error.transpose();
+  EXPECT_LT(adaptive.time, 14.0);
 }
