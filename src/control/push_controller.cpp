@@ -118,7 +118,13 @@ PushDecision replanStep(const Body& body, const PlannerOptions& options, const P
     r.max_angle = p.max_angle;
     PlannerOptions o = options;
     o.warm_start = memory.warm;
-    PlanResult plan = PushPlanner(body, o).plan(r);
+    PlannerOptions loops = o;
+    loops.max_final_time = 0.0;  // the planner's automatic limit, 20 (d + 1 m) / v: room for loops
+    // Inside a loop (the plan followed is longer than the direct limit) the loop is re-planned
+    // first: while more than that limit remains, a direct approach cannot be faster.
+    const bool in_loop = allow_loops && options.max_final_time > 0.0 && memory.warm.size() == size_t(segments) + 1 &&
+                         memory.warm.back() > options.max_final_time;
+    PlanResult plan = PushPlanner(body, in_loop ? loops : o).plan(r);
     // A loop around the goal only when no direct approach (the options' own t_f limit) comes
     // within the goal tolerances — on `body`, nor on the `optimistic` body if one is given (the
     // nominal one, for a disturbance that may end any moment): the loop is a commitment.
@@ -126,6 +132,7 @@ PushDecision replanStep(const Body& body, const PlannerOptions& options, const P
       return q.terminal_error.head<2>().norm() <= p.goal_position_tolerance &&
              std::abs(q.terminal_error(2)) <= p.goal_angle_tolerance;
     };
+    if (in_loop && !plan.success) plan = PushPlanner(body, o).plan(r);
     if (!plan.success && !nearMiss(plan) && allow_loops && o.max_final_time > 0.0) {
       bool direct = false;
       if (optimistic) {
@@ -133,8 +140,7 @@ PushDecision replanStep(const Body& body, const PlannerOptions& options, const P
         direct = q.success || nearMiss(q);
       }
       if (!direct) {
-        o.max_final_time = 0.0;  // the planner's automatic limit, 20 (d + 1 m) / v: room for loops
-        PlanResult loop = PushPlanner(body, o).plan(r);
+        PlanResult loop = PushPlanner(body, loops).plan(r);
         if (loop.success) plan = std::move(loop);
       }
     }

@@ -183,7 +183,9 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
             f.stream() << '"' << s.start_label << "\"," << sigma << ',' << k << ",adaptive,"
                        << errorRow(adaptive(varied, s.start, {})) << '\n';
         }
+        if (comparisons) std::cerr << "\r  sigma " << sigma << ": " << k + 1 << "/20 draws" << std::flush;
       }
+    if (comparisons) std::cerr << "\n";
     f.commit();
   }
 

@@ -50,9 +50,12 @@ const char* kReproduceHelp =
     "open-loop optimal plan from [-0.9, 0.3, 0] and [-0.9, -0.7, 0.5]: undisturbed (Figs. 4.1-4.4),\n"
     "Gaussian support friction (Figs. 4.5-4.7), a temporary (2-6 s) and a sustained disturbance of\n"
     "the two supports on one side (Figs. 4.8-4.15); final errors as CSV, PNG, control_errors.md.\n"
-    "Beside them in the disturbance studies (beyond the thesis): Ipopt re-solving from every pose\n"
-    "4 times a second, and the best open-loop plan found knowing the disturbance. These take a few\n"
-    "minutes; --table-law-only leaves them out.\n";
+    "Beside them (beyond the thesis): the adaptive law (push --adaptive: one side's extra friction\n"
+    "estimated online, Ipopt re-planning on it, loops when needed; its paths in\n"
+    "fig4_8_11_adaptive.png and fig4_12_15_adaptive.png), and in the disturbance studies Ipopt\n"
+    "re-solving from every pose 4 times a second without an estimate, and the best open-loop plan\n"
+    "found knowing the disturbance. These take about 15 minutes; --table-law-only leaves them out\n"
+    "(about 1 s).\n";
 
 constexpr double kPhi = 0.5;                   // [rad] pushing angle of the whole study
 constexpr double kTransientSpeed = 0.5;        // [m/s] where inertia visibly shapes the transient

@@ -267,6 +267,23 @@ TEST(Cli, FeedbackTableRoundTrip) {
                   "exclude", temp("p5.csv"));
   expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --replan 0 --out " + temp("p6.csv"),
                   "replan", temp("p6.csv"));
+  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --replan 0.25 --adaptive 0.25 --out " +
+                      temp("p7.csv"),
+                  "exclude", temp("p7.csv"));
+  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --adaptive -1 --out " + temp("p8.csv"),
+                  "adaptive", temp("p8.csv"));
+  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --adaptive 0.25 --loops maybe --out " +
+                      temp("p9.csv"),
+                  "yes or no", temp("p9.csv"));
+  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --loops yes --out " + temp("p10.csv"),
+                  "only with", temp("p10.csv"));
+  // The adaptive law from the command line: undisturbed it is the table law (the same JSON but
+  // for its mode).
+  const CliRun adaptive =
+      run("push --table " + table + " --body " + kBox + " --start -1,0,0 --adaptive 0.25 --out " + temp("pa.csv"));
+  ASSERT_EQ(adaptive.code, 0) << adaptive.err;
+  EXPECT_EQ(adaptive.out.substr(0, adaptive.out.find("\"mode\"")), push.out.substr(0, push.out.find("\"mode\"")));
+  EXPECT_NE(adaptive.out.find("\"mode\": \"adaptive\""), std::string::npos) << adaptive.out;
   expectUserError("reproduce planning --table-law-only --out " + temp("pl"), "table-law-only");
   expectUserError("build-table --body " + kBox + " --grid-x -1,x --out " + temp("y.table"), "grid-x", temp("y.table"));
   expectUserError("build-table --body " + kBox + " --grid-x -1, --out " + temp("y.table"), "grid-x", temp("y.table"));
