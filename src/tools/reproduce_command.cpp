@@ -54,7 +54,7 @@ const char* kReproduceHelp =
     "estimated online, Ipopt re-planning on it, loops when needed; its paths in\n"
     "fig4_8_11_adaptive.png and fig4_12_15_adaptive.png), and in the disturbance studies Ipopt\n"
     "re-solving from every pose 4 times a second without an estimate, and the best open-loop plan\n"
-    "found knowing the disturbance. These take about 15 minutes; --table-law-only leaves them out\n"
+    "found knowing the disturbance. These take about 20 minutes; --table-law-only leaves them out\n"
     "(about 1 s).\n";
 
 constexpr double kPhi = 0.5;                   // [rad] pushing angle of the whole study
