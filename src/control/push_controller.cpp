@@ -121,7 +121,8 @@ PushDecision replanStep(const Body& body, const PlannerOptions& options, const P
     PlannerOptions loops = o;
     loops.max_final_time = 0.0;  // the planner's automatic limit, 20 (d + 1 m) / v: room for loops
     // Inside a loop (the plan followed is longer than the direct limit) the loop is re-planned
-    // first: while more than that limit remains, a direct approach cannot be faster.
+    // first, one solve instead of three; a faster direct approach that has appeared near it would
+    // be its optimum too (a local solver: not guaranteed), and the direct solves follow if it fails.
     const bool in_loop = allow_loops && options.max_final_time > 0.0 && memory.warm.size() == size_t(segments) + 1 &&
                          memory.warm.back() > options.max_final_time;
     PlanResult plan = PushPlanner(body, in_loop ? loops : o).plan(r);
