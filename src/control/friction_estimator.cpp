@@ -35,8 +35,8 @@ constexpr double kLever = 0.15;  // [m/rad] heading weight: the default box's co
 constexpr double kMaxStep = 0.01;  // [s] RK4 step of the fit's runs (the omega transient takes ~0.02 s)
 }  // namespace
 
-// Sum of squared pose errors of the model with excess c, run from sample 1 (rate from samples 0
-// and 2) with the applied angles, against samples 2..n.
+// Sum of squared pose errors of the model with excess c, run from sample 1 (its rate: the
+// heading change from sample 0) with the applied angles, against samples 2..n.
 double SideFrictionEstimator::cost(double c) const {
   const PointContactModel model(withSideFriction(body_, c));
   const Sample& a = samples_[0];

@@ -1,8 +1,8 @@
 // point_push build-table / table-info / push: the feedback law of thesis ch. 4 from the command line.
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <optional>
-#include <iostream>
 #include <sstream>
 
 #include "cli.h"
@@ -64,8 +64,9 @@ const char* kPushHelp =
     "  --max-time T            give up after T s (default 120)\n"
     "  --control-period DT     [s] between decisions of the law (default 0.05)\n"
     "  --replan DT             instead of the table, solve the time-optimal problem again from the\n"
-    "                          box's pose every DT s with Ipopt and hold the first angle (a\n"
-    "                          comparison beyond the thesis: the optimizer's own feedback)\n"
+    "                          box's pose every DT s with Ipopt and follow that plan until the\n"
+    "                          next solve (a comparison beyond the thesis: the optimizer's own\n"
+    "                          feedback)\n"
     "  --adaptive DT           the table's law until one side's extra support friction, estimated\n"
     "                          online from the last 0.5 s of poses, exceeds 5 %; from then on as\n"
     "                          --replan DT on the body with that estimate (beyond the thesis: its\n"

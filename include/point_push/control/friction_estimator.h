@@ -10,7 +10,8 @@
 // seen in the heading alone, and one number is what the poses can tell apart.
 //
 // The estimate is a least-squares fit over a sliding window of the measured poses: the model is run
-// from the window's first pose (its rate from a central difference of the headings) with the
+// from the window's first pose (its rate from the heading change over the step before, whose angle
+// was constant; the rotation settles to a new angle within about 0.02 s) with the
 // pushing angles that were applied, for candidate values of c, and the c whose predicted poses
 // match the measured ones best is kept (a grid over [-c_max, c_max], refined by golden section).
 #pragma once

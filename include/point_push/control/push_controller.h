@@ -85,8 +85,9 @@ PushLaw openLoopLaw(const std::vector<double>& angles, double final_time, const 
 /// answer from every pose the disturbed box reaches. The object is assumed at rest in rotation
 /// (omega = 0) at every replan, as in the table's pose-only law. The plans keep the planner's
 /// options' t_f limit (the table's 30 s: no loops around the goal); with `allow_loops`, when that
-/// direct approach would miss the goal by more than half the goal tolerances, the solve is
-/// repeated with the planner's automatic limit (20 (d + 1 m) / v), which has room for a loop.
+/// direct approach would miss the goal tolerances, the solve is repeated with the planner's
+/// automatic limit (20 (d + 1 m) / v), which has room for a loop, and while a loop is followed it
+/// is re-planned first.
 /// The law keeps a reference to `planner`.
 PushLaw replanningLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
                       int segments, double replan_period, bool allow_loops = false);
