@@ -15,7 +15,7 @@ Body withSideFriction(const Body& body, double c) {
     if (c > 0.0 && sp.position.y() > 0.0) sp.mu *= 1.0 + c;
     if (c < 0.0 && sp.position.y() < 0.0) sp.mu *= 1.0 - c;
   }
-  return Body(body.mass(), body.inertia(), body.footprint(), body.contact(), s, body.footprintCentre());
+  return body.withSupports(s);
 }
 
 std::string SideFrictionEstimatorParams::validate() const {

@@ -78,6 +78,11 @@ BaseCommand baseCommand(const Eigen::Vector2d& point_velocity, double robot_head
   return cmd;
 }
 
+PushLaw tableLaw(const FeedbackTable& table, const PushControllerParams& p, const Eigen::Vector3d& goal) {
+  auto cursor = std::make_shared<FeedbackTable::Cursor>();
+  return [&table, p, goal, cursor](double, const Eigen::Vector3d& pose) { return decide(table, p, pose, goal, cursor.get()); };
+}
+
 PushLaw openLoopLaw(const std::vector<double>& angles, double final_time, const PushControllerParams& p,
                     const Eigen::Vector3d& goal) {
   if (angles.empty() || !(final_time > 0.0)) throw BodyError("open-loop law: needs angles and a final time > 0");
@@ -193,22 +198,23 @@ PushLaw adaptiveLaw(const PushPlanner& planner, const PushControllerParams& p, c
   struct Memory {
     ReplanMemory replan;
     SideFrictionEstimator estimator;
-    FeedbackTable::Cursor cursor;
+    PushLaw table_law;         // empty without a table
     bool replanning = false;   // a disturbance has been seen: the optimizer decides from then on
     double last_phi = 0.0;
     double excess = 0.0;       // the excess the cached body was built with
     Body body;
   };
   auto memory = std::make_shared<Memory>(
-      Memory{{}, SideFrictionEstimator(planner.body(), ap.estimator), {}, table == nullptr, 0.0, 0.0, planner.body()});
-  return [&planner, p, goal, segments, ap, table, memory](double t, const Eigen::Vector3d& pose) {
+      Memory{{}, SideFrictionEstimator(planner.body(), ap.estimator), table ? tableLaw(*table, p, goal) : PushLaw(),
+             table == nullptr, 0.0, 0.0, planner.body()});
+  return [&planner, p, goal, segments, ap, memory](double t, const Eigen::Vector3d& pose) {
     Memory& m = *memory;
     m.estimator.add(t, pose, m.last_phi);
     const double c = std::abs(m.estimator.estimate()) < ap.dead_band ? 0.0 : m.estimator.estimate();
     if (c != 0.0) m.replanning = true;
     PushDecision d;
     if (!m.replanning) {
-      d = decide(*table, p, pose, goal, &m.cursor);
+      d = m.table_law(t, pose);
     } else {
       if (c != m.excess) {
         m.excess = c;
@@ -241,7 +247,7 @@ ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start, cons
       std::vector<SupportSpec> s = body.supportSpecs();
       for (size_t i = 0; i < disturbances.size(); ++i)
         if (now[i]) s[disturbances[i].support].mu *= disturbances[i].scale;
-      model.emplace(Body(body.mass(), body.inertia(), body.footprint(), body.contact(), s, body.footprintCentre()));
+      model.emplace(body.withSupports(s));
       active = now;
     }
     return *model;

@@ -182,6 +182,10 @@ Body Body::withInertia(double inertia) const {
   return Body(mass_, inertia, footprint_, contact_, specs_, footprint_centre_);
 }
 
+Body Body::withSupports(const std::vector<SupportSpec>& supports) const {
+  return Body(mass_, inertia_, footprint_, contact_, supports, footprint_centre_);
+}
+
 Body Body::mirroredY() const {
   std::vector<SupportSpec> m = specs_;
   for (auto& s : m) s.position.y() = -s.position.y();

@@ -207,7 +207,6 @@ int runPush(const std::vector<std::string>& args) {
                        std::to_string(body.supports().size()) + ")");
   const std::string out = o.text("out");
   PushLaw law;
-  FeedbackTable::Cursor cursor;
   PlanResult plan;
   PlannerOptions replan_options;
   replan_options.max_final_time = 30.0;  // as the table's plans: no loops around the goal
@@ -240,7 +239,7 @@ int runPush(const std::vector<std::string>& args) {
     if (!plan.success) throw UsageError("no open-loop plan from this start: " + plan.message);
     law = openLoopLaw(plan.angles, plan.final_time, p, goal);
   } else {
-    law = [&](double, const Eigen::Vector3d& pose) { return decide(table, p, pose, goal, &cursor); };
+    law = tableLaw(table, p, goal);
   }
   const ClosedLoopRun run = runClosedLoop(body, *start, goal, p, disturbances, law, max_time, period,
                                           loops ? std::numeric_limits<double>::infinity() : 0.5);

@@ -29,7 +29,7 @@ struct Study {
 Body withFriction(const Body& b, const std::vector<double>& mu) {
   std::vector<SupportSpec> s = b.supportSpecs();
   for (size_t i = 0; i < s.size(); ++i) s[i].mu = mu[i];
-  return Body(b.mass(), b.inertia(), b.footprint(), b.contact(), s, b.footprintCentre());
+  return b.withSupports(s);
 }
 
 std::string errorRow(const ClosedLoopRun& r) {
@@ -122,11 +122,6 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
     s.plan = planner.plan(r);
     if (!s.plan.success) throw UsageError("no open-loop plan from " + s.start_label + ": " + s.plan.message);
   }
-  auto feedback = [&](FeedbackTable::Cursor& cursor) {
-    return [&](double, const Eigen::Vector3d& pose) {
-      return decide(table, p, pose, Eigen::Vector3d::Zero(), &cursor);
-    };
-  };
   const double max_time = 60.0;
   // Beyond the thesis: the adaptive law (push_controller.h), which may loop around the goal; a
   // loop takes about 45 s more, so its runs get 120 s and are not cut off past the goal.
@@ -141,9 +136,8 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
     AtomicFile f(dir + "/fig4_1_4.csv");
     f.stream() << "start,mode,t,x,y,theta,phi\n";
     for (const auto& s : studies) {
-      FeedbackTable::Cursor cursor;
       const ClosedLoopRun fb =
-          runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, {}, feedback(cursor), max_time);
+          runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, {}, tableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
       const ClosedLoopRun ol =
           runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, {},
                         openLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
@@ -169,9 +163,8 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
         for (size_t i = 0; i < box.supports().size(); ++i) m.push_back(std::max(0.01, mu(rng)));
         const Body varied = withFriction(box, m);
         for (const auto& s : studies) {
-          FeedbackTable::Cursor cursor;
-          const ClosedLoopRun fb =
-              runClosedLoop(varied, s.start, Eigen::Vector3d::Zero(), p, {}, feedback(cursor), max_time);
+          const ClosedLoopRun fb = runClosedLoop(varied, s.start, Eigen::Vector3d::Zero(), p, {},
+                                                 tableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
           const ClosedLoopRun ol = runClosedLoop(
               varied, s.start, Eigen::Vector3d::Zero(), p, {},
               openLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
@@ -203,9 +196,8 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
     for (double level : levels) {
       const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, t0, t1}, {1, 1.0 + level, t0, t1}};
       for (const auto& s : studies) {
-        FeedbackTable::Cursor cursor;
         const ClosedLoopRun fb =
-            runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, d, feedback(cursor), max_time);
+            runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, d, tableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
         const ClosedLoopRun ol = runClosedLoop(
             box, s.start, Eigen::Vector3d::Zero(), p, d,
             openLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);

@@ -177,8 +177,7 @@ int reproducePlanning(const std::string& dir, bool plots) {
   {
     std::vector<Replay> t;
     for (double mu : {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7})
-      t.push_back(replay(csvNumber(mu, 6), Body(box.mass(), box.inertia(), box.footprint(), box.contact(),
-                                       supportsWith(box, [&](int, SupportSpec& s) { s.mu = mu; })),
+      t.push_back(replay(csvNumber(mu, 6), box.withSupports(supportsWith(box, [&](int, SupportSpec& s) { s.mu = mu; })),
                          r6, base));
     tables.emplace_back("Table 3.3: floor friction coefficient", t);
   }
@@ -195,8 +194,7 @@ int reproducePlanning(const std::string& dir, bool plots) {
   {
     std::vector<Replay> t;
     for (double side : {0.1, 0.2, 0.3, 0.4, 0.5})
-      t.push_back(replay(csvNumber(side, 6), Body(box.mass(), box.inertia(), box.footprint(), box.contact(),
-                                         supportsWith(box, [&](int, SupportSpec& s) {
+      t.push_back(replay(csvNumber(side, 6), box.withSupports(supportsWith(box, [&](int, SupportSpec& s) {
                                            s.position = s.position.cwiseSign() * side / 2;
                                          })),
                          r6, base));
@@ -209,8 +207,7 @@ int reproducePlanning(const std::string& dir, bool plots) {
     for (double mu : {0.4, 0.2})
       for (int k = 0; k < 4; ++k)
         t.push_back(replay("F" + std::to_string(k + 1) + " mu=" + csvNumber(mu, 6),
-                           Body(box.mass(), box.inertia(), box.footprint(), box.contact(),
-                                supportsWith(box, [&](int i, SupportSpec& s) { if (i == k) s.mu = mu; })),
+                           box.withSupports(supportsWith(box, [&](int i, SupportSpec& s) { if (i == k) s.mu = mu; })),
                            r6, base));
     tables.emplace_back("Table 3.7: one support's friction coefficient", t);
   }

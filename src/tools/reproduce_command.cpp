@@ -73,7 +73,7 @@ Body withSupports(const Body& b, double side, double mu) {
     sp.position = sp.position.cwiseSign() * side / 2.0;
     sp.mu = mu;
   }
-  return Body(b.mass(), b.inertia(), b.footprint(), b.contact(), s);
+  return b.withSupports(s);
 }
 
 struct Series {

@@ -36,7 +36,7 @@ TEST(MujocoAgreement, DetectsADifferentBody) {
   const Body box = Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml");
   std::vector<SupportSpec> wide = box.supportSpecs();
   for (auto& s : wide) s.position *= 1.6;
-  const Body other(box.mass(), box.inertia(), box.footprint(), box.contact(), wide);
+  const Body other = box.withSupports(wide);
   const double w_model = dynamicSteadyOmega(PointContactModel(box), 0.1, 0.5);
   const double w_other = PinPushHarness(other).steadyOmega(0.1, 0.5, 4.0, 1.6);
   EXPECT_GT(std::abs(w_other - w_model), 0.03 * std::abs(w_model));

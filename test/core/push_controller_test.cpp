@@ -172,12 +172,8 @@ TEST(PushController, AdaptiveLawIsTheTableLawWhileNothingIsSeen) {
   PushControllerParams p;
   const PushPlanner planner(box);
   const Eigen::Vector3d start(-0.9, -0.7, 0.5);
-  FeedbackTable::Cursor cursor;
-  const ClosedLoopRun plain = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
-                                            [&](double, const Eigen::Vector3d& pose) {
-                                              return decide(table, p, pose, Eigen::Vector3d::Zero(), &cursor);
-                                            },
-                                            60.0);
+  const ClosedLoopRun plain =
+      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {}, tableLaw(table, p, Eigen::Vector3d::Zero()), 60.0);
   const ClosedLoopRun adaptive = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
                                                adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 60.0);
   ASSERT_TRUE(plain.reached);
@@ -204,12 +200,8 @@ TEST(PushController, AdaptiveLawDeliversUnderTheSustainedDisturbance) {
   const PushPlanner planner(box, o);
   const Eigen::Vector3d start(-0.9, -0.7, 0.5);
   const std::vector<FrictionDisturbance> d = {{0, 1.5}, {1, 1.5}};
-  FeedbackTable::Cursor cursor;
-  const ClosedLoopRun plain = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d,
-                                            [&](double, const Eigen::Vector3d& pose) {
-                                              return decide(table, p, pose, Eigen::Vector3d::Zero(), &cursor);
-                                            },
-                                            60.0);
+  const ClosedLoopRun plain =
+      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, tableLaw(table, p, Eigen::Vector3d::Zero()), 60.0);
   const ClosedLoopRun adaptive =
       runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d,
                     adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 120.0, 0.05, INFINITY);

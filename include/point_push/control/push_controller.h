@@ -72,6 +72,10 @@ Eigen::Vector2d contactVelocity(double speed, double theta, double phi);
 /// A pushing law: the decision at time t [s] for the box at pose (world).
 using PushLaw = std::function<PushDecision(double, const Eigen::Vector3d&)>;
 
+/// The feedback table's law: decide() with its own cursor (the walk starts from the previous
+/// query's cell). The law keeps a reference to `table`.
+PushLaw tableLaw(const FeedbackTable& table, const PushControllerParams& p, const Eigen::Vector3d& goal);
+
 /// The open-loop plan as a law: segment k's angle for t in [k t_f / N, (k + 1) t_f / N), the last
 /// one after t_f, whatever the pose; it stops at the goal like the feedback law.
 PushLaw openLoopLaw(const std::vector<double>& angles, double final_time, const PushControllerParams& p,

@@ -71,6 +71,9 @@ class Body {
   Body withDensityScaled(double k) const;
   /// Copy with another moment of inertia.
   Body withInertia(double inertia) const;
+  /// Copy with other supports (positions, friction, weights; normal loads solved again, validated
+  /// like the constructor).
+  Body withSupports(const std::vector<SupportSpec>& supports) const;
   /// Copy mirrored about the body x axis (y -> -y for contact and supports).
   Body mirroredY() const;
 
