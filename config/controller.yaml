@@ -7,6 +7,9 @@
 # body_file: required, the body YAML the table was built for (checked against the table)
 
 rate: 40.0                  # [Hz] control ticks (a stale pose is noticed within one: 25 ms)
+tick_timeout: 0.25          # [s] wall time without a tick (a dead /clock under use_sim_time, a stuck
+                            # spinner) after which a watchdog publishes a zero cmd_vel and stops the
+                            # push; in [2 / rate, 5]
 fixed_frame: odom           # frame of box_pose, of goals (push_to transforms into it) and of the status
 base_frame: base_link       # the robot (tf2: fixed_frame -> base_frame)
 

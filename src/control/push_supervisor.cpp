@@ -82,7 +82,13 @@ PushSupervisor::PushSupervisor(const Body& body, const FeedbackTable& table, con
 
 bool PushSupervisor::inDomain(const Eigen::Vector3d& box, const Eigen::Vector3d& goal) const {
   const Eigen::Vector3d rel = poseInGoalFrame(box, goal);
+  // NaN compares false: a non-finite relative pose is outside.
   return (rel.array() >= domain_min_.array()).all() && (rel.array() <= domain_max_.array()).all();
+}
+
+bool PushSupervisor::atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal) const {
+  const Eigen::Vector3d rel = poseInGoalFrame(box, goal);
+  return rel.head<2>().norm() <= p_.push.goal_position_tolerance && std::abs(rel.z()) <= p_.push.goal_angle_tolerance;
 }
 
 Eigen::Vector2d PushSupervisor::bumperPoint(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const {
@@ -127,29 +133,37 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
     s << "the box pose is " << now.time - now.box_stamp << " s old (box_timeout " << p_.box_timeout << " s)";
     return s.str();
   }
-  FeedbackTable::Cursor cursor;
-  const PushDecision d = decide(table_, p_.push, now.box, goal, &cursor);
-  if (!inDomain(now.box, goal) && !d.at_goal) {
+  // The domain is checked before the table is looked up: a goal far outside it (1e300 m) would
+  // reach the table's exact-arithmetic hull fallback with numbers it cannot represent.
+  if (!inDomain(now.box, goal) && !atGoal(now.box, goal)) {
     const Eigen::Vector3d rel = poseInGoalFrame(now.box, goal);
     std::ostringstream s;
     s << "the box, at (" << rel.x() << ", " << rel.y() << ", " << rel.z()
       << ") relative to the goal, is outside the feedback table's domain";
     return s.str();
   }
+  FeedbackTable::Cursor cursor;
+  decide(table_, p_.push, now.box, goal, &cursor);
+  // A goal given while the robot moves (a preemption) keeps the last command and its time: the
+  // new goal's first commands ramp from it within the acceleration limits, as the rest do.
+  const bool moving = phase_ == PushPhase::APPROACH || phase_ == PushPhase::CONTACT || phase_ == PushPhase::PUSH ||
+                      previous_.v != 0.0 || previous_.omega != 0.0;
   goal_ = goal;
   phase_ = PushPhase::APPROACH;
   reason_.clear();
-  previous_ = BaseCommand{};
-  have_previous_time_ = false;
+  if (!moving) {
+    previous_ = BaseCommand{};
+    have_previous_time_ = false;
+  }
   cursor_ = cursor;
   return "";
 }
 
-void PushSupervisor::cancel() {
+void PushSupervisor::cancel(const std::string& reason) {
+  previous_ = BaseCommand{};  // immediate, even while braking at the goal
   if (phase_ == PushPhase::IDLE || phase_ == PushPhase::DONE || phase_ == PushPhase::STOPPED) return;
   phase_ = PushPhase::STOPPED;
-  reason_ = "cancelled";
-  previous_ = BaseCommand{};
+  reason_ = reason;
 }
 
 SupervisorOutput PushSupervisor::stop(SupervisorOutput out, PushPhase phase, const std::string& reason) {
@@ -157,6 +171,30 @@ SupervisorOutput PushSupervisor::stop(SupervisorOutput out, PushPhase phase, con
   reason_ = reason;
   previous_ = BaseCommand{};
   out.command = BaseCommand{};
+  out.phase = phase;
+  out.reason = reason;
+  return out;
+}
+
+BaseCommand PushSupervisor::rampToZero(const BaseLimits& lim, double dt) const {
+  // One common scale for both axes (as baseCommand's), so the tip keeps its direction while
+  // it slows down.
+  double a = 1.0;
+  if (std::abs(previous_.v) > lim.max_linear_accel * dt) a = std::min(a, lim.max_linear_accel * dt / std::abs(previous_.v));
+  if (std::abs(previous_.omega) > lim.max_angular_accel * dt)
+    a = std::min(a, lim.max_angular_accel * dt / std::abs(previous_.omega));
+  BaseCommand cmd;
+  cmd.v = previous_.v * (1.0 - a);
+  cmd.omega = previous_.omega * (1.0 - a);
+  return cmd;
+}
+
+SupervisorOutput PushSupervisor::brake(SupervisorOutput out, PushPhase phase, const std::string& reason,
+                                       const BaseLimits& lim, double dt) {
+  phase_ = phase;
+  reason_ = reason;
+  out.command = rampToZero(lim, dt);
+  previous_ = out.command;
   out.phase = phase;
   out.reason = reason;
   return out;
@@ -178,8 +216,11 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
     if (in.robot.allFinite()) out.contact_gap = gap(in.robot, in.box);
   }
   if (phase_ == PushPhase::IDLE || phase_ == PushPhase::DONE || phase_ == PushPhase::STOPPED) {
-    previous_ = BaseCommand{};
-    return out;  // zero command
+    // A push that ended at its goal brakes within the acceleration limits (brake()); every other
+    // stop zeroed previous_ at once, so this is the zero command.
+    out.command = rampToZero(p_.push.limits, dt);
+    previous_ = out.command;
+    return out;
   }
   // Safety first, in every moving phase.
   if (!std::isfinite(in.time) || !in.robot.allFinite()) return stop(out, PushPhase::STOPPED, "robot pose not finite");
@@ -254,19 +295,20 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
       s << "contact lost (bumper " << out.contact_gap << " m short of the face)";
       return stop(out, PushPhase::STOPPED, s.str());
     }
-    const PushDecision d = decide(table_, p_.push, in.box, goal_, &cursor_);
-    out.phi = d.phi;
-    out.inside_table = d.inside_table;
-    if (d.at_goal) return stop(out, PushPhase::DONE, "goal reached");
+    // Goal first, then the domain, and only then the table (see start()).
+    if (atGoal(in.box, goal_)) return brake(out, PushPhase::DONE, "goal reached", lim, dt);
     const Eigen::Vector3d rel = poseInGoalFrame(in.box, goal_);
     if (rel.x() >= 0.0) {
       std::ostringstream s;
       s << "crossed the goal line " << std::abs(rel.y()) << " m and " << std::abs(rel.z()) << " rad off the goal";
       if (std::abs(rel.y()) <= p_.final_position_tolerance && std::abs(rel.z()) <= p_.final_angle_tolerance)
-        return stop(out, PushPhase::DONE, s.str() + " (within the final tolerances)");
+        return brake(out, PushPhase::DONE, s.str() + " (within the final tolerances)", lim, dt);
       return stop(out, PushPhase::STOPPED, "passed the goal: " + s.str());
     }
     if (!inDomain(in.box, goal_)) return stop(out, PushPhase::STOPPED, "the box left the feedback table's domain");
+    const PushDecision d = decide(table_, p_.push, in.box, goal_, &cursor_);
+    out.phi = d.phi;
+    out.inside_table = d.inside_table;
     // The law's contact velocity, plus a pull of the bumper point onto the contact point.
     const Eigen::Vector2d v = contactVelocity(p_.push.speed, in.box.z(), d.phi) +
                               p_.contact_gain * (contactPoint(in.box) - bumperPoint(in.robot, in.box));

@@ -43,6 +43,8 @@ std::string ControllerNodeParams::validate() const {
   if (table_file.empty()) return "table_file: required (a feedback table, e.g. config/default.table)";
   if (body_file.empty()) return "body_file: required (the body YAML the table was built for)";
   if (!(rate >= 1.0 && rate <= 200.0)) return "rate: must be in [1, 200] Hz" + got(rate);
+  if (!(tick_timeout >= 2.0 / rate && tick_timeout <= 5.0))
+    return "tick_timeout: must be in [2 / rate, 5] s (two ticks at least)" + got(tick_timeout);
   for (const auto& [name, f] :
        {std::pair<std::string, std::string>{"fixed_frame", fixed_frame}, {"base_frame", base_frame}}) {
     if (f.empty()) return name + ": must not be empty";
@@ -57,14 +59,15 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
   PushControllerParams& c = s.push;
   std::vector<double> pusher, margin;
   const std::string error = firstError(
-      {checkKnown(all, {"table_file", "body_file", "rate", "fixed_frame", "base_frame", "goal_position_tolerance",
+      {checkKnown(all, {"table_file", "body_file", "rate", "tick_timeout", "fixed_frame", "base_frame", "goal_position_tolerance",
                         "goal_angle_tolerance", "final_position_tolerance", "final_angle_tolerance", "pusher_point",
                         "pusher_radius", "max_linear", "max_angular", "max_linear_accel", "max_angular_accel",
                         "box_timeout", "contact_loss_distance", "approach_standoff", "approach_speed",
                         "approach_angular_speed", "approach_position_tolerance", "approach_heading_tolerance",
                         "contact_speed", "contact_distance", "contact_gain", "domain_margin"}),
        readString(all, "table_file", &p->table_file), readString(all, "body_file", &p->body_file),
-       readDouble(all, "rate", &p->rate), readString(all, "fixed_frame", &p->fixed_frame),
+       readDouble(all, "rate", &p->rate), readDouble(all, "tick_timeout", &p->tick_timeout),
+       readString(all, "fixed_frame", &p->fixed_frame),
        readString(all, "base_frame", &p->base_frame),
        readDouble(all, "goal_position_tolerance", &c.goal_position_tolerance),
        readDouble(all, "goal_angle_tolerance", &c.goal_angle_tolerance),
@@ -93,6 +96,9 @@ ControllerNode::ControllerNode(const ros::NodeHandle& nh, const ros::NodeHandle&
     : nh_(nh), private_nh_(private_nh) {}
 
 ControllerNode::~ControllerNode() {
+  // The side threads first: their callbacks use the members below.
+  if (watchdog_spinner_) watchdog_spinner_->stop();
+  if (table_spinner_) table_spinner_->stop();
   if (cmd_pub_) publishZero();  // leave the base standing
 }
 
@@ -140,8 +146,22 @@ bool ControllerNode::initialize() {
   box_state_sub_ = nh_.subscribe("box_state", 10, &ControllerNode::boxStateCallback, this);
   push_service_ = nh_.advertiseService("push_to", &ControllerNode::pushTo, this);
   cancel_service_ = nh_.advertiseService("cancel", &ControllerNode::cancel, this);
-  table_service_ = nh_.advertiseService("load_table", &ControllerNode::loadTable, this);
+  {
+    ros::NodeHandle table_nh(nh_);
+    table_nh.setCallbackQueue(&table_queue_);
+    table_service_ = table_nh.advertiseService("load_table", &ControllerNode::loadTable, this);
+    table_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &table_queue_);
+    table_spinner_->start();
+  }
+  last_tick_ = ros::WallTime::now();
   timer_ = nh_.createTimer(ros::Duration(1.0 / params_.rate), &ControllerNode::tick, this);
+  {
+    ros::NodeHandle watchdog_nh(nh_);
+    watchdog_nh.setCallbackQueue(&watchdog_queue_);
+    watchdog_timer_ = watchdog_nh.createWallTimer(ros::WallDuration(0.5 / params_.rate), &ControllerNode::watchdog, this);
+    watchdog_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &watchdog_queue_);
+    watchdog_spinner_->start();
+  }
   ROS_INFO_STREAM("controller: table " << params_.table_file << " (" << table_->info().plans_solved << " plans, speed "
                                        << table_->info().speed << " m/s), body " << params_.body_file << ", "
                                        << params_.rate << " Hz, frames " << params_.fixed_frame << " -> "
@@ -194,8 +214,24 @@ bool ControllerNode::inputs(SupervisorInput* in, std::string* error) {
 
 void ControllerNode::publishZero() { cmd_pub_.publish(geometry_msgs::Twist()); }
 
+void ControllerNode::watchdog(const ros::WallTimerEvent&) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const double silent = (ros::WallTime::now() - last_tick_).toSec();
+  if (silent <= params_.tick_timeout || last_command_zero_) return;
+  // The tick has not run: under use_sim_time /clock has stopped (the simulator or the bag player
+  // is gone), or the main queue is stuck. The base would go on with the last command.
+  std::ostringstream reason;
+  reason << "no control tick for " << silent << " s (wall clock): is /clock advancing?";
+  ROS_ERROR_STREAM("stopping: " << reason.str());
+  supervisor_->cancel(reason.str());
+  publishZero();
+  last_command_zero_ = true;
+  logged_phase_ = supervisor_->phase();  // logged here: the tick's phase log would name another cause
+}
+
 void ControllerNode::tick(const ros::TimerEvent&) {
   std::lock_guard<std::mutex> lock(mutex_);
+  last_tick_ = ros::WallTime::now();
   SupervisorInput in;
   std::string tf_error;
   const bool have_robot = inputs(&in, &tf_error);
@@ -211,6 +247,7 @@ void ControllerNode::tick(const ros::TimerEvent&) {
   cmd.linear.x = out.command.v;
   cmd.angular.z = out.command.omega;
   cmd_pub_.publish(cmd);
+  last_command_zero_ = cmd.linear.x == 0.0 && cmd.angular.z == 0.0;
 
   PushStatus s;
   s.header.stamp = ros::Time::now();
@@ -261,10 +298,17 @@ bool ControllerNode::pushTo(PushTo::Request& request, PushTo::Response& response
   // The goal's transform is looked up without waiting: the node spins one thread, so a service
   // that waited for tf would delay the control tick's safety stops.
   const auto& g = request.goal;
-  const Eigen::Vector3d raw(g.pose.position.x, g.pose.position.y, quaternionToYaw(g.pose.orientation));
-  if (!raw.allFinite() || !std::isfinite(g.pose.orientation.w)) {
+  if (const std::string e = quaternionProblem(g.pose.orientation); !e.empty()) {
     response.success = false;
-    response.message = "goal: not finite";
+    response.message = "goal: " + e;
+    ROS_WARN_STREAM("push_to refused: " << response.message);
+    return true;
+  }
+  const Eigen::Vector3d raw(g.pose.position.x, g.pose.position.y, quaternionToYaw(g.pose.orientation));
+  if (!raw.allFinite()) {
+    response.success = false;
+    response.message = "goal: position not finite";
+    ROS_WARN_STREAM("push_to refused: " << response.message);
     return true;
   }
   Eigen::Vector3d goal = raw;
@@ -306,37 +350,47 @@ bool ControllerNode::cancel(std_srvs::Trigger::Request&, std_srvs::Trigger::Resp
   std::lock_guard<std::mutex> lock(mutex_);
   supervisor_->cancel();
   publishZero();
+  last_command_zero_ = true;
   response.success = true;
   response.message = std::string("cancelled; phase ") + phaseName(supervisor_->phase());
   return true;
 }
 
 bool ControllerNode::loadTable(LoadTable::Request& request, LoadTable::Response& response) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  const PushPhase p = supervisor_->phase();
-  if (p == PushPhase::APPROACH || p == PushPhase::CONTACT || p == PushPhase::PUSH) {
+  // On the table queue's own thread: the file is read, checked and triangulated without the
+  // mutex, so the tick goes on meanwhile; only the swap takes it.
+  std::lock_guard<std::mutex> one_load(load_mutex_);
+  const auto running = [this] {
+    const PushPhase p = supervisor_->phase();
+    return p == PushPhase::APPROACH || p == PushPhase::CONTACT || p == PushPhase::PUSH;
+  };
+  const auto refuse = [&response](const std::string& why) {
     response.success = false;
-    response.message = "a push is running: cancel it first";
+    response.message = why;
+    ROS_WARN_STREAM("load_table refused: " << why);
     return true;
+  };
+  SupervisorParams sp;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (running()) return refuse("a push is running: cancel it first");
+    sp = params_.supervisor;
   }
   std::unique_ptr<FeedbackTable> table;
-  if (const std::string e = openTable(request.path, &table); !e.empty()) {
-    response.success = false;
-    response.message = e;
-    return true;
-  }
-  SupervisorParams sp = params_.supervisor;
+  if (const std::string e = openTable(request.path, &table); !e.empty()) return refuse(e);
   sp.push.speed = table->info().speed;
   sp.push.max_angle = table->info().max_angle;
+  std::unique_ptr<PushSupervisor> supervisor;
   try {
-    auto supervisor = std::make_unique<PushSupervisor>(*body_, *table, sp);
-    supervisor_ = std::move(supervisor);  // before the table it refers to is replaced
-    table_ = std::move(table);
+    supervisor = std::make_unique<PushSupervisor>(*body_, *table, sp);
   } catch (const std::invalid_argument& e) {
-    response.success = false;
-    response.message = e.what();
-    return true;
+    return refuse(e.what());
   }
+  std::lock_guard<std::mutex> lock(mutex_);
+  // A push_to may have started one while the file was read.
+  if (running()) return refuse("a push started while the table was read: cancel it first");
+  supervisor_ = std::move(supervisor);  // before the table it refers to is replaced
+  table_ = std::move(table);
   params_.supervisor = sp;
   response.success = true;
   response.message = "loaded " + request.path + " (" + std::to_string(table_->info().plans_solved) + " plans)";

@@ -1,6 +1,7 @@
 #include "point_push/ros/conversions.h"
 
 #include <cmath>
+#include <limits>
 
 namespace point_push {
 
@@ -16,8 +17,25 @@ geometry_msgs::Pose2D toPose2D(const Eigen::Vector3d& pose) {
   return msg;
 }
 
+namespace {
+/// Below this squared norm a quaternion is taken as zero: no rotation can be read from it.
+constexpr double kMinQuaternionNorm2 = 1e-12;
+}  // namespace
+
+std::string quaternionProblem(const geometry_msgs::Quaternion& q) {
+  if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w))
+    return "orientation: not finite";
+  const double n2 = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
+  if (!(n2 >= kMinQuaternionNorm2) || !std::isfinite(n2))
+    return "orientation: the quaternion has zero norm (no rotation; yaw 0 is w: 1)";
+  return "";
+}
+
 double quaternionToYaw(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
+  if (!quaternionProblem(q).empty()) return std::numeric_limits<double>::quiet_NaN();
+  // The form homogeneous in q (w^2 + x^2 - y^2 - z^2 for 1 - 2(y^2 + z^2)): both arguments scale
+  // with |q|^2, so a non-unit quaternion gives the heading of the rotation it stands for.
+  return std::atan2(2 * (q.w * q.z + q.x * q.y), q.w * q.w + q.x * q.x - q.y * q.y - q.z * q.z);
 }
 
 geometry_msgs::Quaternion yawToQuaternion(double theta) {

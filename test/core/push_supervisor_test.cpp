@@ -473,9 +473,16 @@ TEST_F(PushSupervisorTest, DoneAtTheGoalAndAtTheGoalLine) {
       {{-0.01, 0.07, 0.0}, PushPhase::PUSH, ""},  // not yet at the line: pushing on
       {{-0.03, 0.0, 0.0}, PushPhase::PUSH, ""},   // 3 cm short: not yet within 2 cm
   };
+  const BaseLimits& lim = params_.push.limits;
   for (const Case& c : cases) {
     PushSupervisor s(body_, *table_, params_);
     SupervisorInput in = reachPush(s);
+    // One pushing tick first, so that a command is on the wire when the case's pose comes.
+    in.time += kDt;
+    in.box_stamp = in.time;
+    in.robot = touching(s, in.box);
+    const BaseCommand pushing = s.update(in).command;
+    ASSERT_FALSE(isZero(pushing));
     in.time += kDt;
     in.box_stamp = in.time;
     in.box = fromGoal(c.rel);
@@ -487,11 +494,89 @@ TEST_F(PushSupervisorTest, DoneAtTheGoalAndAtTheGoalLine) {
     EXPECT_NEAR(out.angle_to_goal, c.rel.z(), 1e-12);
     if (c.phase == PushPhase::PUSH) {
       EXPECT_FALSE(isZero(out.command));
-    } else {
-      EXPECT_TRUE(isZero(out.command));
+    } else if (c.phase == PushPhase::STOPPED) {
+      EXPECT_TRUE(isZero(out.command));  // a safety stop is immediate
       EXPECT_EQ(s.phase(), c.phase);
+    } else {
+      // At the goal the base brakes within its acceleration limits (1e-12: rounding of the
+      // common scale), and is standing within ceil(|v| / (a dt)) + 1 ticks.
+      EXPECT_EQ(s.phase(), c.phase);
+      BaseCommand previous = pushing, now = out.command;
+      int ticks = 0;
+      while (!isZero(now) && ticks < 100) {
+        EXPECT_LE(std::abs(now.v - previous.v), lim.max_linear_accel * kDt + 1e-12) << c.rel.transpose();
+        EXPECT_LE(std::abs(now.omega - previous.omega), lim.max_angular_accel * kDt + 1e-12) << c.rel.transpose();
+        EXPECT_LE(std::abs(now.v), std::abs(previous.v));
+        in.time += kDt;
+        in.box_stamp = in.time;
+        previous = now;
+        now = s.update(in).command;
+        EXPECT_EQ(s.phase(), c.phase);
+        ++ticks;
+      }
+      const int bound = static_cast<int>(std::ceil(std::max(std::abs(pushing.v) / (lim.max_linear_accel * kDt),
+                                                            std::abs(pushing.omega) / (lim.max_angular_accel * kDt)))) + 1;
+      EXPECT_TRUE(isZero(now)) << c.rel.transpose();
+      EXPECT_LE(ticks, bound) << c.rel.transpose();
     }
   }
+}
+
+// Issue 13, item 10: a new goal while pushing (a preemption) continues from the command on the
+// wire within the acceleration limits; before, the first command of the new goal stepped from
+// zero (3.8 m/s^2 against 0.3 m/s^2 in the controller node).
+TEST_F(PushSupervisorTest, APreemptingGoalRampsFromTheCurrentCommand) {
+  const BaseLimits& lim = params_.push.limits;
+  PushSupervisor s(body_, *table_, params_);
+  SupervisorInput in = reachPush(s);
+  BaseCommand previous;
+  for (int k = 0; k < 20; ++k) {  // 1 s of pushing: the command is up to speed
+    in.time += kDt;
+    in.box_stamp = in.time;
+    in.robot = touching(s, in.box);
+    previous = s.update(in).command;
+  }
+  ASSERT_EQ(s.phase(), PushPhase::PUSH);
+  ASSERT_GT(std::abs(previous.v), 2.0 * lim.max_linear_accel * kDt);  // a step to zero would break the limit
+  // The new goal: the same goal turned by 0.2 rad, in the domain from here.
+  const Eigen::Vector3d other = goal_ + Eigen::Vector3d(0.0, 0.0, 0.2);
+  in.time += kDt;
+  in.box_stamp = in.time;
+  ASSERT_EQ(s.start(other, in), "");
+  for (int k = 0; k < 40; ++k) {
+    const BaseCommand now = s.update(in).command;
+    EXPECT_LE(std::abs(now.v - previous.v), lim.max_linear_accel * kDt + 1e-12) << "tick " << k;
+    EXPECT_LE(std::abs(now.omega - previous.omega), lim.max_angular_accel * kDt + 1e-12) << "tick " << k;
+    previous = now;
+    in.robot = integrate(in.robot, now, kDt);
+    in.time += kDt;
+    in.box_stamp = in.time;
+    if (s.phase() == PushPhase::STOPPED) break;
+  }
+}
+
+// Issue 13, item 1: a goal at 1e300 m (or any pose the table's exact arithmetic cannot take) is
+// refused by the domain check before the table is looked up; before, the lookup's hull
+// fallback died of SIGFPE in GMP.
+TEST_F(PushSupervisorTest, AbsurdGoalsAreRefusedBeforeTheTableIsLookedUp) {
+  const Eigen::Vector3d goals[] = {{1e300, 0.0, 0.0}, {0.0, -1e300, 0.0}, {1e200, 1e200, 0.0},
+                                   {1.2, 0.3, 1e300}, {-1e308, 1e308, -1e308}};
+  for (const Eigen::Vector3d& g : goals) {
+    PushSupervisor s(body_, *table_, params_);
+    const Eigen::Vector3d b = box();
+    const std::string refused = s.start(g, input(10.0, behind(s, b), b));
+    EXPECT_NE(refused.find("outside the feedback table's domain"), std::string::npos) << g.transpose() << ": " << refused;
+    EXPECT_EQ(s.phase(), PushPhase::IDLE);
+  }
+  // While pushing, a box pose that jumps to 1e300 m stops the robot at once, without a lookup.
+  PushSupervisor s(body_, *table_, params_);
+  SupervisorInput in = reachPush(s);
+  in.time += kDt;
+  in.box_stamp = in.time;
+  in.box = Eigen::Vector3d(1e300, -1e300, 0.0);
+  const SupervisorOutput out = s.update(in);
+  EXPECT_EQ(out.phase, PushPhase::STOPPED) << out.reason;
+  EXPECT_TRUE(isZero(out.command));
 }
 
 // ---------------------------------------------------------------------------------------------

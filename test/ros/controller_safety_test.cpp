@@ -584,6 +584,81 @@ TEST_F(ControllerSafetyTest, BadRequestsAreRefusedAndTheNodeKeepsRunning) {
   EXPECT_TRUE(moving(asked, PushStatus::APPROACH)) << "no approach command after the bad requests";
 }
 
+// Issue 13, items 1 and 8: a goal at 1e300 m killed the node (SIGFPE in the table's exact
+// arithmetic); an all-zero quaternion was taken as yaw 0 and (0, 0, 5, 5) as 135 deg (it is 90).
+TEST_F(ControllerSafetyTest, AbsurdAndMalformedGoalsAreAnsweredAndTheNodeLives) {
+  scene(kRobotBehind);
+  const ros::Time start = ros::Time::now();
+  for (const Pose2& absurd : {Pose2{1e300, 0.0, 0.0}, Pose2{0.0, -1e300, 0.0}, Pose2{1e200, 1e200, 0.0},
+                              Pose2{1e9, 0.0, 0.0}, Pose2{0.9, 0.0, 1e300}}) {
+    SCOPED_TRACE("goal (" + std::to_string(absurd.x) + ", " + std::to_string(absurd.y) + ", " +
+                 std::to_string(absurd.theta) + ")");
+    const auto r = push(absurd);
+    EXPECT_FALSE(r.success);
+    EXPECT_FALSE(r.message.empty());
+  }
+  {
+    SCOPED_TRACE("all-zero quaternion (no orientation given)");
+    point_push::PushTo srv = pushTo(kGoal);
+    srv.request.goal.pose.orientation = geometry_msgs::Quaternion();
+    ASSERT_TRUE(call("push_to", &srv, w_->call_timeout)) << "no answer (node dead?)";
+    EXPECT_FALSE(srv.response.success);
+    EXPECT_TRUE(contains(srv.response.message, "zero norm")) << srv.response.message;
+  }
+  expectStill(start, 0.2);  // nothing above moved the robot
+  {
+    // A goal 0.9 m ahead turned by 90 deg, written as the non-unit (0, 0, 5, 5). In the table's
+    // domain (|theta| <= pi/2 + 0.2 rad margin) as 90 deg and as the 135 deg it was misread as.
+    SCOPED_TRACE("non-unit quaternion (0, 0, 5, 5)");
+    point_push::PushTo srv = pushTo({0.9, 0.0, 0.0});
+    srv.request.goal.pose.orientation.z = 5.0;
+    srv.request.goal.pose.orientation.w = 5.0;
+    ASSERT_TRUE(call("push_to", &srv, w_->call_timeout)) << "no answer (node dead?)";
+    ASSERT_TRUE(srv.response.success) << srv.response.message;
+    PushStatus status;
+    bool got_status = false;
+    const auto sub = ros::NodeHandle().subscribe<PushStatus>("push_status", 10, [&](const PushStatus::ConstPtr& m) {
+      if (m->phase == PushStatus::APPROACH) status = *m, got_status = true;
+    });
+    ASSERT_TRUE(waitFor([&] { return got_status; }, 2.0)) << "no APPROACH status after the accepted goal";
+    EXPECT_NEAR(status.goal.theta, M_PI / 2, 1e-9) << "the goal's heading";
+  }
+}
+
+// Issue 13, item 7: load_table read the file on the spinner thread with the mutex held, so a
+// 100 MB file stopped cmd_vel and push_status for 1.5 s and /dev/zero for 10 s. Now the tick goes
+// on: push_status keeps its 40 Hz while each load is answered. Tolerance: no gap between two
+// statuses over 0.15 s (six ticks: scheduling on a loaded 2-core machine, not the load).
+TEST_F(ControllerSafetyTest, LoadTableDoesNotStallTheControlLoop) {
+  scene(kRobotBehind);
+  const std::string big = "/tmp/controller_safety_" + std::to_string(getpid()) + "_big.table";
+  {
+    std::ofstream out(big, std::ios::binary);
+    out << "POINT_PUSH_TABLE 1\n";
+    const std::string line(1023, '7');
+    for (int i = 0; i < 100 * 1024; ++i) out << line << '\n';  // 100 MiB
+    ASSERT_TRUE(static_cast<bool>(out)) << "cannot write " << big;
+  }
+  for (const std::string& path : {big}) {
+    SCOPED_TRACE("load_table " + path);
+    const ros::Time asked = ros::Time::now();
+    const auto r = loadTable(path);
+    const ros::Time answered = ros::Time::now();
+    EXPECT_FALSE(r.success);
+    EXPECT_FALSE(r.message.empty());
+    ros::WallDuration(0.1).sleep();
+    const auto statuses = w_->statusesSince(asked);
+    ASSERT_GE(statuses.size(), 2u);
+    double worst = 0.0;
+    for (size_t i = 1; i < statuses.size() && statuses[i].received <= answered; ++i)
+      worst = std::max(worst, (statuses[i].received - statuses[i - 1].received).toSec());
+    std::printf("[ MEASURED ] load_table %s: answered in %.3f s, longest push_status gap %.3f s\n", path.c_str(),
+                (answered - asked).toSec(), worst);
+    EXPECT_LE(worst, 0.15);
+  }
+  std::remove(big.c_str());
+}
+
 // Case 7 (checked on every command received, reported per case in TearDown): every cmd_vel of
 // the whole run finite and within config/controller.yaml's limits, and those limits the node's.
 TEST_F(ControllerSafetyTest, EveryCommandIsFiniteAndWithinTheLimits) {

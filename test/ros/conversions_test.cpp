@@ -36,6 +36,37 @@ TEST(Conversions, YawToQuaternionIsAUnitRotationAboutZ) {
   }
 }
 
+// Issue 13, item 8: a non-unit quaternion is the rotation it is a multiple of ((0, 0, 5, 5) is
+// 90 deg, not the 135 deg the unit-norm formula gave), and one with no rotation is refused
+// (all-zero: what a hand-typed `rosservice call` sends without an orientation; it read as yaw 0).
+TEST(Conversions, QuaternionToYawTakesAnyNormAndRefusesZero) {
+  geometry_msgs::Quaternion q;
+  q.z = 5.0;
+  q.w = 5.0;
+  EXPECT_NEAR(quaternionToYaw(q), kPi / 2, 1e-12);
+  EXPECT_EQ(quaternionProblem(q), "");
+  // Any positive multiple of a unit quaternion about z (fixed seed sequence of yaws and scales):
+  // the same heading to rounding (1e-12 rad).
+  for (int k = 0; k < 50; ++k) {
+    const double theta = -3.1 + 0.124 * k, scale = std::pow(10.0, -5.0 + 0.2 * k);
+    geometry_msgs::Quaternion m = yawToQuaternion(theta);
+    m.z *= scale;
+    m.w *= scale;
+    EXPECT_NEAR(quaternionToYaw(m), theta, 1e-12) << theta << " x" << scale;
+  }
+  const geometry_msgs::Quaternion zero;
+  EXPECT_TRUE(std::isnan(quaternionToYaw(zero)));
+  EXPECT_NE(quaternionProblem(zero).find("zero norm"), std::string::npos) << quaternionProblem(zero);
+  geometry_msgs::Quaternion nan = yawToQuaternion(0.3);
+  nan.x = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(quaternionToYaw(nan)));
+  EXPECT_NE(quaternionProblem(nan).find("not finite"), std::string::npos);
+  geometry_msgs::Quaternion huge = yawToQuaternion(0.3);
+  huge.z *= 1e300;  // the squared norm overflows: no rotation can be read
+  huge.w *= 1e300;
+  EXPECT_TRUE(std::isnan(quaternionToYaw(huge)));
+}
+
 TEST(Conversions, ZeroFieldsTakeTheDefaultsOthersPassUnchanged) {
   PlanRequest defaults;
   defaults.speed = 0.2;

@@ -77,7 +77,10 @@ struct SupervisorInput {
 };
 
 struct SupervisorOutput {
-  BaseCommand command;            ///< always finite, within the limits; zero unless moving
+  /// Always finite, within the limits; zero unless moving. Stops: at the goal (DONE) the base
+  /// brakes within its acceleration limits; a safety stop or a cancel is zero at once (the
+  /// pose it would steer by cannot be trusted, or the user wants the robot standing).
+  BaseCommand command;
   PushPhase phase = PushPhase::IDLE;
   std::string reason;             ///< why it stopped (STOPPED/DONE), else empty
   double distance_to_goal = 0.0;  ///< [m] box centre to goal (0 without a goal or box)
@@ -96,8 +99,9 @@ class PushSupervisor {
   /// finite goal, no box pose yet or a stale one, or the box outside the table's domain for this
   /// goal. On refusal the state is unchanged.
   std::string start(const Eigen::Vector3d& goal, const SupervisorInput& now);
-  /// Stops (STOPPED, reason "cancelled").
-  void cancel();
+  /// Stops at once (STOPPED with `reason`; the next command is zero, even while braking at the
+  /// goal).
+  void cancel(const std::string& reason = "cancelled");
   SupervisorOutput update(const SupervisorInput& in);
 
   PushPhase phase() const { return phase_; }
@@ -109,7 +113,16 @@ class PushSupervisor {
   Eigen::Vector3d preContactPose(const Eigen::Vector3d& box) const;
 
  private:
+  /// An immediate stop: zero command now (the safety stops and cancel; see update()).
   SupervisorOutput stop(SupervisorOutput out, PushPhase phase, const std::string& reason);
+  /// A normal end (the goal reached): the command ramps to zero within the acceleration limits,
+  /// over the following updates too.
+  SupervisorOutput brake(SupervisorOutput out, PushPhase phase, const std::string& reason, const BaseLimits& lim,
+                         double dt);
+  /// The previous command one acceleration-limited step closer to zero.
+  BaseCommand rampToZero(const BaseLimits& lim, double dt) const;
+  /// The box within push.goal_*_tolerance of the goal.
+  bool atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal) const;
   double gap(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const;
   /// The base command that moves the pushing tip with `velocity` (fixed frame).
   BaseCommand moveBumper(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot, const Eigen::Vector3d& box,

@@ -9,11 +9,14 @@
 #pragma once
 
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <ros/callback_queue.h>
 #include <ros/node_handle.h>
 #include <ros/publisher.h>
 #include <ros/service_server.h>
+#include <ros/spinner.h>
 #include <ros/subscriber.h>
 #include <ros/timer.h>
+#include <ros/wall_timer.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -37,6 +40,9 @@ struct ControllerNodeParams {
   double rate = 40.0;      ///< ~rate [Hz] control ticks
   std::string fixed_frame = "odom";     ///< ~fixed_frame: of the box poses and goals
   std::string base_frame = "base_link"; ///< ~base_frame: the robot
+  /// ~tick_timeout [s] wall time without a control tick (a dead /clock under use_sim_time, a
+  /// stalled spinner) after which a watchdog publishes a zero cmd_vel and stops the push.
+  double tick_timeout = 0.25;
   SupervisorParams supervisor;          ///< the rest (see config/controller.yaml)
   std::string validate() const;
 };
@@ -61,8 +67,11 @@ class ControllerNode {
   bool loadTable(LoadTable::Request& request, LoadTable::Response& response);
   /// The supervisor's inputs now (robot pose from tf2: false if it is not available).
   bool inputs(SupervisorInput* in, std::string* error);
-  /// Loads and checks a table file: "" or why it is refused.
+  /// Loads and checks a table file: "" or why it is refused. Touches no state the tick uses
+  /// (only the body, which never changes), so it runs without the mutex.
   std::string openTable(const std::string& path, std::unique_ptr<FeedbackTable>* table) const;
+  /// Wall-clock watchdog: no tick for ~tick_timeout while moving -> zero cmd_vel, push stopped.
+  void watchdog(const ros::WallTimerEvent&);
   void publishZero();
 
   ros::NodeHandle nh_, private_nh_;
@@ -76,7 +85,16 @@ class ControllerNode {
   ros::Publisher cmd_pub_, status_pub_, marker_pub_;
   ros::ServiceServer push_service_, cancel_service_, table_service_;
   ros::Timer timer_;
-  std::mutex mutex_;  ///< callbacks and services vs the tick (one spinner thread: belt and braces)
+  /// load_table and the watchdog each on a queue of their own, served by a thread of their own:
+  /// reading and triangulating a table takes up to seconds and must not delay the tick, and
+  /// the watchdog must fire when the main queue's timer does not.
+  ros::CallbackQueue table_queue_, watchdog_queue_;
+  std::unique_ptr<ros::AsyncSpinner> table_spinner_, watchdog_spinner_;
+  ros::WallTimer watchdog_timer_;
+  std::mutex load_mutex_;  ///< one load_table at a time
+  std::mutex mutex_;  ///< callbacks and services vs the tick and the watchdog
+  ros::WallTime last_tick_;   ///< wall time of the last tick (under mutex_)
+  bool last_command_zero_ = true;  ///< the last cmd_vel published was zero (under mutex_)
   bool have_box_ = false, box_lost_ = false;
   Eigen::Vector3d box_ = Eigen::Vector3d::Zero();
   ros::Time box_stamp_;

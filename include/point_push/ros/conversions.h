@@ -25,8 +25,14 @@ geometry_msgs::Pose2D toPose2D(const Eigen::Vector3d& pose);
 
 /// Rotation by `theta` [rad] about z (a planar heading as a 3-D orientation).
 geometry_msgs::Quaternion yawToQuaternion(double theta);
-/// The heading [rad] of an orientation: its rotation about z (roll and pitch ignored).
+/// The heading [rad] of an orientation: its rotation about z (roll and pitch ignored). A
+/// quaternion of any non-zero norm is taken as the rotation it is a multiple of (messages
+/// typed by hand are rarely unit); NaN for a zero or non-finite one, which has no rotation
+/// (quaternionProblem() says why).
 double quaternionToYaw(const geometry_msgs::Quaternion& q);
+/// Why `q` is no orientation ("" if it is one): a non-finite component or a (near-)zero norm,
+/// e.g. the all-zero quaternion of a message whose orientation was left out.
+std::string quaternionProblem(const geometry_msgs::Quaternion& q);
 
 /// The planner's query from a service request: a zero speed, segments or max_angle takes the
 /// value of `defaults` (the node's parameters); everything else is passed on unchanged, so the
