@@ -23,10 +23,12 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <future>
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -657,6 +659,82 @@ TEST_F(ControllerSafetyTest, LoadTableDoesNotStallTheControlLoop) {
     EXPECT_LE(worst, 0.15);
   }
   std::remove(big.c_str());
+}
+
+// Issue 13, the fuzz suite's controller part: a fixed-seed stream of random and hostile
+// push_to, cancel and load_table requests (numbers from ordinary to 1e308, NaN and inf; zero,
+// non-unit and NaN quaternions; empty, unknown and odd frames; missing, special and real files).
+// Every one is answered within call_timeout, the node keeps ticking, and after a cancel the
+// robot stands. Each command is checked against the limits all along (Case 7).
+TEST_F(ControllerSafetyTest, RandomRequestsAreAllAnsweredAndTheRobotStopsAfter) {
+  scene(kRobotBehind);
+  std::mt19937 rng(20261218);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const double hostile[] = {0.0, -0.0, 1e-300, -1e-300, 1e300, -1e300, 1e308, -1e308, 1e9, -1e9, nan, inf, -inf};
+  const auto number = [&] {
+    const int kind = std::uniform_int_distribution<int>(0, 2)(rng);
+    if (kind == 0) return hostile[std::uniform_int_distribution<size_t>(0, std::size(hostile) - 1)(rng)];
+    if (kind == 1) return std::uniform_real_distribution<double>(-2.0, 2.0)(rng);  // often a valid goal
+    return std::uniform_real_distribution<double>(-1.0, 1.0)(rng) * std::pow(10.0, std::uniform_int_distribution<int>(-8, 12)(rng));
+  };
+  const std::string frames[] = {"odom", "", "base_link", "no_such_frame", "/odom", "odom odom", std::string(300, 'f')};
+  const std::string paths[] = {"", "/nonexistent.table", "/tmp", "/dev/null", "/proc/self/status", w_->table_file};
+  int answered = 0, accepted = 0, calls = 0;
+  for (int k = 0; k < 300; ++k) {
+    const int what = std::uniform_int_distribution<int>(0, 9)(rng);
+    ++calls;
+    if (k % 10 == 0) {
+      // A valid goal near kGoal now and then: accepted pushes, preempted by the stream.
+      point_push::PushTo srv = pushTo({kGoal.x + std::uniform_real_distribution<double>(-0.1, 0.1)(rng),
+                                       std::uniform_real_distribution<double>(-0.1, 0.1)(rng),
+                                       std::uniform_real_distribution<double>(-0.3, 0.3)(rng)});
+      if (call("push_to", &srv, w_->call_timeout)) {
+        ++answered;
+        accepted += srv.response.success;
+      } else {
+        ADD_FAILURE() << "push_to " << k << " not answered within " << w_->call_timeout << " s";
+      }
+    } else if (what < 7) {
+      point_push::PushTo srv;
+      srv.request.goal.header.frame_id = frames[std::uniform_int_distribution<size_t>(0, std::size(frames) - 1)(rng)];
+      srv.request.goal.pose.position.x = number();
+      srv.request.goal.pose.position.y = number();
+      srv.request.goal.pose.position.z = number();
+      auto& q = srv.request.goal.pose.orientation;
+      if (std::uniform_int_distribution<int>(0, 1)(rng)) {
+        q = quaternion(number());
+      } else {
+        q.x = number(), q.y = number(), q.z = number(), q.w = number();
+      }
+      if (call("push_to", &srv, w_->call_timeout)) {
+        ++answered;
+        accepted += srv.response.success;
+        EXPECT_TRUE(srv.response.success || !srv.response.message.empty()) << "a refusal without a message";
+      } else {
+        ADD_FAILURE() << "push_to " << k << " not answered within " << w_->call_timeout << " s";
+      }
+    } else if (what < 9) {
+      std_srvs::Trigger cancel;
+      answered += call("cancel", &cancel, w_->call_timeout);
+    } else {
+      point_push::LoadTable srv;
+      srv.request.path = paths[std::uniform_int_distribution<size_t>(0, std::size(paths) - 1)(rng)];
+      if (call("load_table", &srv, w_->call_timeout)) {
+        ++answered;
+        EXPECT_TRUE(srv.response.success || !srv.response.message.empty()) << "a refusal without a message";
+      } else {
+        ADD_FAILURE() << "load_table " << srv.request.path << " not answered within " << w_->call_timeout << " s";
+      }
+    }
+  }
+  std::printf("[ MEASURED ] %d random requests: %d answered, %d push_to accepted\n", calls, answered, accepted);
+  EXPECT_EQ(answered, calls);
+  EXPECT_GT(accepted, 0) << "no valid goal in the stream: the seed tests refusals only";
+  // The robot stands after a cancel, and the node still ticks (zeroAfter checks both).
+  const ros::Time cancelled = ros::Time::now();
+  std_srvs::Trigger cancel;
+  ASSERT_TRUE(call("cancel", &cancel, w_->call_timeout)) << "node dead after the stream";
+  EXPECT_FALSE(zeroAfter(cancelled).isZero()) << "cmd_vel not zero after the stream's cancel";
 }
 
 // Case 7 (checked on every command received, reported per case in TearDown): every cmd_vel of
