@@ -55,8 +55,10 @@ std::string SimNodeParams::validate() const {
   if (!(cmd_vel_timeout > 0.0 && std::isfinite(cmd_vel_timeout)))
     return "cmd_vel_timeout: must be finite and > 0 s" + got(cmd_vel_timeout);
   for (size_t i = 0; i < disturbances.size(); ++i) {
-    const Eigen::Vector4d& d = disturbances[i];
-    if (!d.allFinite() || d(0) < 0 || d(0) != std::floor(d(0)) || d(1) < 0 || d(3) < d(2))
+    const FrictionDisturbance& d = disturbances[i];
+    // The support index against the body is checked once the body is loaded (initialize()).
+    if (d.support < 0 || !(d.scale >= 0.0) || !std::isfinite(d.scale) || !std::isfinite(d.t_start) ||
+        !std::isfinite(d.t_end) || d.t_end < d.t_start)
       return "friction_disturbance[" + std::to_string(i) + "]: needs a support index >= 0, scale >= 0, t_end >= t_start";
   }
   if ((robot_start && !robot_start->allFinite()) || (box_start && !box_start->allFinite()))
@@ -97,7 +99,12 @@ std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) 
   if (!error.empty()) return error;
   if (all.hasMember("friction_disturbance")) {
     p->disturbances.clear();
-    for (const auto& d : disturbances) p->disturbances.emplace_back(d[0], d[1], d[2], d[3]);
+    for (size_t i = 0; i < disturbances.size(); ++i) {
+      const std::vector<double>& d = disturbances[i];
+      if (!std::isfinite(d[0]) || d[0] != std::floor(d[0]) || d[0] < 0.0 || d[0] > 1e6)
+        return "friction_disturbance[" + std::to_string(i) + "]: needs a support index >= 0, scale >= 0, t_end >= t_start";
+      p->disturbances.push_back({static_cast<int>(d[0]), d[1], d[2], d[3]});
+    }
   }
   if (all.hasMember("script")) {
     p->script.clear();
@@ -122,7 +129,9 @@ bool SimNode::initialize() {
     if (params_.robot_start) config.robot_start = *params_.robot_start;
     if (params_.box_start) config.box_start = *params_.box_start;
     world_ = std::make_unique<World>(*body_, config);
-    for (const Eigen::Vector4d& d : params_.disturbances) world_->supportFriction(static_cast<int>(d(0)));  // index check
+    for (size_t i = 0; i < params_.disturbances.size(); ++i)
+      if (const std::string e = params_.disturbances[i].validate(body_->supports().size()); !e.empty())
+        throw SimError("friction_disturbance[" + std::to_string(i) + "]: " + e);
   } catch (const FieldError& e) {
     ROS_FATAL_STREAM("bad parameter " << ns << "/world_file: " << e.what());
     return false;
@@ -273,10 +282,10 @@ void SimNode::run() {
       have_command_ = false;
       ROS_WARN_STREAM("cmd_vel: none for " << params_.cmd_vel_timeout << " s: the robot stops");
     }
-    for (const Eigen::Vector4d& d : params_.disturbances) {
-      const int i = static_cast<int>(d(0));
-      const double t = k * dt, mu = body_->supports()[static_cast<size_t>(i)].mu;
-      world_->setSupportFriction(i, t >= d(2) && t < d(3) ? mu * d(1) : mu);
+    if (!params_.disturbances.empty()) {
+      // Every support's friction from all the disturbances on it at once (composed, as the model
+      // runner does): entry by entry, an inactive entry after an active one reset the support.
+      world_->applyFrictionDisturbances(params_.disturbances, k * dt);
     }
     world_->step();
     const ros::Time stamp(k * dt);

@@ -332,6 +332,11 @@ void World::setSupportFriction(int i, double mu) {
   s.m->geom_friction[3 * s.support_geoms[static_cast<size_t>(i)]] = mu;
 }
 
+void World::applyFrictionDisturbances(const std::vector<FrictionDisturbance>& disturbances, double t) {
+  const std::vector<SupportSpec> now = disturbedSupports(impl_->body.supportSpecs(), disturbances, t);
+  for (size_t i = 0; i < now.size(); ++i) setSupportFriction(static_cast<int>(i), now[i].mu);
+}
+
 double World::supportFriction(int i) const {
   const Impl& s = *impl_;
   if (i < 0 || i >= static_cast<int>(s.support_geoms.size())) throw SimError("world: no support " + std::to_string(i));

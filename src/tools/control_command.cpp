@@ -2,12 +2,18 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <sstream>
 
 #include "cli.h"
 #include "commands.h"
+#include "point_push/control/adaptive_law.h"
+#include "point_push/control/closed_loop.h"
+#include "point_push/control/open_loop_law.h"
 #include "point_push/control/push_controller.h"
+#include "point_push/control/replanning_law.h"
+#include "point_push/control/table_law.h"
 #include "point_push/control/table_builder.h"
 #include "point_push/planning/push_planner.h"
 
@@ -206,7 +212,7 @@ int runPush(const std::vector<std::string>& args) {
       throw UsageError("--support-friction-scale: support " + std::to_string(d.support) + " does not exist (the body has " +
                        std::to_string(body.supports().size()) + ")");
   const std::string out = o.text("out");
-  PushLaw law;
+  std::unique_ptr<PushLaw> law;
   PlanResult plan;
   PlannerOptions replan_options;
   replan_options.max_final_time = 30.0;  // as the table's plans: no loops around the goal
@@ -223,11 +229,11 @@ int runPush(const std::vector<std::string>& args) {
     AdaptiveLawParams a;
     a.replan_period = every;
     a.allow_loops = loops;
-    law = adaptiveLaw(replanner, p, goal, table.info().segments, a, &table);
+    law = std::make_unique<AdaptiveLaw>(replanner, p, goal, table.info().segments, a, &table);
   } else if (o.has("replan")) {
     const double every = *o.optionalNumber("replan");
     requirePositive("replan", every);
-    law = replanningLaw(replanner, p, goal, table.info().segments, every, loops);
+    law = std::make_unique<ReplanningLaw>(replanner, p, goal, table.info().segments, every, loops);
   } else if (o.has("open-loop")) {
     PlanRequest r;
     r.start = *start;
@@ -237,11 +243,11 @@ int runPush(const std::vector<std::string>& args) {
     r.max_angle = p.max_angle;
     plan = PushPlanner(body).plan(r);
     if (!plan.success) throw UsageError("no open-loop plan from this start: " + plan.message);
-    law = openLoopLaw(plan.angles, plan.final_time, p, goal);
+    law = std::make_unique<OpenLoopLaw>(plan.angles, plan.final_time, p, goal);
   } else {
-    law = tableLaw(table, p, goal);
+    law = std::make_unique<TableLaw>(table, p, goal);
   }
-  const ClosedLoopRun run = runClosedLoop(body, *start, goal, p, disturbances, law, max_time, period,
+  const ClosedLoopRun run = runClosedLoop(body, *start, goal, p, disturbances, *law, max_time, period,
                                           loops ? std::numeric_limits<double>::infinity() : 0.5);
   AtomicFile f(out);
   f.stream() << "t,x,y,theta,phi\n";

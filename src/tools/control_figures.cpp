@@ -11,7 +11,12 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "point_push/control/adaptive_law.h"
+#include "point_push/control/closed_loop.h"
+#include "point_push/control/open_loop_law.h"
 #include "point_push/control/push_controller.h"
+#include "point_push/control/replanning_law.h"
+#include "point_push/control/table_law.h"
 #include "point_push/control/table_builder.h"
 #include "point_push/planning/nelder_mead.h"
 #include "point_push/planning/push_planner.h"
@@ -61,7 +66,7 @@ ClosedLoopRun informedPlan(const Body& box, const Eigen::Vector3d& start, const 
   auto cost = [&](const Eigen::VectorXd& x) {
     const std::vector<double> a(x.data(), x.data() + kSegments);
     const ClosedLoopRun run = runClosedLoop(box, start, Eigen::Vector3d::Zero(), exact, d,
-                                            openLoopLaw(a, x(kSegments), exact, Eigen::Vector3d::Zero()), x(kSegments));
+                                            OpenLoopLaw(a, x(kSegments), exact, Eigen::Vector3d::Zero()), x(kSegments));
     if (run.trajectory.empty()) return std::numeric_limits<double>::infinity();
     const auto& q = run.trajectory.back();
     return Eigen::Vector3d(q(1), q(2), 0.15 * std::remainder(q(3), 2 * M_PI)).norm();
@@ -75,7 +80,7 @@ ClosedLoopRun informedPlan(const Body& box, const Eigen::Vector3d& start, const 
   o.max_evaluations = 3000;
   for (int restart = 0; restart < 3; ++restart) z = nelderMead(cost, z, o, &lo, &hi).x;
   const std::vector<double> a(z.data(), z.data() + kSegments);
-  return runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, openLoopLaw(a, z(kSegments), p, Eigen::Vector3d::Zero()),
+  return runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, OpenLoopLaw(a, z(kSegments), p, Eigen::Vector3d::Zero()),
                        z(kSegments) + 5.0);
 }
 
@@ -127,7 +132,7 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
   // loop takes about 45 s more, so its runs get 120 s and are not cut off past the goal.
   auto adaptive = [&](const Body& truth, const Eigen::Vector3d& start, const std::vector<FrictionDisturbance>& d) {
     return runClosedLoop(truth, start, Eigen::Vector3d::Zero(), p, d,
-                         adaptiveLaw(replanner, p, Eigen::Vector3d::Zero(), table.info().segments, {}, &table), 120.0,
+                         AdaptiveLaw(replanner, p, Eigen::Vector3d::Zero(), table.info().segments, {}, &table), 120.0,
                          0.05, std::numeric_limits<double>::infinity());
   };
 
@@ -137,10 +142,10 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
     f.stream() << "start,mode,t,x,y,theta,phi\n";
     for (const auto& s : studies) {
       const ClosedLoopRun fb =
-          runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, {}, tableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
+          runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, {}, TableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
       const ClosedLoopRun ol =
           runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, {},
-                        openLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
+                        OpenLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
       for (const auto& [mode, run] :
            {std::pair<const char*, const ClosedLoopRun*>{"feedback", &fb}, {"optimizer", &ol}})
         for (const auto& q : run->trajectory)
@@ -164,10 +169,10 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
         const Body varied = withFriction(box, m);
         for (const auto& s : studies) {
           const ClosedLoopRun fb = runClosedLoop(varied, s.start, Eigen::Vector3d::Zero(), p, {},
-                                                 tableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
+                                                 TableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
           const ClosedLoopRun ol = runClosedLoop(
               varied, s.start, Eigen::Vector3d::Zero(), p, {},
-              openLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
+              OpenLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
           f.stream() << '"' << s.start_label << "\"," << sigma << ',' << k << ",feedback," << errorRow(fb)
                      << '\n';
           f.stream() << '"' << s.start_label << "\"," << sigma << ',' << k << ",open-loop," << errorRow(ol)
@@ -197,10 +202,10 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
       const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, t0, t1}, {1, 1.0 + level, t0, t1}};
       for (const auto& s : studies) {
         const ClosedLoopRun fb =
-            runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, d, tableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
+            runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, d, TableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
         const ClosedLoopRun ol = runClosedLoop(
             box, s.start, Eigen::Vector3d::Zero(), p, d,
-            openLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
+            OpenLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
         f.stream() << '"' << s.start_label << "\"," << level << ",feedback," << errorRow(fb) << '\n';
         f.stream() << '"' << s.start_label << "\"," << level << ",open-loop," << errorRow(ol) << '\n';
         if (!comparisons) continue;
@@ -215,7 +220,7 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
         // pose feedback on the nominal model can recover.
         const ClosedLoopRun rp = runClosedLoop(
             box, s.start, Eigen::Vector3d::Zero(), p, d,
-            replanningLaw(replanner, p, Eigen::Vector3d::Zero(), table.info().segments, 0.25), max_time);
+            ReplanningLaw(replanner, p, Eigen::Vector3d::Zero(), table.info().segments, 0.25), max_time);
         f.stream() << '"' << s.start_label << "\"," << level << ",replanned," << errorRow(rp) << '\n';
         f.stream() << '"' << s.start_label << "\"," << level << ",informed-plan," << errorRow(informedPlan(box, s.start, p, d))
                    << '\n';

@@ -1,4 +1,4 @@
-// What the adaptive law (push_controller.h, beyond the thesis) costs per decision: one refit of
+// What the adaptive law (adaptive_law.h, beyond the thesis) costs per decision: one refit of
 // the one-sided friction estimate (every 50 ms control step: a grid of 13 and 20 golden-section
 // runs of the model over the 0.5 s window), and the Ipopt re-plans it makes every 0.25 s once a
 // disturbance is seen — a direct one on the estimated body from the thesis's start

@@ -5,7 +5,13 @@
 #include <cmath>
 #include <string>
 
+#include "point_push/control/adaptive_law.h"
+#include "point_push/control/closed_loop.h"
+#include "point_push/control/open_loop_law.h"
 #include "point_push/control/push_controller.h"
+#include "point_push/control/replanning_law.h"
+#include "point_push/control/table_law.h"
+#include "point_push/mechanics/friction_disturbance.h"
 
 using namespace point_push;
 
@@ -98,13 +104,22 @@ TEST(PushController, BaseCommandRespectsTheLimits) {
 TEST(PushController, ClosedLoopRunnerStopsAndDisturbs) {
   const Body box = Body::thesisBox();
   PushControllerParams p;
-  auto straight = [&](double, const Eigen::Vector3d& pose) {
-    PushDecision d;
-    const Eigen::Vector3d rel = poseInGoalFrame(pose, Eigen::Vector3d::Zero());
-    d.at_goal = rel.head<2>().norm() <= p.goal_position_tolerance && std::abs(rel(2)) <= p.goal_angle_tolerance;
-    d.inside_table = true;
-    return d;
-  };
+  // phi = 0 always: the contact pushed straight along the box's heading.
+  class Straight : public PushLaw {
+   public:
+    explicit Straight(const PushControllerParams& p) : p_(p) {}
+    PushDecision decide(double, const Eigen::Vector3d& pose) override {
+      PushDecision d;
+      d.at_goal = atGoal(pose, Eigen::Vector3d::Zero(), p_);
+      d.inside_table = true;
+      return d;
+    }
+    void reset() override {}
+    std::string name() const override { return "straight"; }
+
+   private:
+    PushControllerParams p_;
+  } straight(p);
   const ClosedLoopRun ok = runClosedLoop(box, Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d::Zero(), p, {}, straight, 30);
   EXPECT_TRUE(ok.reached);
   EXPECT_NEAR(ok.time, 9.8, 0.06);  // 0.98 m at 0.1 m/s: within 2 cm of the goal, one control step
@@ -130,14 +145,14 @@ TEST(PushController, ReplanningLawDeliversUnderATemporaryDisturbance) {
   const PushPlanner planner(box, o);
   const Eigen::Vector3d start(-0.9, 0.3, 0.0);
   const ClosedLoopRun calm = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
-                                           replanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.25), 60);
+                                           ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.25), 60);
   EXPECT_TRUE(calm.reached) << calm.final_error.transpose();
   const ClosedLoopRun disturbed =
       runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {{0, 1.25, 2.0, 6.0}, {1, 1.25, 2.0, 6.0}},
-                    replanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.25), 60);
+                    ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.25), 60);
   EXPECT_TRUE(disturbed.reached) << disturbed.final_error.transpose();
-  EXPECT_THROW(replanningLaw(planner, p, Eigen::Vector3d::Zero(), 0, 0.25), BodyError);
-  EXPECT_THROW(replanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.0), BodyError);
+  EXPECT_THROW(ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 0, 0.25), BodyError);
+  EXPECT_THROW(ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.0), BodyError);
 }
 
 // The adaptive law (beyond the thesis) on the model, the criterion for the closed loop:
@@ -158,7 +173,7 @@ TEST(PushController, AdaptiveLawDeliversUnderTheTemporaryDisturbance) {
       const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, 2.0, 6.0}, {1, 1.0 + level, 2.0, 6.0}};
       const ClosedLoopRun run =
           runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d,
-                        adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 120.0, 0.05, INFINITY);
+                        AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 120.0, 0.05, INFINITY);
       EXPECT_TRUE(run.reached) << "start " << start.transpose() << ", +" << 100 * level << " %: ended "
                                << run.final_error.transpose() << " after " << run.time << " s";
     }
@@ -173,19 +188,19 @@ TEST(PushController, AdaptiveLawIsTheTableLawWhileNothingIsSeen) {
   const PushPlanner planner(box);
   const Eigen::Vector3d start(-0.9, -0.7, 0.5);
   const ClosedLoopRun plain =
-      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {}, tableLaw(table, p, Eigen::Vector3d::Zero()), 60.0);
+      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {}, TableLaw(table, p, Eigen::Vector3d::Zero()), 60.0);
   const ClosedLoopRun adaptive = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
-                                               adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 60.0);
+                                               AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 60.0);
   ASSERT_TRUE(plain.reached);
   ASSERT_EQ(plain.trajectory.size(), adaptive.trajectory.size());
   for (size_t k = 0; k < plain.trajectory.size(); ++k) EXPECT_EQ(plain.trajectory[k](4), adaptive.trajectory[k](4)) << k;
   AdaptiveLawParams bad;
   bad.replan_period = 0.0;
-  EXPECT_THROW(adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), BodyError);
+  EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), BodyError);
   bad = AdaptiveLawParams();
   bad.dead_band = -0.1;
-  EXPECT_THROW(adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), BodyError);
-  EXPECT_THROW(adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 0, {}, &table), BodyError);
+  EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), BodyError);
+  EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 0, {}, &table), BodyError);
 }
 
 // Under the sustained disturbance (thesis Figs. 4.12-4.15: both the optimizer and the table law
@@ -201,12 +216,61 @@ TEST(PushController, AdaptiveLawDeliversUnderTheSustainedDisturbance) {
   const Eigen::Vector3d start(-0.9, -0.7, 0.5);
   const std::vector<FrictionDisturbance> d = {{0, 1.5}, {1, 1.5}};
   const ClosedLoopRun plain =
-      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, tableLaw(table, p, Eigen::Vector3d::Zero()), 60.0);
+      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, TableLaw(table, p, Eigen::Vector3d::Zero()), 60.0);
   const ClosedLoopRun adaptive =
       runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d,
-                    adaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 120.0, 0.05, INFINITY);
+                    AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 120.0, 0.05, INFINITY);
   EXPECT_FALSE(plain.reached);
   EXPECT_GT(plain.final_error.head<2>().norm(), 0.05);
   EXPECT_TRUE(adaptive.reached) << adaptive.final_error.transpose();
   EXPECT_LT(adaptive.time, 14.0);
+}
+
+// A law is reset by the runner: the same law object run twice gives the same run bit for bit
+// (the adaptive law's estimate, phase and plans are forgotten; before the laws were objects a
+// law was a fresh lambda per run). Start B with the sustained +50 % on the +y side: the adaptive
+// law estimates, re-plans and follows plans, so every piece of its state is exercised.
+TEST(PushController, ALawRunTwiceRunsTheSame) {
+  const Body box = Body::thesisBox();
+  const FeedbackTable table = FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
+  PushControllerParams p;
+  PlannerOptions o;
+  o.max_final_time = 30.0;
+  const PushPlanner planner(box, o);
+  const Eigen::Vector3d start(-0.9, -0.7, 0.5);
+  const std::vector<FrictionDisturbance> d = {{0, 1.5}, {1, 1.5}};
+  AdaptiveLaw adaptive(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table);
+  TableLaw plain(table, p, Eigen::Vector3d::Zero());
+  for (PushLaw* law : {static_cast<PushLaw*>(&adaptive), static_cast<PushLaw*>(&plain)}) {
+    const ClosedLoopRun first = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, *law, 20.0);
+    const ClosedLoopRun second = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, *law, 20.0);
+    ASSERT_EQ(first.trajectory.size(), second.trajectory.size()) << law->name();
+    for (size_t k = 0; k < first.trajectory.size(); ++k)
+      ASSERT_EQ(first.trajectory[k], second.trajectory[k]) << law->name() << " step " << k;
+  }
+  EXPECT_TRUE(adaptive.replanning()) << "the disturbance was not seen: the test exercises the table phase only";
+}
+
+// Disturbances compose per support in list order, and an inactive one changes nothing. The sim
+// node applied them entry by entry, setting the support's friction each time, so an inactive entry
+// listed after an active one on the same support reset it to nominal; it now uses this function.
+TEST(FrictionDisturbance, ComposePerSupportAndInactiveOnesChangeNothing) {
+  const std::vector<SupportSpec> supports = Body::thesisBox().supportSpecs();
+  const double mu0 = supports[0].mu, mu1 = supports[1].mu;
+  const std::vector<FrictionDisturbance> d = {{0, 2.0, 1.0, 3.0}, {0, 5.0, 4.0, 6.0}, {0, 1.5, 2.0, 10.0},
+                                              {1, 3.0, 0.0, 1.0}};
+  const auto at = [&](double t) { return disturbedSupports(supports, d, t); };
+  EXPECT_EQ(at(0.5)[0].mu, mu0);              // none active on 0
+  EXPECT_EQ(at(0.5)[1].mu, mu1 * 3.0);
+  EXPECT_EQ(at(1.5)[0].mu, mu0 * 2.0);        // the first; the later inactive entry must not reset it
+  EXPECT_EQ(at(1.5)[1].mu, mu1);              // support 1's ended at 1 s
+  EXPECT_EQ(at(2.5)[0].mu, mu0 * 2.0 * 1.5);  // two active: composed
+  EXPECT_EQ(at(4.5)[0].mu, mu0 * 5.0 * 1.5);
+  EXPECT_EQ(at(20.0)[0].mu, mu0);
+  for (size_t i = 2; i < supports.size(); ++i) EXPECT_EQ(at(2.5)[i].mu, supports[i].mu);
+  EXPECT_THROW(disturbedSupports(supports, {{7, 2.0}}, 0.0), BodyError);
+  EXPECT_THROW(disturbedSupports(supports, {{0, -1.0}}, 0.0), BodyError);
+  EXPECT_THROW(disturbedSupports(supports, {{0, 2.0, 3.0, 1.0}}, 0.0), BodyError);
+  EXPECT_NE((FrictionDisturbance{0, std::nan(""), 0.0, 1.0}.validate(4)), "");
+  EXPECT_EQ((FrictionDisturbance{3, 2.0, 0.0, 1.0}.validate(4)), "");
 }

@@ -56,8 +56,8 @@ LoopResult runLoop(const Eigen::Vector3d& start, double level = 0.0) {
     r.bumper_contacts += world.bumperTouchesBox();
     const double t = k * dt;
     if (push_start >= 0.0 && level > 0.0) {
-      const bool on = t - push_start >= 2.0 && t - push_start < 6.0;
-      for (int i : {0, 1}) world.setSupportFriction(i, body.supports()[i].mu * (on ? 1.0 + level : 1.0));
+      const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, 2.0, 6.0}, {1, 1.0 + level, 2.0, 6.0}};
+      world.applyFrictionDisturbances(d, t - push_start);
     }
     if (k % scan_every == 0) {
       const TrackEstimate e = tracker.update(world.scan());

@@ -1,19 +1,15 @@
 // The feedback law (thesis Sec. 4.2) and what a differential-drive base must do to follow it:
 // phi = u(box pose relative to the goal) from the feedback table, clamped to the friction cone,
 // then the base velocities that move a point of the robot's bumper with the contact's velocity.
-// Pure functions of the state: unit-tested without ROS; the controller node wraps them.
+// Pure functions of the state: unit-tested without ROS; the controller node wraps them. The laws
+// that decide phi are objects behind push_law.h; the model runner is closed_loop.h.
 #pragma once
 
 #include <Eigen/Core>
-#include <functional>
-#include <limits>
 #include <string>
-#include <vector>
 
 #include "point_push/control/feedback_table.h"
-#include "point_push/control/friction_estimator.h"
 #include "point_push/mechanics/body.h"
-#include "point_push/planning/push_planner.h"
 
 namespace point_push {
 
@@ -68,84 +64,5 @@ BaseCommand baseCommand(const Eigen::Vector2d& point_velocity, double robot_head
 
 /// The contact's world velocity for pushing angle phi on a box at heading theta: v R(theta) n_phi.
 Eigen::Vector2d contactVelocity(double speed, double theta, double phi);
-
-/// A pushing law: the decision at time t [s] for the box at pose (world).
-using PushLaw = std::function<PushDecision(double, const Eigen::Vector3d&)>;
-
-/// The feedback table's law: decide() with its own cursor (the walk starts from the previous
-/// query's cell). The law keeps a reference to `table`.
-PushLaw tableLaw(const FeedbackTable& table, const PushControllerParams& p, const Eigen::Vector3d& goal);
-
-/// The open-loop plan as a law: segment k's angle for t in [k t_f / N, (k + 1) t_f / N), the last
-/// one after t_f, whatever the pose; it stops at the goal like the feedback law.
-PushLaw openLoopLaw(const std::vector<double>& angles, double final_time, const PushControllerParams& p,
-                    const Eigen::Vector3d& goal);
-
-/// Online re-optimisation as a law — a comparison beyond the thesis, not its method: every
-/// `replan_period` [s] the time-optimal problem (Sec. 3.2) is solved again from the measured pose
-/// to the goal (the planner's deterministic starts, the previous plan as warm start), and that
-/// plan is followed until the next solve; when the goal has become unreachable, the
-/// closest-approach plan. It answers what the table's interpolation costs: the optimizer's own
-/// answer from every pose the disturbed box reaches. The object is assumed at rest in rotation
-/// (omega = 0) at every replan, as in the table's pose-only law. The plans keep the planner's
-/// options' t_f limit (the table's 30 s: no loops around the goal); with `allow_loops`, when that
-/// direct approach would miss the goal tolerances, the solve is repeated with the planner's
-/// automatic limit (20 (d + 1 m) / v), which has room for a loop, and while a loop is followed it
-/// is re-planned first.
-/// The law keeps a reference to `planner`.
-PushLaw replanningLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
-                      int segments, double replan_period, bool allow_loops = false);
-
-struct AdaptiveLawParams {
-  double replan_period = 0.25;  ///< [s] between Ipopt solves once replanning
-  bool allow_loops = true;      ///< as replanningLaw's
-  /// Estimates |c| below this are taken as none (friction_estimator.h; c = 0.05 is 5 % more friction
-  /// on one side): the table law stays in charge, and no body is rebuilt for noise.
-  double dead_band = 0.05;
-  SideFrictionEstimatorParams estimator;  ///< its speed is set from the law's
-  std::string validate() const;  ///< what is wrong, or empty
-};
-
-/// The adaptive law — beyond the thesis, its Sec. 4.4's future work ("online estimation
-/// techniques to enable the feedback control law to be updated"). Every control step the pose goes
-/// to a SideFrictionEstimator (friction_estimator.h). While it sees no disturbance, the table law
-/// decides (decide(), the thesis's Sec. 4.2; with `table` null, the optimizer from the start). From
-/// the first estimate outside the dead band on, for the rest of the push, the time-optimal problem
-/// is solved every replan_period from the measured pose on the body with the current estimate, as
-/// if it would last (warm-started, the plan followed between solves, loops as in replanningLaw).
-/// A loop is planned only when no direct approach comes within the goal tolerances on the
-/// estimated body nor on the nominal one (the disturbance may end any moment). The law keeps
-/// references to `planner` (nominal body, solver options) and `table`.
-PushLaw adaptiveLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
-                    int segments, const AdaptiveLawParams& params = {}, const FeedbackTable* table = nullptr);
-
-/// A support-friction disturbance: support `support` has its mu scaled by `scale` from t_start
-/// to t_end [s] (t_end = infinity: sustained).
-struct FrictionDisturbance {
-  int support = 0;
-  double scale = 1.0;
-  double t_start = 0.0;
-  double t_end = std::numeric_limits<double>::infinity();
-};
-
-struct ClosedLoopRun {
-  bool reached = false;          ///< the box came within both goal tolerances
-  Eigen::Vector3d final_error = Eigen::Vector3d::Zero();  ///< at the end (the closest approach if not reached)
-  double time = 0.0;             ///< [s] when it stopped
-  double path_length = 0.0;      ///< [m] travelled by the box centre
-  int left_table = 0;            ///< control steps that used the table's hull fallback
-  /// (t, x, y, theta, phi) every control step.
-  std::vector<Eigen::Matrix<double, 5, 1>> trajectory;
-};
-
-/// Runs a pushing law on the fixed-contact model (point_contact_model.h) of `body`, with the
-/// given disturbances, from `start` until it reaches `goal`, passes it by more than `pass_limit`
-/// [m] (along the goal's heading: a law without loops cannot bring it back; infinity for one
-/// with), or `max_time` [s]. `law(t, box pose) -> phi` is asked every control_period [s] and held
-/// between.
-ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
-                            const PushControllerParams& p, const std::vector<FrictionDisturbance>& disturbances,
-                            const PushLaw& law, double max_time, double control_period = 0.05,
-                            double pass_limit = 0.5);
 
 }  // namespace point_push

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "point_push/mechanics/body.h"
+#include "point_push/mechanics/friction_disturbance.h"
 #include "point_push/sim/world.h"
 
 namespace point_push {
@@ -41,7 +42,7 @@ struct SimNodeParams {
   std::vector<Eigen::Vector3d> script;
   /// ~friction_disturbance: [[support, scale, t_start s, t_end s], ...]: support i's floor friction
   /// multiplied by scale between the (simulated) times (thesis Sec. 4.3's disturbances).
-  std::vector<Eigen::Vector4d> disturbances;
+  std::vector<FrictionDisturbance> disturbances;
   /// ~robot_start, ~box_start: [x, y, theta] overriding the world file's (launch arguments).
   std::optional<Eigen::Vector3d> robot_start, box_start;
   std::string odom_frame = "odom";      ///< ~odom_frame

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "point_push/mechanics/body.h"
+#include "point_push/mechanics/friction_disturbance.h"
 #include "point_push/perception/box_tracker.h"
 #include "point_push/sim/laser.h"
 #include "point_push/sim/pin_push_harness.h"  // SimError
@@ -126,6 +127,9 @@ class World {
   /// The noise-free ranges (+inf: nothing hit) and the surface ids they hit.
   std::vector<double> trueRanges(std::vector<int>* surfaces = nullptr) const;
 
+  /// Sets every support's floor friction to the body's, scaled by the disturbances active at time
+  /// t (disturbedSupports(): composed per support); throws BodyError for an invalid disturbance.
+  void applyFrictionDisturbances(const std::vector<FrictionDisturbance>& disturbances, double t);
   /// Sets support `i`'s floor friction coefficient (a friction disturbance, thesis Sec. 4.3);
   /// throws SimError for a bad index or a negative / non-finite mu.
   void setSupportFriction(int i, double mu);

@@ -1,0 +1,58 @@
+// The adaptive law — beyond the thesis, its Sec. 4.4's future work ("online estimation techniques
+// to enable the feedback control law to be updated"). Every control step the pose goes to a
+// SideFrictionEstimator (friction_estimator.h). While it sees no disturbance, the table law
+// decides (Sec. 4.2; without a table, the optimizer from the start). From the first estimate
+// outside the dead band on, for the rest of the push, the time-optimal problem is solved every
+// replan_period from the measured pose on the body with the current estimate, as if it would last
+// (warm-started, the plan followed between solves, loops as in ReplanningLaw). A loop is planned
+// only when no direct approach comes within the goal tolerances on the estimated body nor on the
+// nominal one (the disturbance may end any moment).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "point_push/control/feedback_table.h"
+#include "point_push/control/friction_estimator.h"
+#include "point_push/control/replanning_law.h"
+#include "point_push/control/table_law.h"
+
+namespace point_push {
+
+struct AdaptiveLawParams {
+  double replan_period = 0.25;  ///< [s] between Ipopt solves once replanning
+  bool allow_loops = true;      ///< as ReplanningLaw's
+  /// Estimates |c| below this are taken as none (friction_estimator.h; c = 0.05 is 5 % more friction
+  /// on one side): the table law stays in charge, and no body is rebuilt for noise.
+  double dead_band = 0.05;
+  SideFrictionEstimatorParams estimator;  ///< its speed is set from the law's
+  std::string validate() const;  ///< what is wrong, or empty
+};
+
+class AdaptiveLaw : public PushLaw {
+ public:
+  /// Keeps references to `planner` (nominal body, solver options) and `table` (may be null).
+  /// Throws BodyError for segments < 1 or bad params.
+  AdaptiveLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal, int segments,
+              const AdaptiveLawParams& params = {}, const FeedbackTable* table = nullptr);
+  PushDecision decide(double t, const Eigen::Vector3d& box) override;
+  void reset() override;
+  std::string name() const override { return "adaptive"; }
+  /// The current estimate of the one-sided friction excess c (0 until a fit), and whether the law
+  /// has left the table phase.
+  double estimate() const { return estimator_.estimate(); }
+  bool replanning() const { return replanning_; }
+
+ private:
+  const PushPlanner& planner_;
+  AdaptiveLawParams params_;
+  std::unique_ptr<TableLaw> table_law_;  ///< null without a table
+  PlanFollower follower_;
+  SideFrictionEstimator estimator_;
+  bool replanning_;           ///< a disturbance has been seen: the optimizer decides from then on
+  double last_phi_ = 0.0;
+  double excess_ = 0.0;       ///< the excess body_ was built with
+  Body body_;
+};
+
+}  // namespace point_push

@@ -1,0 +1,32 @@
+// A pushing law: what decides the pushing angle phi from the box's pose, one control step at a
+// time. The robot's law and the research laws share this interface, so the CLI, the tests, the
+// model runner (closed_loop.h) and the controller use the same objects:
+//   TableLaw      (table_law.h)      the thesis's feedback table (Sec. 4.2): what the robot runs
+//   OpenLoopLaw   (open_loop_law.h)  an optimal plan followed blindly (Sec. 4.3's comparison)
+//   ReplanningLaw (replanning_law.h) Ipopt re-planning from every measured pose (beyond the thesis)
+//   AdaptiveLaw   (adaptive_law.h)   friction estimation, then re-planning (Sec. 4.4's future work)
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "point_push/control/push_controller.h"
+
+namespace point_push {
+
+class PushLaw {
+ public:
+  virtual ~PushLaw() = default;
+  /// The decision at time t [s] since the push began (increasing from call to call) for the box at
+  /// `box` (x, y, theta in the goal's fixed frame).
+  virtual PushDecision decide(double t, const Eigen::Vector3d& box) = 0;
+  /// Forgets what the law learned or planned: the next decide() starts a new push.
+  virtual void reset() = 0;
+  /// A short name for logs and tables ("table", "open-loop", "replan", "adaptive").
+  virtual std::string name() const = 0;
+};
+
+/// Within both of p's goal tolerances (the laws' common stop, Sec. 4.2).
+bool atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal, const PushControllerParams& p);
+
+}  // namespace point_push
