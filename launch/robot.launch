@@ -12,8 +12,11 @@
          e.g. `rosrun urg_node urg_node` (Hokuyo URG; frame "laser"), or start_laser:=true to have
          this file start urg_node (Debian has no urg_node package: it must be installed from source).
        - the laser's mount: by default this file publishes base_link -> laser as a static tf from
-         laser_x/y/z/yaw (config/world.yaml's simulated mount by default); publish_laser_tf:=false
-         when the robot's URDF (robot_state_publisher) already does.
+         laser_x/y/z/yaw (config/world.yaml's simulated mount by default) with this package's
+         static_frames node; publish_laser_tf:=false when the robot's URDF (robot_state_publisher)
+         already does.
+     This file starts no hardware driver unless start_laser:=true: without one, the tracker, the
+     planner and the controller start and wait for scans and tf (test/ros/robot_launch.test).
      The laser must be mounted below the box's top (the tracker fits the box's faces).
        roslaunch point_push robot.launch base:=turtlebot3 laser_x:=0.05 laser_z:=0.12
        roslaunch point_push robot.launch push:=true goal_x:=1.0 goal_y:=0.3 goal_theta:=0.0 rviz:=true -->
@@ -50,8 +53,16 @@
     <param name="frame_id" value="$(arg laser_frame)"/>
     <remap from="scan" to="$(arg scan)"/>
   </node>
-  <node if="$(arg publish_laser_tf)" pkg="tf2_ros" type="static_transform_publisher" name="laser_tf"
-        args="$(arg laser_x) $(arg laser_y) $(arg laser_z) $(arg laser_yaw) 0 0 base_link $(arg laser_frame)"/>
+  <!-- Our static_frames node, not tf2_ros's static_transform_publisher: Debian does not package
+       that one. Each transform: the child's pose in the parent, [x, y, z, yaw, pitch, roll]
+       [m, rad] (include/point_push/ros/static_frames_node.h). -->
+  <node if="$(arg publish_laser_tf)" pkg="point_push" type="static_frames_node" name="laser_tf" output="screen"
+        clear_params="true">
+    <rosparam param="transforms" subst_value="true">
+      [{parent: base_link, child: $(arg laser_frame),
+        pose: [$(arg laser_x), $(arg laser_y), $(arg laser_z), $(arg laser_yaw), 0.0, 0.0]}]
+    </rosparam>
+  </node>
 
   <include file="$(find point_push)/launch/box_tracker.launch">
     <arg name="scan" value="$(arg scan)"/>
