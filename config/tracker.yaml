@@ -17,8 +17,10 @@
 #            residual.
 #          ~markers (visualization_msgs/MarkerArray): the footprint, heading and status for rviz;
 #            green matched, yellow predicted, red LOST; deleted when the search starts again.
-#          Every output has the scan's stamp and frame fixed_frame; a pose is published only when
-#          the transform fixed_frame <- laser is known at that stamp.
+#          Every output has the scan's stamp and frame fixed_frame; box_pose and ~markers are
+#          published only when the transform fixed_frame <- laser is known at that stamp. When it
+#          is not, a TRACKING box_state comes in the scan's own frame (its header.frame_id: the
+#          laser's), with the velocity relative to the laser, and a throttled warning.
 
 # --- the box ------------------------------------------------------------------------------------
 # [m] footprint side along theta (the box's heading) and the other side, > 0: config/box.yaml's

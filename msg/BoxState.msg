@@ -2,7 +2,9 @@
 # geometry_msgs/PoseWithCovarianceStamped on `box_pose` carries the pose alone, for rviz and
 # generic consumers; this adds what the controller and a user debugging the tracker need.
 #
-# header.stamp: the scan's stamp; header.frame_id: the tracker's fixed frame (~fixed_frame).
+# header.stamp: the scan's stamp; header.frame_id: the tracker's fixed frame (~fixed_frame), or,
+# for a TRACKING box that tf could not place in it at that stamp, the scan's own frame (the pose
+# and covariance then in the laser's frame, the velocity relative to the laser).
 
 uint8 SEARCHING=0   # no confirmed track: looking for the box inside the search region
 uint8 TRACKING=1    # a confirmed track, matched in this scan or coasting through an occlusion

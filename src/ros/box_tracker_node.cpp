@@ -309,10 +309,21 @@ bool BoxTrackerNode::lookUp(const std::string& frame, const ros::Time& stamp, tf
   return true;
 }
 
+std::string BoxTrackerNode::summary() const {
+  std::ostringstream s;
+  s << "box_tracker: " << counts_.scans << " scans, " << counts_.refused << " refused; a pose in "
+    << params_.fixed_frame << " for " << counts_.poses << ", "
+    << counts_.untransformed << " tracked without a transform to " << params_.fixed_frame << ", "
+    << counts_.searching << " SEARCHING, " << counts_.lost << " LOST";
+  return s.str();
+}
+
 void BoxTrackerNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg) {
+  ++counts_.scans;
   const TrackEstimate estimate = tracker_->update(scanFromMessage(*msg));
   if (!estimate.error.empty()) {
     // The core left its track untouched: the scan is as good as not received.
+    ++counts_.refused;
     ROS_WARN_STREAM_THROTTLE(1.0, "scan refused (frame '" << msg->header.frame_id << "', stamp "
                                                           << msg->header.stamp
                                                           << "): " << estimate.error);
@@ -322,6 +333,7 @@ void BoxTrackerNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg) {
   const std::string& frame = params_.fixed_frame;
 
   if (!estimate.has_pose) {
+    ++(estimate.status == TrackStatus::LOST ? counts_.lost : counts_.searching);
     state_pub_.publish(toBoxStateMsg(estimate, nullptr, frame, stamp));
     if (!shown_) return;
     if (estimate.status == TrackStatus::LOST) {
@@ -335,7 +347,19 @@ void BoxTrackerNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg) {
   }
 
   tf2::Transform now, before;
-  if (!lookUp(msg->header.frame_id, stamp, &now, &before)) return;
+  if (!lookUp(msg->header.frame_id, stamp, &now, &before)) {
+    // No box_pose (the controller must not act on a pose it cannot place), but box_state still
+    // says the box is tracked, in the one frame the estimate is known in: the scan's own,
+    // named by its header (velocity relative to the laser).
+    ++counts_.untransformed;
+    FixedFrameEstimate in_scan_frame;
+    in_scan_frame.pose = estimate.pose;
+    in_scan_frame.velocity = estimate.velocity;
+    in_scan_frame.covariance = estimate.covariance;
+    state_pub_.publish(toBoxStateMsg(estimate, &in_scan_frame, msg->header.frame_id, stamp));
+    return;
+  }
+  ++counts_.poses;
   const FixedFrameEstimate fixed =
       toFixedFrame(estimate, now, before, params_.frame_velocity_interval);
   pose_pub_.publish(toPoseMsg(fixed, frame, stamp));  // has_pose: status is TRACKING

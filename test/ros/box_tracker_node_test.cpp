@@ -2,9 +2,10 @@
 // This node publishes the static transform odom -> laser and synthetic scans of a standing box
 // (test/core/box_tracker_synthetic.h, fixed seeds), and checks what comes out: the pose in the
 // fixed frame (a), refused and empty scans publishing no pose while the node goes on (b), LOST
-// after lost_timeout (c), no pose without a transform, and the parameters the launch file put on
-// the master. Expected values and tolerances are <param>s of the .test file. The frame maths
-// (toFixedFrame) is tested first, without the node, against hand-computed transforms.
+// after lost_timeout (c), no pose but a box_state in the scan's frame without a transform, and
+// the parameters the launch file put on the master. Expected values and tolerances are <param>s
+// of the .test file. The frame maths (toFixedFrame) is tested first, without the node, against
+// hand-computed transforms.
 #include "point_push/ros/box_tracker_node.h"
 
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
@@ -518,9 +519,11 @@ TEST_F(BoxTrackerNodeTest, BoxLeavingViewIsLostAfterLostTimeout) {
   EXPECT_TRUE(deleted);
 }
 
-// No transform from the scan's frame: the tracker runs, but no pose is published (in which frame
-// would it be?). SEARCHING states need no transform and still come.
-TEST_F(BoxTrackerNodeTest, ScansFromAFrameWithoutTransformGiveNoPose) {
+// No transform from the scan's frame: the tracker runs, but no box_pose is published (the
+// controller must not act on a pose it cannot place) and no markers; box_state still comes for
+// every scan, TRACKING, in the scan's own frame (its header says so) with the pose the tracker
+// has there.
+TEST_F(BoxTrackerNodeTest, ScansFromAFrameWithoutTransformGiveAStateInTheScansFrame) {
   startTracking();
   // 8 scans: each waits transform_timeout (50 ms) in the node; well inside its 10-scan queue.
   const std::vector<ros::Time> unknown = publishScans(8, [&](int) {
@@ -533,8 +536,21 @@ TEST_F(BoxTrackerNodeTest, ScansFromAFrameWithoutTransformGiveNoPose) {
   std::lock_guard<std::mutex> lock(mutex_);
   for (const ros::Time& t : unknown) {
     EXPECT_EQ(poses_.count(t), 0u);
-    EXPECT_EQ(states_.count(t), 0u);  // TRACKING: has a pose, so nothing without the transform
+    for (const auto& array : markers_)
+      for (const auto& m : array.markers) EXPECT_NE(m.header.stamp, t);
+    ASSERT_EQ(states_.count(t), 1u) << "no box_state for an accepted scan without a transform";
+    const BoxState& s = states_.at(t);
+    EXPECT_EQ(s.header.frame_id, "no_such_laser");
+    EXPECT_EQ(s.status, BoxState::TRACKING);
+    EXPECT_TRUE(s.matched);
+    // The same tolerances as in the fixed frame: the tracker's own estimate, untransformed.
+    EXPECT_LT(std::hypot(s.pose.x - kBoxInLaser.x(), s.pose.y - kBoxInLaser.y()),
+              position_tolerance_);
+    EXPECT_LT(std::abs(angleModulo(s.pose.theta - kBoxInLaser.z(), kPi / 2)), heading_tolerance_);
+    EXPECT_GT(s.covariance[0], 0.0);
   }
+  // The good scan after them is back in the fixed frame.
+  EXPECT_EQ(states_.at(good.back()).header.frame_id, fixed_frame_);
 }
 
 // The launch file loaded config/tracker.yaml: every parameter is there, and its values are the

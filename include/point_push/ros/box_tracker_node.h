@@ -2,8 +2,9 @@
 // (perception/box_tracker.h) on every sensor_msgs/LaserScan of `scan`, its estimate moved from
 // the scan's frame into ~fixed_frame through tf2 and published on `box_pose`
 // (geometry_msgs/PoseWithCovarianceStamped, while TRACKING), `box_state` (point_push/BoxState,
-// every accepted scan) and `~markers` (visualization_msgs/MarkerArray) for rviz. Every output
-// keeps the scan's stamp. Parameters: config/tracker.yaml is their reference.
+// every accepted scan: in the scan's own frame when tf cannot place it in ~fixed_frame) and
+// `~markers` (visualization_msgs/MarkerArray) for rviz. Every output keeps the scan's stamp.
+// Parameters: config/tracker.yaml is their reference.
 #pragma once
 
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
@@ -116,11 +117,17 @@ class BoxTrackerNode {
   /// logs ROS_FATAL naming it, advertises nothing and returns false (main exits 1).
   bool initialize();
 
+  /// What the node did with the scans so far, one line for the log at shutdown (a replayed bag's
+  /// end): scans, refused, with a pose, tracked without a transform, SEARCHING, LOST.
+  std::string summary() const;
+
  private:
   /// scanFromMessage -> BoxTracker::update -> tf2 -> convert -> publish. A refused scan (the core's
-  /// validate()) or a pose whose transform is not available publishes nothing (ROS_WARN_THROTTLE
-  /// says why); otherwise box_state always, box_pose while TRACKING, ~markers while there is a box
-  /// to show (and one deletion when it goes).
+  /// validate()) publishes nothing (ROS_WARN_THROTTLE says why). Every other scan gets a
+  /// box_state; while TRACKING also box_pose and ~markers, when the transform to fixed_frame is
+  /// available at the scan's stamp — when it is not, box_state alone, in the scan's frame
+  /// (header.frame_id), with a throttled warning. ~markers while there is a box to show (and one
+  /// deletion when it goes).
   void scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg);
 
   /// fixed_frame <- `frame` at `stamp` and frame_velocity_interval earlier; false (and a
@@ -140,6 +147,9 @@ class BoxTrackerNode {
   ros::Publisher marker_pub_;
   /// The last box shown in rviz (drawn red when the track is LOST); empty when none is shown.
   std::optional<FixedFrameEstimate> shown_;
+  struct Counts {
+    long scans = 0, refused = 0, poses = 0, untransformed = 0, searching = 0, lost = 0;
+  } counts_;  ///< for summary()
 };
 
 }  // namespace point_push
