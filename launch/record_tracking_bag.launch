@@ -14,7 +14,9 @@
   <arg name="rate_factor" default="5.0"/>
 
   <param name="/use_sim_time" value="true"/>
-  <node pkg="point_push" type="sim_node" name="sim" output="screen" clear_params="true" required="true">
+  <!-- The run ends with the sim's ~duration: everything is then shut down (and the bag closed) -->
+  <node pkg="point_push" type="sim_node" name="sim" output="screen" clear_params="true"
+        launch-prefix="$(find point_push)/scripts/end_roslaunch_after.sh">
     <rosparam command="load" file="$(find point_push)/config/sim.yaml"/>
     <param name="world_file" value="$(find point_push)/config/world.yaml"/>
     <param name="body_file" value="$(find point_push)/config/box.yaml"/>

@@ -15,7 +15,9 @@
   <arg name="friction_disturbance" default="[]" doc="[[support, scale, t_start, t_end], ...] (config/sim.yaml)"/>
   <arg name="rate_factor" default="1.0" doc="simulated seconds per wall second"/>
   <arg name="push" default="true" doc="send the goal (push_goal node) and report the outcome"/>
-  <arg name="exit_when_done" default="false" doc="shut everything down when push_goal ends (make demo)"/>
+  <arg name="exit_when_done" default="false"
+       doc="shut everything down when push_goal ends (make demo), as Ctrl-C does: quietly, with no
+            REQUIRED-process banner (scripts/end_roslaunch_after.sh)"/>
   <arg name="out_dir" default="" doc="push_goal writes paths.csv and outcome.json here"/>
   <arg name="wait_for_subscribers" default="false" doc="the sim waits for a scan subscriber (rosbag record) before t = 0"/>
   <arg name="world_file" default="$(find point_push)/config/world.yaml"/>
@@ -40,7 +42,7 @@
     <arg name="body_file" value="$(arg body_file)"/>
   </include>
   <node if="$(arg push)" pkg="point_push" type="push_goal_node" name="push_goal" output="screen"
-        required="$(arg exit_when_done)">
+        launch-prefix="$(eval find('point_push') + '/scripts/end_roslaunch_after.sh' if exit_when_done else '')">
     <rosparam param="goal" subst_value="true">[$(arg goal_x), $(arg goal_y), $(arg goal_theta)]</rosparam>
     <param name="out_dir" value="$(arg out_dir)"/>
   </node>
