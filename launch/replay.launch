@@ -2,7 +2,7 @@
        roslaunch point_push replay.launch
        roslaunch point_push replay.launch bag:=my_run.bag rate:=0.5 rviz:=true
      When the bag has been played, everything ends (exit_at_end) and the tracker prints what it
-     made of the scans on its last line ("box_tracker: N scans, ... a pose in odom for M, ...").
+     made of the scans ("box_tracker: N scans, R refused; a pose in odom for M, ...").
      The default bag, bags/sim_tracking.bag (bags/README.md), orbits the box: the box is then
      beside the robot, outside the tracker's default search region in front of it, so for that
      bag the overlay defaults to config/tracker_whole_scan.yaml (the search region the whole scan,

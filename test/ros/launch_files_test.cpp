@@ -3,7 +3,7 @@
 // replay.launch plays bags/sim_tracking.bag through the tracker (no rviz by default, the
 // whole-scan overlay for that bag) and exits when the bag ends — through
 // scripts/end_roslaunch_after.sh, the launch-prefix that ends a run when its node ends, without
-// the red "REQUIRED process has died" banner — with the tracker's summary last. The wrapper
+// the red "REQUIRED process has died" banner — and the tracker prints its summary. The wrapper
 // passes the exit status on, and sim.launch's exit_when_done puts it on push_goal (the whole
 // simulated push is make demo's and the system tests' to run).
 #include <gtest/gtest.h>
