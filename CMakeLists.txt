@@ -81,61 +81,90 @@ generate_messages(DEPENDENCIES geometry_msgs nav_msgs std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES point_push_core point_push_ros
+  LIBRARIES point_push_mechanics point_push_planning point_push_control point_push_perception point_push_sim
+    point_push_ros
   CATKIN_DEPENDS message_runtime roscpp geometry_msgs nav_msgs std_msgs visualization_msgs
     sensor_msgs rosgraph_msgs tf2 tf2_ros std_srvs
 )
 
 # --------------------------------------------------------------------------------------
-# Core library (no ROS)
+# Core libraries (no ROS): one per area, each linking only what it uses, so that the link
+# graph holds the layering (util <- mechanics <- planning <- control; perception alone;
+# sim <- mechanics, perception). point_push_core is all of them, for the tools and tests.
+# Sources are globbed on purpose (CONFIGURE_DEPENDS re-globs when files come or go), so a
+# new .cpp in an area needs no change here.
 # --------------------------------------------------------------------------------------
-# Globbed on purpose: every issue adds sources to the core (mechanics, util, planning,
-# later control, perception, sim), and CONFIGURE_DEPENDS makes the build re-glob
-# when files are added or removed, so nobody has to touch this file for a new .cpp.
-file(GLOB POINT_PUSH_CORE_SOURCES CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/src/mechanics/*.cpp
-  ${PROJECT_SOURCE_DIR}/src/planning/*.cpp
-  ${PROJECT_SOURCE_DIR}/src/control/*.cpp
-  ${PROJECT_SOURCE_DIR}/src/perception/*.cpp
-  ${PROJECT_SOURCE_DIR}/src/sim/*.cpp
-  ${PROJECT_SOURCE_DIR}/src/util/*.cpp
-)
-if(NOT POINT_PUSH_CORE_SOURCES)
-  message(FATAL_ERROR "point_push_core: no sources found in src/mechanics/, src/planning/, src/control/ or src/util/")
-endif()
+set(POINT_PUSH_AREAS mechanics planning control perception sim)
+set(POINT_PUSH_CORE_SOURCES)
+foreach(_area ${POINT_PUSH_AREAS})
+  file(GLOB _sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${_area}/*.cpp)
+  if(_area STREQUAL "mechanics")
+    # The YAML field readers serve the body file first; they live with it.
+    file(GLOB _util CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/util/*.cpp)
+    list(APPEND _sources ${_util})
+  endif()
+  if(NOT _sources)
+    message(FATAL_ERROR "point_push_${_area}: no sources found in src/${_area}/")
+  endif()
+  add_library(point_push_${_area} ${_sources})
+  target_include_directories(point_push_${_area} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CATKIN_GLOBAL_INCLUDE_DESTINATION}>
+  )
+  target_link_libraries(point_push_${_area} PUBLIC Eigen3::Eigen)
+  target_compile_options(point_push_${_area} PRIVATE ${POINT_PUSH_WARNINGS})
+  # Every symbol an area uses must come from what it links: an undeclared dependency (an Ipopt
+  # call from mechanics, say) fails the link instead of being resolved by the executable.
+  target_link_options(point_push_${_area} PRIVATE -Wl,--no-undefined)
+  list(APPEND POINT_PUSH_CORE_SOURCES ${_sources})
+endforeach()
+target_link_libraries(point_push_mechanics PUBLIC ${POINT_PUSH_YAML_TARGET})
+# PRIVATE: Ipopt is the planner's implementation detail (no Ipopt type in a public header), so
+# neither its include path nor -DHAVE_CSTDDEF reaches the planner's users; LAPACK is the dense
+# KKT solver's (src/planning/dense_kkt_solver.cpp).
+target_link_libraries(point_push_planning PUBLIC point_push_mechanics PRIVATE PkgConfig::IPOPT LAPACK::LAPACK)
+# PRIVATE likewise: CGAL is the feedback table's detail (pimpl; checked below), so -frounding-math
+# stays on the control sources.
+target_link_libraries(point_push_control PUBLIC point_push_planning point_push_mechanics PRIVATE CGAL::CGAL)
+target_link_libraries(point_push_sim PUBLIC point_push_mechanics point_push_perception PRIVATE ${MUJOCO_LIBRARY})
+target_include_directories(point_push_sim SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
+add_library(point_push_core INTERFACE)
+foreach(_area ${POINT_PUSH_AREAS})
+  target_link_libraries(point_push_core INTERFACE point_push_${_area})
+endforeach()
 
-add_library(point_push_core ${POINT_PUSH_CORE_SOURCES})
-target_include_directories(point_push_core PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CATKIN_GLOBAL_INCLUDE_DESTINATION}>
-)
-target_link_libraries(point_push_core PUBLIC ${POINT_PUSH_YAML_TARGET} Eigen3::Eigen)
-# PRIVATE: Ipopt is the planner's implementation detail (no Ipopt type in a public header),
-# so neither its include path nor -DHAVE_CSTDDEF reaches the core's users.
-target_link_libraries(point_push_core PRIVATE PkgConfig::IPOPT LAPACK::LAPACK)
-# PRIVATE likewise: CGAL is the feedback table's implementation detail (pimpl, no CGAL type in
-# a public header; checked below), so -frounding-math stays on the core's own sources.
-target_link_libraries(point_push_core PRIVATE CGAL::CGAL)
-target_link_libraries(point_push_core PRIVATE ${MUJOCO_LIBRARY})
-target_include_directories(point_push_core SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
-target_compile_options(point_push_core PRIVATE ${POINT_PUSH_WARNINGS})
+# The layering, checked at configure time: each area's direct links against what it must not
+# use (the link options above make the declared links the used ones).
+set(_forbidden_mechanics "IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|opencv|point_push_(planning|control|perception|sim)")
+set(_forbidden_planning "CGAL|gmp|mpfr|mujoco|opencv|point_push_(control|perception|sim)")
+set(_forbidden_control "mujoco|opencv|point_push_(perception|sim)")
+set(_forbidden_perception "IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|point_push_(mechanics|planning|control|sim)")
+set(_forbidden_sim "IPOPT|ipopt|CGAL|gmp|mpfr|LAPACK|lapack|point_push_(planning|control)")
+foreach(_area ${POINT_PUSH_AREAS})
+  get_target_property(_links point_push_${_area} LINK_LIBRARIES)
+  foreach(_link ${_links})
+    if(_link MATCHES "${_forbidden_${_area}}")
+      message(FATAL_ERROR "point_push_${_area} must not link ${_link} (the layering: see the comment above)")
+    endif()
+  endforeach()
+endforeach()
 
-# The core stays ROS-free (DESIGN.md, layer 1): refuse, at configure time, a core source or
-# header that includes a ROS header (ros/, rosbag/, tf2_ros/, *_msgs/, our generated
-# point_push/<Msg>.h) or the ROS layer (point_push/ros/).
+# The core stays ROS-free (doc/design.md): refuse, at configure time, a core source or header
+# that includes a ROS header (ros/, rosbag/, tf2_ros/, *_msgs/, our generated
+# point_push/<Msg>.h) or the ROS layer (point_push/ros/). Every header of every area, public
+# (include/point_push/<area>/) and private (src/<area>/).
 file(GLOB POINT_PUSH_CORE_HEADERS CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/include/point_push/*/*.h
-  ${PROJECT_SOURCE_DIR}/src/mechanics/*.h
-  ${PROJECT_SOURCE_DIR}/src/planning/*.h
-  ${PROJECT_SOURCE_DIR}/src/control/*.h
-  ${PROJECT_SOURCE_DIR}/src/util/*.h
+  ${PROJECT_SOURCE_DIR}/include/point_push/*/*.hpp
+  ${PROJECT_SOURCE_DIR}/src/*/*.h
+  ${PROJECT_SOURCE_DIR}/src/*/*.hpp
 )
-list(FILTER POINT_PUSH_CORE_HEADERS EXCLUDE REGEX "/include/point_push/ros/")
+list(FILTER POINT_PUSH_CORE_HEADERS EXCLUDE REGEX "/(include/point_push|src)/(ros|tools|nodes)/")
 foreach(_file ${POINT_PUSH_CORE_SOURCES} ${POINT_PUSH_CORE_HEADERS})
   file(STRINGS ${_file} _ros_includes REGEX
-    "^[ \t]*#[ \t]*include[ \t]*[<\"](ros/|rosbag/|tf2_ros/|[A-Za-z0-9_]+_msgs/|point_push/ros/|point_push/[A-Z])")
+    "^[ \t]*#[ \t]*include[ \t]*[<\"](ros/|rosbag/|tf2_ros/|tf2/|[A-Za-z0-9_]+_msgs/|point_push/ros/|point_push/[A-Z])")
   if(_ros_includes)
-    message(FATAL_ERROR "point_push_core must not include ROS headers: ${_file}: ${_ros_includes}")
+    message(FATAL_ERROR "the core must not include ROS headers: ${_file}: ${_ros_includes}")
   endif()
 endforeach()
 # Nor may a public header include CGAL (DESIGN.md: CGAL types never appear in public headers).
@@ -276,7 +305,8 @@ endif()
 # --------------------------------------------------------------------------------------
 # Install
 # --------------------------------------------------------------------------------------
-install(TARGETS point_push_core point_push_ros
+install(TARGETS point_push_mechanics point_push_planning point_push_control point_push_perception point_push_sim
+  point_push_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION}
