@@ -186,7 +186,9 @@ if(NOT POINT_PUSH_ROS_SOURCES)
   message(FATAL_ERROR "point_push_ros: no sources found in src/ros/")
 endif()
 add_library(point_push_ros ${POINT_PUSH_ROS_SOURCES})
-target_include_directories(point_push_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+# PRIVATE (catkin_lint: an exported external include path): the nodes and the ROS tests that
+# include the layer's headers add ${catkin_INCLUDE_DIRS} themselves.
+target_include_directories(point_push_ros SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(point_push_ros PUBLIC point_push_core ${catkin_LIBRARIES})
 # The generated service headers (and those of the message packages we use) first.
 add_dependencies(point_push_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
@@ -197,6 +199,7 @@ set(POINT_PUSH_NODES)
 foreach(_src ${POINT_PUSH_NODE_SOURCES})
   get_filename_component(_name ${_src} NAME_WE)
   add_executable(${_name} ${_src})
+  target_include_directories(${_name} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(${_name} PRIVATE point_push_ros)
   target_compile_options(${_name} PRIVATE ${POINT_PUSH_WARNINGS})
   list(APPEND POINT_PUSH_NODES ${_name})
@@ -217,10 +220,9 @@ target_link_libraries(point_push PRIVATE point_push_core)
 target_compile_definitions(point_push PRIVATE POINT_PUSH_SCRIPTS_DIR="${POINT_PUSH_SOURCE_DIR}/scripts")
 target_compile_options(point_push PRIVATE ${POINT_PUSH_WARNINGS})
 # `track` reads LaserScans from a bag with rosbag's C++ API (no master): the tool, not the core,
-# sees rosbag and sensor_msgs.
+# sees rosbag and sensor_msgs (a catkin component above: its headers are in ${catkin_INCLUDE_DIRS}).
 find_package(rosbag REQUIRED)
-find_package(sensor_msgs REQUIRED)
-target_include_directories(point_push SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
+target_include_directories(point_push SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 target_link_libraries(point_push PRIVATE ${rosbag_LIBRARIES})
 
 # --------------------------------------------------------------------------------------
@@ -266,8 +268,7 @@ if(CATKIN_ENABLE_TESTING)
   # The box tracker's test replays a real bag (/work/shared/data/bags) through the rosbag C++
   # API, without a master: only this test target sees rosbag and sensor_msgs (the core does not).
   if(TARGET box_tracker_test)
-    target_include_directories(box_tracker_test SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS}
-      ${sensor_msgs_INCLUDE_DIRS})
+    target_include_directories(box_tracker_test SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
     target_link_libraries(box_tracker_test ${rosbag_LIBRARIES})
   endif()
 
@@ -294,6 +295,7 @@ if(CATKIN_ENABLE_TESTING)
       endif()
       target_link_libraries(${_name} point_push_ros GTest::gtest_main)
     endif()
+    target_include_directories(${_name} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
     target_compile_options(${_name} PRIVATE ${POINT_PUSH_WARNINGS})
     # The nodes a .test launches, or a test runs, are built first.
     add_dependencies(${_name} ${POINT_PUSH_NODES})

@@ -32,8 +32,8 @@ DEB_PACKAGES += libtf2-ros-dev
 DEB_PACKAGES += libyaml-cpp-dev libeigen3-dev coinor-libipopt-dev libcgal-dev libmujoco-dev
 # LAPACK (the planner's dense KKT solver: Bunch-Kaufman LDL^T for Ipopt's small systems)
 DEB_PACKAGES += liblapack-dev
-# unit tests and micro-benchmarks
-DEB_PACKAGES += libgtest-dev libbenchmark-dev
+# unit tests and micro-benchmarks; catkin_lint (package_lint_test)
+DEB_PACKAGES += libgtest-dev libbenchmark-dev catkin-lint
 # the viewer (make demo GUI=1, the launch files' rviz:=true)
 DEB_PACKAGES += rviz
 # figures and scripts (Debian's python3, not whatever python3 is first on PATH)

@@ -50,6 +50,8 @@
   <depend>std_srvs</depend>
   <!-- launch/*.launch use $(find ...) and $(eval ...) -->
   <exec_depend>roslaunch</exec_depend>
+  <!-- rviz:=true of sim.launch, robot.launch and replay.launch -->
+  <exec_depend>rviz</exec_depend>
 
   <!-- plotting scripts / figures of the CLI -->
   <exec_depend>python3-matplotlib</exec_depend>
