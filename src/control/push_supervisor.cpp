@@ -233,89 +233,19 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
     return stop(out, PushPhase::STOPPED, s.str());
   }
 
-  const BaseLimits& lim = p_.push.limits;
-  BaseCommand cmd;
   if (phase_ == PushPhase::CONTACT || phase_ == PushPhase::PUSH) {
     const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
     if (std::abs(wrap(std::atan2(n.y(), n.x()) - in.robot.z())) > 1.2)
       return stop(out, PushPhase::STOPPED, "the robot has turned away from the contact face");
   }
-  if (phase_ == PushPhase::APPROACH) {
-    // Already lined up between the pre-contact pose and the face (heading along the normal, the
-    // tip on the normal through the contact point): creep on from here instead of backing up.
-    const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
-    const Eigen::Vector2d off = contactPoint(in.box) - bumperPoint(in.robot, in.box) - out.contact_gap * n;
-    if (std::abs(wrap(std::atan2(n.y(), n.x()) - in.robot.z())) <= p_.approach_heading_tolerance &&
-        off.norm() <= p_.approach_position_tolerance && out.contact_gap >= -p_.contact_distance &&
-        out.contact_gap <= p_.approach_standoff + p_.approach_position_tolerance)
-      phase_ = PushPhase::CONTACT;
-  }
-  if (phase_ == PushPhase::APPROACH) {
-    const Eigen::Vector3d target = preContactPose(in.box);
-    const Eigen::Vector2d to = target.head<2>() - in.robot.head<2>();
-    const double distance = to.norm();
-    if (distance > p_.approach_position_tolerance) {
-      // Turn towards the pre-contact point, then drive to it steering (a unicycle go-to-point).
-      const double bearing = wrap(std::atan2(to.y(), to.x()) - in.robot.z());
-      cmd.omega = clampAbs(2.0 * bearing, p_.approach_angular_speed);
-      cmd.v = std::abs(bearing) > 0.3 ? 0.0 : std::min(p_.approach_speed, 1.0 * distance) * std::cos(bearing);
-    } else {
-      const double error = wrap(target.z() - in.robot.z());
-      if (std::abs(error) <= p_.approach_heading_tolerance) {
-        phase_ = PushPhase::CONTACT;
-      } else {
-        cmd.omega = clampAbs(2.0 * error, p_.approach_angular_speed);
-      }
-    }
-    if (phase_ == PushPhase::APPROACH) {
-      // Within the acceleration limits as well: the go-to-point's (v, omega) as the tip centre's
-      // velocity, which baseCommand maps back to (v, omega) and ramps from the previous command.
-      const Eigen::Vector2d& b = p_.push.bumper_point;
-      const Eigen::Vector2d tip_velocity =
-          rotation(in.robot.z()) * Eigen::Vector2d(cmd.v - cmd.omega * b.y(), cmd.omega * b.x());
-      cmd = moveBumper(tip_velocity, in.robot, in.box, dt);
-    }
-  }
-  if (phase_ == PushPhase::CONTACT) {
-    if (out.contact_gap <= p_.contact_distance) {
-      phase_ = PushPhase::PUSH;
-    } else if (out.contact_gap > p_.approach_standoff + 0.1) {
-      return stop(out, PushPhase::STOPPED, "the box moved away during the approach");
-    } else {
-      // Creep along the face normal, steering the bumper point onto the contact point.
-      const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
-      const Eigen::Vector2d lateral = contactPoint(in.box) - bumperPoint(in.robot, in.box) - out.contact_gap * n;
-      const Eigen::Vector2d v = p_.contact_speed * n + 1.0 * lateral;
-      cmd = moveBumper(v, in.robot, in.box, dt);
-    }
-  }
-  if (phase_ == PushPhase::PUSH) {
-    if (out.contact_gap > p_.contact_loss_distance) {
-      std::ostringstream s;
-      s << "contact lost (bumper " << out.contact_gap << " m short of the face)";
-      return stop(out, PushPhase::STOPPED, s.str());
-    }
-    // Goal first, then the domain, and only then the table (see start()).
-    if (atGoal(in.box, goal_)) return brake(out, PushPhase::DONE, "goal reached", lim, dt);
-    const Eigen::Vector3d rel = poseInGoalFrame(in.box, goal_);
-    if (rel.x() >= 0.0) {
-      std::ostringstream s;
-      s << "crossed the goal line " << std::abs(rel.y()) << " m and " << std::abs(rel.z()) << " rad off the goal";
-      if (std::abs(rel.y()) <= p_.final_position_tolerance && std::abs(rel.z()) <= p_.final_angle_tolerance)
-        return brake(out, PushPhase::DONE, s.str() + " (within the final tolerances)", lim, dt);
-      return stop(out, PushPhase::STOPPED, "passed the goal: " + s.str());
-    }
-    if (!inDomain(in.box, goal_)) return stop(out, PushPhase::STOPPED, "the box left the feedback table's domain");
-    const PushDecision d = decide(table_, p_.push, in.box, goal_, &cursor_);
-    out.phi = d.phi;
-    out.inside_table = d.inside_table;
-    // The law's contact velocity, plus a pull of the bumper point onto the contact point.
-    const Eigen::Vector2d v = contactVelocity(p_.push.speed, in.box.z(), d.phi) +
-                              p_.contact_gain * (contactPoint(in.box) - bumperPoint(in.robot, in.box));
-    cmd = moveBumper(v, in.robot, in.box, dt);
-  }
+  // The phases in order: one that is done hands over to the next within the same update.
+  BaseCommand cmd;
+  if (phase_ == PushPhase::APPROACH && approachStep(in, out, dt, &cmd)) return out;
+  if (phase_ == PushPhase::CONTACT && contactStep(in, out, dt, &cmd)) return out;
+  if (phase_ == PushPhase::PUSH && pushStep(in, out, dt, &cmd)) return out;
   // Never a non-finite or over-limit command.
   if (!std::isfinite(cmd.v) || !std::isfinite(cmd.omega)) return stop(out, PushPhase::STOPPED, "non-finite command");
+  const BaseLimits& lim = p_.push.limits;
   cmd.v = clampAbs(cmd.v, lim.max_linear);
   cmd.omega = clampAbs(cmd.omega, lim.max_angular);
   previous_ = cmd;
@@ -323,6 +253,95 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
   out.phase = phase_;
   out.reason = reason_;
   return out;
+}
+
+bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd) {
+  // Already lined up between the pre-contact pose and the face (heading along the normal, the
+  // tip on the normal through the contact point): creep on from here instead of backing up.
+  const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
+  const Eigen::Vector2d off = contactPoint(in.box) - bumperPoint(in.robot, in.box) - out.contact_gap * n;
+  if (std::abs(wrap(std::atan2(n.y(), n.x()) - in.robot.z())) <= p_.approach_heading_tolerance &&
+      off.norm() <= p_.approach_position_tolerance && out.contact_gap >= -p_.contact_distance &&
+      out.contact_gap <= p_.approach_standoff + p_.approach_position_tolerance) {
+    phase_ = PushPhase::CONTACT;
+    return false;
+  }
+  const Eigen::Vector3d target = preContactPose(in.box);
+  const Eigen::Vector2d to = target.head<2>() - in.robot.head<2>();
+  const double distance = to.norm();
+  BaseCommand go;
+  if (distance > p_.approach_position_tolerance) {
+    // Turn towards the pre-contact point, then drive to it steering (a unicycle go-to-point).
+    const double bearing = wrap(std::atan2(to.y(), to.x()) - in.robot.z());
+    go.omega = clampAbs(2.0 * bearing, p_.approach_angular_speed);
+    go.v = std::abs(bearing) > 0.3 ? 0.0 : std::min(p_.approach_speed, 1.0 * distance) * std::cos(bearing);
+  } else {
+    const double error = wrap(target.z() - in.robot.z());
+    if (std::abs(error) <= p_.approach_heading_tolerance) {
+      phase_ = PushPhase::CONTACT;
+      return false;
+    }
+    go.omega = clampAbs(2.0 * error, p_.approach_angular_speed);
+  }
+  // Within the acceleration limits as well: the go-to-point's (v, omega) as the tip centre's
+  // velocity, which baseCommand maps back to (v, omega) and ramps from the previous command.
+  const Eigen::Vector2d& b = p_.push.bumper_point;
+  const Eigen::Vector2d tip_velocity = rotation(in.robot.z()) * Eigen::Vector2d(go.v - go.omega * b.y(), go.omega * b.x());
+  *cmd = moveBumper(tip_velocity, in.robot, in.box, dt);
+  return false;
+}
+
+bool PushSupervisor::contactStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd) {
+  if (out.contact_gap <= p_.contact_distance) {
+    phase_ = PushPhase::PUSH;
+    return false;
+  }
+  if (out.contact_gap > p_.approach_standoff + 0.1) {
+    out = stop(out, PushPhase::STOPPED, "the box moved away during the approach");
+    return true;
+  }
+  // Creep along the face normal, steering the bumper point onto the contact point.
+  const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
+  const Eigen::Vector2d lateral = contactPoint(in.box) - bumperPoint(in.robot, in.box) - out.contact_gap * n;
+  const Eigen::Vector2d v = p_.contact_speed * n + 1.0 * lateral;
+  *cmd = moveBumper(v, in.robot, in.box, dt);
+  return false;
+}
+
+bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd) {
+  if (out.contact_gap > p_.contact_loss_distance) {
+    std::ostringstream s;
+    s << "contact lost (bumper " << out.contact_gap << " m short of the face)";
+    out = stop(out, PushPhase::STOPPED, s.str());
+    return true;
+  }
+  // Goal first, then the domain, and only then the table (see start()).
+  if (atGoal(in.box, goal_)) {
+    out = brake(out, PushPhase::DONE, "goal reached", p_.push.limits, dt);
+    return true;
+  }
+  const Eigen::Vector3d rel = poseInGoalFrame(in.box, goal_);
+  if (rel.x() >= 0.0) {
+    std::ostringstream s;
+    s << "crossed the goal line " << std::abs(rel.y()) << " m and " << std::abs(rel.z()) << " rad off the goal";
+    if (std::abs(rel.y()) <= p_.final_position_tolerance && std::abs(rel.z()) <= p_.final_angle_tolerance)
+      out = brake(out, PushPhase::DONE, s.str() + " (within the final tolerances)", p_.push.limits, dt);
+    else
+      out = stop(out, PushPhase::STOPPED, "passed the goal: " + s.str());
+    return true;
+  }
+  if (!inDomain(in.box, goal_)) {
+    out = stop(out, PushPhase::STOPPED, "the box left the feedback table's domain");
+    return true;
+  }
+  const PushDecision d = decide(table_, p_.push, in.box, goal_, &cursor_);
+  out.phi = d.phi;
+  out.inside_table = d.inside_table;
+  // The law's contact velocity, plus a pull of the bumper point onto the contact point.
+  const Eigen::Vector2d v = contactVelocity(p_.push.speed, in.box.z(), d.phi) +
+                            p_.contact_gain * (contactPoint(in.box) - bumperPoint(in.robot, in.box));
+  *cmd = moveBumper(v, in.robot, in.box, dt);
+  return false;
 }
 
 }  // namespace point_push

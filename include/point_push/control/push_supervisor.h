@@ -121,6 +121,11 @@ class PushSupervisor {
                          double dt);
   /// The previous command one acceleration-limited step closer to zero.
   BaseCommand rampToZero(const BaseLimits& lim, double dt) const;
+  /// One phase's part of update(): true when `out` is final (a stop); else *cmd is the phase's
+  /// command, or the phase has handed over to the next (phase_ changed, *cmd untouched).
+  bool approachStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
+  bool contactStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
+  bool pushStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
   /// The box within push.goal_*_tolerance of the goal.
   bool atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal) const;
   double gap(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const;
