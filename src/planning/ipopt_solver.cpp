@@ -19,7 +19,8 @@ using Ipopt::Number;
 
 class TnlpAdapter : public Ipopt::TNLP {
  public:
-  TnlpAdapter(const NlpProblem& p, const Eigen::VectorXd& x0, NlpSolution& out) : p_(p), x0_(x0), out_(out) {}
+  TnlpAdapter(const NlpProblem& p, const Eigen::VectorXd& x0, const IpoptSettings& s, NlpSolution& out)
+      : p_(p), x0_(x0), deadline_(s.deadline), cancel_(s.cancel), out_(out) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
     n = p_.numVariables();
@@ -81,7 +82,10 @@ class TnlpAdapter : public Ipopt::TNLP {
                              Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     out_.iterations = iter;
-    return true;
+    // Returning false makes Ipopt stop with User_Requested_Stop after this iteration.
+    out_.stopped = (cancel_ != nullptr && cancel_->load(std::memory_order_relaxed)) ||
+                   std::chrono::steady_clock::now() >= deadline_;
+    return !out_.stopped;
   }
 
   void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index,
@@ -95,6 +99,8 @@ class TnlpAdapter : public Ipopt::TNLP {
  private:
   const NlpProblem& p_;
   Eigen::VectorXd x0_;
+  std::chrono::steady_clock::time_point deadline_;
+  const std::atomic<bool>* cancel_;
   NlpSolution& out_;
 };
 
@@ -109,6 +115,7 @@ const char* statusText(Ipopt::ApplicationReturnStatus s) {
     case Ipopt::Restoration_Failed: return "restoration failed";
     case Ipopt::Error_In_Step_Computation: return "error in step computation";
     case Ipopt::Invalid_Number_Detected: return "invalid number detected";
+    case Ipopt::User_Requested_Stop: return "stopped (deadline or cancel)";
     default: return "solver error";
   }
 }
@@ -123,6 +130,15 @@ void registerDenseKktSolver() {
   std::call_once(once, [] {
     LSL_setMA27(&dense_kkt::ma27ad, &dense_kkt::ma27bd, &dense_kkt::ma27cd, &dense_kkt::ma27id);
   });
+}
+
+// Ipopt 3.11's MUMPS interface counts its instances in a static (instancecount_mpi) and calls
+// MPI_Init / MPI_Finalize (Debian's sequential MUMPS: its MPI stand-in) when it is built and
+// destroyed, unguarded: solves that build or may destroy one take turns. The dense solver works
+// only on its arguments, so dense solves run concurrently.
+std::mutex& mumpsMutex() {
+  static std::mutex m;
+  return m;
 }
 
 // An upper bound on the order of Ipopt's augmented system: x, a slack per inequality, a
@@ -169,7 +185,13 @@ NlpSolution solveWithIpopt(const NlpProblem& problem, const Eigen::VectorXd& x0,
     out.status = "Ipopt failed to initialise";
     return out;
   }
-  Ipopt::SmartPtr<Ipopt::TNLP> nlp = new TnlpAdapter(problem, x0, out);
+  Ipopt::SmartPtr<Ipopt::TNLP> nlp = new TnlpAdapter(problem, x0, s, out);
+  // The application keeps its last algorithm (with its linear solver) until the next solve
+  // replaces it: a dense solve after a MUMPS one in this thread destroys a MUMPS interface.
+  thread_local bool holds_mumps = false;
+  std::unique_lock<std::mutex> mumps_turn(mumpsMutex(), std::defer_lock);
+  if (!dense || holds_mumps) mumps_turn.lock();
+  holds_mumps = !dense;
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
   out.status = statusText(status);
   out.converged = out.converged && (status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level);

@@ -103,6 +103,13 @@ double weightedError(const Eigen::Vector3d& e) {
   return Eigen::Vector3d(e(0), e(1), kHeadingWeight * e(2)).norm();
 }
 
+std::string number(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
 std::string poseText(const Eigen::Vector3d& p) {
   std::ostringstream os;
   os.precision(4);
@@ -113,14 +120,28 @@ std::string poseText(const Eigen::Vector3d& p) {
 }  // namespace
 
 std::optional<std::string> PushPlanner::validate(const PlanRequest& r) {
-  if (!r.start.allFinite()) return std::string("start pose is not finite");
-  if (!r.goal.allFinite()) return std::string("goal pose is not finite");
-  if (!(r.speed > 0.0) || !std::isfinite(r.speed))
-    return std::string("speed must be a finite number > 0 m/s");
+  const char* const fields[2][3] = {{"start.x", "start.y", "start.theta"}, {"goal.x", "goal.y", "goal.theta"}};
+  const Eigen::Vector3d* poses[2] = {&r.start, &r.goal};
+  for (int p = 0; p < 2; ++p) {
+    for (int i = 0; i < 3; ++i) {
+      const double v = (*poses[p])(i), limit = i < 2 ? kMaxPlanCoordinate : kMaxPlanHeading;
+      if (!(std::abs(v) <= limit))  // also NaN
+        return std::string(fields[p][i]) + " must be finite and within +-" + number(limit) + (i < 2 ? " m" : " rad") +
+               " (got " + number(v) + ")";
+    }
+  }
+  if (!(r.speed >= kMinPlanSpeed && r.speed <= kMaxPlanSpeed))
+    return "speed must be in [" + number(kMinPlanSpeed) + ", " + number(kMaxPlanSpeed) + "] m/s (got " +
+           number(r.speed) + "; below the minimum the integration steps grow as 1/v^2)";
   if (r.segments < 1 || r.segments > kMaxPlanSegments)
-    return "segments must be between 1 and " + std::to_string(kMaxPlanSegments);
+    return "segments must be between 1 and " + std::to_string(kMaxPlanSegments) + " (got " +
+           std::to_string(r.segments) + ")";
   if (!(r.max_angle > 0.0 && r.max_angle < M_PI / 2))
-    return std::string("max_angle must be in (0, pi/2) rad (Eq. 3.9: atan of the contact friction)");
+    return "max_angle must be in (0, pi/2) rad (Eq. 3.9: atan of the contact friction; got " + number(r.max_angle) +
+           ")";
+  if (distance(r) > kMaxPlanDistance)
+    return "goal must be within " + number(kMaxPlanDistance) + " m of start (got " + number(distance(r)) +
+           " m): plan a push as a local manoeuvre";
   return std::nullopt;
 }
 
@@ -132,15 +153,21 @@ const char* toString(PlanStatus s) {
       return "unreachable";
     case PlanStatus::kInvalidRequest:
       return "invalid request";
+    case PlanStatus::kDeadline:
+      return "deadline";
+    case PlanStatus::kCancelled:
+      return "cancelled";
   }
   return "?";
 }
 
 PushPlanner::PushPlanner(const Body& body, const PlannerOptions& options) : body_(body), options_(options) {
   if (!(options.rk4_step > 0.0) || !(options.position_tolerance > 0.0) || !(options.angle_tolerance > 0.0) ||
-      options.max_iterations < 1 || !(options.max_final_time >= 0.0))
+      options.max_iterations < 1 || !(options.max_final_time >= 0.0) ||
+      !(options.time_limit >= 0.0 && std::isfinite(options.time_limit)))
     throw BodyError(
-        "planner options: rk4_step, tolerances and max_iterations must be > 0, max_final_time >= 0");
+        "planner options: rk4_step, tolerances and max_iterations must be > 0, max_final_time >= 0, time_limit "
+        "finite and >= 0");
   if (options.linear_solver != "dense" && options.linear_solver != "mumps")
     throw BodyError("planner options: linear_solver must be dense or mumps, not \"" + options.linear_solver + "\"");
 }
@@ -190,36 +217,79 @@ void fill(PlanResult& out, const PushShooting& s, const Eigen::VectorXd& z, cons
   out.path = s.path(z);
 }
 
-// The part every planning method shares: refuse a bad request, build the starts and the shooting
-// map, time the whole call.
+// Headings wrapped into [-pi, pi] when they are compared on the circle (the same request for the
+// solver, better conditioned); left as given otherwise, where the number of turns matters.
+PlanRequest normalised(PlanRequest r, const PlannerOptions& o) {
+  if (o.heading_on_circle) {
+    for (Eigen::Vector3d* p : {&r.start, &r.goal})
+      if (std::abs((*p)(2)) > M_PI) (*p)(2) = std::remainder((*p)(2), 2 * M_PI);
+  }
+  return r;
+}
+
+// The part every planning method shares: refuse a bad request, answer a start that is already
+// the goal, build the starts and the shooting map, refuse a map too costly to evaluate, time the
+// whole call.
 template <class Solve>
-PlanResult timedPlan(const Body& body, const PlannerOptions& o, const PlanRequest& r, const Solve& solve) {
+PlanResult timedPlan(const Body& body, const PlannerOptions& o, const PlanRequest& request, const Solve& solve) {
   const auto t0 = Clock::now();
   PlanResult out;
-  if (const auto bad = PushPlanner::validate(r)) {
+  if (const auto bad = PushPlanner::validate(request)) {
     out.message = *bad;
     return out;
   }
+  const PlanRequest r = normalised(request, o);
+  // Already there: no push is needed, and none exists that ends where it starts in a time as
+  // short as t_lo (the contact moves at v from t = 0).
+  Eigen::Vector3d at_start = r.start - r.goal;
+  if (o.heading_on_circle) at_start(2) = std::remainder(at_start(2), 2 * M_PI);
+  if (reached(at_start, o)) {
+    out.status = PlanStatus::kSolved;
+    out.success = true;
+    out.message = "start is within the tolerances of the goal: nothing to push (t_f = 0)";
+    out.angles.assign(r.segments, 0.0);
+    out.final_pose = r.start;
+    out.terminal_error = at_start;
+    out.path = {Eigen::Vector4d(0.0, r.start(0), r.start(1), r.start(2))};
+    out.solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    return out;
+  }
   Setup setup(body, r, o);
+  const long steps = static_cast<long>(setup.shooting->steps()) * r.segments;
+  if (steps * (r.segments + 1) > kMaxPlanWork) {
+    std::ostringstream os;
+    os << "speed " << r.speed << " m/s, goal distance " << distance(r) << " m and segments " << r.segments
+       << " need " << steps << " RK4 steps x " << r.segments + 1 << " sensitivities per evaluation, beyond the "
+       << "planner's limit of " << kMaxPlanWork << ": push faster, nearer or with fewer segments";
+    out.message = os.str();
+    return out;
+  }
   const auto [t_lo, t_hi] = timeBounds(r, o);
-  solve(setup, *setup.shooting, t_lo, t_hi, out);
+  solve(r, setup, *setup.shooting, t_lo, t_hi, out);
   out.solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return out;
 }
 
 }  // namespace
 
-PlanResult PushPlanner::plan(const PlanRequest& r) const {
+PlanResult PushPlanner::plan(const PlanRequest& request, const std::atomic<bool>* cancel) const {
+  const auto t0 = Clock::now();
   return timedPlan(
-      body_, options_, r,
-      [&](Setup& setup, const PushShooting& shooting, double t_lo, double t_hi, PlanResult& out) {
+      body_, options_, request,
+      [&](const PlanRequest& r, Setup& setup, const PushShooting& shooting, double t_lo, double t_hi,
+          PlanResult& out) {
         const TimeOptimalPushProblem problem(shooting, t_lo, t_hi);
         IpoptSettings settings;
         settings.max_iter = options_.max_iterations;
         settings.linear_solver = options_.linear_solver;
+        if (options_.time_limit > 0.0)
+          settings.deadline = t0 + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(options_.time_limit));
+        settings.cancel = cancel;
         std::optional<Eigen::VectorXd> best;
         Eigen::VectorXd closest = setup.starts.front();
         double closest_error = weightedError(shooting.terminalError(closest));
+        bool stopped = false;  // by the deadline or the cancel flag
         // The first start (the warm start, else the quasi-static Dubins guess) alone, unless it fails to
         // reach the goal or reaches it only by an extra full turn (a Dubins guess loops when the goal is
         // too close for the quasi-static turning radius, where the dynamic model may still turn directly):
@@ -228,12 +298,13 @@ PlanResult PushPlanner::plan(const PlanRequest& r) const {
         auto loops = [&](const Eigen::VectorXd& z) {
           return std::abs(shooting.finalState(z)(2) - r.goal(2)) > M_PI;
         };
-        for (size_t i = 0; i < setup.starts.size() && agreeing < 2; ++i) {
+        for (size_t i = 0; i < setup.starts.size() && agreeing < 2 && !stopped; ++i) {
           if (i > 0 && best && !options_.multi_start && !loops(*best)) break;
           const bool warm = i == 0 && setup.warm;
           const NlpSolution sol =
               solveWithIpopt(problem, setup.starts[i], warm ? settings.warmStart() : settings);
           out.iterations += sol.iterations;
+          stopped = sol.stopped;
           const Eigen::Vector3d e = shooting.terminalError(sol.x);
           if (reached(e, options_)) {
             const double tf = sol.x(r.segments);
@@ -247,33 +318,62 @@ PlanResult PushPlanner::plan(const PlanRequest& r) const {
             closest = sol.x, closest_error = weightedError(e);
           }
         }
+        if (!best && !stopped) {
+          // No start converged to the goal: look for the closest pose the pushes can reach. Far goals
+          // (e.g. 14 m away at 0.1 m/s, N = 6) end here although reachable: the time-optimal solves
+          // run out of iterations far from the goal, while the unconstrained closest approach lands
+          // on it. Reached is judged by the terminal error alone, whichever problem found it; a
+          // time-optimal solve warm-started there then shortens t_f when it can.
+          const ClosestApproachProblem nearest(shooting, t_lo, t_hi);
+          const NlpSolution sol = solveWithIpopt(nearest, closest, settings);
+          out.iterations += sol.iterations;
+          stopped = sol.stopped;
+          if (weightedError(shooting.terminalError(sol.x)) < closest_error)
+            closest = sol.x, closest_error = weightedError(shooting.terminalError(sol.x));
+          if (reached(shooting.terminalError(closest), options_)) {
+            best = closest;
+            if (!stopped) {
+              const NlpSolution faster = solveWithIpopt(problem, closest, settings.warmStart());
+              out.iterations += faster.iterations;
+              if (reached(shooting.terminalError(faster.x), options_) && faster.x(r.segments) < (*best)(r.segments))
+                best = faster.x;
+            }
+          }
+        }
+        std::ostringstream os;
+        os.precision(4);
         if (best) {
           fill(out, shooting, *best, r);
           out.status = PlanStatus::kSolved;
           out.success = true;
+        } else if (stopped) {
+          fill(out, shooting, closest, r);
+          const bool cancelled = cancel != nullptr && cancel->load();
+          out.status = cancelled ? PlanStatus::kCancelled : PlanStatus::kDeadline;
+          const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+          if (cancelled)
+            os << "cancelled by the caller after " << elapsed << " s";
+          else
+            os << "deadline: stopped at the planner's time limit of " << options_.time_limit << " s";
+          os << " without reaching goal " << poseText(r.goal) << "; the closest pose so far is "
+             << poseText(out.final_pose) << ", error " << poseText(out.terminal_error);
+          out.message = os.str();
         } else {
-          // Unreachable from every start: report the closest pose the pushes can reach.
-          const ClosestApproachProblem nearest(shooting, t_lo, t_hi);
-          const NlpSolution sol = solveWithIpopt(nearest, closest, settings);
-          out.iterations += sol.iterations;
-          const Eigen::VectorXd z =
-              weightedError(shooting.terminalError(sol.x)) < closest_error ? sol.x : closest;
-          fill(out, shooting, z, r);
+          fill(out, shooting, closest, r);
           out.status = PlanStatus::kUnreachable;
-          std::ostringstream os;
-          os.precision(4);
           os << "goal " << poseText(r.goal) << " not reached with |phi| <= " << r.max_angle << " rad over "
              << r.segments << " segments at " << r.speed << " m/s; the closest pose reached is "
-             << poseText(out.final_pose) << ", error " << poseText(out.terminal_error);
+             << poseText(out.final_pose) << ", error " << poseText(out.terminal_error) << " (tolerances "
+             << options_.position_tolerance << " m, " << options_.angle_tolerance << " rad)";
           out.message = os.str();
         }
       });
 }
 
-PlanResult PushPlanner::planNelderMead(const PlanRequest& r) const {
+PlanResult PushPlanner::planNelderMead(const PlanRequest& request) const {
   return timedPlan(
-      body_, options_, r,
-      [&](Setup& setup, const PushShooting& shooting, double t_lo, double t_hi, PlanResult& out) {
+      body_, options_, request,
+      [&](const PlanRequest& r, Setup& setup, const PushShooting& shooting, double t_lo, double t_hi, PlanResult& out) {
         // Sec. 3.2: the terminal constraint as a penalty. An exact (L1) penalty: its weight, 100 s/m,
         // exceeds the constraint's multiplier (about 1/v = 10 s/m here), so the penalised minimum is
         // the constrained one.

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
+#include <chrono>
 #include <string>
 
 namespace point_push {
@@ -68,6 +70,12 @@ struct IpoptSettings {
   double mu_init = 0.1;
   double bound_push = 0.01;
   double bound_frac = 0.01;
+  /// Wall-clock time after which the solve stops (checked after every Ipopt iteration, in
+  /// intermediate_callback), and a flag another thread may set to stop it (checked there too);
+  /// either ends the solve with NlpSolution::stopped. Not Ipopt's max_cpu_time: Ipopt 3.11
+  /// measures the process's CPU time (getrusage), which concurrent solves in other threads use up.
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  const std::atomic<bool>* cancel = nullptr;
   /// The same settings for starting at (or next to) a solution.
   IpoptSettings warmStart() const {
     IpoptSettings w = *this;
@@ -79,6 +87,7 @@ struct IpoptSettings {
 
 struct NlpSolution {
   bool converged = false;  ///< Ipopt returned Solve_Succeeded or Solved_To_Acceptable_Level
+  bool stopped = false;    ///< stopped by IpoptSettings::deadline or cancel
   std::string status;      ///< Ipopt's return status, in words
   Eigen::VectorXd x;       ///< the final iterate (also when not converged)
   double objective = 0.0;

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +19,27 @@ namespace point_push {
 
 /// Largest number of segments a request may ask for.
 constexpr int kMaxPlanSegments = 200;
+
+/// What a request may ask for, so that one plan's work stays bounded (a planner serving others
+/// must not be tied up by one request). Beyond these the request is refused, naming the field.
+/// [m/s] pushing speed range: the omega transient's decay rate grows as the speed falls, and the
+/// RK4 step with it, so the steps over a push grow like 1 / v^2 (0.01 m/s: 45 000 steps for the
+/// thesis's 1 m goal); 5 m/s is far beyond any pushing robot and the model's quasi-static checks.
+constexpr double kMinPlanSpeed = 0.01;
+constexpr double kMaxPlanSpeed = 5.0;
+/// [m] largest start-to-goal distance: a push planned at constant speed is a local manoeuvre
+/// (the thesis's goals are about 1 m away), and the solve time grows with the horizon.
+constexpr double kMaxPlanDistance = 20.0;
+/// [m] largest |x|, |y| of a start or goal: keeps the positions' rounding far below the
+/// planner's 0.1 mm tolerance.
+constexpr double kMaxPlanCoordinate = 1e4;
+/// [rad] largest |theta| of a start or goal (about 16 turns). Headings are compared on the circle
+/// (unless PlannerOptions::heading_on_circle is false), and then wrapped into [-pi, pi] first.
+constexpr double kMaxPlanHeading = 100.0;
+/// Largest RK4 steps x (N + 1) sensitivity columns of one shooting evaluation: bounds the cost of
+/// one solver iteration (about 0.3 s at the limit on a 2020s laptop core) and so how far past a deadline a solve can
+/// run. The thesis's case (N = 6, 0.1 m/s) needs about 3 700.
+constexpr long kMaxPlanWork = 1000000;
 
 /// One planning query. Poses are (x [m], y [m], theta [rad]) of the object centre in the world.
 struct PlanRequest {
@@ -53,12 +75,17 @@ struct PlannerOptions {
   bool heading_on_circle = true;
   /// Warm start (N angles then t_f); used first when its size matches the request.
   std::vector<double> warm_start;
+  /// [s] wall-clock limit of one plan() call (0: none): the solver is stopped after the iteration
+  /// that passes it, and the plan is answered with status kDeadline and the closest pose so far.
+  double time_limit = 0.0;
 };
 
 enum class PlanStatus {
   kSolved,          ///< goal reached within the tolerances
   kUnreachable,     ///< no start converged to the goal; closest_pose is the nearest reached
   kInvalidRequest,  ///< NaN, N < 1, speed <= 0, ...: message says which
+  kDeadline,        ///< stopped at PlannerOptions::time_limit; closest_pose is the nearest so far
+  kCancelled,       ///< stopped by the caller's cancel flag; closest_pose as for kDeadline
 };
 const char* toString(PlanStatus s);
 
@@ -80,12 +107,20 @@ class PushPlanner {
  public:
   explicit PushPlanner(const Body& body, const PlannerOptions& options = {});
 
-  /// What is wrong with a request (NaN poses, speed <= 0, N out of 1..kMaxPlanSegments, max_angle
-  /// outside (0, pi/2)), or nullopt; plan() refuses such requests with this message.
+  /// What is wrong with a request, naming the field (a pose component not finite or beyond
+  /// kMaxPlanCoordinate / kMaxPlanHeading, the goal beyond kMaxPlanDistance, speed outside
+  /// [kMinPlanSpeed, kMaxPlanSpeed], N out of 1..kMaxPlanSegments, max_angle outside (0, pi/2)),
+  /// or nullopt; plan() refuses such requests with this message, and also one whose shooting
+  /// evaluation would exceed kMaxPlanWork.
   static std::optional<std::string> validate(const PlanRequest& request);
 
-  /// Ipopt, deterministic multi-start (a quasi-static Dubins-like guess first), warm start.
-  PlanResult plan(const PlanRequest& request) const;
+  /// Ipopt, deterministic multi-start (a quasi-static Dubins-like guess first), warm start. A
+  /// start within the tolerances of the goal is answered at once as solved with t_f = 0.
+  /// Reached means: the terminal error within PlannerOptions' position and angle tolerances,
+  /// whichever solver run found it. Stops at options().time_limit (kDeadline) or when `cancel`
+  /// becomes true (kCancelled; it may be set from another thread). Thread-safe: concurrent calls
+  /// share nothing but the body and the options.
+  PlanResult plan(const PlanRequest& request, const std::atomic<bool>* cancel = nullptr) const;
   /// The thesis's method (Sec. 3.2): Nelder-Mead on t_f + a penalty on the terminal error, same
   /// model and integrator.
   PlanResult planNelderMead(const PlanRequest& request) const;
