@@ -27,3 +27,19 @@ max_angle: 0.45
 # Frame of the request's start and goal poses and of the published path and markers; REP 105:
 # odom (or map), not starting with '/'.
 frame_id: odom
+
+# [s] wall-clock limit of one request's solve, in (0, 600]. The solver stops after the iteration
+# that passes it (an iteration takes milliseconds, at most about 0.3 s for the largest request
+# accepted) and the request is answered with success: false and a message starting "deadline",
+# with the closest pose found so far. The thesis's case takes about 10 ms; a 14 m goal at 0.1 m/s
+# several seconds.
+deadline: 10.0
+
+# [-] requests solved at once, in 1..64 (one thread each). A further request waits for a free
+# thread, at most one deadline: with 2 or more, one slow request cannot hold up a normal one.
+threads: 4
+
+# Every request is also bounded before it is solved (the planner's limits; a refusal names the
+# field): speed in [0.01, 5] m/s, the goal within 20 m of the start, |x|, |y| <= 1e4 m, |theta| <=
+# 100 rad (wrapped into [-pi, pi]), and the integration work the speed, distance and segments
+# imply.

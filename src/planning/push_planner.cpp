@@ -352,7 +352,7 @@ PlanResult PushPlanner::plan(const PlanRequest& request, const std::atomic<bool>
           out.status = cancelled ? PlanStatus::kCancelled : PlanStatus::kDeadline;
           const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
           if (cancelled)
-            os << "cancelled by the caller after " << elapsed << " s";
+            os << "cancelled after " << elapsed << " s";
           else
             os << "deadline: stopped at the planner's time limit of " << options_.time_limit << " s";
           os << " without reaching goal " << poseText(r.goal) << "; the closest pose so far is "

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "../mechanics/contact_equations.h"
+#include "point_push/planning/push_planner.h"
 
 namespace point_push {
 
@@ -59,7 +60,22 @@ State<T> rate(const Body& body, const ce::Face& face, double r, double k, const 
 
 std::string RollingPlanRequest::validate() const {
   if (!start.allFinite() || !goal.allFinite()) return "start and goal must be finite";
-  if (!(speed > 0.0 && std::isfinite(speed))) return "speed: must be > 0 m/s";
+  // The push planner's limits (push_planner.h), for the same reasons.
+  for (const Eigen::Vector3d* p : {&start, &goal}) {
+    if (p->head<2>().cwiseAbs().maxCoeff() > kMaxPlanCoordinate || std::abs((*p)(2)) > kMaxPlanHeading) {
+      std::ostringstream os;
+      os << (p == &start ? "start" : "goal") << ": |x|, |y| must be <= " << kMaxPlanCoordinate << " m and |theta| <= "
+         << kMaxPlanHeading << " rad";
+      return os.str();
+    }
+  }
+  if ((goal.head<2>() - start.head<2>()).norm() > kMaxPlanDistance)
+    return "goal: must be within " + std::to_string(static_cast<int>(kMaxPlanDistance)) + " m of start";
+  if (!(speed >= kMinPlanSpeed && speed <= kMaxPlanSpeed)) {
+    std::ostringstream os;
+    os << "speed: must be in [" << kMinPlanSpeed << ", " << kMaxPlanSpeed << "] m/s";
+    return os.str();
+  }
   if (segments < 1 || segments > kMaxSegments) return "segments: must be in 1.." + std::to_string(kMaxSegments);
   if (!(robot_radius > 0.0 && robot_radius <= 2.0)) return "robot_radius: must be in (0, 2] m";
   if (!(max_omega > 0.0 && std::isfinite(max_omega))) return "max_omega: must be > 0 rad/s";

@@ -1,6 +1,9 @@
 #include "point_push/ros/conversions.h"
 
 #include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
 
 namespace point_push {
 
@@ -47,7 +50,15 @@ nav_msgs::Path toPathMsg(const std::vector<Eigen::Vector4d>& samples, const std:
   path.header.frame_id = frame_id;
   path.header.stamp = stamp;
   path.poses.reserve(samples.size());
+  // ros::Time holds unsigned 32-bit seconds, ros::Duration signed ones, and both throw
+  // std::runtime_error beyond (and NaN is undefined behaviour): check first, naming the sample.
+  const double latest = std::numeric_limits<uint32_t>::max() - stamp.toSec();
   for (const Eigen::Vector4d& s : samples) {
+    if (!(s[0] >= 0.0 && s[0] <= latest && s[0] <= std::numeric_limits<int32_t>::max())) {
+      std::ostringstream os;
+      os << "path time " << s[0] << " s after " << stamp.toSec() << " s is not a ros::Time";
+      throw std::out_of_range(os.str());
+    }
     geometry_msgs::PoseStamped pose;
     pose.header.frame_id = frame_id;
     pose.header.stamp = stamp + ros::Duration(s[0]);

@@ -18,6 +18,10 @@ namespace point_push {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+/// [s] longest ~deadline: beyond it a caller is better told to ask for something smaller.
+constexpr double kMaxDeadline = 600.0;
+/// Most ~threads: each runs one solve at full speed only while there are cores for it.
+constexpr int kMaxThreads = 64;
 
 std::string got(double value) {
   std::ostringstream s;
@@ -29,8 +33,10 @@ std::string got(double value) {
 
 std::string PlannerNodeParams::validate() const {
   if (body_file.empty()) return "body_file: required (the body YAML, e.g. config/box.yaml)";
-  if (!std::isfinite(defaults.speed) || defaults.speed <= 0.0) {
-    return "speed: must be > 0 [m/s]" + got(defaults.speed);
+  if (!(defaults.speed >= kMinPlanSpeed && defaults.speed <= kMaxPlanSpeed)) {
+    std::ostringstream s;
+    s << "speed: must be in [" << kMinPlanSpeed << ", " << kMaxPlanSpeed << "] [m/s]" << got(defaults.speed);
+    return s.str();
   }
   if (defaults.segments < 1 || defaults.segments > kMaxPlanSegments)
     return "segments: must be in 1.." + std::to_string(kMaxPlanSegments) + got(defaults.segments);
@@ -40,24 +46,32 @@ std::string PlannerNodeParams::validate() const {
   }
   if (frame_id.empty()) return "frame_id: must not be empty";
   if (frame_id.front() == '/') return "frame_id: must not start with '/' (tf2 frame ids do not)";
+  if (!(deadline > 0.0 && deadline <= kMaxDeadline)) {
+    return "deadline: must be in (0, " + std::to_string(static_cast<int>(kMaxDeadline)) + "] [s]" + got(deadline);
+  }
+  if (threads < 1 || threads > kMaxThreads)
+    return "threads: must be in 1.." + std::to_string(kMaxThreads) + got(threads);
   return "";
 }
 
 std::string readParameters(const ros::NodeHandle& private_nh, PlannerNodeParams* params) {
   const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
   const std::string error = firstError(
-      {checkKnown(all, {"body_file", "speed", "segments", "max_angle", "frame_id"}),
+      {checkKnown(all,
+                  {"body_file", "speed", "segments", "max_angle", "frame_id", "deadline", "threads"}),
        readString(all, "body_file", &params->body_file),
        readDouble(all, "speed", &params->defaults.speed),
        readInt(all, "segments", &params->defaults.segments),
        readDouble(all, "max_angle", &params->defaults.max_angle),
-       readString(all, "frame_id", &params->frame_id)});
+       readString(all, "frame_id", &params->frame_id),
+       readDouble(all, "deadline", &params->deadline), readInt(all, "threads", &params->threads)});
   if (!error.empty()) return error;
   return params->validate();
 }
 
-PlannerNode::PlannerNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
-    : nh_(nh), private_nh_(private_nh) {}
+PlannerNode::PlannerNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh,
+                         const std::atomic<bool>* cancel)
+    : nh_(nh), private_nh_(private_nh), cancel_(cancel) {}
 
 bool PlannerNode::initialize() {
   const std::string error = readParameters(private_nh_, &params_);
@@ -67,7 +81,9 @@ bool PlannerNode::initialize() {
   }
   const std::optional<Body> body = loadBodyParameter(private_nh_, params_.body_file);
   if (!body) return false;
-  planner_.emplace(*body);
+  PlannerOptions options;
+  options.time_limit = params_.deadline;
+  planner_.emplace(*body, options);
 
   plan_pub_ = nh_.advertise<nav_msgs::Path>("plan", 1, /*latch=*/true);
   marker_pub_ =
@@ -76,7 +92,9 @@ bool PlannerNode::initialize() {
   ROS_INFO_STREAM("serving " << plan_service_.getService() << ": body " << params_.body_file
                              << ", defaults speed " << params_.defaults.speed << " m/s, segments "
                              << params_.defaults.segments << ", max_angle "
-                             << params_.defaults.max_angle << " rad, frame " << params_.frame_id);
+                             << params_.defaults.max_angle << " rad, frame " << params_.frame_id
+                             << ", deadline " << params_.deadline << " s, " << params_.threads
+                             << " threads");
   return true;
 }
 
@@ -88,14 +106,17 @@ bool PlannerNode::planPush(PlanPush::Request& request, PlanPush::Response& respo
   const PlanRequest query = toPlanRequest(request, params_.defaults);
   PlanResult result;
   try {
-    result = planner_->plan(query);
+    result = planner_->plan(query, cancel_);
+    toResponse(result, params_.frame_id, stamp, &response);
   } catch (const std::exception& e) {
-    // PushPlanner reports refusals and failures in its result; an exception is unexpected
-    // (e.g. std::bad_alloc). Answer it rather than let it end the node: keep serving.
+    // PushPlanner reports refusals and failures in its result, and toResponse refuses times
+    // ros::Time cannot hold; any exception (e.g. std::bad_alloc) is answered rather than left to
+    // end the node: keep serving.
     result = PlanResult();
     result.message = std::string("planner error: ") + e.what();
+    response = PlanPush::Response();
+    toResponse(result, params_.frame_id, stamp, &response);
   }
-  toResponse(result, params_.frame_id, stamp, &response);
 
   if (result.success) {
     plan_pub_.publish(response.path);

@@ -213,6 +213,15 @@ TEST(Cli, PlanPrintsOneJsonObject) {
   expectUserError(base + "--goal 1,0.3,0 --segments 6 --max-angle 2", "--max-angle");
   expectUserError(base + "--goal 1,0.3,0 --segments 6 --method simplex", "--method");
   expectUserError("plan --body " + kBox + " --start 0,0,0 --speed -1 --goal 1,0,0 --segments 3", "--speed");
+  // A start already at the goal is reached with t_f = 0 (it was "not reached", exit 1).
+  const CliRun here = run(base + "--goal 0,0,0 --segments 6");
+  EXPECT_EQ(here.code, 0) << here.out.substr(0, 300);
+  EXPECT_EQ(jsonNumber(here.out, "final_time"), 0.0);
+  // Requests beyond the planner's limits (they tied it up for minutes): one line naming the field.
+  expectUserError(base + "--goal 1e9,0,0 --segments 6", "goal.x");
+  expectUserError(base + "--goal 100,100,0 --segments 6", "goal must be within");
+  expectUserError("plan --body " + kBox + " --start 0,0,1e300 --speed 0.1 --goal 1,0,0 --segments 6", "start.theta");
+  expectUserError("plan --body " + kBox + " --start 0,0,0 --speed 0.001 --goal 1,0,0 --segments 6", "speed");
   // The curved-fence variant: angular velocities (a straight goal: all 0, t_f 10 s; see
   // rolling_planner_test.cpp), and its refusals.
   const CliRun fence = run(base + "--goal 1,0,0 --segments 2 --robot-radius 0.2");

@@ -91,6 +91,21 @@ TEST(Conversions, PathHasOnePoseStampedPerSample) {
   EXPECT_EQ(path.poses.back().header.stamp, ros::Time(110, 750000000));
 }
 
+// A time ros::Time or ros::Duration cannot hold is refused with std::out_of_range (which the
+// node answers as success: false), not ros's "Duration is out of dual 32-bit range" escaping the
+// service callback; NaN (undefined behaviour in ros::Duration) too.
+TEST(Conversions, PathTimesBeyondRosTimeAreRefused) {
+  const ros::Time stamp(1.8e9);
+  for (double t : {1e10, 3e9, -1.0, std::numeric_limits<double>::quiet_NaN(),
+                   std::numeric_limits<double>::infinity()}) {
+    const std::vector<Eigen::Vector4d> samples = {Eigen::Vector4d(0, 0, 0, 0), Eigen::Vector4d(t, 1, 0, 0)};
+    EXPECT_THROW(toPathMsg(samples, "odom", stamp), std::out_of_range) << t;
+  }
+  // Up to the last representable second is fine.
+  const std::vector<Eigen::Vector4d> far = {Eigen::Vector4d(2e9, 1, 0, 0)};
+  EXPECT_EQ(toPathMsg(far, "odom", stamp).poses.at(0).header.stamp.sec, 3800000000u);
+}
+
 PlanResult solvedResult() {
   PlanResult r;
   r.status = PlanStatus::kSolved;

@@ -62,6 +62,21 @@ TEST(PlannerNodeParams, EachBadValueIsNamed) {
     p.frame_id = frame;
     EXPECT_EQ(named(p.validate()), "frame_id") << frame;
   }
+  p = validParams();
+  for (double speed : {0.001, 1e300}) {  // outside what the planner accepts in a request
+    p.defaults.speed = speed;
+    EXPECT_EQ(named(p.validate()), "speed") << speed;
+  }
+  p = validParams();
+  for (double deadline : {0.0, -1.0, 601.0, std::nan(""), HUGE_VAL}) {
+    p.deadline = deadline;
+    EXPECT_EQ(named(p.validate()), "deadline") << deadline;
+  }
+  p = validParams();
+  for (int threads : {0, -1, 65}) {
+    p.threads = threads;
+    EXPECT_EQ(named(p.validate()), "threads") << threads;
+  }
 }
 
 /// Parameters of a fresh private namespace on the master (one per case, so cases do not mix).
@@ -81,8 +96,12 @@ TEST_F(ReadParameters, ReadsEveryParameter) {
   nh.setParam("segments", 4);
   nh.setParam("max_angle", 0.3);
   nh.setParam("frame_id", "map");
+  nh.setParam("deadline", 2);  // an integer again
+  nh.setParam("threads", 3);
   PlannerNodeParams p;
   EXPECT_EQ(readParameters(nh, &p), "");
+  EXPECT_EQ(p.deadline, 2.0);
+  EXPECT_EQ(p.threads, 3);
   EXPECT_EQ(p.body_file, kBoxFile);
   EXPECT_EQ(p.defaults.speed, 1.0);
   EXPECT_EQ(p.defaults.segments, 4);

@@ -1,13 +1,15 @@
-// The planner node (DESIGN.md, "Interfaces"): serves point_push/PlanPush on `plan_push` over
-// the core's PushPlanner (Ipopt, thesis ch. 3), and shows the last successful plan on the
-// latched `plan` (nav_msgs/Path) and `~markers` (visualization_msgs/MarkerArray) for rviz.
-// Parameters: config/planner.yaml is their reference.
+// The planner node: serves point_push/PlanPush on `plan_push` over the core's PushPlanner
+// (Ipopt, thesis ch. 3), and shows the last successful plan on the latched `plan`
+// (nav_msgs/Path) and `~markers` (visualization_msgs/MarkerArray) for rviz. Requests are solved
+// concurrently (~threads of them at once, each within ~deadline), so that one slow request
+// cannot hold up the others. Parameters: config/planner.yaml is their reference.
 #pragma once
 
 #include <ros/node_handle.h>
 #include <ros/publisher.h>
 #include <ros/service_server.h>
 
+#include <atomic>
 #include <optional>
 #include <string>
 
@@ -26,6 +28,10 @@ struct PlannerNodeParams {
   PlanRequest defaults;
   /// ~frame_id: frame of the request's poses and of the output (REP 105).
   std::string frame_id = "odom";
+  /// ~deadline [s]: wall-clock limit of one request's solve (PlannerOptions::time_limit).
+  double deadline = 10.0;
+  /// ~threads [-]: requests solved at once; one more waits for a free thread (at most deadline).
+  int threads = 4;
 
   /// Empty when every parameter is valid, else "<name>: <what is wrong>" for the first bad one
   /// (name without the "~"). Does not open body_file (PlannerNode::initialize() does).
@@ -41,22 +47,29 @@ std::string readParameters(const ros::NodeHandle& private_nh, PlannerNodeParams*
 class PlannerNode {
  public:
   /// `nh` resolves the relative names (service plan_push, topic plan), `private_nh` the
-  /// ~parameters and ~markers.
-  PlannerNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh);
+  /// ~parameters and ~markers. When `*cancel` becomes true (main's SIGINT/SIGTERM handler),
+  /// solves in progress stop after their current iteration and answer "cancelled".
+  PlannerNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh,
+              const std::atomic<bool>* cancel = nullptr);
 
   /// Reads and validates the parameters, loads the body, then advertises. On a bad parameter or
   /// body file: logs ROS_FATAL naming it, advertises nothing and returns false (main exits 1).
   bool initialize();
 
+  /// ~threads, once initialize() has read it: the spinner threads main starts.
+  int threads() const { return params_.threads; }
+
  private:
-  /// convert -> PushPlanner::plan -> convert -> publish. A request the planner refuses or cannot
-  /// meet is answered with success = false and its message (the call itself succeeds); only a
-  /// successful plan is published.
+  /// convert -> PushPlanner::plan -> convert -> publish. A request the planner refuses, cannot
+  /// meet or stops at the deadline is answered with success = false and its message (the call
+  /// itself succeeds); only a successful plan is published. Called concurrently: touches only
+  /// const state and the (thread-safe) publishers.
   bool planPush(PlanPush::Request& request, PlanPush::Response& response);
 
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
   PlannerNodeParams params_;
+  const std::atomic<bool>* cancel_;
   std::optional<PushPlanner> planner_;  ///< set by initialize() (needs the body)
   ros::ServiceServer plan_service_;
   ros::Publisher plan_pub_;
