@@ -31,9 +31,9 @@ frame_id: odom
 # [s] wall-clock limit of one request's solve, in (0, 600]. The solver stops after the iteration
 # that passes it (an iteration takes milliseconds, at most about 0.3 s for the largest request
 # accepted) and the request is answered with success: false and a message starting "deadline",
-# with the closest pose found so far. The thesis's case takes about 10 ms; a 14 m goal at 0.1 m/s
-# several seconds.
-deadline: 10.0
+# with the closest pose found so far. The thesis's case takes about 10 ms, a 14 m goal at 0.1 m/s
+# about 10 s (one core); the other threads serve meanwhile.
+deadline: 30.0
 
 # [-] requests solved at once, in 1..64 (one thread each). A further request waits for a free
 # thread, at most one deadline: with 2 or more, one slow request cannot hold up a normal one.

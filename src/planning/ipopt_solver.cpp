@@ -49,16 +49,19 @@ class TnlpAdapter : public Ipopt::TNLP {
   }
 
   bool eval_f(Index n, const Number* x, bool, Number& obj) override {
+    if (expired()) return false;
     obj = p_.objective(Eigen::Map<const Eigen::VectorXd>(x, n));
     return std::isfinite(obj);
   }
 
   bool eval_grad_f(Index n, const Number* x, bool, Number* grad) override {
+    if (expired()) return false;
     Eigen::Map<Eigen::VectorXd>(grad, n) = p_.objectiveGradient(Eigen::Map<const Eigen::VectorXd>(x, n));
     return true;
   }
 
   bool eval_g(Index n, const Number* x, bool, Index m, Number* g) override {
+    if (expired()) return false;
     if (m == 0) return true;
     const Eigen::VectorXd v = p_.constraints(Eigen::Map<const Eigen::VectorXd>(x, n));
     Eigen::Map<Eigen::VectorXd>(g, m) = v;
@@ -72,6 +75,7 @@ class TnlpAdapter : public Ipopt::TNLP {
       return true;
     }
     if (m == 0) return true;
+    if (expired()) return false;
     const Eigen::MatrixXd J = p_.constraintJacobian(Eigen::Map<const Eigen::VectorXd>(x, n));
     for (Index i = 0, k = 0; i < m; ++i)
       for (Index j = 0; j < n; ++j, ++k) values[k] = J(i, j);
@@ -82,10 +86,7 @@ class TnlpAdapter : public Ipopt::TNLP {
                              Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     out_.iterations = iter;
-    // Returning false makes Ipopt stop with User_Requested_Stop after this iteration.
-    out_.stopped = (cancel_ != nullptr && cancel_->load(std::memory_order_relaxed)) ||
-                   std::chrono::steady_clock::now() >= deadline_;
-    return !out_.stopped;
+    return !expired();  // false: Ipopt stops with User_Requested_Stop
   }
 
   void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index,
@@ -97,6 +98,15 @@ class TnlpAdapter : public Ipopt::TNLP {
   }
 
  private:
+  // The deadline or the cancel flag has come: checked after every iteration and, since one
+  // iteration's line search or restoration phase may evaluate many trial points, before every
+  // evaluation too (a failed evaluation makes Ipopt back off, and then stop at the callback).
+  bool expired() {
+    out_.stopped = out_.stopped || (cancel_ != nullptr && cancel_->load(std::memory_order_relaxed)) ||
+                   std::chrono::steady_clock::now() >= deadline_;
+    return out_.stopped;
+  }
+
   const NlpProblem& p_;
   Eigen::VectorXd x0_;
   std::chrono::steady_clock::time_point deadline_;

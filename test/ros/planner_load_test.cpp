@@ -123,6 +123,19 @@ TEST_F(PlannerLoadTest, SlowRequestInFlightDoesNotHoldUpANormalOne) {
   EXPECT_EQ(s.srv.response.terminal_error.size(), 3u);  // the closest pose so far
 }
 
+// The costliest kind of request the planner accepts (0.01 m/s over 2.5 m: about 110 000 RK4 steps
+// per evaluation, 0.3 s per iteration; about 2 minutes to solve) is stopped at the deadline too.
+TEST_F(PlannerLoadTest, HeaviestAcceptedRequestStopsAtTheDeadline) {
+  point_push::PlanPush srv = normalRequest();
+  srv.request.goal.x = 2.5;
+  srv.request.goal.y = 0.5;
+  srv.request.speed = 0.01;
+  const Timed t = timedCall("plan_push", srv);
+  expectAnswered(t);
+  EXPECT_FALSE(t.srv.response.success);
+  EXPECT_EQ(t.srv.response.message.rfind("deadline", 0), 0u) << t.srv.response.message;
+}
+
 // Used to be a service error ("Duration is out of dual 32-bit range", from the path's stamps).
 TEST_F(PlannerLoadTest, FarGoalIsRefusedNotAServiceError) {
   point_push::PlanPush srv = normalRequest();

@@ -37,7 +37,8 @@ constexpr double kMaxPlanCoordinate = 1e4;
 /// (unless PlannerOptions::heading_on_circle is false), and then wrapped into [-pi, pi] first.
 constexpr double kMaxPlanHeading = 100.0;
 /// Largest RK4 steps x (N + 1) sensitivity columns of one shooting evaluation: bounds the cost of
-/// one solver iteration (about 0.3 s at the limit on a 2020s laptop core) and so how far past a deadline a solve can
+/// one solver iteration (about 0.3 s at the limit on one core of the 2-core AMD EPYC VM it was
+/// measured on) and so how far past a deadline a solve can
 /// run. The thesis's case (N = 6, 0.1 m/s) needs about 3 700.
 constexpr long kMaxPlanWork = 1000000;
 

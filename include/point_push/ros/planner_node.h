@@ -29,7 +29,7 @@ struct PlannerNodeParams {
   /// ~frame_id: frame of the request's poses and of the output (REP 105).
   std::string frame_id = "odom";
   /// ~deadline [s]: wall-clock limit of one request's solve (PlannerOptions::time_limit).
-  double deadline = 10.0;
+  double deadline = 30.0;
   /// ~threads [-]: requests solved at once; one more waits for a free thread (at most deadline).
   int threads = 4;
 
