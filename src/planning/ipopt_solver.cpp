@@ -19,7 +19,8 @@ using Ipopt::Number;
 
 class TnlpAdapter : public Ipopt::TNLP {
  public:
-  TnlpAdapter(const NlpProblem& p, const Eigen::VectorXd& x0, NlpSolution& out) : p_(p), x0_(x0), out_(out) {}
+  TnlpAdapter(const NlpProblem& p, const Eigen::VectorXd& x0, const IpoptSettings& s, NlpSolution& out)
+      : p_(p), x0_(x0), deadline_(s.deadline), cancel_(s.cancel), out_(out) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
     n = p_.numVariables();
@@ -48,16 +49,19 @@ class TnlpAdapter : public Ipopt::TNLP {
   }
 
   bool eval_f(Index n, const Number* x, bool, Number& obj) override {
+    if (expired()) return false;
     obj = p_.objective(Eigen::Map<const Eigen::VectorXd>(x, n));
     return std::isfinite(obj);
   }
 
   bool eval_grad_f(Index n, const Number* x, bool, Number* grad) override {
+    if (expired()) return false;
     Eigen::Map<Eigen::VectorXd>(grad, n) = p_.objectiveGradient(Eigen::Map<const Eigen::VectorXd>(x, n));
     return true;
   }
 
   bool eval_g(Index n, const Number* x, bool, Index m, Number* g) override {
+    if (expired()) return false;
     if (m == 0) return true;
     const Eigen::VectorXd v = p_.constraints(Eigen::Map<const Eigen::VectorXd>(x, n));
     Eigen::Map<Eigen::VectorXd>(g, m) = v;
@@ -71,6 +75,7 @@ class TnlpAdapter : public Ipopt::TNLP {
       return true;
     }
     if (m == 0) return true;
+    if (expired()) return false;
     const Eigen::MatrixXd J = p_.constraintJacobian(Eigen::Map<const Eigen::VectorXd>(x, n));
     for (Index i = 0, k = 0; i < m; ++i)
       for (Index j = 0; j < n; ++j, ++k) values[k] = J(i, j);
@@ -81,7 +86,7 @@ class TnlpAdapter : public Ipopt::TNLP {
                              Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     out_.iterations = iter;
-    return true;
+    return !expired();  // false: Ipopt stops with User_Requested_Stop
   }
 
   void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index,
@@ -93,8 +98,19 @@ class TnlpAdapter : public Ipopt::TNLP {
   }
 
  private:
+  // The deadline or the cancel flag has come: checked after every iteration and, since one
+  // iteration's line search or restoration phase may evaluate many trial points, before every
+  // evaluation too (a failed evaluation makes Ipopt back off, and then stop at the callback).
+  bool expired() {
+    out_.stopped = out_.stopped || (cancel_ != nullptr && cancel_->load(std::memory_order_relaxed)) ||
+                   std::chrono::steady_clock::now() >= deadline_;
+    return out_.stopped;
+  }
+
   const NlpProblem& p_;
   Eigen::VectorXd x0_;
+  std::chrono::steady_clock::time_point deadline_;
+  const std::atomic<bool>* cancel_;
   NlpSolution& out_;
 };
 
@@ -109,6 +125,7 @@ const char* statusText(Ipopt::ApplicationReturnStatus s) {
     case Ipopt::Restoration_Failed: return "restoration failed";
     case Ipopt::Error_In_Step_Computation: return "error in step computation";
     case Ipopt::Invalid_Number_Detected: return "invalid number detected";
+    case Ipopt::User_Requested_Stop: return "stopped (deadline or cancel)";
     default: return "solver error";
   }
 }
@@ -123,6 +140,15 @@ void registerDenseKktSolver() {
   std::call_once(once, [] {
     LSL_setMA27(&dense_kkt::ma27ad, &dense_kkt::ma27bd, &dense_kkt::ma27cd, &dense_kkt::ma27id);
   });
+}
+
+// Ipopt 3.11's MUMPS interface counts its instances in a static (instancecount_mpi) and calls
+// MPI_Init / MPI_Finalize (Debian's sequential MUMPS: its MPI stand-in) when it is built and
+// destroyed, unguarded: solves that build or may destroy one take turns. The dense solver works
+// only on its arguments, so dense solves run concurrently.
+std::mutex& mumpsMutex() {
+  static std::mutex m;
+  return m;
 }
 
 // An upper bound on the order of Ipopt's augmented system: x, a slack per inequality, a
@@ -169,7 +195,13 @@ NlpSolution solveWithIpopt(const NlpProblem& problem, const Eigen::VectorXd& x0,
     out.status = "Ipopt failed to initialise";
     return out;
   }
-  Ipopt::SmartPtr<Ipopt::TNLP> nlp = new TnlpAdapter(problem, x0, out);
+  Ipopt::SmartPtr<Ipopt::TNLP> nlp = new TnlpAdapter(problem, x0, s, out);
+  // The application keeps its last algorithm (with its linear solver) until the next solve
+  // replaces it: a dense solve after a MUMPS one in this thread destroys a MUMPS interface.
+  thread_local bool holds_mumps = false;
+  std::unique_lock<std::mutex> mumps_turn(mumpsMutex(), std::defer_lock);
+  if (!dense || holds_mumps) mumps_turn.lock();
+  holds_mumps = !dense;
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
   out.status = statusText(status);
   out.converged = out.converged && (status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level);
