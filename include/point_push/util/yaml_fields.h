@@ -30,9 +30,12 @@ std::string yamlString(const YAML::Node& n, const std::string& field, const std:
 Eigen::VectorXd yamlNumbers(const YAML::Node& n, const std::string& field, int size);
 /// Throws FieldError naming the first key of the mapping `n` that is not in `known`.
 void yamlRejectUnknown(const YAML::Node& n, const std::set<std::string>& known, const std::string& where);
-/// Parses `text`; a syntax error is a FieldError "<origin>: malformed YAML at line L: ...".
+/// Parses `text`, which must hold at most one YAML document, with no key repeated in any mapping.
+/// A syntax error is a FieldError "<origin>: malformed YAML at line L: ...", a second document
+/// "<origin>: holds 2 YAML documents ...", a repeated key "<origin>: <field>: duplicate key ...".
 YAML::Node yamlLoad(const std::string& text, const std::string& origin);
-/// The whole file, or FieldError "<path>: cannot be read".
+/// The whole file (a regular file of at most kMaxConfigFileBytes, util/files.h), or FieldError
+/// "<path>: <what is wrong>" (does not exist, is a directory, is too large, ...).
 std::string readTextFile(const std::string& path);
 
 }  // namespace point_push
