@@ -3,6 +3,9 @@
 # Frames: body frame at the centre of mass, x along the footprint length, y along its width.
 # Every field is required unless marked optional; unknown fields are an error (typos are caught).
 
+# Ranges (refused outside, so the dynamics stay well scaled): mass 1e-3..1e4 kg, inertia
+# 1e-8..1e5 kg m^2, footprint sides 1e-3..100 m, every coordinate within +-100 m, mu 0..100.
+# One YAML document, each key once.
 mass: 2.0              # [kg] > 0
 inertia: 0.03          # [kg m^2] > 0, about the centre of mass, vertical axis
 footprint: [0.3, 0.3]  # [m] rectangle (length along x, width along y)

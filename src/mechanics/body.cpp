@@ -31,6 +31,19 @@ void requirePositive(double v, const std::string& field) {
   if (v <= 0.0) throw BodyError(field + ": must be > 0 (got " + fmt(v) + ")");
 }
 
+void requireRange(double v, double lo, double hi, const std::string& field, const std::string& unit) {
+  requirePositive(v, field);
+  if (v < lo || v > hi)
+    throw BodyError(field + ": must be in [" + fmt(lo) + ", " + fmt(hi) + "] " + unit + " (got " + fmt(v) + ")");
+}
+
+// A coordinate in the body frame [m]: finite and within kMaxBodySize of the centre of mass.
+void requireCoordinate(double v, const std::string& field) {
+  requireFinite(v, field);
+  if (std::abs(v) > kMaxBodySize)
+    throw BodyError(field + ": must be within +-" + fmt(kMaxBodySize) + " m (got " + fmt(v) + ")");
+}
+
 // Statically consistent loads: sum N = m g, sum N p = 0 (no moment about the centre of mass).
 // Least-squares nearest to equal shares: N = N0 + A^T (A A^T)^-1 (b - A N0), with supports that
 // would go negative removed (set to zero) and the rest solved again (active set).
@@ -80,14 +93,14 @@ Body::Body(double mass, double inertia, const Eigen::Vector2d& footprint,
       footprint_centre_(footprint_centre),
       contact_(contact),
       specs_(supports) {
-  requirePositive(mass, "mass");
-  requirePositive(inertia, "inertia");
-  requirePositive(footprint.x(), "footprint[0]");
-  requirePositive(footprint.y(), "footprint[1]");
-  requireFinite(footprint_centre.x(), "footprint_center[0]");
-  requireFinite(footprint_centre.y(), "footprint_center[1]");
-  requireFinite(contact.x(), "contact[0]");
-  requireFinite(contact.y(), "contact[1]");
+  requireRange(mass, kMinBodyMass, kMaxBodyMass, "mass", "kg");
+  requireRange(inertia, kMinBodyInertia, kMaxBodyInertia, "inertia", "kg m^2");
+  requireRange(footprint.x(), kMinBodySize, kMaxBodySize, "footprint[0]", "m");
+  requireRange(footprint.y(), kMinBodySize, kMaxBodySize, "footprint[1]", "m");
+  requireCoordinate(footprint_centre.x(), "footprint_center[0]");
+  requireCoordinate(footprint_centre.y(), "footprint_center[1]");
+  requireCoordinate(contact.x(), "contact[0]");
+  requireCoordinate(contact.y(), "contact[1]");
   const Eigen::Vector2d half = footprint / 2.0;
   const Eigen::Vector2d c = contact - footprint_centre;  // relative to the rectangle's centre
   const double dx = std::abs(std::abs(c.x()) - half.x());
@@ -105,16 +118,22 @@ Body::Body(double mass, double inertia, const Eigen::Vector2d& footprint,
   double mu_sum = 0.0;
   for (size_t i = 0; i < supports.size(); ++i) {
     const std::string f = "supports[" + std::to_string(i) + "]";
-    requireFinite(supports[i].position.x(), f + ".x");
-    requireFinite(supports[i].position.y(), f + ".y");
+    requireCoordinate(supports[i].position.x(), f + ".x");
+    requireCoordinate(supports[i].position.y(), f + ".y");
     requireFinite(supports[i].mu, f + ".mu");
     if (supports[i].mu < 0.0) throw BodyError(f + ".mu: must be >= 0 (got " + fmt(supports[i].mu) + ")");
+    if (supports[i].mu > kMaxFriction)
+      throw BodyError(f + ".mu: must be <= " + fmt(kMaxFriction) + " (got " + fmt(supports[i].mu) + ")");
     mu_sum += supports[i].mu;
     if (supports[i].weight) {
       ++with_weight;
       requireFinite(*supports[i].weight, f + ".weight");
       if (*supports[i].weight < 0.0)
         throw BodyError(f + ".weight: must be >= 0 (got " + fmt(*supports[i].weight) + ")");
+      // Shares only (normalised to sum 1): a ratio of 1e12 between two is already absurd, and it
+      // keeps the weights' sum and moment far from overflow.
+      if (*supports[i].weight > 1e12)
+        throw BodyError(f + ".weight: must be <= 1e12 (a share; got " + fmt(*supports[i].weight) + ")");
     }
   }
   if (mu_sum <= 0.0) throw BodyError("supports: every mu is zero; the body would slide without friction");
@@ -256,8 +275,8 @@ Body bodyFromNode(const YAML::Node& root) {
     const double ny = yamlNumber(grid["ny"], "support_grid.ny");
     if (nx != std::floor(nx) || ny != std::floor(ny) || nx < 1 || ny < 1 || nx * ny > 10000)
       throw BodyError("support_grid: nx and ny must be whole numbers >= 1 (at most 10000 supports)");
-    requirePositive(footprint.x(), "footprint[0]");
-    requirePositive(footprint.y(), "footprint[1]");
+    requireRange(footprint.x(), kMinBodySize, kMaxBodySize, "footprint[0]", "m");
+    requireRange(footprint.y(), kMinBodySize, kMaxBodySize, "footprint[1]", "m");
     specs = Body::gridSupports(footprint, static_cast<int>(nx), static_cast<int>(ny),
                                yamlNumber(grid["mu"], "support_grid.mu"), centre);
   } else {

@@ -190,3 +190,58 @@ TEST(Body, CanonicalDescriptionIdentifiesTheBody) {
   EXPECT_EQ(Body::thesisBox().canonicalDescription(), Body::fromYamlFile(kBox).canonicalDescription());
   EXPECT_NE(Body::thesisBox().canonicalDescription(), Body::thesisBox().withDensityScaled(1.5).canonicalDescription());
 }
+
+// Values far outside the documented ranges (body.h, kMinBodyMass ...) are refused naming the
+// field: mass 1e308 and footprint 1e200 silently gave omega = 0, mu 1e300 made `steady` abort
+// (step size underflow). The limits themselves are accepted.
+TEST(Body, AbsurdValuesAreRefusedNamingTheField) {
+  const std::string tail = "footprint: [0.3, 0.3]\ncontact: [-0.15, 0.0]\n" + kSupports;
+  expectError("mass: 1e308\ninertia: 0.03\n" + tail, "mass: must be in");
+  expectError("mass: 1e-300\ninertia: 0.03\n" + tail, "mass: must be in");
+  expectError("mass: 2.0\ninertia: 1e300\n" + tail, "inertia: must be in");
+  expectError("mass: 2.0\ninertia: 0.03\nfootprint: [1e200, 1e200]\ncontact: [-0.15, 0.0]\n" + kSupports,
+              "footprint[0]: must be in");
+  expectError("mass: 2.0\ninertia: 0.03\nfootprint: [0.3, 1e-9]\ncontact: [-0.15, 0.0]\n" + kSupports,
+              "footprint[1]: must be in");
+  expectError(kHead + "supports:\n  - {x: 0.15, y: 0.15, mu: 1e300}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
+                      "  - {x: -0.15, y: -0.15, mu: 0.3}\n",
+              "supports[0].mu: must be <=");
+  expectError(kHead + "supports:\n  - {x: 1e150, y: 0.15, mu: 0.3}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
+                      "  - {x: -0.15, y: -0.15, mu: 0.3}\n",
+              "supports[0].x: must be within");
+  expectError(kHead + "support_grid: {nx: 2, ny: 2, mu: 1e300}\n", "mu: must be <=");
+  expectError(kHead + "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3, weight: 1e300}\n  - {x: -0.15, y: 0.15, mu: 0.3, weight: 1}\n"
+                      "  - {x: -0.15, y: -0.15, mu: 0.3, weight: 1}\n",
+              "supports[0].weight");
+  EXPECT_NO_THROW(Body(kMaxBodyMass, kMaxBodyInertia, {0.3, 0.3}, {-0.15, 0.0},
+                       Body::gridSupports({0.3, 0.3}, 2, 2, kMaxFriction)));
+  EXPECT_NO_THROW(Body(kMinBodyMass, kMinBodyInertia, {kMinBodySize, kMinBodySize}, {-kMinBodySize / 2, 0.0},
+                       Body::gridSupports({kMinBodySize, kMinBodySize}, 2, 2, 0.3)));
+}
+
+// A repeated key and a second YAML document were silently dropped (yaml-cpp answers node[key] with
+// the first pair; YAML::Load reads the first document only).
+TEST(Body, DuplicateKeysAndSecondDocumentsAreRefused) {
+  expectError(kHead + "mass: 3.0\n" + kSupports, "mass: duplicate key (line 5");
+  expectError(kHead + "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3, mu: 0.9}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
+                      "  - {x: -0.15, y: -0.15, mu: 0.3}\n",
+              "supports[0].mu: duplicate key");
+  expectError(kHead + kSupports + "---\nmass: 5.0\n", "2 YAML documents");
+  expectError(kHead + kSupports + "---\n", "2 YAML documents");
+  EXPECT_NO_THROW(Body::fromYamlString("---\n" + kHead + kSupports + "...\n"));  // one explicit document
+}
+
+// A directory or a device as the body file: named, not read (a directory read as empty text, and
+// /dev/zero was read until memory ran out).
+TEST(Body, DirectoriesAndDevicesAreRefused) {
+  const auto errorOf = [](const std::string& path) {
+    try {
+      Body::fromYamlFile(path);
+    } catch (const BodyError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(errorOf(::testing::TempDir()).find("is a directory"), std::string::npos) << errorOf(::testing::TempDir());
+  EXPECT_NE(errorOf("/dev/zero").find("not a regular file"), std::string::npos) << errorOf("/dev/zero");
+}

@@ -13,6 +13,18 @@ namespace point_push {
 /// Standard gravity [m/s^2]; normal loads are m * g shared among the supports.
 constexpr double kGravity = 9.81;
 
+/// The ranges a body's parameters must lie in (the constructor refuses others, naming the field):
+/// far wider than anything a mobile robot pushes, narrow enough that the dynamics stay well
+/// scaled in double precision (a mass of 1e308 kg rounds every acceleration to zero, omega = 0
+/// silently; mu = 1e300 makes the integration fail).
+constexpr double kMinBodyMass = 1e-3;     ///< [kg]
+constexpr double kMaxBodyMass = 1e4;      ///< [kg]
+constexpr double kMinBodyInertia = 1e-8;  ///< [kg m^2] (a 1 g box of 1 cm: 1.7e-8)
+constexpr double kMaxBodyInertia = 1e5;   ///< [kg m^2]
+constexpr double kMinBodySize = 1e-3;     ///< [m] each footprint side
+constexpr double kMaxBodySize = 100.0;    ///< [m] each footprint side, and |every coordinate|
+constexpr double kMaxFriction = 100.0;    ///< [-] every support's mu
+
 /// Thrown for a body description that is incomplete or physically impossible. what() names the
 /// offending field, e.g. "supports[2].mu: must be >= 0 (got -0.1)".
 class BodyError : public std::runtime_error {
@@ -40,7 +52,8 @@ class Body {
   /// Builds and validates a body. Normal loads: given weights (normalised to sum 1) must carry the
   /// body with no net moment about the centre of mass; without weights, the statically consistent
   /// loads nearest (least squares) to equal shares are used — equal shares for a layout symmetric
-  /// about the centre of mass. Throws BodyError naming the field that is wrong.
+  /// about the centre of mass. Throws BodyError naming the field that is wrong, also for a value
+  /// outside the ranges above (kMinBodyMass ...).
   /// `footprint_centre` is the rectangle's centre in the body frame [m]: non-zero when the mass
   /// (and so the centre of mass, the body frame's origin) is not in the middle of the box
   /// (Fig. 2.29 moves the friction centre by moving weights).
