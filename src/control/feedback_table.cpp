@@ -3,6 +3,8 @@
 // file. The only file that includes CGAL.
 #include "point_push/control/feedback_table.h"
 
+#include "point_push/util/files.h"
+
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
@@ -195,8 +197,9 @@ struct FeedbackTable::Impl {
 void FeedbackTable::Impl::build() {
   const std::string what = source.empty() ? std::string("feedback table") : describeFile(source);
   if (samples.empty()) throw TableError(what + ": no samples");
-  if (!(std::isfinite(theta_scale) && theta_scale > 0.0))
-    throw TableError(what + ": theta_scale must be finite and > 0 [m/rad], got " + formatDouble(theta_scale));
+  if (!(std::isfinite(theta_scale) && theta_scale >= kMinThetaScale && theta_scale <= kMaxThetaScale))
+    throw TableError(what + ": theta_scale must be in [" + formatDouble(kMinThetaScale) + ", " +
+                     formatDouble(kMaxThetaScale) + "] m/rad, got " + formatDouble(theta_scale));
   if (!std::isfinite(info.speed)) throw TableError(what + ": speed is not finite");
   if (!std::isfinite(info.max_angle)) throw TableError(what + ": max_angle is not finite");
   if (info.segments < 0 || info.plans_solved < 0 || info.plans_failed < 0)
@@ -204,6 +207,11 @@ void FeedbackTable::Impl::build() {
   for (size_t i = 0; i < samples.size(); ++i) {
     if (!samples[i].pose.allFinite() || !std::isfinite(samples[i].phi))
       throw TableError(what + ": sample " + std::to_string(i) + " has a non-finite value");
+    // Far beyond any table, and what keeps the hull's squared distances far from overflow.
+    if (std::abs(samples[i].pose.x()) > kMaxTableCoordinate || std::abs(samples[i].pose.y()) > kMaxTableCoordinate)
+      throw TableError(what + ": sample " + std::to_string(i) + ": x and y must be within +-" +
+                       formatDouble(kMaxTableCoordinate) + " m, got (" + formatDouble(samples[i].pose.x()) + ", " +
+                       formatDouble(samples[i].pose.y()) + ")");
   }
 
   // Exact duplicates of the scaled pose merged, phi averaged (plans from different starts all end
@@ -304,8 +312,9 @@ FeedbackTable::Lookup FeedbackTable::lookup(const Eigen::Vector3d& pose, Cursor*
   const Point p = m.scaled(pose);
   const Eigen::Vector3d pe = toEigen(p);
   Lookup out;
-  if (!pe.allFinite()) {
-    // NaN in, NaN out: a caller must not mistake a bad pose for a table value.
+  if (!pe.allFinite() || pe.cwiseAbs().maxCoeff() > kMaxLookupCoordinate) {
+    // NaN in, NaN out: a caller must not mistake a bad pose for a table value. An absurd finite
+    // pose likewise, before CGAL sees it (its exact fallback stops the process on an overflow).
     out.phi = std::numeric_limits<double>::quiet_NaN();
     return out;
   }
@@ -461,15 +470,48 @@ class TableReader {
   int line_no_ = 0;
 };
 
+// A valid checksum only says the file is as written; what was written is checked here, each range
+// of the header's documentation (FeedbackTable::load), naming the field.
+std::string checkContent(const TableInfo& info, double theta_scale, const std::vector<TableSample>& samples) {
+  const auto range = [](const char* field, double v, double lo, double hi, const char* unit) {
+    return std::string(field) + " must be in [" + formatDouble(lo) + ", " + formatDouble(hi) + "] " + unit + ", got " +
+           formatDouble(v);
+  };
+  if (!(info.speed >= kMinTableSpeed && info.speed <= kMaxTableSpeed))
+    return range("speed", info.speed, kMinTableSpeed, kMaxTableSpeed, "m/s");
+  if (!(info.max_angle > 0.0 && info.max_angle < M_PI / 2))
+    return "max_angle must be in (0, pi/2) rad, got " + formatDouble(info.max_angle);
+  if (info.segments < 1 || info.segments > kMaxTableSegments)
+    return "segments must be in 1.." + std::to_string(kMaxTableSegments) + ", got " + std::to_string(info.segments);
+  if (info.plans_solved < 1) return "plans_solved must be >= 1 (the samples come from solved plans), got 0";
+  if (!(theta_scale >= kMinThetaScale && theta_scale <= kMaxThetaScale))
+    return range("theta_scale", theta_scale, kMinThetaScale, kMaxThetaScale, "m/rad");
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const TableSample& s = samples[i];
+    const std::string at = "sample " + std::to_string(i) + ": ";
+    if (std::abs(s.pose.x()) > kMaxTableCoordinate || std::abs(s.pose.y()) > kMaxTableCoordinate)
+      return at + "x and y must be within +-" + formatDouble(kMaxTableCoordinate) + " m, got (" +
+             formatDouble(s.pose.x()) + ", " + formatDouble(s.pose.y()) + ")";
+    if (std::abs(s.pose.z()) > kMaxTableHeading)
+      return at + "theta must be within +-2 pi rad, got " + formatDouble(s.pose.z());
+    if (std::abs(s.phi) > info.max_angle + kTableAngleSlack)
+      return at + "phi " + formatDouble(s.phi) + " rad is beyond the table's max_angle " + formatDouble(info.max_angle) +
+             " rad";
+  }
+  return "";
+}
+
 }  // namespace
 
 FeedbackTable FeedbackTable::load(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) fail(path, std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream buf;
-  buf << f.rdbuf();
-  if (f.bad()) fail(path, "read error");
-  const std::string text = buf.str();
+  std::string text;
+  try {
+    text = readFileBounded(path, kMaxTableFileBytes);
+  } catch (const FileError& e) {
+    // FileError's text starts with the path, describeFile names it already.
+    const std::string why = e.what();
+    fail(path, why.compare(0, path.size() + 2, path + ": ") == 0 ? why.substr(path.size() + 2) : why);
+  }
   if (text.empty()) fail(path, "empty file");
 
   // Magic and version first: a file of another kind or version deserves that message, not
@@ -518,6 +560,7 @@ FeedbackTable FeedbackTable::load(const std::string& path) {
   samples.reserve(static_cast<size_t>(std::min<long>(count, 10000000)));
   for (long i = 0; i < count; ++i) samples.push_back(r.sample(i));
   if (r.next(&line)) r.malformed("more lines than the " + std::to_string(count) + " samples announced");
+  if (const std::string bad = checkContent(info, theta_scale, samples); !bad.empty()) fail(path, bad);
 
   // Built completely before a table exists: one that fails to build (degenerate samples) is
   // never returned.

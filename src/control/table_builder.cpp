@@ -12,6 +12,9 @@
 
 namespace point_push {
 
+// The table file refuses more segments than a plan can have (FeedbackTable::load).
+static_assert(kMaxTableSegments == kMaxPlanSegments, "feedback_table.h's kMaxTableSegments must follow the planner");
+
 std::vector<Eigen::Vector3d> TableGrid::starts() const {
   std::vector<Eigen::Vector3d> out;
   std::vector<double> lines{x};

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "feedback_table_synthetic.h"
+#include "table_file_edit.h"
 #include "point_push/control/feedback_table.h"
 #include "point_push/control/table_builder.h"
 
@@ -23,7 +24,7 @@ TableInfo someInfo() {
   TableInfo info;
   info.body_description = "mass 2 kg\ninertia 0.03\tkg m^2 \\ supports 4";  // escapes round-trip
   info.speed = 0.1;
-  info.max_angle = 0.45;
+  info.max_angle = 1.0;  // >= every phi of the tables below (load refuses |phi| > max_angle)
   info.segments = 6;
   info.grid_description = "x -1 m, 20 x 0.1 m, 15 orientations to 1.5708 rad, mirrored, 0.25 s";
   info.plans_solved = 580;
@@ -311,8 +312,91 @@ TEST(FeedbackTable, DamagedFilesAreRefused) {
 
   const std::string missing = good.path() + ".missing";
   const std::string e = errorOf([&] { FeedbackTable::load(missing); });
-  EXPECT_PRED2(contains, e, "cannot open");
+  EXPECT_PRED2(contains, e, "cannot be read");
   EXPECT_PRED2(contains, e, missing);
+}
+
+// A directory, a device and a file beyond kMaxTableFileBytes are refused before anything is read
+// (a directory used to be "empty file"; /dev/zero was read until memory ran out).
+TEST(FeedbackTable, NonFilesAndHugeFilesAreRefused) {
+  const auto contains = [](const std::string& text, const std::string& word) {
+    return text.find(word) != std::string::npos;
+  };
+  const std::string dir = ::testing::TempDir();
+  EXPECT_PRED2(contains, errorOf([&] { FeedbackTable::load(dir); }), "is a directory");
+  EXPECT_PRED2(contains, errorOf([&] { FeedbackTable::load("/dev/zero"); }), "not a regular file");
+  // A sparse file one byte over the limit: no disk space, refused by its size alone.
+  const TempFile huge("huge.table");
+  huge.write("POINT_PUSH_TABLE 1\n");
+  ASSERT_EQ(::truncate(huge.path().c_str(), static_cast<off_t>(kMaxTableFileBytes) + 1), 0);
+  EXPECT_PRED2(contains, errorOf([&] { FeedbackTable::load(huge.path()); }), "larger than the limit");
+}
+
+// Behind a valid checksum the content is checked too, each refusal naming the field (a table with
+// speed 1e300 or theta_scale 1e300 used to load and then stop `push` with SIGFPE; speed -1,
+// max_angle 10, segments 0 and phi = 100 were accepted).
+TEST(FeedbackTable, ContentBehindAValidChecksumIsChecked) {
+  using table_file_edit::withField;
+  using table_file_edit::withSample;
+  const TempFile good("content.table"), bad("content_bad.table");
+  FeedbackTable(cubeSamples(), someInfo(), 1.0).save(good.path());
+  const std::string text = good.read();
+  ASSERT_NO_THROW(FeedbackTable::load(good.path()));
+  bad.write(withField(text, "speed", "0.1"));  // the edit itself keeps a valid file valid
+  ASSERT_NO_THROW(FeedbackTable::load(bad.path()));
+  const struct {
+    std::string content, field;
+  } cases[] = {
+      {withField(text, "speed", "-1"), "speed"},
+      {withField(text, "speed", "0"), "speed"},
+      {withField(text, "speed", "1e300"), "speed"},
+      {withField(text, "max_angle", "10"), "max_angle"},
+      {withField(text, "max_angle", "0"), "max_angle"},
+      {withField(text, "max_angle", "-0.45"), "max_angle"},
+      {withField(text, "segments", "0"), "segments"},
+      {withField(text, "segments", "201"), "segments"},
+      {withField(text, "plans_solved", "0"), "plans_solved"},
+      {withField(text, "theta_scale", "1e300"), "theta_scale"},
+      {withField(text, "theta_scale", "1e-300"), "theta_scale"},
+      {withSample(text, 5, "0.5 0.5 0.5 100"), "phi"},
+      {withSample(text, 5, "1e300 0.5 0.5 0.1"), "x and y"},
+      {withSample(text, 5, "0.5 -2000 0.5 0.1"), "x and y"},
+      {withSample(text, 5, "0.5 0.5 100 0.1"), "theta"},
+  };
+  for (const auto& c : cases) {
+    bad.write(c.content);
+    const std::string e = errorOf([&] { FeedbackTable::load(bad.path()); });
+    EXPECT_NE(e.find(c.field), std::string::npos) << "field " << c.field << ": " << e;
+    EXPECT_EQ(e.find("checksum"), std::string::npos) << e;
+  }
+  // phi at max_angle + 1e-7 (Ipopt's bound relaxation) is accepted: kTableAngleSlack.
+  bad.write(withSample(text, 5, "0.5 0.5 0.5 1.0000001"));
+  EXPECT_NO_THROW(FeedbackTable::load(bad.path()));
+}
+
+// A non-finite or absurd pose gets NaN (never a table value, never a crash) before CGAL sees it:
+// 1e300 reached the AABB tree's exact fallback, where GMP stops the process with SIGFPE. Within
+// kMaxLookupCoordinate the hull fallback answers as always (1e5 m: the value of the nearest hull
+// point, the face x = 1 of the cube at y, theta clamped into it).
+TEST(FeedbackTable, AbsurdPosesAreRefusedBeforeTheGeometry) {
+  const FeedbackTable table(cubeSamples(), someInfo(), 1.0);
+  FeedbackTable::Cursor cursor;
+  for (const Eigen::Vector3d& q : {Eigen::Vector3d(1e300, 0, 0), Eigen::Vector3d(0, -1e300, 0), Eigen::Vector3d(0, 0, 1e300),
+                                   Eigen::Vector3d(1e7, 0.5, 0.5), Eigen::Vector3d(1e300, 1e300, 1e300),
+                                   Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Vector3d(HUGE_VAL, 0, 0)}) {
+    for (FeedbackTable::Cursor* c : {static_cast<FeedbackTable::Cursor*>(nullptr), &cursor}) {
+      const FeedbackTable::Lookup l = table.lookup(q, c);
+      EXPECT_TRUE(std::isnan(l.phi)) << q.transpose();
+      EXPECT_FALSE(l.inside);
+    }
+  }
+  // theta is scaled first: theta_scale 1 here, so theta = 2e6 rad is beyond the bound too.
+  EXPECT_TRUE(std::isnan(table.lookup({0.5, 0.5, 2e6}).phi));
+  const FeedbackTable::Lookup far = table.lookup({1e5, 0.25, 0.75}, &cursor);
+  EXPECT_FALSE(far.inside);
+  EXPECT_NEAR(far.phi, cubeField({1.0, 0.25, 0.75}), 1e-9);
+  // After refusals the cursor still works.
+  EXPECT_NEAR(table.lookup({0.25, 0.25, 0.25}, &cursor).phi, cubeField({0.25, 0.25, 0.25}), 1e-12);
 }
 
 // A table for another body, speed or angle limit is refused with the field named; the build's own

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -52,6 +53,25 @@ struct TableInfo {
 /// the spacing ratio of the thesis's grid of starts, 0.1 m / (pi/28 rad) = 0.89 m/rad.
 constexpr double kDefaultThetaScale = 0.7;
 
+/// What a table file may hold (FeedbackTable::load refuses anything else, naming the field; the
+/// ranges are far wider than any table built here, narrow enough that nothing downstream
+/// overflows: a speed or theta_scale of 1e300 made every pose non-finite).
+constexpr std::size_t kMaxTableFileBytes = std::size_t{64} << 20;  ///< [bytes] 75 times config/default.table
+constexpr double kMinTableSpeed = 1e-3;      ///< [m/s]
+constexpr double kMaxTableSpeed = 10.0;      ///< [m/s]
+constexpr int kMaxTableSegments = 200;       ///< the planner's kMaxPlanSegments
+constexpr double kMinThetaScale = 1e-3;      ///< [m/rad]
+constexpr double kMaxThetaScale = 1e3;       ///< [m/rad]
+constexpr double kMaxTableCoordinate = 1e3;  ///< [m] |x|, |y| of every sample
+constexpr double kMaxTableHeading = 2 * 3.14159265358979323846;  ///< [rad] |theta| of every sample
+/// [rad] by which a sample's |phi| may exceed max_angle: Ipopt relaxes bounds by 1e-8 relative;
+/// this forgives that and rounding, and nothing that matters for an angle.
+constexpr double kTableAngleSlack = 1e-6;
+/// [m] Lookups of a pose with |x|, |y| or |theta_scale * theta| beyond this are refused (NaN): a
+/// million metres from the goal no table value means anything, and far enough beyond it the
+/// exact predicates' squared distances overflow (GMP then stops the process with SIGFPE).
+constexpr double kMaxLookupCoordinate = 1e6;
+
 /// Piecewise-linear interpolant of phi over the Delaunay tetrahedra of the samples.
 /// Move-only (the triangulation is not copied; a moved-from table may only be assigned to or
 /// destroyed). Lookups are const and safe from many threads at once, each with its own Cursor.
@@ -74,14 +94,16 @@ class FeedbackTable {
   };
 
   struct Lookup {
-    double phi = 0.0;     ///< [rad] interpolated pushing angle
+    double phi = 0.0;     ///< [rad] interpolated pushing angle; NaN for a refused pose (see lookup)
     bool inside = false;  ///< pose inside the samples' convex hull; false: phi is the hull fallback
   };
 
   /// Builds the triangulation over (x, y, theta_scale * theta). Exact duplicate poses are merged
-  /// (their phi averaged). Throws TableError on: no samples, a non-finite number, theta_scale not
-  /// finite and > 0, negative plan counts, or fewer than four distinct poses not all in one plane
-  /// (a degenerate table cannot interpolate in 3-D).
+  /// (their phi averaged). Throws TableError on: no samples, a non-finite number, theta_scale
+  /// outside [kMinThetaScale, kMaxThetaScale], a sample with |x| or |y| > kMaxTableCoordinate,
+  /// negative plan counts, or fewer than four distinct poses not all in one plane (a degenerate
+  /// table cannot interpolate in 3-D). The other ranges (speed, max_angle, segments, phi) are
+  /// load()'s: a table in memory may carry any field for tests.
   FeedbackTable(std::vector<TableSample> samples, TableInfo info, double theta_scale = kDefaultThetaScale);
   FeedbackTable(FeedbackTable&&) noexcept;
   FeedbackTable& operator=(FeedbackTable&&) noexcept;
@@ -93,8 +115,10 @@ class FeedbackTable {
   /// wrapped: express it in the range of the samples). Inside the convex hull: barycentric
   /// (linear) interpolation in the containing tetrahedron, exact at the samples. Outside: the
   /// value at the nearest point of the hull's boundary (in the scaled coordinates), interpolated
-  /// linearly on that hull triangle, with inside = false. cursor (optional) is read as the start
-  /// of the walk and updated.
+  /// linearly on that hull triangle, with inside = false. A pose that is not finite, or has |x|,
+  /// |y| or |theta_scale * theta| > kMaxLookupCoordinate, is refused before any geometry: phi =
+  /// NaN, inside = false (never thrown: a controller turns the NaN into a stop, see
+  /// push_supervisor). cursor (optional) is read as the start of the walk and updated.
   Lookup lookup(const Eigen::Vector3d& pose, Cursor* cursor = nullptr) const;
 
   /// Writes the table, atomically (a temporary file renamed into place). Text, one item a line:
@@ -113,8 +137,13 @@ class FeedbackTable {
   /// Throws TableError if the file cannot be written.
   void save(const std::string& path) const;
   /// Reads a file written by save() and rebuilds the triangulation. Throws TableError naming the
-  /// file and the problem: missing/unreadable, empty, wrong magic, unsupported version, truncated
-  /// (no checksum line), checksum mismatch (corrupted), malformed line, or invalid content.
+  /// file and the problem: missing/unreadable, a directory or not a regular file, larger than
+  /// kMaxTableFileBytes, empty, wrong magic, unsupported version, truncated (no checksum line),
+  /// checksum mismatch (corrupted), malformed line, or invalid content behind a valid checksum,
+  /// naming the field: speed outside [kMinTableSpeed, kMaxTableSpeed], max_angle outside
+  /// (0, pi/2), segments outside 1..kMaxTableSegments, theta_scale outside [kMinThetaScale,
+  /// kMaxThetaScale], plans_solved < 1, a sample with |x| or |y| > kMaxTableCoordinate, |theta|
+  /// > kMaxTableHeading or |phi| > max_angle + kTableAngleSlack.
   static FeedbackTable load(const std::string& path);
 
   /// Refuses (TableError naming the field, both values and the file) a table built for another
