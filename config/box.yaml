@@ -4,7 +4,8 @@
 # Every field is required unless marked optional; unknown fields are an error (typos are caught).
 
 # Ranges (refused outside, so the dynamics stay well scaled): mass 1e-3..1e4 kg, inertia
-# 1e-8..1e5 kg m^2, footprint sides 1e-3..100 m, every coordinate within +-100 m, mu 0..100.
+# 1e-12..1e5 kg m^2 and at most mass * (length^2 + width^2), footprint sides 1e-3..100 m, every
+# coordinate within +-100 m, mu 0..100.
 # One YAML document, each key once.
 mass: 2.0              # [kg] > 0
 inertia: 0.03          # [kg m^2] > 0, about the centre of mass, vertical axis

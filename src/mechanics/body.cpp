@@ -97,6 +97,10 @@ Body::Body(double mass, double inertia, const Eigen::Vector2d& footprint,
   requireRange(inertia, kMinBodyInertia, kMaxBodyInertia, "inertia", "kg m^2");
   requireRange(footprint.x(), kMinBodySize, kMaxBodySize, "footprint[0]", "m");
   requireRange(footprint.y(), kMinBodySize, kMaxBodySize, "footprint[1]", "m");
+  if (inertia > mass * footprint.squaredNorm())
+    throw BodyError("inertia: " + fmt(inertia) + " kg m^2 is more than mass * (length^2 + width^2) = " +
+                    fmt(mass * footprint.squaredNorm()) +
+                    " kg m^2: the radius of gyration must not exceed the footprint's diagonal");
   requireCoordinate(footprint_centre.x(), "footprint_center[0]");
   requireCoordinate(footprint_centre.y(), "footprint_center[1]");
   requireCoordinate(contact.x(), "contact[0]");

@@ -199,6 +199,8 @@ TEST(Body, AbsurdValuesAreRefusedNamingTheField) {
   expectError("mass: 1e308\ninertia: 0.03\n" + tail, "mass: must be in");
   expectError("mass: 1e-300\ninertia: 0.03\n" + tail, "mass: must be in");
   expectError("mass: 2.0\ninertia: 1e300\n" + tail, "inertia: must be in");
+  expectError("mass: 1e-3\ninertia: 1e5\n" + tail, "radius of gyration");  // steady ran 1e4 s in vain
+  EXPECT_NO_THROW(Body::fromYamlString("mass: 2.0\ninertia: 0.36\n" + tail));  // 2 kg * (0.3^2 + 0.3^2)
   expectError("mass: 2.0\ninertia: 0.03\nfootprint: [1e200, 1e200]\ncontact: [-0.15, 0.0]\n" + kSupports,
               "footprint[0]: must be in");
   expectError("mass: 2.0\ninertia: 0.03\nfootprint: [0.3, 1e-9]\ncontact: [-0.15, 0.0]\n" + kSupports,
@@ -213,8 +215,8 @@ TEST(Body, AbsurdValuesAreRefusedNamingTheField) {
   expectError(kHead + "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3, weight: 1e300}\n  - {x: -0.15, y: 0.15, mu: 0.3, weight: 1}\n"
                       "  - {x: -0.15, y: -0.15, mu: 0.3, weight: 1}\n",
               "supports[0].weight");
-  EXPECT_NO_THROW(Body(kMaxBodyMass, kMaxBodyInertia, {0.3, 0.3}, {-0.15, 0.0},
-                       Body::gridSupports({0.3, 0.3}, 2, 2, kMaxFriction)));
+  EXPECT_NO_THROW(Body(kMaxBodyMass, kMaxBodyInertia, {kMaxBodySize, kMaxBodySize}, {-kMaxBodySize / 2, 0.0},
+                       Body::gridSupports({kMaxBodySize, kMaxBodySize}, 2, 2, kMaxFriction)));
   EXPECT_NO_THROW(Body(kMinBodyMass, kMinBodyInertia, {kMinBodySize, kMinBodySize}, {-kMinBodySize / 2, 0.0},
                        Body::gridSupports({kMinBodySize, kMinBodySize}, 2, 2, 0.3)));
 }

@@ -19,11 +19,14 @@ constexpr double kGravity = 9.81;
 /// silently; mu = 1e300 makes the integration fail).
 constexpr double kMinBodyMass = 1e-3;     ///< [kg]
 constexpr double kMaxBodyMass = 1e4;      ///< [kg]
-constexpr double kMinBodyInertia = 1e-8;  ///< [kg m^2] (a 1 g box of 1 cm: 1.7e-8)
+constexpr double kMinBodyInertia = 1e-12;  ///< [kg m^2] (a 1 g box of 1 mm: 1.7e-10)
 constexpr double kMaxBodyInertia = 1e5;   ///< [kg m^2]
 constexpr double kMinBodySize = 1e-3;     ///< [m] each footprint side
 constexpr double kMaxBodySize = 100.0;    ///< [m] each footprint side, and |every coordinate|
 constexpr double kMaxFriction = 100.0;    ///< [-] every support's mu
+// And inertia <= mass * (length^2 + width^2): the radius of gyration at most the footprint's
+// diagonal, 4 times the most that mass within the footprint can have (all of it at the corners).
+// Beyond, the transient is so slow that `steady` integrated 1e4 s (8 s of wall time) in vain.
 
 /// Thrown for a body description that is incomplete or physically impossible. what() names the
 /// offending field, e.g. "supports[2].mu: must be >= 0 (got -0.1)".
