@@ -93,6 +93,27 @@ void requireNonNegative(const std::string& name, double value) {
   if (!(value >= 0.0)) throw UsageError("--" + name + ": must be >= 0");
 }
 
+void requireRange(const std::string& name, double value, double lo, double hi, const std::string& unit) {
+  if (!(value >= lo && value <= hi)) {
+    std::ostringstream os;
+    os << "--" << name << ": must be in [" << lo << ", " << hi << "]" << (unit.empty() ? "" : " ") << unit << " (got "
+       << value << ")";
+    throw UsageError(os.str());
+  }
+}
+
+void requirePose(const std::string& name, const Eigen::Vector3d& pose) {
+  std::ostringstream os;
+  if (std::abs(pose.x()) > kMaxPosition || std::abs(pose.y()) > kMaxPosition)
+    os << "--" << name << ": x and y must be within +-" << kMaxPosition << " m";
+  else if (std::abs(pose.z()) > kMaxHeading)
+    os << "--" << name << ": theta must be within +-" << kMaxHeading << " rad";
+  else
+    return;
+  os << " (got " << pose.x() << "," << pose.y() << "," << pose.z() << ")";
+  throw UsageError(os.str());
+}
+
 AtomicFile::AtomicFile(const std::string& path) : path_(path), tmp_(path + ".partial") {
   out_.open(tmp_);
   if (!out_) throw UsageError(path + ": cannot be written");

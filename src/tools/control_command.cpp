@@ -15,6 +15,9 @@ namespace point_push {
 namespace cli {
 namespace {
 
+// [s] The RK4 step of runClosedLoop (push_controller.cpp): the control period is a whole number of them.
+constexpr double kModelStep = 0.005;
+
 const char* kBuildHelp =
     "usage: point_push build-table --body B.yaml --out T.table [--speed V] [--segments N]\n"
     "                              [--max-angle A] [--max-time T] [--workers W] [--grid-x X[,X2,..]]\n"
@@ -74,7 +77,11 @@ const char* kPushHelp =
     "  --loops yes|no          with --replan or --adaptive: when the direct approach (plans of at\n"
     "                          most 30 s, as the table's) would miss the goal, plan a loop around\n"
     "                          it (default: yes with --adaptive, no with --replan). Without loops a\n"
-    "                          run ends once the box is 0.5 m past the goal.\n";
+    "                          run ends once the box is 0.5 m past the goal.\n"
+    "\n"
+    "Limits: --start and --goal within +-1000 m and +-100 rad, --speed 0.001..10 m/s, --max-time\n"
+    "at most 3600 s, --control-period 0.005..1 s in whole 0.005 s steps (the model's RK4 step),\n"
+    "--replan/--adaptive 0.005..60 s, friction scales at most up to mu = 100.\n";
 
 std::vector<FrictionDisturbance> parseDisturbances(const std::string& text) {
   std::vector<FrictionDisturbance> out;
@@ -119,6 +126,7 @@ int runBuildTable(const std::vector<std::string>& args) {
   PlanRequest r;
   r.speed = o.optionalNumber("speed").value_or(0.1);
   requirePositive("speed", r.speed);
+  requireRange("speed", r.speed, kMinTableSpeed, kMaxTableSpeed, "m/s");
   const double n = o.optionalNumber("segments").value_or(6);
   if (n != std::floor(n) || n < 1 || n > kMaxPlanSegments) throw UsageError("--segments: must be a whole number 1..200");
   r.segments = static_cast<int>(n);
@@ -127,6 +135,7 @@ int runBuildTable(const std::vector<std::string>& args) {
   PlannerOptions po;
   po.max_final_time = o.optionalNumber("max-time").value_or(30.0);
   requirePositive("max-time", po.max_final_time);
+  requireRange("max-time", po.max_final_time, 0.0, kMaxDuration, "s");
   TableGrid g;
   if (const auto lines = o.optionalNumbers("grid-x")) {
     g.x = lines->front();
@@ -191,20 +200,35 @@ int runPush(const std::vector<std::string>& args) {
   table.checkCompatible(expected);
   const auto start = o.optionalList("start", 3);
   if (!start) throw UsageError("missing required option --start (see --help)");
+  requirePose("start", *start);
   const Eigen::Vector3d goal = o.optionalList("goal", 3).value_or(Eigen::VectorXd(Eigen::Vector3d::Zero()));
+  requirePose("goal", goal);
   PushControllerParams p;
   p.speed = o.optionalNumber("speed").value_or(table.info().speed);
   requirePositive("speed", p.speed);
+  requireRange("speed", p.speed, kMinSpeed, kMaxSpeed, "m/s");
   p.max_angle = table.info().max_angle;
   const double max_time = o.optionalNumber("max-time").value_or(120.0);
   requirePositive("max-time", max_time);
+  requireRange("max-time", max_time, 0.0, kMaxDuration, "s");
   const double period = o.optionalNumber("control-period").value_or(0.05);
   requirePositive("control-period", period);
+  requireRange("control-period", period, kModelStep, 1.0, "s");
+  // runClosedLoop advances the model in whole RK4 steps per period: another period would let the
+  // clock and the model drift apart (1e-300 s periods "reached" the goal in 2e-297 s).
+  if (std::abs(period / kModelStep - std::round(period / kModelStep)) > 1e-6)
+    throw UsageError("--control-period: must be a whole multiple of the model's 0.005 s step (got " +
+                     csvNumber(period) + " s)");
   const auto disturbances = parseDisturbances(o.optionalText("support-friction-scale").value_or(""));
-  for (const auto& d : disturbances)
+  for (const auto& d : disturbances) {
     if (d.support >= static_cast<int>(body.supports().size()))
       throw UsageError("--support-friction-scale: support " + std::to_string(d.support) + " does not exist (the body has " +
                        std::to_string(body.supports().size()) + ")");
+    if (body.supports()[d.support].mu * d.scale > kMaxFriction)
+      throw UsageError("--support-friction-scale: support " + std::to_string(d.support) + "'s mu " +
+                       csvNumber(body.supports()[d.support].mu) + " times " + csvNumber(d.scale) +
+                       " is above the limit mu <= " + csvNumber(kMaxFriction));
+  }
   const std::string out = o.text("out");
   PushLaw law;
   PlanResult plan;
@@ -220,6 +244,7 @@ int runPush(const std::vector<std::string>& args) {
   if (o.has("adaptive")) {
     const double every = *o.optionalNumber("adaptive");
     requirePositive("adaptive", every);
+    requireRange("adaptive", every, kModelStep, 60.0, "s");
     AdaptiveLawParams a;
     a.replan_period = every;
     a.allow_loops = loops;
@@ -227,6 +252,7 @@ int runPush(const std::vector<std::string>& args) {
   } else if (o.has("replan")) {
     const double every = *o.optionalNumber("replan");
     requirePositive("replan", every);
+    requireRange("replan", every, kModelStep, 60.0, "s");
     law = replanningLaw(replanner, p, goal, table.info().segments, every, loops);
   } else if (o.has("open-loop")) {
     PlanRequest r;

@@ -18,6 +18,8 @@ namespace cli {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kMaxFenceTravel = 1e3;  // [m] |d_pc| of a flat fence's range
+constexpr double kMaxFenceTurns = 100;   // turns of the round object along a flat fence's range
 
 const char* kFenceHelp =
     "usage: point_push fence --pusher-radius R --object-radius RS --fc-radius RF --fc-angle BETA\n"
@@ -52,7 +54,8 @@ const char* kFenceHelp =
     "  --contact-friction MU   pusher-object friction coefficient >= 0 or 'inf' (default inf, a\n"
     "                          perfectly rough contact); the contact rolls only for |rho| <= atan(MU)\n"
     "  --range A,B             search range A <= B: rho [rad] inside (-pi/2, pi/2) for the round\n"
-    "                          pushers, d_pc [m] for the flat fence\n"
+    "                          pushers, d_pc [m] for the flat fence (within +-1000 m and at most\n"
+    "                          100 turns of the object: B - A <= 200 pi RS)\n"
     "  --curve FILE.csv        also write the curve, columns rho,alpha,d_x,d_y [rad, rad, m, m]\n"
     "                          (d_pc [m] instead of rho for the flat fence), sampled finely\n"
     "\n"
@@ -117,6 +120,13 @@ FenceCase parseCase(const Options& o) {
     double r_sc, r_fc, beta;
     if (flat_fence) {
       roundObject(r_sc, r_fc, beta);
+      // The search cost grows with the object's turns over the range (d_pc / r_sc rad): a hundred
+      // turns is far more than any fence, and keeps the search to seconds (1e300 never ended).
+      if (std::abs(a) > kMaxFenceTravel || std::abs(b) > kMaxFenceTravel)
+        throw UsageError("--range: d_pc must be within +-" + csvNumber(kMaxFenceTravel) + " m (got " + o.text("range") + ")");
+      if ((b - a) / r_sc > kMaxFenceTurns * 2 * kPi)
+        throw UsageError("--range: at most " + csvNumber(kMaxFenceTurns) + " turns of the object (B - A <= " +
+                         csvNumber(kMaxFenceTurns) + " * 2 pi * RS; got " + o.text("range") + ")");
       return {FenceGeometry::flatFence(r_sc, r_fc, beta), a, b};
     }
     const double r_pc = o.number("pusher-radius");

@@ -1,5 +1,7 @@
 // point_push: the command-line face of the core library (simulate, steady, reproduce).
 #include <iostream>
+#include <new>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -25,9 +27,19 @@ const char* kUsage =
     "  track       the laser box tracker on the LaserScans of a bag (no ROS master) -> CSV\n"
     "  stable-map  stable pushing regions around a box pushed by a round robot -> CSV + PNG\n"
     "  fence       equilibria and stable regions of pushing with a curved fence (Sec. 2.3) -> JSON\n"
-    "  reproduce   recompute the thesis's figures (case-study-1, curved-fence) -> CSV + PNG\n"
+    "  reproduce   recompute the thesis's figures (case-study-1, curved-fence, planning, control)\n"
+    "              -> CSV + PNG\n"
     "\n"
     "'point_push <command> --help' describes each command's options.\n";
+
+// One line on stderr, whatever the message holds.
+int report(const std::string& command, const std::string& what) {
+  std::string line = what;
+  for (char& c : line)
+    if (c == '\n' || c == '\r') c = ' ';
+  std::cerr << "point_push " << command << ": " << line << "\n";
+  return 2;
+}
 
 }  // namespace
 
@@ -53,15 +65,22 @@ int main(int argc, char** argv) {
     std::cerr << "point_push: unknown command '" << command << "' (see point_push --help)\n";
     return 2;
   } catch (const cli::UsageError& e) {
-    std::cerr << "point_push " << command << ": " << e.what() << "\n";
+    return report(command, e.what());
   } catch (const BodyError& e) {
-    std::cerr << "point_push " << command << ": " << e.what() << "\n";
+    return report(command, e.what());
   } catch (const PathError& e) {
-    std::cerr << "point_push " << command << ": " << e.what() << "\n";
+    return report(command, e.what());
   } catch (const NoSteadyStateError& e) {
-    std::cerr << "point_push " << command << ": " << e.what() << "\n";
+    return report(command, e.what());
   } catch (const TableError& e) {
-    std::cerr << "point_push " << command << ": " << e.what() << "\n";
+    return report(command, e.what());
+  } catch (const std::bad_alloc&) {
+    return report(command, "out of memory (an input too large for this machine)");
+  } catch (const std::exception& e) {
+    // What the input made the computation fail with (e.g. the adaptive integrator's step size
+    // underflow on a stiff body): still one line and exit code 2, never an abort.
+    return report(command, std::string("failed: ") + e.what());
+  } catch (...) {
+    return report(command, "failed with an unknown error");
   }
-  return 2;
 }

@@ -9,6 +9,7 @@
 #include "point_push/mechanics/integrators.h"
 #include "point_push/mechanics/point_contact_model.h"
 #include "point_push/mechanics/steady_state.h"
+#include "point_push/util/files.h"
 
 namespace point_push {
 namespace cli {
@@ -39,14 +40,21 @@ const char* kSimulateHelp =
     "                         when given, the contact may slide and separate\n"
     "  --dt DT                output interval [s] (default 0.01)\n"
     "  --out traj.csv         output: t,x,y,theta,omega (object centre, world frame), plus\n"
-    "                         contact_x,contact_y (body frame) and mode when the contact can slide\n";
+    "                         contact_x,contact_y (body frame) and mode when the contact can slide\n"
+    "\n"
+    "Limits: speed 0.001..10 m/s, duration (or the path's) at most 3600 s, at most 1e6 output rows\n"
+    "(duration / dt), start within +-1000 m and +-100 rad, pusher radius at most 100 m.\n";
 
 const char* kSteadyHelp =
     "usage: point_push steady --body B.yaml [--contact X,Y] --speed V --angle PHI\n"
     "\n"
     "Prints one JSON object: {\"omega_dynamic\": .., \"omega_quasi_static\": .., \"settling_time\": ..}\n"
     "[rad/s, rad/s, s]: the steady angular velocity of the full dynamic model reached from omega = 0,\n"
-    "the Kurisu-Yoshikawa value v psi(phi) (Eq. 2.18), and the time to come within 2 % of the first.\n";
+    "the Kurisu-Yoshikawa value v psi(phi) (Eq. 2.18), and the time to come within 2 % of the first.\n"
+    "Speed 0.001..10 m/s.\n";
+
+// [bytes] A logged pusher path: 64 MiB is about two million samples, hours of a 100 Hz log.
+constexpr std::size_t kMaxPathFileBytes = std::size_t{64} << 20;
 
 Body loadBody(const Options& o) {
   Body body = Body::fromYamlFile(o.text("body"));
@@ -56,7 +64,20 @@ Body loadBody(const Options& o) {
 
 Eigen::Vector3d startPose(const Options& o) {
   const auto s = o.optionalList("start", 3);
-  return s ? Eigen::Vector3d(*s) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d pose = s ? Eigen::Vector3d(*s) : Eigen::Vector3d::Zero();
+  requirePose("start", pose);
+  return pose;
+}
+
+// A run of `duration` [s] written every dt [s]: bounded, so that a huge duration or a tiny dt is
+// refused instead of rounding to an empty CSV (lround overflow) or writing for hours.
+void requireOutputSteps(const std::string& duration_name, double duration, double dt) {
+  if (!(duration <= kMaxDuration))
+    throw UsageError("--" + duration_name + ": at most " + csvNumber(kMaxDuration) + " s of simulated time (got " +
+                     csvNumber(duration) + " s)");
+  if (!(duration / dt <= kMaxOutputRows))
+    throw UsageError("--dt: " + csvNumber(duration) + " s every " + csvNumber(dt) + " s would be more than " +
+                     csvNumber(kMaxOutputRows) + " output rows; use a larger --dt");
 }
 
 void writeContactCsv(const std::string& path, const ContactResult& r) {
@@ -88,6 +109,7 @@ int runSimulate(const std::vector<std::string>& args) {
   ContactParams cp;
   cp.pusher_radius = o.optionalNumber("pusher-radius").value_or(0.0);
   requireNonNegative("pusher-radius", cp.pusher_radius);
+  requireRange("pusher-radius", cp.pusher_radius, 0.0, 100.0, "m");
   const auto mu_c = o.optionalNumber("contact-friction", true);
   if (mu_c) requireNonNegative("contact-friction", *mu_c);
   cp.contact_friction = mu_c.value_or(std::numeric_limits<double>::infinity());
@@ -95,7 +117,14 @@ int runSimulate(const std::vector<std::string>& args) {
   if (const auto path_file = o.optionalText("pusher-path")) {
     for (const char* bad : {"speed", "angle", "duration"})
       if (o.has(bad)) throw UsageError(std::string("--") + bad + " does not go with --pusher-path");
+    try {
+      // PusherPath reads line by line: a device or a huge file must not reach it.
+      checkInputFile(*path_file, kMaxPathFileBytes);
+    } catch (const FileError& e) {
+      throw UsageError(e.what());
+    }
     const PusherPath path = PusherPath::fromCsv(*path_file);
+    requireOutputSteps("pusher-path", path.endTime() - path.startTime(), dt);
     ContactDynamics dyn(body, cp);
     const ContactState s0 = dyn.initialForPath(start, path);
     const ContactResult r = dyn.simulate(pathPush(path), s0, path.startTime(),
@@ -107,9 +136,11 @@ int runSimulate(const std::vector<std::string>& args) {
 
   const double v = o.number("speed");
   requirePositive("speed", v);
+  requireRange("speed", v, kMinSpeed, kMaxSpeed, "m/s");
   const double phi = o.number("angle");
   const double duration = o.number("duration");
   requirePositive("duration", duration);
+  requireOutputSteps("duration", duration, dt);
   if (mu_c || cp.pusher_radius > 0.0) {
     ContactDynamics dyn(body, cp);
     const ContactResult r =
@@ -143,6 +174,7 @@ int runSteady(const std::vector<std::string>& args) {
   const Body body = loadBody(o);
   const double v = o.number("speed");
   requirePositive("speed", v);
+  requireRange("speed", v, kMinSpeed, kMaxSpeed, "m/s");
   const double phi = o.number("angle");
   const SteadyState s = steadyState(body, v, phi);
   std::cout.precision(10);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "point_push/mechanics/steady_state.h"
+#include "table_file_edit.h"
 
 namespace fs = std::filesystem;
 
@@ -31,7 +33,10 @@ std::string slurp(const std::string& path) {
 
 CliRun run(const std::string& args) {
   const std::string dir = ::testing::TempDir();
-  const std::string cmd = std::string(POINT_PUSH_CLI) + " " + args + " >" + dir + "cli_out.txt 2>" + dir + "cli_err.txt";
+  // Under `timeout`: a run that hangs (as /dev/zero and a 1e300 fence range once did) fails its
+  // test instead of stalling the suite; 600 s is far above the slowest run here.
+  const std::string cmd = "timeout -s KILL 600 " + std::string(POINT_PUSH_CLI) + " " + args + " >" + dir +
+                          "cli_out.txt 2>" + dir + "cli_err.txt";
   const int status = std::system(cmd.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir + "cli_out.txt"), slurp(dir + "cli_err.txt")};
 }
@@ -315,4 +320,131 @@ TEST(Cli, TrackRunsOnABag) {
   expectUserError("track --bag " + bag + " --topic /nope --out " + temp("t3.csv"), "no messages on topic", temp("t3.csv"));
   expectUserError("track --bag " + bag + " --topic /left_scan --footprint 0,0.3 --out " + temp("t4.csv"), "tracker parameters",
                   temp("t4.csv"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Hostile input: one line on stderr and exit code 2, never an abort or a signal.
+
+namespace {
+
+std::string bagWithByte(const std::string& name, size_t at, unsigned char original, unsigned char value) {
+  std::string bytes = slurp(std::string(POINT_PUSH_SOURCE_DIR) + "/bags/sim_push.bag");
+  if (bytes.size() <= at || static_cast<unsigned char>(bytes[at]) != original) return "";
+  bytes[at] = static_cast<char>(value);
+  std::ofstream(temp(name), std::ios::binary) << bytes;
+  return temp(name);
+}
+
+}  // namespace
+
+// A corrupted bag that opens fine fails while its messages are read: rosbag and ros::serialization
+// exceptions (here StreamOverrunException: the ranges count of the 114th scan on /scan made
+// 46 000 from 682) used to escape and abort (SIGABRT); a truncated bag is refused at open.
+TEST(Cli, CorruptedBagsAreRefused) {
+  const std::string overrun = bagWithByte("overrun.bag", 686374, 0x02, 0xb3);
+  ASSERT_FALSE(overrun.empty()) << "bags/sim_push.bag changed: find the first scan's ranges count again";
+  const std::string out = temp("corrupt.csv");
+  expectUserError("track --bag " + overrun + " --topic /scan --out " + out, "corrupted bag", out);
+  std::string bytes = slurp(std::string(POINT_PUSH_SOURCE_DIR) + "/bags/sim_push.bag");
+  std::ofstream(temp("cut.bag"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  expectUserError("track --bag " + temp("cut.bag") + " --topic /scan --out " + out, "cut.bag", out);
+  expectUserError("track --bag /dev/zero --topic /scan --out " + out, "not a regular file", out);
+  expectUserError("track --bag " + ::testing::TempDir() + " --topic /scan --out " + out, "is a directory", out);
+}
+
+// Devices and directories as input files: refused by name before reading (/dev/zero was read until
+// bad_alloc aborted; a directory was "empty file").
+TEST(Cli, DevicesAndDirectoriesAreRefused) {
+  const std::string table = std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table";
+  const std::string dir = ::testing::TempDir();
+  const std::string out = temp("dev.csv");
+  expectUserError("table-info /dev/zero", "not a regular file");
+  expectUserError("table-info " + dir, "is a directory");
+  expectUserError("steady --body /dev/zero --speed 0.1 --angle 0.3", "not a regular file");
+  expectUserError("steady --body " + dir + " --speed 0.1 --angle 0.3", "is a directory");
+  expectUserError("push --table /dev/zero --body " + kBox + " --start -1,0,0 --out " + out, "not a regular file", out);
+  expectUserError("push --table " + table + " --body /dev/zero --start -1,0,0 --out " + out, "not a regular file", out);
+  expectUserError("simulate --body " + kBox + " --pusher-path /dev/zero --out " + out, "not a regular file", out);
+  expectUserError("simulate --body " + kBox + " --pusher-path " + dir + " --out " + out, "is a directory", out);
+}
+
+// A table whose checksum is valid but whose speed or theta_scale is 1e300: refused at load naming
+// the field (push stopped with SIGFPE), as are speed -1 and phi beyond max_angle.
+TEST(Cli, TableContentIsCheckedBehindTheChecksum) {
+  const std::string text = slurp(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
+  const std::string out = temp("content.csv");
+  const struct {
+    std::string file, field;
+  } cases[] = {
+      {writeTemp("speed.table", table_file_edit::withField(text, "speed", "1e300")), "speed"},
+      {writeTemp("negspeed.table", table_file_edit::withField(text, "speed", "-1")), "speed"},
+      {writeTemp("scale.table", table_file_edit::withField(text, "theta_scale", "1e300")), "theta_scale"},
+      {writeTemp("angle.table", table_file_edit::withField(text, "max_angle", "10")), "max_angle"},
+      {writeTemp("segments.table", table_file_edit::withField(text, "segments", "0")), "segments"},
+      {writeTemp("phi.table", table_file_edit::withSample(text, 3, "-1 -0.45 0 100")), "phi"},
+  };
+  for (const auto& c : cases) {
+    expectUserError("table-info " + c.file, c.field);
+    expectUserError("push --table " + c.file + " --body " + kBox + " --start -1,0,0 --out " + out, c.field, out);
+  }
+}
+
+// Absurd numbers on the command line are refused with the option named: a start at 1e300 m and a
+// speed of 1e300 m/s stopped `push` with SIGFPE (in the table's geometry), a control period of
+// 1e-300 s "reached" the goal in 2e-297 s, --duration 1e300 and --dt 1e-300 wrote an empty CSV
+// with exit 0, and --range -1e300,1e300 on the flat fence never ended.
+TEST(Cli, AbsurdNumbersAreRefused) {
+  const std::string table = std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table";
+  const std::string out = temp("absurd.csv");
+  const std::string push = "push --table " + table + " --body " + kBox + " --out " + out + " ";
+  expectUserError(push + "--start 1e300,0,0", "--start", out);
+  expectUserError(push + "--start 0,0,1e300", "--start", out);
+  expectUserError(push + "--start -1,0,0 --goal 0,-1e300,0", "--goal", out);
+  expectUserError(push + "--start -1,0,0 --speed 1e300", "--speed", out);
+  expectUserError(push + "--start -1,0,0 --control-period 1e-300", "--control-period", out);
+  expectUserError(push + "--start -1,0,0 --control-period 0.0123", "--control-period", out);
+  expectUserError(push + "--start -1,0,0 --max-time 1e300", "--max-time", out);
+  expectUserError(push + "--start -1,0,0 --support-friction-scale 0:1e300", "--support-friction-scale", out);
+  const std::string sim = "simulate --body " + kBox + " --speed 0.1 --angle 0.2 --out " + out + " ";
+  expectUserError(sim + "--duration 1e300", "--duration", out);
+  expectUserError(sim + "--duration 1 --dt 1e-300", "--dt", out);
+  expectUserError(sim + "--duration 1 --start 1e300,0,0", "--start", out);
+  expectUserError("simulate --body " + kBox + " --speed 1e300 --angle 0.2 --duration 1 --out " + out, "--speed", out);
+  expectUserError("steady --body " + kBox + " --speed 1e300 --angle 0.2", "--speed");
+  const auto start = std::chrono::steady_clock::now();
+  expectUserError("fence --flat-fence --object-radius 0.2 --fc-radius 0.1 --fc-angle 3 --range -1e300,1e300", "--range");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
+  // The limits themselves are fine: a whole-step control period, a speed at the table's bound.
+  const CliRun ok = run(push + "--start -1,0,0 --control-period 0.1 --max-time 5");
+  EXPECT_EQ(ok.code, 0) << ok.err;
+}
+
+// Body files with absurd values, duplicate keys or a second document: exit 2 naming the field (mass
+// 1e308 and footprint 1e200 silently gave omega = 0; mu 1e300 aborted `steady` with "step size
+// underflow"; duplicates and a second document were silently ignored).
+TEST(Cli, BadBodyFilesAreRefused) {
+  const std::string box = slurp(kBox);
+  const auto edited = [&](const std::string& name, const std::string& from, const std::string& to) {
+    std::string text = box;
+    const size_t at = text.find(from);
+    if (at == std::string::npos) throw std::runtime_error("config/box.yaml has no '" + from + "'");
+    return writeTemp(name, text.replace(at, from.size(), to));
+  };
+  const std::string steady = " --speed 0.1 --angle 0.3";
+  expectUserError("steady --body " + edited("mu.yaml", "{x: 0.15, y: 0.15, mu: 0.3}", "{x: 0.15, y: 0.15, mu: 1e300}") + steady,
+                  "supports[0].mu");
+  expectUserError("steady --body " + edited("mass.yaml", "mass: 2.0", "mass: 1e308") + steady, "mass");
+  expectUserError("steady --body " + edited("fp.yaml", "footprint: [0.3, 0.3]", "footprint: [1e200, 1e200]") + steady,
+                  "footprint");
+  expectUserError("steady --body " + writeTemp("dup.yaml", box + "mass: 5.0\n") + steady, "duplicate key");
+  expectUserError("steady --body " + writeTemp("docs.yaml", box + "---\nmass: 5.0\n") + steady, "YAML documents");
+}
+
+// `point_push --help` names all four studies of `reproduce`.
+TEST(Cli, HelpListsEveryReproduceStudy) {
+  const CliRun r = run("--help");
+  ASSERT_EQ(r.code, 0);
+  const std::string line = r.out.substr(r.out.find("reproduce"), 120);
+  for (const char* study : {"case-study-1", "curved-fence", "planning", "control"})
+    EXPECT_NE(line.find(study), std::string::npos) << study << " in: " << line;
 }
