@@ -46,6 +46,12 @@ std::string TableGrid::validate() const {
     if (!std::isfinite(line)) return "grid x: every line must be finite";
   if (positions < 1 || positions > 10000) return "grid positions: must be 1..10000";
   if (!(spacing > 0.0) || !std::isfinite(spacing)) return "grid spacing: must be > 0";
+  // The starts become samples, which a table file keeps within kMaxTableCoordinate.
+  if (std::abs(x) > kMaxTableCoordinate) return "grid x: must be within +-1000 m";
+  for (double line : more_x)
+    if (std::abs(line) > kMaxTableCoordinate) return "grid x: every line must be within +-1000 m";
+  if (spacing * (positions - 1) / 2 > kMaxTableCoordinate)
+    return "grid spacing: the starts must lie within +-1000 m (positions * spacing too large)";
   if (orientations < 1 || orientations > 10000) return "grid orientations: must be 1..10000";
   if (!(std::abs(max_orientation) <= M_PI)) return "grid max orientation: must be within [-pi, pi]";
   if (!(sample_interval > 0.0) || !std::isfinite(sample_interval)) return "grid sample interval: must be > 0";

@@ -494,4 +494,11 @@ TEST(TableGrid, ThesisGridAndFurtherLines) {
   EXPECT_NE(g.describe().find("x -1, -0.7, -0.4 m"), std::string::npos) << g.describe();
   g.more_x.push_back(std::nan(""));
   EXPECT_NE(g.validate(), "");
+  // Starts beyond what a table file may hold (kMaxTableCoordinate) are refused before planning.
+  g.more_x.back() = 1e300;
+  EXPECT_NE(g.validate().find("within"), std::string::npos) << g.validate();
+  g.more_x.pop_back();
+  EXPECT_EQ(g.validate(), "");
+  g.spacing = 1e3;
+  EXPECT_NE(g.validate().find("within"), std::string::npos) << g.validate();
 }
