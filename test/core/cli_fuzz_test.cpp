@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <random>
 #include <sstream>
 #include <string>
@@ -113,9 +114,16 @@ Outcome runCli(const std::vector<std::string>& args) {
   return o;
 }
 
+// The slowest run so far, printed at the end of each test: the margin below kWallLimit.
+struct Slowest {
+  double seconds = 0.0;
+  std::string what;
+} slowest;
+
 // One fuzz case: the command on the input; a failure keeps the input under a name of its own.
 void check(const std::string& what, const std::vector<std::string>& args, const std::string& input) {
   const Outcome o = runCli(args);
+  if (o.seconds > slowest.seconds) slowest = {o.seconds, what + " (" + args.front() + ")"};
   std::string cmd = "point_push";
   for (const std::string& a : args) cmd += " " + a;
   const bool signalled = !o.timed_out && WIFSIGNALED(o.status);
@@ -142,6 +150,9 @@ void check(const std::string& what, const std::vector<std::string>& args, const 
 void removeInputs(const std::vector<std::string>& files) {
   for (const std::string& f : files)
     if (f.rfind(dir(), 0) == 0 && fs::is_regular_file(f)) fs::remove(f);
+  std::cout << "seed " << seed() << ": " << files.size() << " inputs; slowest run " << slowest.seconds << " s: "
+            << slowest.what << "\n";
+  slowest = {};
 }
 
 // Mutations of a file's bytes.
@@ -206,15 +217,15 @@ TEST(CliFuzz, Tables) {
   ASSERT_GT(table.size(), 1000u) << kTable;
   const char* fields[] = {"speed", "max_angle", "segments", "plans_solved", "plans_failed", "theta_scale", "samples"};
   std::vector<std::pair<std::string, std::string>> cases;  // name, content
-  for (int i = 0; i < 4; ++i) cases.push_back({"flip", flipBytes(table, rng, 1 + i)});
+  for (int i = 0; i < 6; ++i) cases.push_back({"flip", flipBytes(table, rng, 1 + i)});
   for (int i = 0; i < 3; ++i) cases.push_back({"truncated", truncated(table, rng)});
   cases.push_back({"garbage", garbage(rng, 4096)});
   cases.push_back({"header only", table.substr(0, table.find("samples"))});
-  for (int i = 0; i < 14; ++i) {
+  for (int i = 0; i < 24; ++i) {
     const char* f = fields[std::uniform_int_distribution<size_t>(0, sizeof fields / sizeof *fields - 1)(rng)];
     cases.push_back({std::string("field ") + f, table_file_edit::withField(table, f, hostileNumber(rng))});
   }
-  for (int i = 0; i < 8; ++i) {
+  for (int i = 0; i < 14; ++i) {
     const long index = std::uniform_int_distribution<long>(0, 10000)(rng);
     std::string line;
     for (int k = 0; k < 4; ++k) line += (k ? " " : "") + (std::uniform_int_distribution<int>(0, 2)(rng) ? std::string("0.1") : hostileNumber(rng));
@@ -242,7 +253,7 @@ TEST(CliFuzz, BodyFiles) {
   const auto tokens = numberTokens(box);
   ASSERT_GE(tokens.size(), 15u) << "config/box.yaml's numbers";
   std::vector<std::pair<std::string, std::string>> cases;
-  for (int i = 0; i < 24; ++i) {
+  for (int i = 0; i < 40; ++i) {
     std::string text = box;
     const int edits = std::uniform_int_distribution<int>(1, 3)(rng);
     std::string what = "numbers";
@@ -260,7 +271,7 @@ TEST(CliFuzz, BodyFiles) {
   cases.push_back({"duplicate key", box + "inertia: 0.5\n"});
   cases.push_back({"second document", box + "---\n" + box});
   cases.push_back({"deep nesting", "mass: " + std::string(5000, '[') + std::string(5000, ']') + "\n"});
-  for (int i = 0; i < 5; ++i) cases.push_back({"flip", flipBytes(box, rng, 1 + 2 * i)});
+  for (int i = 0; i < 8; ++i) cases.push_back({"flip", flipBytes(box, rng, 1 + 2 * i)});
   for (int i = 0; i < 3; ++i) cases.push_back({"truncated", truncated(box, rng)});
   cases.push_back({"garbage", garbage(rng, 2048)});
   std::vector<std::string> files;
@@ -301,19 +312,19 @@ TEST(CliFuzz, Bags) {
     return b;
   };
   std::vector<std::pair<std::string, std::string>> cases;
-  for (int i = 0; i < 8; ++i) {
+  for (int i = 0; i < 12; ++i) {
     const size_t at = pick(scans) + 5 + 28 + std::uniform_int_distribution<size_t>(0, 3)(rng);
     cases.push_back({"ranges count byte " + std::to_string(at), replaced(at, 1)});
   }
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < 10; ++i) {
     const size_t at = pick(chunks) - 40 + std::uniform_int_distribution<size_t>(0, 80)(rng);
     cases.push_back({"chunk header bytes " + std::to_string(at), replaced(at, 2)});
   }
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < 10; ++i) {
     const size_t at = pick(records) - 16 + std::uniform_int_distribution<size_t>(0, 40)(rng);
     cases.push_back({"record header bytes " + std::to_string(at), replaced(at, 2)});
   }
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < 8; ++i) {
     const bool head = i % 2 == 0;
     const size_t at = head ? std::uniform_int_distribution<size_t>(0, 4095)(rng)
                            : bag.size() - 1 - std::uniform_int_distribution<size_t>(0, 8191)(rng);
