@@ -15,7 +15,7 @@ namespace point_push {
 namespace cli {
 namespace {
 
-// [s] The RK4 step of runClosedLoop (push_controller.cpp): the control period is a whole number of them.
+// [s] The RK4 step of runClosedLoop (its local h): the control period must be a whole number of them.
 constexpr double kModelStep = 0.005;
 
 const char* kBuildHelp =
