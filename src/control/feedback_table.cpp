@@ -495,8 +495,8 @@ std::string checkContent(const TableInfo& info, double theta_scale, const std::v
     if (std::abs(s.pose.z()) > kMaxTableHeading)
       return at + "theta must be within +-2 pi rad, got " + formatDouble(s.pose.z());
     if (std::abs(s.phi) > info.max_angle + kTableAngleSlack)
-      return at + "phi " + formatDouble(s.phi) + " rad is beyond the table's max_angle " + formatDouble(info.max_angle) +
-             " rad";
+      return at + "phi " + formatDouble(s.phi) + " rad is beyond the table's max_angle " +
+             formatDouble(info.max_angle) + " rad";
   }
   return "";
 }

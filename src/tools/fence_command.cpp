@@ -123,7 +123,8 @@ FenceCase parseCase(const Options& o) {
       // The search cost grows with the object's turns over the range (d_pc / r_sc rad): a hundred
       // turns is far more than any fence, and keeps the search to seconds (1e300 never ended).
       if (std::abs(a) > kMaxFenceTravel || std::abs(b) > kMaxFenceTravel)
-        throw UsageError("--range: d_pc must be within +-" + csvNumber(kMaxFenceTravel) + " m (got " + o.text("range") + ")");
+        throw UsageError("--range: d_pc must be within +-" + csvNumber(kMaxFenceTravel) + " m (got " +
+                         o.text("range") + ")");
       if ((b - a) / r_sc > kMaxFenceTurns * 2 * kPi)
         throw UsageError("--range: at most " + csvNumber(kMaxFenceTurns) + " turns of the object (B - A <= " +
                          csvNumber(kMaxFenceTurns) + " * 2 pi * RS; got " + o.text("range") + ")");

@@ -78,7 +78,8 @@ int trackBag(const std::string& bag_path, const std::string& topic, const std::s
       }
     }
   } catch (const ros::Exception& e) {
-    throw UsageError(bag_path + ": corrupted bag, refused after " + std::to_string(scans) + " scans (" + e.what() + ")");
+    throw UsageError(bag_path + ": corrupted bag, refused after " + std::to_string(scans) + " scans (" + e.what() +
+                     ")");
   }
   f.commit();
   std::cerr << "track: " << scans << " scans, box in " << found << ", " << refused << " refused\n";

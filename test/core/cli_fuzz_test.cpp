@@ -90,7 +90,8 @@ Outcome runCli(const std::vector<std::string>& args) {
     setrlimit(RLIMIT_CORE, &core);
     if (!std::freopen(out_file.c_str(), "w", stdout) || !std::freopen(err_file.c_str(), "w", stderr)) _exit(120);
     std::vector<char*> argv;
-    static const std::string cli = std::getenv("POINT_PUSH_FUZZ_CLI") ? std::getenv("POINT_PUSH_FUZZ_CLI") : POINT_PUSH_CLI;
+    const char* other = std::getenv("POINT_PUSH_FUZZ_CLI");
+    static const std::string cli = other ? other : POINT_PUSH_CLI;
     argv.push_back(const_cast<char*>(cli.c_str()));
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -143,7 +144,9 @@ void check(const std::string& what, const std::vector<std::string>& args, const 
                   << "\n  command: " << cmd << "\n  input kept: " << kept << "\n  stderr: " << o.err.substr(0, 400);
   }
   // A refusal is one line on stderr.
-  if (ok && code == 2) EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << what << ": " << cmd << "\n" << o.err;
+  if (ok && code == 2) {
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << what << ": " << cmd << "\n" << o.err;
+  }
 }
 
 // Removes the generated inputs (the failed ones were kept as *.failed by check()).
@@ -228,11 +231,15 @@ TEST(CliFuzz, Tables) {
   for (int i = 0; i < 14; ++i) {
     const long index = std::uniform_int_distribution<long>(0, 10000)(rng);
     std::string line;
-    for (int k = 0; k < 4; ++k) line += (k ? " " : "") + (std::uniform_int_distribution<int>(0, 2)(rng) ? std::string("0.1") : hostileNumber(rng));
+    for (int k = 0; k < 4; ++k) {
+      const bool hostile = std::uniform_int_distribution<int>(0, 2)(rng) == 0;
+      line += (k ? " " : "") + (hostile ? hostileNumber(rng) : std::string("0.1"));
+    }
     cases.push_back({"sample " + std::to_string(index), table_file_edit::withSample(table, index, line)});
   }
   std::vector<std::string> files;
-  for (size_t i = 0; i < cases.size(); ++i) files.push_back(write("table_" + std::to_string(i) + ".table", cases[i].second));
+  for (size_t i = 0; i < cases.size(); ++i)
+    files.push_back(write("table_" + std::to_string(i) + ".table", cases[i].second));
   files.push_back("/dev/zero");
   files.push_back(dir());
   for (size_t i = 0; i < files.size(); ++i) {
@@ -275,7 +282,8 @@ TEST(CliFuzz, BodyFiles) {
   for (int i = 0; i < 3; ++i) cases.push_back({"truncated", truncated(box, rng)});
   cases.push_back({"garbage", garbage(rng, 2048)});
   std::vector<std::string> files;
-  for (size_t i = 0; i < cases.size(); ++i) files.push_back(write("body_" + std::to_string(i) + ".yaml", cases[i].second));
+  for (size_t i = 0; i < cases.size(); ++i)
+    files.push_back(write("body_" + std::to_string(i) + ".yaml", cases[i].second));
   files.push_back("/dev/zero");
   files.push_back(dir());
   for (size_t i = 0; i < files.size(); ++i) {
@@ -304,7 +312,9 @@ TEST(CliFuzz, Bags) {
   // "laser" is the scans' frame_id: 7 floats (angle_min .. range_max) follow, then the ranges count.
   const std::vector<size_t> scans = offsets("laser"), chunks = offsets("compression="), records = offsets("conn=");
   ASSERT_FALSE(scans.empty() || chunks.empty() || records.empty());
-  const auto pick = [&](const std::vector<size_t>& v) { return v[std::uniform_int_distribution<size_t>(0, v.size() - 1)(rng)]; };
+  const auto pick = [&](const std::vector<size_t>& v) {
+    return v[std::uniform_int_distribution<size_t>(0, v.size() - 1)(rng)];
+  };
   const auto replaced = [&](size_t at, int count) {
     std::string b = bag;
     for (int k = 0; k < count && at + k < b.size(); ++k)
@@ -334,7 +344,8 @@ TEST(CliFuzz, Bags) {
   for (int i = 0; i < 3; ++i) cases.push_back({"truncated", truncated(bag, rng)});
   cases.push_back({"garbage", "#ROSBAG V2.0\n" + garbage(rng, 8192)});
   std::vector<std::string> files;
-  for (size_t i = 0; i < cases.size(); ++i) files.push_back(write("bag_" + std::to_string(i) + ".bag", cases[i].second));
+  for (size_t i = 0; i < cases.size(); ++i)
+    files.push_back(write("bag_" + std::to_string(i) + ".bag", cases[i].second));
   files.push_back("/dev/zero");
   files.push_back(dir());
   for (size_t i = 0; i < files.size(); ++i) {
