@@ -32,7 +32,7 @@ ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start, cons
   law.reset();
   ClosedLoopRun run;
   PushState s(start(0), start(1), start(2), 0.0);
-  const double h = 0.005;  // [s] RK4 step: a tenth of the control period, well below the omega transient's 0.02 s
+  const double h = kClosedLoopStep;
   const int steps = std::max(1, static_cast<int>(std::lround(control_period / h)));
   double t = 0.0, best = 1e300;
   for (; t < max_time; t += control_period) {

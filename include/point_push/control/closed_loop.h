@@ -12,6 +12,11 @@
 
 namespace point_push {
 
+/// [s] The model runner's RK4 step: a tenth of the default control period, well below the
+/// rotation transient's 0.02 s. A control period must be a whole number of steps (the law's
+/// angle is held over whole steps), which the CLI checks.
+constexpr double kClosedLoopStep = 0.005;
+
 struct ClosedLoopRun {
   bool reached = false;          ///< the box came within both goal tolerances
   Eigen::Vector3d final_error = Eigen::Vector3d::Zero();  ///< at the end (the closest approach if not reached)
