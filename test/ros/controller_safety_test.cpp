@@ -641,7 +641,7 @@ TEST_F(ControllerSafetyTest, LoadTableDoesNotStallTheControlLoop) {
     for (int i = 0; i < 100 * 1024; ++i) out << line << '\n';  // 100 MiB
     ASSERT_TRUE(static_cast<bool>(out)) << "cannot write " << big;
   }
-  for (const std::string& path : {big}) {
+  for (const std::string& path : {big, std::string("/dev/zero")}) {
     SCOPED_TRACE("load_table " + path);
     const ros::Time asked = ros::Time::now();
     const auto r = loadTable(path);
