@@ -167,7 +167,7 @@ foreach(_file ${POINT_PUSH_CORE_SOURCES} ${POINT_PUSH_CORE_HEADERS})
     message(FATAL_ERROR "the core must not include ROS headers: ${_file}: ${_ros_includes}")
   endif()
 endforeach()
-# Nor may a public header include CGAL (DESIGN.md: CGAL types never appear in public headers).
+# Nor may a public header include CGAL (doc/design.md, "Layers": CGAL stays behind a pimpl).
 file(GLOB_RECURSE POINT_PUSH_PUBLIC_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/point_push/*.h)
 foreach(_file ${POINT_PUSH_PUBLIC_HEADERS})
   file(STRINGS ${_file} _cgal_includes REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"]CGAL/")
@@ -265,8 +265,9 @@ if(CATKIN_ENABLE_TESTING)
     target_include_directories(dense_kkt_solver_test PRIVATE ${PROJECT_SOURCE_DIR}/src/planning)
   endif()
 
-  # The box tracker's test replays a real bag (/work/shared/data/bags) through the rosbag C++
-  # API, without a master: only this test target sees rosbag and sensor_msgs (the core does not).
+  # The box tracker's test replays a real bag (test data beside the repository) through the
+  # rosbag C++ API, without a master: only this test target sees rosbag and sensor_msgs (the
+  # core does not).
   if(TARGET box_tracker_test)
     target_include_directories(box_tracker_test SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
     target_link_libraries(box_tracker_test ${rosbag_LIBRARIES})

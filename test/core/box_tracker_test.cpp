@@ -312,10 +312,10 @@ TEST(BoxTracker, OutsideTheSearchRegionIsNotTracked) {
 // --------------------------------------------------------------------------------------
 // Real scans of empty rooms (walls, corners, door frames; no box)
 // --------------------------------------------------------------------------------------
-// ../shared/data/bags/README.md: three Hokuyo URG scanners on a platform moved through empty
-// rooms. A tracker for a 0.3 m x 0.3 m box, its search region the whole scan, must report a box
-// in at most 1 % of the scans, per topic and overall. The raw single-scan candidate rate (before
-// track confirmation) is printed too.
+// The empty-room bag (test data beside the repository, not in it): three Hokuyo URG scanners on a
+// platform moved through empty rooms. A tracker for a 0.3 m x 0.3 m box, its search region the
+// whole scan, must report a box in at most 1 % of the scans, per topic and overall. The raw
+// single-scan candidate rate (before track confirmation) is printed too.
 TEST(BoxTracker, EmptyRoomBagFalsePositivesAtMostOnePercent) {
   // ../shared beside the repository, as on the developers' machines and in CI.
   const std::string path = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/bags/empty_rooms_3hokuyo.bag";

@@ -177,7 +177,8 @@ TEST(PointContactModel, FrictionNeverDoesPositiveWorkAndEnergyBalances) {
 }
 
 // The support-friction regularisation (support_friction.h) changes the steady states of case study 1
-// by less than 0.1 % against a 1000 times smaller one (DESIGN.md asks for < 0.1 %).
+// by less than 0.1 % against a 1000 times smaller one (doc/design.md, "Physics notes", asks for
+// < 0.1 %).
 TEST(PointContactModel, RegularisationEffectIsBelowPointOnePercent) {
   for (const Body& b : {defaultBody(), asymmetricBody()}) {
     const PointContactModel smooth(b), sharp(b, 1e-7);

@@ -16,7 +16,7 @@ namespace point_push {
 using PushState = Eigen::Vector4d;
 
 /// Eq. 2.17, with the angular acceleration from a moment balance about the contact point done
-/// right (the printed Eq. 2.10 mislabels I_c; see DESIGN.md):
+/// right (the printed Eq. 2.10 mislabels I_c; doc/design.md, "Physics notes"):
 ///   (I_o + m |p_c|^2) omega_dot = m v omega (p_c . n_phi) + sum_i (p_i - p_c) x f_i,
 ///   f_i = -mu_i N_i v_i / |v_i|,   v_i = v n_phi + omega D (p_i - p_c)       (Eq. 2.11, 2.12)
 /// all in the body frame. omega_dot depends on omega only (not on the pose): that is what makes a

@@ -25,7 +25,7 @@ struct PushTrialParams {
   double settle_tolerance = 0.005;
   double sample_interval = 0.05;  ///< [s] of the recorded rolling-angle history
   /// [s] longest integration step: 10 ms resolves these slow pushes (the trials' final rolling
-  /// angles agree with 1 ms steps to 1e-6 rad, stable_regions_test.cpp), ten times faster.
+  /// angles agree with 1 ms steps to 1e-6 rad, rolling_contact_test.cpp), ten times faster.
   double max_step = 0.01;
 };
 

@@ -1,4 +1,4 @@
-// The box tracker node (DESIGN.md, "Interfaces"; thesis Sec. 2.6): the core's BoxTracker
+// The box tracker node (doc/design.md, "Interfaces"; thesis Sec. 2.6): the core's BoxTracker
 // (perception/box_tracker.h) on every sensor_msgs/LaserScan of `scan`, its estimate moved from
 // the scan's frame into ~fixed_frame through tf2 and published on `box_pose`
 // (geometry_msgs/PoseWithCovarianceStamped, while TRACKING), `box_state` (point_push/BoxState,

@@ -1,4 +1,4 @@
-// The controller node (DESIGN.md, "Interfaces"): pushes the tracked box to a goal with the
+// The controller node (doc/design.md, "Interfaces"): pushes the tracked box to a goal with the
 // feedback table (thesis ch. 4) through the core's PushSupervisor (control/push_supervisor.h):
 // approach, contact, push, stop. Timer-driven (~rate, 40 Hz). Reads the box pose from the
 // tracker (`box_pose`, `box_state`) and the robot pose through tf2 (~fixed_frame -> ~base_frame);

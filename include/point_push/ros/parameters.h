@@ -1,5 +1,5 @@
-// Typed, strict readers of a node's private parameters, shared by every node (DESIGN.md:
-// "every parameter validated at start-up with a clear error naming it").
+// Typed, strict readers of a node's private parameters, shared by every node (doc/design.md,
+// "Interfaces": every parameter is validated at start-up with a clear error naming it).
 //
 // ros::NodeHandle::getParam(int&) rounds a double (6.7 -> 7) and param() falls back to the
 // default on a wrong type, silently either way; these read the raw XmlRpc value instead. Each

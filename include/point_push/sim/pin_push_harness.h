@@ -1,8 +1,9 @@
 // An independent check of the planar pushing model: MuJoCo 2.2 simulates the body of the body YAML
 // in 3-D — a free rigid body with small spheres at its support points, each with its own floor
 // friction — pushed by a stiff spring-damper pin at the contact point that moves at speed v in
-// the body-fixed direction phi (DESIGN.md: a PD pin, not a mocap body, whose velocity MuJoCo treats
-// as zero). It shares no model code with point_contact_model.h; MuJoCo types stay in the .cpp.
+// the body-fixed direction phi (doc/design.md, "Physics notes": a PD pin, not a mocap body, whose
+// velocity MuJoCo treats as zero). It shares no model code with point_contact_model.h; MuJoCo
+// types stay in the .cpp.
 #pragma once
 
 #include <memory>

@@ -3,10 +3,11 @@
 // and the laser see but that does not touch the floor; a Turtlebot-style round base with
 // differential-drive kinematics, driven through velocity commands by force-limited wheel servos
 // (a real dynamic body, not a mocap body: MuJoCo treats a mocap body's velocity as zero, which
-// corrupts the contact friction — DESIGN.md); robot-box contact friction mu_c; walls and
-// obstacles from the world YAML; the simulated Hokuyo (laser.h) ray cast from its mount on the
-// robot. It shares no code and no assumptions with the planner's model (point_contact_model.h):
-// the closed loop is tested against physics, not against itself. MuJoCo types stay in the .cpp.
+// corrupts the contact friction — doc/design.md, "Physics notes"); robot-box contact friction
+// mu_c; walls and obstacles from the world YAML; the simulated Hokuyo (laser.h) ray cast from its
+// mount on the robot. It shares no code and no assumptions with the planner's model
+// (point_contact_model.h): the closed loop is tested against physics, not against itself. MuJoCo
+// types stay in the .cpp.
 //
 // Frames: the world frame is REP 105's odom (the robot starts wherever the YAML says; odometry is
 // perfect). Poses are (x [m], y [m], theta [rad]); the box's is its body frame (the centre of
