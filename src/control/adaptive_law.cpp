@@ -13,10 +13,10 @@ std::string AdaptiveLawParams::validate() const {
 namespace {
 
 AdaptiveLawParams checked(const AdaptiveLawParams& a, const PushControllerParams& p, int segments) {
-  if (segments < 1) throw BodyError("adaptive law: needs segments >= 1");
+  if (segments < 1) throw ControlError("adaptive law: needs segments >= 1");
   AdaptiveLawParams out = a;
   out.estimator.speed = p.speed;
-  if (const std::string bad = out.validate(); !bad.empty()) throw BodyError("adaptive law: " + bad);
+  if (const std::string bad = out.validate(); !bad.empty()) throw ControlError("adaptive law: " + bad);
   return out;
 }
 

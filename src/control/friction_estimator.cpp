@@ -9,7 +9,7 @@
 namespace point_push {
 
 Body withSideFriction(const Body& body, double c) {
-  if (!std::isfinite(c)) throw BodyError("side friction: the excess must be finite");
+  if (!std::isfinite(c)) throw ControlError("side friction: the excess must be finite");
   std::vector<SupportSpec> s = body.supportSpecs();
   for (auto& sp : s) {  // body frame: y is measured from the centre of mass
     if (c > 0.0 && sp.position.y() > 0.0) sp.mu *= 1.0 + c;
@@ -27,7 +27,7 @@ std::string SideFrictionEstimatorParams::validate() const {
 
 SideFrictionEstimator::SideFrictionEstimator(const Body& body, const SideFrictionEstimatorParams& params)
     : body_(body), params_(params) {
-  if (const std::string bad = params.validate(); !bad.empty()) throw BodyError("friction estimator: " + bad);
+  if (const std::string bad = params.validate(); !bad.empty()) throw ControlError("friction estimator: " + bad);
 }
 
 namespace {
@@ -58,8 +58,8 @@ double SideFrictionEstimator::cost(double c) const {
 
 bool SideFrictionEstimator::add(double t, const Eigen::Vector3d& pose, double phi) {
   if (!std::isfinite(t) || !pose.allFinite() || !std::isfinite(phi))
-    throw BodyError("friction estimator: a measurement is not finite");
-  if (!samples_.empty() && !(t > samples_.back().t)) throw BodyError("friction estimator: times must increase");
+    throw ControlError("friction estimator: a measurement is not finite");
+  if (!samples_.empty() && !(t > samples_.back().t)) throw ControlError("friction estimator: times must increase");
   samples_.push_back({t, pose, phi});
   // Keep the window and the one sample before it that the first rate needs.
   while (samples_.size() > 3 && samples_[1].t < t - params_.window - 1e-9) samples_.pop_front();

@@ -7,7 +7,7 @@ namespace point_push {
 OpenLoopLaw::OpenLoopLaw(const std::vector<double>& angles, double final_time, const PushControllerParams& p,
                          const Eigen::Vector3d& goal)
     : angles_(angles), final_time_(final_time), p_(p), goal_(goal) {
-  if (angles.empty() || !(final_time > 0.0)) throw BodyError("open-loop law: needs angles and a final time > 0");
+  if (angles.empty() || !(final_time > 0.0)) throw ControlError("open-loop law: needs angles and a final time > 0");
 }
 
 PushDecision OpenLoopLaw::decide(double t, const Eigen::Vector3d& box) {

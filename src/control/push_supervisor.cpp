@@ -66,11 +66,11 @@ std::string SupervisorParams::validate() const {
 
 PushSupervisor::PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params)
     : body_(body), table_(table), p_(params) {
-  if (const std::string e = params.validate(); !e.empty()) throw std::invalid_argument(e);
+  if (const std::string e = params.validate(); !e.empty()) throw ControlError(e);
   const auto n = body.contactFaceNormal();
-  if (!n) throw std::invalid_argument("body: the contact is at a corner; the supervisor pushes on a face");
+  if (!n) throw ControlError("body: the contact is at a corner; the supervisor pushes on a face");
   normal_ = *n;
-  if (table.samples().empty()) throw std::invalid_argument("table: no samples");
+  if (table.samples().empty()) throw ControlError("table: no samples");
   domain_min_ = domain_max_ = table.samples().front().pose;
   for (const TableSample& t : table.samples()) {
     domain_min_ = domain_min_.cwiseMin(t.pose);

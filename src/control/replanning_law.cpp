@@ -8,7 +8,7 @@ namespace point_push {
 PlanFollower::PlanFollower(const PushControllerParams& p, const Eigen::Vector3d& goal, int segments,
                            double replan_period, bool allow_loops)
     : p_(p), goal_(goal), segments_(segments), replan_period_(replan_period), allow_loops_(allow_loops) {
-  if (segments < 1 || !(replan_period > 0.0)) throw BodyError("replanning law: needs segments >= 1 and a period > 0");
+  if (segments < 1 || !(replan_period > 0.0)) throw ControlError("replanning law: needs segments >= 1 and a period > 0");
 }
 
 void PlanFollower::reset() {

@@ -99,7 +99,7 @@ bool readAll(int fd, void* data, size_t n) {
 TableBuild buildTable(const Body& body, const PlanRequest& request, const TableGrid& grid,
                       const PlannerOptions& options, int threads, const std::function<void(int, int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (const std::string bad = grid.validate(); !bad.empty()) throw BodyError(bad);
+  if (const std::string bad = grid.validate(); !bad.empty()) throw ControlError(bad);
   const std::vector<Eigen::Vector3d> starts = grid.starts();
   if (threads <= 0) threads = std::max(1u, std::thread::hardware_concurrency());
   // Worker processes, not threads: Debian's sequential MUMPS (under Ipopt) keeps global state and
@@ -110,9 +110,9 @@ TableBuild buildTable(const Body& body, const PlanRequest& request, const TableG
   std::vector<pid_t> pids;
   for (int w = 0; w < threads; ++w) {
     int fd[2];
-    if (::pipe(fd) != 0) throw BodyError("table build: cannot create a pipe");
+    if (::pipe(fd) != 0) throw ControlError("table build: cannot create a pipe");
     const pid_t pid = ::fork();
-    if (pid < 0) throw BodyError("table build: cannot start a worker process");
+    if (pid < 0) throw ControlError("table build: cannot start a worker process");
     if (pid == 0) {
       ::close(fd[0]);
       const PushPlanner planner(body, options);
@@ -176,7 +176,7 @@ TableBuild buildTable(const Body& body, const PlanRequest& request, const TableG
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) broken = true;
   }
   if (broken || done != starts.size())
-    throw BodyError("table build: a worker process failed (" + std::to_string(done) + " of " +
+    throw ControlError("table build: a worker process failed (" + std::to_string(done) + " of " +
                     std::to_string(starts.size()) + " plans came back)");
 
   TableBuild out;

@@ -30,25 +30,25 @@ std::string str(double v) {
 
 void requirePositive(const char* name, double v) {
   if (!(v > 0.0) || !std::isfinite(v))
-    throw std::invalid_argument(std::string(name) + ": must be a finite number > 0 (got " + str(v) + ")");
+    throw BodyError(std::string(name) + ": must be a finite number > 0 (got " + str(v) + ")");
 }
 
 void requireFinite(const char* name, double v) {
   if (!std::isfinite(v))
-    throw std::invalid_argument(std::string(name) + ": must be finite (got " + str(v) + ")");
+    throw BodyError(std::string(name) + ": must be finite (got " + str(v) + ")");
 }
 
 // The fc must be strictly inside a round object: it is the friction-weighted centroid of the
 // support area, and n . d = r_sc + r_fc cos(.) > 0 (hence d_x > 0 at every zero of d_y) needs it.
 void requireInsideObject(double object_radius, double fc_radius) {
   if (!(fc_radius < object_radius))
-    throw std::invalid_argument("fc_radius: must be < object_radius, the friction centre lies inside the "
+    throw BodyError("fc_radius: must be < object_radius, the friction centre lies inside the "
                                 "object (got " + str(fc_radius) + " >= " + str(object_radius) + ")");
 }
 
 double rollingLimitFor(double contact_friction) {
   if (!(contact_friction >= 0.0))
-    throw std::invalid_argument("contact_friction: must be >= 0 or +inf (got " + str(contact_friction) + ")");
+    throw BodyError("contact_friction: must be >= 0 or +inf (got " + str(contact_friction) + ")");
   return std::atan(contact_friction);  // atan(+inf) = pi/2: rolls wherever the push is not tangential
 }
 
@@ -218,10 +218,10 @@ double FenceGeometry::scale() const { return kind_ == FenceKind::kFlatFence ? r_
 
 void FenceGeometry::checkRange(double a, double b) const {
   if (!std::isfinite(a) || !std::isfinite(b))
-    throw std::invalid_argument("range: must be finite (got [" + str(a) + ", " + str(b) + "])");
-  if (a > b) throw std::invalid_argument("range: needs a <= b (got [" + str(a) + ", " + str(b) + "])");
+    throw BodyError("range: must be finite (got [" + str(a) + ", " + str(b) + "])");
+  if (a > b) throw BodyError("range: needs a <= b (got [" + str(a) + ", " + str(b) + "])");
   if (kind_ != FenceKind::kFlatFence && !(a > -kPi / 2 && b < kPi / 2))
-    throw std::invalid_argument(
+    throw BodyError(
         "range: must lie inside (-pi/2, pi/2) rad, beyond the push is tangential to the contact (got [" +
         str(a) + ", " + str(b) + "])");
 }

@@ -520,7 +520,7 @@ std::vector<BoxCandidate> findBoxes(const Scan& scan, const Segmentation& seg, c
 // --------------------------------------------------------------------------------------
 BoxTracker::BoxTracker(const BoxTrackerParams& params) : params_(params) {
   const std::string problem = params_.validate();
-  if (!problem.empty()) throw std::invalid_argument("BoxTrackerParams: " + problem);
+  if (!problem.empty()) throw PerceptionError("BoxTrackerParams: " + problem);
   symmetry_ = std::abs(params_.length - params_.width) < 1e-9 ? kPi / 2 : kPi;
 }
 

@@ -28,12 +28,12 @@ double unitCurvature(char c) {
     case 'L': return 1.0;
     case 'R': return -1.0;
     case 'S': return 0.0;
-    default: throw std::invalid_argument(std::string("DubinsPath: piece '") + c + "' is not L, R or S");
+    default: throw PlanningError(std::string("DubinsPath: piece '") + c + "' is not L, R or S");
   }
 }
 
 void checkWord(const std::string& word) {
-  if (word.size() != 3) throw std::invalid_argument("DubinsPath: word '" + word + "' does not have 3 pieces");
+  if (word.size() != 3) throw PlanningError("DubinsPath: word '" + word + "' does not have 3 pieces");
   for (char c : word) unitCurvature(c);
 }
 
@@ -113,9 +113,9 @@ Pieces lrl(const Scaled& s) {
 
 void checkInputs(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double min_radius) {
   if (!(std::isfinite(min_radius) && min_radius > 0.0))
-    throw std::invalid_argument("Dubins: the minimum radius must be positive and finite, got " +
+    throw PlanningError("Dubins: the minimum radius must be positive and finite, got " +
                                 std::to_string(min_radius));
-  if (!start.allFinite() || !goal.allFinite()) throw std::invalid_argument("Dubins: start or goal pose is not finite");
+  if (!start.allFinite() || !goal.allFinite()) throw PlanningError("Dubins: start or goal pose is not finite");
 }
 
 }  // namespace

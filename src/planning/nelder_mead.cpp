@@ -24,7 +24,7 @@ double ulp(double x) {
 }
 
 void require(bool condition, const std::string& what) {
-  if (!condition) throw std::invalid_argument("nelderMead: " + what);
+  if (!condition) throw PlanningError("nelderMead: " + what);
 }
 
 }  // namespace

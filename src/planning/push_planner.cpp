@@ -165,11 +165,11 @@ PushPlanner::PushPlanner(const Body& body, const PlannerOptions& options) : body
   if (!(options.rk4_step > 0.0) || !(options.position_tolerance > 0.0) || !(options.angle_tolerance > 0.0) ||
       options.max_iterations < 1 || !(options.max_final_time >= 0.0) ||
       !(options.time_limit >= 0.0 && std::isfinite(options.time_limit)))
-    throw BodyError(
+    throw PlanningError(
         "planner options: rk4_step, tolerances and max_iterations must be > 0, max_final_time >= 0, time_limit "
         "finite and >= 0");
   if (options.linear_solver != "dense" && options.linear_solver != "mumps")
-    throw BodyError("planner options: linear_solver must be dense or mumps, not \"" + options.linear_solver + "\"");
+    throw PlanningError("planner options: linear_solver must be dense or mumps, not \"" + options.linear_solver + "\"");
 }
 
 namespace {
@@ -403,9 +403,9 @@ PlanResult PushPlanner::planNelderMead(const PlanRequest& request) const {
 
 std::vector<Eigen::Vector4d> PushPlanner::predict(const PlanRequest& r, const std::vector<double>& angles,
                                                   double final_time) const {
-  if (const auto bad = validate(r)) throw BodyError("predict: " + *bad);
+  if (const auto bad = validate(r)) throw PlanningError("predict: " + *bad);
   if (static_cast<int>(angles.size()) != r.segments || !(final_time > 0.0))
-    throw BodyError("predict: need one angle per segment and a final time > 0");
+    throw PlanningError("predict: need one angle per segment and a final time > 0");
   const PointContactModel model(body_);
   const int m = std::max(1, static_cast<int>(std::ceil(final_time / (r.segments * options_.rk4_step))));
   const PushShooting shooting(model, r, m);

@@ -8,7 +8,7 @@ namespace point_push {
 PushShooting::PushShooting(const PointContactModel& model, const PlanRequest& request, int steps_per_segment,
                            bool heading_on_circle)
     : model_(model), req_(request), n_(request.segments), m_(steps_per_segment), on_circle_(heading_on_circle) {
-  if (n_ < 1 || m_ < 1) throw std::invalid_argument("PushShooting: segments and steps must be >= 1");
+  if (n_ < 1 || m_ < 1) throw PlanningError("PushShooting: segments and steps must be >= 1");
 }
 
 namespace {

@@ -86,7 +86,7 @@ std::string RollingPlanRequest::validate() const {
 RollingPushProblem::RollingPushProblem(const Body& body, const RollingPlanRequest& request,
                                        const RollingPlannerOptions& options, int steps_per_segment)
     : body_(body), req_(request), opt_(options), steps_(steps_per_segment) {
-  if (!body.contactFaceNormal()) throw BodyError("rolling planner: the contact must be on a face");
+  if (!body.contactFaceNormal()) throw PlanningError("rolling planner: the contact must be on a face");
 }
 
 int RollingPushProblem::numVariables() const { return req_.segments + 1; }

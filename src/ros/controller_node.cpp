@@ -134,7 +134,7 @@ bool ControllerNode::initialize() {
   params_.supervisor.push.max_angle = table_->info().max_angle;
   try {
     supervisor_ = std::make_unique<PushSupervisor>(*body_, *table_, params_.supervisor);
-  } catch (const std::invalid_argument& e) {
+  } catch (const ControlError& e) {
     ROS_FATAL_STREAM("bad parameter " << ns << ": " << e.what());
     return false;
   }
@@ -383,7 +383,7 @@ bool ControllerNode::loadTable(LoadTable::Request& request, LoadTable::Response&
   std::unique_ptr<PushSupervisor> supervisor;
   try {
     supervisor = std::make_unique<PushSupervisor>(*body_, *table, sp);
-  } catch (const std::invalid_argument& e) {
+  } catch (const ControlError& e) {
     return refuse(e.what());
   }
   std::lock_guard<std::mutex> lock(mutex_);

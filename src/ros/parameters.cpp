@@ -124,7 +124,7 @@ std::string firstError(std::initializer_list<std::string> errors) {
 std::optional<Body> loadBodyParameter(const ros::NodeHandle& private_nh, const std::string& file) {
   try {
     return Body::fromYamlFile(file);
-  } catch (const BodyError& e) {
+  } catch (const Error& e) {
     // what() names the file and the field.
     ROS_FATAL_STREAM("bad parameter " << private_nh.getNamespace() << "/body_file: " << e.what());
     return std::nullopt;

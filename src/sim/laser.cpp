@@ -32,7 +32,7 @@ LaserSpec LaserSpec::utm30lx() {
 LaserSpec LaserSpec::preset(const std::string& name) {
   if (name == "urg-04lx") return urg04lx();
   if (name == "utm-30lx") return utm30lx();
-  throw std::invalid_argument("laser.model: unknown scanner '" + name + "' (known: urg-04lx, utm-30lx)");
+  throw SimError("laser.model: unknown scanner '" + name + "' (known: urg-04lx, utm-30lx)");
 }
 
 std::string LaserSpec::validate() const {
@@ -63,7 +63,7 @@ std::string LaserSpec::validate() const {
 }
 
 LaserNoise::LaserNoise(const LaserSpec& spec, std::uint64_t seed) : spec_(spec), rng_(seed), seed_(seed) {
-  if (const std::string bad = spec.validate(); !bad.empty()) throw std::invalid_argument(bad);
+  if (const std::string bad = spec.validate(); !bad.empty()) throw SimError(bad);
 }
 
 double LaserNoise::bias(int id) {
@@ -82,7 +82,7 @@ double LaserNoise::bias(int id) {
 
 std::vector<float> LaserNoise::measure(const std::vector<double>& true_ranges, const std::vector<int>& surfaces) {
   if (true_ranges.size() != surfaces.size())
-    throw std::invalid_argument("LaserNoise::measure: ranges and surfaces differ in length");
+    throw SimError("LaserNoise::measure: ranges and surfaces differ in length");
   const size_t n = true_ranges.size();
   std::vector<double> r(true_ranges);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);

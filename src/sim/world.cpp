@@ -136,7 +136,7 @@ WorldConfig WorldConfig::fromYamlString(const std::string& text, const std::stri
       rejectUnknown(l, "laser", numbers, {"model", "mount", "beams"});
       try {
         c.laser.spec = LaserSpec::preset(yamlString(l["model"], "laser.model", "urg-04lx"));
-      } catch (const std::invalid_argument& e) {
+      } catch (const SimError& e) {
         throw FieldError(e.what());
       }
       if (l["mount"]) {

@@ -10,13 +10,15 @@
 #include <string>
 #include <vector>
 
+#include "point_push/util/error.h"
+
 namespace point_push {
 namespace cli {
 
 /// A user error: printed as one line on stderr, exit code 2.
-class UsageError : public std::runtime_error {
+class UsageError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 /// `--name value` options and `--flag`s after the subcommand. Unknown options are an error.

@@ -134,7 +134,7 @@ FenceCase parseCase(const Options& o) {
     requirePositive("pusher-radius", r_pc);
     roundObject(r_sc, r_fc, beta);
     return {FenceGeometry::roundObject(r_pc, r_sc, r_fc, beta, mu_c), a, b};
-  } catch (const std::invalid_argument& e) {  // the core's own checks, should any remain
+  } catch (const BodyError& e) {  // the core's own checks (fence_stability.h), should any remain
     throw UsageError(e.what());
   }
 }

@@ -7,10 +7,7 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "point_push/mechanics/body.h"
-#include "point_push/mechanics/pusher_path.h"
-#include "point_push/control/feedback_table.h"
-#include "point_push/mechanics/steady_state.h"
+#include "point_push/util/error.h"
 
 namespace {
 
@@ -64,15 +61,7 @@ int main(int argc, char** argv) {
     if (command == "track") return cli::runTrack(args);
     std::cerr << "point_push: unknown command '" << command << "' (see point_push --help)\n";
     return 2;
-  } catch (const cli::UsageError& e) {
-    return report(command, e.what());
-  } catch (const BodyError& e) {
-    return report(command, e.what());
-  } catch (const PathError& e) {
-    return report(command, e.what());
-  } catch (const NoSteadyStateError& e) {
-    return report(command, e.what());
-  } catch (const TableError& e) {
+  } catch (const Error& e) {  // util/error.h: every input or computation error of the core and the CLI
     return report(command, e.what());
   } catch (const std::bad_alloc&) {
     return report(command, "out of memory (an input too large for this machine)");

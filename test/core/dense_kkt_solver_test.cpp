@@ -436,5 +436,5 @@ TEST(DenseKktSolver, PlannerAgreesWithMumps) {
 
   PlannerOptions bad;
   bad.linear_solver = "ma27";
-  EXPECT_THROW(PushPlanner(box, bad), BodyError);
+  EXPECT_THROW(PushPlanner(box, bad), PlanningError);
 }

@@ -46,7 +46,7 @@ TEST(SideFriction, ScalesOneSide) {
     EXPECT_NEAR(same.supportSpecs()[i].mu, mu, 1e-15);
   }
   EXPECT_DOUBLE_EQ(left.mass(), box.mass());
-  EXPECT_THROW(withSideFriction(box, std::nan("")), BodyError);
+  EXPECT_THROW(withSideFriction(box, std::nan("")), ControlError);
 }
 
 // A known excess on either side is recovered from 1.5 s of poses to within 0.01 (the difference
@@ -88,13 +88,13 @@ TEST(SideFrictionEstimator, WaitsForItsWindowAndRefusesBadInput) {
   SideFrictionEstimator e(box);
   for (int k = 0; k < 10; ++k) EXPECT_FALSE(e.add(0.05 * k, Eigen::Vector3d(0.005 * k, 0.0, 0.0), 0.0));
   EXPECT_EQ(e.estimate(), 0.0);
-  EXPECT_THROW(e.add(0.3, Eigen::Vector3d::Zero(), 0.0), BodyError);  // time went back
-  EXPECT_THROW(e.add(1.0, Eigen::Vector3d(std::nan(""), 0.0, 0.0), 0.0), BodyError);
-  EXPECT_THROW(e.add(1.0, Eigen::Vector3d::Zero(), INFINITY), BodyError);
+  EXPECT_THROW(e.add(0.3, Eigen::Vector3d::Zero(), 0.0), ControlError);  // time went back
+  EXPECT_THROW(e.add(1.0, Eigen::Vector3d(std::nan(""), 0.0, 0.0), 0.0), ControlError);
+  EXPECT_THROW(e.add(1.0, Eigen::Vector3d::Zero(), INFINITY), ControlError);
   SideFrictionEstimatorParams bad;
   bad.window = 0.01;
-  EXPECT_THROW(SideFrictionEstimator(box, bad), BodyError);
+  EXPECT_THROW(SideFrictionEstimator(box, bad), ControlError);
   bad = SideFrictionEstimatorParams();
   bad.max_excess = -1.0;
-  EXPECT_THROW(SideFrictionEstimator(box, bad), BodyError);
+  EXPECT_THROW(SideFrictionEstimator(box, bad), ControlError);
 }

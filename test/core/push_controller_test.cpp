@@ -130,7 +130,7 @@ TEST(PushController, ClosedLoopRunnerStopsAndDisturbs) {
   EXPECT_FALSE(disturbed.reached);
   EXPECT_GT(std::abs(disturbed.final_error(2)), 0.05);
   EXPECT_THROW(runClosedLoop(box, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), p, {{7, 2.0}}, straight, 1),
-               BodyError);
+               ControlError);
 }
 
 // The optimizer as the feedback (replanningLaw): from the thesis's start [-0.9, 0.3, 0] it delivers
@@ -151,8 +151,8 @@ TEST(PushController, ReplanningLawDeliversUnderATemporaryDisturbance) {
       runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {{0, 1.25, 2.0, 6.0}, {1, 1.25, 2.0, 6.0}},
                     ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.25), 60);
   EXPECT_TRUE(disturbed.reached) << disturbed.final_error.transpose();
-  EXPECT_THROW(ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 0, 0.25), BodyError);
-  EXPECT_THROW(ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.0), BodyError);
+  EXPECT_THROW(ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 0, 0.25), ControlError);
+  EXPECT_THROW(ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.0), ControlError);
 }
 
 // The adaptive law (beyond the thesis) on the model, the criterion for the closed loop:
@@ -196,11 +196,11 @@ TEST(PushController, AdaptiveLawIsTheTableLawWhileNothingIsSeen) {
   for (size_t k = 0; k < plain.trajectory.size(); ++k) EXPECT_EQ(plain.trajectory[k](4), adaptive.trajectory[k](4)) << k;
   AdaptiveLawParams bad;
   bad.replan_period = 0.0;
-  EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), BodyError);
+  EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), ControlError);
   bad = AdaptiveLawParams();
   bad.dead_band = -0.1;
-  EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), BodyError);
-  EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 0, {}, &table), BodyError);
+  EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), ControlError);
+  EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 0, {}, &table), ControlError);
 }
 
 // Under the sustained disturbance (thesis Figs. 4.12-4.15: both the optimizer and the table law

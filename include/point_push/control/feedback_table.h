@@ -15,13 +15,9 @@
 #include <string>
 #include <vector>
 
-namespace point_push {
+#include "point_push/util/error.h"
 
-/// Everything that goes wrong building, loading, saving or checking a feedback table.
-class TableError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace point_push {
 
 /// One sample of the feedback law: at this pose of the box relative to the goal, this angle.
 struct TableSample {

@@ -92,7 +92,7 @@ struct SupervisorOutput {
 
 class PushSupervisor {
  public:
-  /// Throws std::invalid_argument on invalid params or a body whose contact is at a corner.
+  /// Throws ControlError on invalid params or a body whose contact is at a corner.
   PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params);
 
   /// Starts pushing to `goal` (box pose, fixed frame). Returns "" or why it is refused: a non-

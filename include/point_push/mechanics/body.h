@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "point_push/util/error.h"
+
 namespace point_push {
 
 /// Standard gravity [m/s^2]; normal loads are m * g shared among the supports.
@@ -27,13 +29,6 @@ constexpr double kMaxFriction = 100.0;    ///< [-] every support's mu
 // And inertia <= mass * (length^2 + width^2): the radius of gyration at most the footprint's
 // diagonal, 4 times the most that mass within the footprint can have (all of it at the corners).
 // Beyond, the transient is so slow that `steady` integrated 1e4 s (8 s of wall time) in vain.
-
-/// Thrown for a body description that is incomplete or physically impossible. what() names the
-/// offending field, e.g. "supports[2].mu: must be >= 0 (got -0.1)".
-class BodyError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// One support point p_i (body frame) with its floor friction coefficient mu_i and its normal load N_i.
 struct SupportPoint {

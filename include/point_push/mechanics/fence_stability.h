@@ -27,6 +27,8 @@
 #include <optional>
 #include <vector>
 
+#include "point_push/util/error.h"
+
 namespace point_push {
 
 /// The three contact geometries of Sec. 2.3.

@@ -7,13 +7,9 @@
 #include <string>
 #include <vector>
 
-namespace point_push {
+#include "point_push/util/error.h"
 
-/// Thrown for an unreadable or malformed path; what() names the file and line.
-class PathError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace point_push {
 
 class PusherPath {
  public:

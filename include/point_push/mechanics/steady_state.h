@@ -7,14 +7,9 @@
 #include <vector>
 
 #include "point_push/mechanics/point_contact_model.h"
+#include "point_push/util/error.h"
 
 namespace point_push {
-
-/// Thrown when the angular velocity of the transient from omega = 0 grows without bound.
-class NoSteadyStateError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Band [-] around omega* within which the transient counts as settled (2 %, the usual control
 /// engineering settling band).

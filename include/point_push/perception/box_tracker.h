@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "point_push/util/error.h"
+
 namespace point_push {
 
 /// One laser scan, the fields of sensor_msgs/LaserScan the tracker needs. Range values follow
@@ -170,7 +172,7 @@ struct TrackEstimate {
 /// Scan-driven tracker of one box. Not thread-safe (one per scan stream).
 class BoxTracker {
  public:
-  /// Throws std::invalid_argument with params.validate()'s message on bad parameters.
+  /// Throws PerceptionError with params.validate()'s message on bad parameters.
   explicit BoxTracker(const BoxTrackerParams& params);
 
   /// Processes one scan. A refused scan (validate) gives error set and no pose and leaves the

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "point_push/util/error.h"
+
 namespace point_push {
 
 struct DubinsPath {
@@ -41,7 +43,7 @@ std::vector<DubinsPath> allDubinsPaths(const Eigen::Vector3d& start, const Eigen
 /// The shortest Dubins path from start to goal (poses (x [m], y [m], heading [rad])) with minimum
 /// turning radius min_radius [m]. On a tie (within 1e-12 of the radius) the earlier word in the
 /// order above wins, so the result is deterministic. A goal equal to the start gives "LSL" of zero
-/// length. Throws std::invalid_argument for a non-positive or non-finite radius or a non-finite pose.
+/// length. Throws PlanningError for a non-positive or non-finite radius or a non-finite pose.
 DubinsPath shortestDubinsPath(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double min_radius);
 
 }  // namespace point_push

@@ -9,6 +9,8 @@
 #include <Eigen/Core>
 #include <functional>
 
+#include "point_push/util/error.h"
+
 namespace point_push {
 
 /// Settings of nelderMead(). The initial simplex is x0 and x0 + step_j e_j, j = 1..n, with step_j
@@ -57,7 +59,7 @@ Eigen::VectorXd fminsearchInitialSteps(const Eigen::VectorXd& x0);
 /// A NaN value of f is treated as +inf (the point is worse than any finite one), so f may signal
 /// an infeasible point by returning NaN or +inf.
 ///
-/// Throws std::invalid_argument for an empty or non-finite x0, a zero or non-finite step, steps or
+/// Throws PlanningError for an empty or non-finite x0, a zero or non-finite step, steps or
 /// bounds of the wrong size, NaN bounds or lower > upper, negative or NaN tolerances, or
 /// max_evaluations < 1.
 NelderMeadResult nelderMead(const std::function<double(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x0,

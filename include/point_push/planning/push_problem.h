@@ -11,6 +11,7 @@
 #include "point_push/mechanics/point_contact_model.h"
 #include "point_push/planning/nlp.h"
 #include "point_push/planning/push_planner.h"
+#include "point_push/util/error.h"
 
 namespace point_push {
 

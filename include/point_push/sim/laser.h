@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "point_push/util/error.h"
+
 namespace point_push {
 
 struct LaserSpec {
@@ -40,7 +42,7 @@ struct LaserSpec {
   static LaserSpec urg04lx();
   /// Hokuyo UTM-30LX: 1081 beams over 270 deg, 40 Hz, 0.1-30 m, sigma about 1 cm at 10 m.
   static LaserSpec utm30lx();
-  /// The preset of that name, or std::invalid_argument naming the known ones.
+  /// The preset of that name, or SimError naming the known ones.
   static LaserSpec preset(const std::string& name);
 
   double angleMin() const { return -0.5 * fov; }                     ///< [rad] beam 0
@@ -51,7 +53,7 @@ struct LaserSpec {
 
 class LaserNoise {
  public:
-  /// Throws std::invalid_argument on an invalid spec.
+  /// Throws SimError on an invalid spec.
   LaserNoise(const LaserSpec& spec, std::uint64_t seed);
 
   /// The ranges the scanner reports. `true_ranges[i]` is the distance to the first surface along

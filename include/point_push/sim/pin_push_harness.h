@@ -10,13 +10,9 @@
 #include <string>
 
 #include "point_push/mechanics/body.h"
+#include "point_push/util/error.h"
 
 namespace point_push {
-
-class SimError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct PinHarnessParams {
   double timestep = 5e-4;          ///< [s] MuJoCo step

@@ -7,13 +7,9 @@
 #include <stdexcept>
 #include <string>
 
-namespace point_push {
+#include "point_push/util/error.h"
 
-/// A file that cannot be read as an input; what() is "<path>: <what is wrong>".
-class FileError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace point_push {
 
 /// [bytes] The largest YAML configuration file read (body, world): 4 MiB, a thousand times the
 /// largest configuration in config/; a body listing 10 000 supports explicitly is about 0.4 MiB.

@@ -11,13 +11,9 @@
 #include <string>
 #include <vector>
 
-namespace point_push {
+#include "point_push/util/error.h"
 
-/// A bad field; what() is "<field>: <what is wrong>".
-class FieldError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace point_push {
 
 /// A finite number.
 double yamlNumber(const YAML::Node& n, const std::string& field);
