@@ -141,7 +141,7 @@ TEST(BoxTrackerParams, DefaultsValidAndBadOnesNamed) {
   BoxTrackerParams p;
   p.width = -0.3;
   EXPECT_NE(p.validate().find("width"), std::string::npos);
-  EXPECT_THROW(BoxTracker{p}, std::invalid_argument);
+  EXPECT_THROW(BoxTracker{p}, PerceptionError);
   p = BoxTrackerParams{};
   p.lost_timeout = 0.0;
   EXPECT_NE(p.validate().find("lost_timeout"), std::string::npos);

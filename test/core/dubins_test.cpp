@@ -314,14 +314,14 @@ TEST(Dubins, PoseAtAgreesWithIntegratedCurvature) {
 TEST(Dubins, InvalidArgumentsThrow) {
   const Eigen::Vector3d a(0.0, 0.0, 0.0), b(1.0, 1.0, 0.0);
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-  for (double r : {0.0, -1.0, nan, inf}) EXPECT_THROW(shortestDubinsPath(a, b, r), std::invalid_argument) << r;
-  EXPECT_THROW(shortestDubinsPath(Eigen::Vector3d(nan, 0.0, 0.0), b, 1.0), std::invalid_argument);
-  EXPECT_THROW(shortestDubinsPath(a, Eigen::Vector3d(1.0, 1.0, nan), 1.0), std::invalid_argument);
-  EXPECT_THROW(shortestDubinsPath(a, Eigen::Vector3d(inf, 1.0, 0.0), 1.0), std::invalid_argument);
-  EXPECT_THROW(allDubinsPaths(a, b, 0.0), std::invalid_argument);
+  for (double r : {0.0, -1.0, nan, inf}) EXPECT_THROW(shortestDubinsPath(a, b, r), PlanningError) << r;
+  EXPECT_THROW(shortestDubinsPath(Eigen::Vector3d(nan, 0.0, 0.0), b, 1.0), PlanningError);
+  EXPECT_THROW(shortestDubinsPath(a, Eigen::Vector3d(1.0, 1.0, nan), 1.0), PlanningError);
+  EXPECT_THROW(shortestDubinsPath(a, Eigen::Vector3d(inf, 1.0, 0.0), 1.0), PlanningError);
+  EXPECT_THROW(allDubinsPaths(a, b, 0.0), PlanningError);
   DubinsPath bad;
   bad.word = "LXL";
-  EXPECT_THROW(bad.poseAt(0.0), std::invalid_argument);
+  EXPECT_THROW(bad.poseAt(0.0), PlanningError);
   bad.word = "LS";
-  EXPECT_THROW(bad.curvature(0.0), std::invalid_argument);
+  EXPECT_THROW(bad.curvature(0.0), PlanningError);
 }

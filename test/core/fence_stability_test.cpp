@@ -62,7 +62,7 @@ void expectThrowsNaming(const std::function<void()>& f, const std::string& name)
   try {
     f();
     ADD_FAILURE() << "no exception; expected one naming " << name;
-  } catch (const std::invalid_argument& e) {
+  } catch (const BodyError& e) {
     EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
   }
 }

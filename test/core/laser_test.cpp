@@ -29,7 +29,7 @@ TEST(LaserSpec, Presets) {
   EXPECT_NEAR(utm.angleIncrement(), 0.25 * M_PI / 180.0, 1e-12);  // 270 deg / 1080
   EXPECT_EQ(utm.rate, 40.0);
   EXPECT_EQ(utm.range_max, 30.0);
-  EXPECT_THROW(LaserSpec::preset("sick"), std::invalid_argument);
+  EXPECT_THROW(LaserSpec::preset("sick"), SimError);
   LaserSpec bad;
   bad.range_max = 0.01;
   EXPECT_NE(bad.validate().find("laser.range_max"), std::string::npos);

@@ -211,13 +211,13 @@ TEST(NelderMead, InvalidArgumentsThrow) {
   wrong_steps.initial_steps = vec({0.1});
   negative_tol.x_tolerance = -1.0;
   no_budget.max_evaluations = 0;
-  EXPECT_THROW(nelderMead(rosenbrock, Eigen::VectorXd()), std::invalid_argument);
-  EXPECT_THROW(nelderMead(rosenbrock, vec({std::nan(""), 0.0})), std::invalid_argument);
-  EXPECT_THROW(nelderMead(rosenbrock, x0, zero_step), std::invalid_argument);
-  EXPECT_THROW(nelderMead(rosenbrock, x0, wrong_steps), std::invalid_argument);
-  EXPECT_THROW(nelderMead(rosenbrock, x0, negative_tol), std::invalid_argument);
-  EXPECT_THROW(nelderMead(rosenbrock, x0, no_budget), std::invalid_argument);
-  EXPECT_THROW(nelderMead(rosenbrock, x0, {}, &short_bound, nullptr), std::invalid_argument);
-  EXPECT_THROW(nelderMead(rosenbrock, x0, {}, &good, &inverted), std::invalid_argument);
-  EXPECT_THROW(nelderMead(rosenbrock, x0, {}, &nan_bound, nullptr), std::invalid_argument);
+  EXPECT_THROW(nelderMead(rosenbrock, Eigen::VectorXd()), PlanningError);
+  EXPECT_THROW(nelderMead(rosenbrock, vec({std::nan(""), 0.0})), PlanningError);
+  EXPECT_THROW(nelderMead(rosenbrock, x0, zero_step), PlanningError);
+  EXPECT_THROW(nelderMead(rosenbrock, x0, wrong_steps), PlanningError);
+  EXPECT_THROW(nelderMead(rosenbrock, x0, negative_tol), PlanningError);
+  EXPECT_THROW(nelderMead(rosenbrock, x0, no_budget), PlanningError);
+  EXPECT_THROW(nelderMead(rosenbrock, x0, {}, &short_bound, nullptr), PlanningError);
+  EXPECT_THROW(nelderMead(rosenbrock, x0, {}, &good, &inverted), PlanningError);
+  EXPECT_THROW(nelderMead(rosenbrock, x0, {}, &nan_bound, nullptr), PlanningError);
 }

@@ -159,13 +159,13 @@ TEST_F(PushSupervisorTest, EachBadParamIsNamed) {
     c.spoil(p);
     const std::string e = p.validate();
     EXPECT_EQ(e.rfind(c.name, 0), 0u) << "expected a message naming " << c.name << ", got \"" << e << "\"";
-    EXPECT_THROW((PushSupervisor{body_, *table_, p}), std::invalid_argument) << c.name;
+    EXPECT_THROW((PushSupervisor{body_, *table_, p}), ControlError) << c.name;
   }
 }
 
 TEST_F(PushSupervisorTest, RefusesAContactAtACorner) {
   const Body corner = body_.withContact({-0.15, 0.15});
-  EXPECT_THROW((PushSupervisor{corner, *table_, params_}), std::invalid_argument);
+  EXPECT_THROW((PushSupervisor{corner, *table_, params_}), ControlError);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -42,7 +42,7 @@ enum class FenceKind {
 /// that let findFenceEquilibria() prove that it misses no equilibrium. The configuration s is rho
 /// [rad] (angle of the contact on the pusher from the pushing direction) for the round pushers, and
 /// d_pc [m] (contact position along the fence from the initial contact) for the flat fence.
-/// Immutable; the factories validate and throw std::invalid_argument naming the parameter.
+/// Immutable; the factories validate and throw BodyError naming the parameter.
 class FenceGeometry {
  public:
   /// Round object (radius object_radius = r_sc [m]) rolling without slip on a round pusher (radius
@@ -106,7 +106,7 @@ class FenceGeometry {
   /// is the angle). Search tolerances are relative to it.
   double scale() const;
 
-  /// Throws std::invalid_argument ("range: ...") unless a <= b are finite and, for the round
+  /// Throws BodyError ("range: ...") unless a <= b are finite and, for the round
   /// pushers, inside (-pi/2, pi/2).
   void checkRange(double a, double b) const;
 
@@ -150,7 +150,7 @@ struct FenceEquilibrium {
 /// zero, reported as marginal, if d_y there is within its rounding band (else d_y provably does not
 /// vanish in so narrow an interval). Neighbouring zeros closer than 1e-9 (times scale()), or between which
 /// d_y stays within its rounding band, are one numerically multiple zero, reported once, as
-/// marginal. Throws std::invalid_argument for a bad range.
+/// marginal. Throws BodyError for a bad range.
 std::vector<FenceEquilibrium> findFenceEquilibria(const FenceGeometry& geometry, double a, double b);
 
 }  // namespace point_push
