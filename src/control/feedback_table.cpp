@@ -4,6 +4,7 @@
 #include "point_push/control/feedback_table.h"
 
 #include "point_push/util/files.h"
+#include "point_push/mechanics/pusher.h"
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
@@ -479,7 +480,7 @@ std::string checkContent(const TableInfo& info, double theta_scale, const std::v
   };
   if (!(info.speed >= kMinTableSpeed && info.speed <= kMaxTableSpeed))
     return range("speed", info.speed, kMinTableSpeed, kMaxTableSpeed, "m/s");
-  if (!(info.max_angle > 0.0 && info.max_angle < M_PI / 2))
+  if (!isValidMaxAngle(info.max_angle))
     return "max_angle must be in (0, pi/2) rad, got " + formatDouble(info.max_angle);
   if (info.segments < 1 || info.segments > kMaxTableSegments)
     return "segments must be in 1.." + std::to_string(kMaxTableSegments) + ", got " + std::to_string(info.segments);

@@ -15,11 +15,11 @@ std::string BaseLimits::validate() const {
 
 std::string PushControllerParams::validate() const {
   if (!(speed > 0.0) || !std::isfinite(speed)) return "speed: must be > 0 [m/s]";
-  if (!(max_angle > 0.0 && max_angle < M_PI / 2)) return "max_angle: must be in (0, pi/2) [rad]";
+  if (!isValidMaxAngle(max_angle)) return "max_angle: must be in (0, pi/2) [rad]";
   if (!(goal_position_tolerance > 0.0)) return "goal_position_tolerance: must be > 0 [m]";
   if (!(goal_angle_tolerance > 0.0)) return "goal_angle_tolerance: must be > 0 [rad]";
-  if (!bumper_point.allFinite() || std::abs(bumper_point.x()) < 1e-3)
-    return "bumper_point: x must be finite and off the wheel axis (|x| >= 1 mm)";
+  if (!pusher_point.allFinite() || std::abs(pusher_point.x()) < 1e-3)
+    return "pusher_point: x must be finite and off the wheel axis (|x| >= 1 mm)";
   return limits.validate();
 }
 
@@ -52,9 +52,9 @@ BaseCommand baseCommand(const Eigen::Vector2d& point_velocity, double robot_head
   const Eigen::Vector2d V(c * point_velocity.x() + s * point_velocity.y(),
                           -s * point_velocity.x() + c * point_velocity.y());  // robot frame
   BaseCommand cmd;
-  cmd.omega = V.y() / p.bumper_point.x();
-  cmd.v = V.x() + cmd.omega * p.bumper_point.y();
-  // Velocity limits: one common scale keeps the bumper point's direction.
+  cmd.omega = V.y() / p.pusher_point.x();
+  cmd.v = V.x() + cmd.omega * p.pusher_point.y();
+  // Velocity limits: one common scale keeps the pusher point's direction.
   const double k = std::max({1.0, std::abs(cmd.v) / p.limits.max_linear, std::abs(cmd.omega) / p.limits.max_angular});
   // Acceleration limits from the previous command, with one common scale as well.
   const Eigen::Vector2d want(cmd.v / k, cmd.omega / k), prev(previous.v, previous.omega);

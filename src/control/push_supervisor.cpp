@@ -91,9 +91,9 @@ bool PushSupervisor::atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& g
   return rel.head<2>().norm() <= p_.push.goal_position_tolerance && std::abs(rel.z()) <= p_.push.goal_angle_tolerance;
 }
 
-Eigen::Vector2d PushSupervisor::bumperPoint(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const {
+Eigen::Vector2d PushSupervisor::pusherPoint(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const {
   // The tip's centre, then its surface point facing the face (-n is the face's outward normal).
-  const Eigen::Vector2d tip = robot.head<2>() + rotation(robot.z()) * p_.push.bumper_point;
+  const Eigen::Vector2d tip = robot.head<2>() + rotation(robot.z()) * p_.push.pusher_point;
   return tip + p_.pusher_radius * (rotation(box.z()) * normal_);
 }
 
@@ -107,16 +107,16 @@ Eigen::Vector3d PushSupervisor::preContactPose(const Eigen::Vector3d& box) const
   const Eigen::Vector2d n = rotation(box.z()) * normal_;
   const double heading = std::atan2(n.y(), n.x());
   const Eigen::Vector2d tip = contactPoint(box) - (p_.approach_standoff + p_.pusher_radius) * n;
-  const Eigen::Vector2d centre = tip - rotation(heading) * p_.push.bumper_point;
+  const Eigen::Vector2d centre = tip - rotation(heading) * p_.push.pusher_point;
   return {centre.x(), centre.y(), heading};
 }
 
 double PushSupervisor::gap(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const {
   const Eigen::Vector2d n = rotation(box.z()) * normal_;
-  return (contactPoint(box) - bumperPoint(robot, box)).dot(n);
+  return (contactPoint(box) - pusherPoint(robot, box)).dot(n);
 }
 
-BaseCommand PushSupervisor::moveBumper(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot,
+BaseCommand PushSupervisor::movePusher(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot,
                                        const Eigen::Vector3d&, double dt) const {
   // The tip's centre is a robot-fixed point off the wheel axis: a unicycle moves it with any
   // velocity (baseCommand).
@@ -259,7 +259,7 @@ bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& o
   // Already lined up between the pre-contact pose and the face (heading along the normal, the
   // tip on the normal through the contact point): creep on from here instead of backing up.
   const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
-  const Eigen::Vector2d off = contactPoint(in.box) - bumperPoint(in.robot, in.box) - out.contact_gap * n;
+  const Eigen::Vector2d off = contactPoint(in.box) - pusherPoint(in.robot, in.box) - out.contact_gap * n;
   if (std::abs(wrap(std::atan2(n.y(), n.x()) - in.robot.z())) <= p_.approach_heading_tolerance &&
       off.norm() <= p_.approach_position_tolerance && out.contact_gap >= -p_.contact_distance &&
       out.contact_gap <= p_.approach_standoff + p_.approach_position_tolerance) {
@@ -285,9 +285,9 @@ bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& o
   }
   // Within the acceleration limits as well: the go-to-point's (v, omega) as the tip centre's
   // velocity, which baseCommand maps back to (v, omega) and ramps from the previous command.
-  const Eigen::Vector2d& b = p_.push.bumper_point;
+  const Eigen::Vector2d& b = p_.push.pusher_point;
   const Eigen::Vector2d tip_velocity = rotation(in.robot.z()) * Eigen::Vector2d(go.v - go.omega * b.y(), go.omega * b.x());
-  *cmd = moveBumper(tip_velocity, in.robot, in.box, dt);
+  *cmd = movePusher(tip_velocity, in.robot, in.box, dt);
   return false;
 }
 
@@ -300,18 +300,18 @@ bool PushSupervisor::contactStep(const SupervisorInput& in, SupervisorOutput& ou
     out = stop(out, PushPhase::STOPPED, "the box moved away during the approach");
     return true;
   }
-  // Creep along the face normal, steering the bumper point onto the contact point.
+  // Creep along the face normal, steering the pusher point onto the contact point.
   const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
-  const Eigen::Vector2d lateral = contactPoint(in.box) - bumperPoint(in.robot, in.box) - out.contact_gap * n;
+  const Eigen::Vector2d lateral = contactPoint(in.box) - pusherPoint(in.robot, in.box) - out.contact_gap * n;
   const Eigen::Vector2d v = p_.contact_speed * n + 1.0 * lateral;
-  *cmd = moveBumper(v, in.robot, in.box, dt);
+  *cmd = movePusher(v, in.robot, in.box, dt);
   return false;
 }
 
 bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd) {
   if (out.contact_gap > p_.contact_loss_distance) {
     std::ostringstream s;
-    s << "contact lost (bumper " << out.contact_gap << " m short of the face)";
+    s << "contact lost (the tip " << out.contact_gap << " m short of the face)";
     out = stop(out, PushPhase::STOPPED, s.str());
     return true;
   }
@@ -337,10 +337,10 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
   const PushDecision d = decide(table_, p_.push, in.box, goal_, &cursor_);
   out.phi = d.phi;
   out.inside_table = d.inside_table;
-  // The law's contact velocity, plus a pull of the bumper point onto the contact point.
+  // The law's contact velocity, plus a pull of the pusher point onto the contact point.
   const Eigen::Vector2d v = contactVelocity(p_.push.speed, in.box.z(), d.phi) +
-                            p_.contact_gain * (contactPoint(in.box) - bumperPoint(in.robot, in.box));
-  *cmd = moveBumper(v, in.robot, in.box, dt);
+                            p_.contact_gain * (contactPoint(in.box) - pusherPoint(in.robot, in.box));
+  *cmd = movePusher(v, in.robot, in.box, dt);
   return false;
 }
 

@@ -12,6 +12,7 @@
 #include "point_push/planning/dubins.h"
 #include "point_push/planning/nelder_mead.h"
 #include "point_push/planning/push_problem.h"
+#include "point_push/mechanics/pusher.h"
 
 namespace point_push {
 namespace {
@@ -136,7 +137,7 @@ std::optional<std::string> PushPlanner::validate(const PlanRequest& r) {
   if (r.segments < 1 || r.segments > kMaxPlanSegments)
     return "segments must be between 1 and " + std::to_string(kMaxPlanSegments) + " (got " +
            std::to_string(r.segments) + ")";
-  if (!(r.max_angle > 0.0 && r.max_angle < M_PI / 2))
+  if (!isValidMaxAngle(r.max_angle))
     return "max_angle must be in (0, pi/2) rad (Eq. 3.9: atan of the contact friction; got " + number(r.max_angle) +
            ")";
   if (distance(r) > kMaxPlanDistance)

@@ -87,7 +87,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
        readDouble(all, "contact_speed", &s.contact_speed), readDouble(all, "contact_distance", &s.contact_distance),
        readDouble(all, "contact_gain", &s.contact_gain), readDoubles(all, "domain_margin", &margin, 3)});
   if (!error.empty()) return error;
-  if (!pusher.empty()) c.bumper_point = {pusher[0], pusher[1]};
+  if (!pusher.empty()) c.pusher_point = {pusher[0], pusher[1]};
   if (!margin.empty()) s.domain_margin = {margin[0], margin[1], margin[2]};
   return p->validate();
 }

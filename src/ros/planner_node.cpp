@@ -12,12 +12,12 @@
 #include "point_push/mechanics/body.h"
 #include "point_push/ros/conversions.h"
 #include "point_push/ros/parameters.h"
+#include "point_push/mechanics/pusher.h"
 
 namespace point_push {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 /// [s] longest ~deadline: beyond it a caller is better told to ask for something smaller.
 constexpr double kMaxDeadline = 600.0;
 /// Most ~threads: each runs one solve at full speed only while there are cores for it.
@@ -40,8 +40,7 @@ std::string PlannerNodeParams::validate() const {
   }
   if (defaults.segments < 1 || defaults.segments > kMaxPlanSegments)
     return "segments: must be in 1.." + std::to_string(kMaxPlanSegments) + got(defaults.segments);
-  if (!std::isfinite(defaults.max_angle) || defaults.max_angle <= 0.0 ||
-      defaults.max_angle >= 0.5 * kPi) {
+  if (!isValidMaxAngle(defaults.max_angle)) {
     return "max_angle: must be in (0, pi/2) [rad]" + got(defaults.max_angle);
   }
   if (frame_id.empty()) return "frame_id: must not be empty";

@@ -134,7 +134,7 @@ int runBuildTable(const std::vector<std::string>& args) {
   if (n != std::floor(n) || n < 1 || n > kMaxPlanSegments) throw UsageError("--segments: must be a whole number 1..200");
   r.segments = static_cast<int>(n);
   r.max_angle = o.optionalNumber("max-angle").value_or(0.45);
-  if (!(r.max_angle > 0.0 && r.max_angle < M_PI / 2)) throw UsageError("--max-angle: must be in (0, pi/2) rad");
+  if (!isValidMaxAngle(r.max_angle)) throw UsageError("--max-angle: must be in (0, pi/2) rad");
   PlannerOptions po;
   po.max_final_time = o.optionalNumber("max-time").value_or(30.0);
   requirePositive("max-time", po.max_final_time);

@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "point_push/planning/push_planner.h"
 #include "point_push/planning/rolling_problem.h"
+#include "point_push/mechanics/pusher.h"
 
 namespace point_push {
 namespace cli {
@@ -116,7 +117,7 @@ int runPlan(const std::vector<std::string>& args) {
   if (n != std::floor(n) || n < 1 || n > 200) throw UsageError("--segments: must be a whole number 1..200");
   r.segments = static_cast<int>(n);
   r.max_angle = o.optionalNumber("max-angle").value_or(0.45);
-  if (!(r.max_angle > 0.0 && r.max_angle < M_PI / 2)) throw UsageError("--max-angle: must be in (0, pi/2) rad");
+  if (!isValidMaxAngle(r.max_angle)) throw UsageError("--max-angle: must be in (0, pi/2) rad");
   if (const auto radius = o.optionalNumber("robot-radius")) return runRollingPlan(o, body, r, *radius);
   PlannerOptions po;
   po.multi_start = o.has("multi-start");

@@ -60,11 +60,11 @@ TEST(PushController, DecideClampsAndStops) {
   EXPECT_FALSE(d.inside_table);
 }
 
-// The bumper point moves with the commanded velocity: integrate the unicycle over a short step and
+// The pusher point moves with the commanded velocity: integrate the unicycle over a short step and
 // compare the point's displacement (first order in dt: 1e-6 relative at dt = 1e-6 s).
-TEST(PushController, BaseCommandMovesTheBumperPoint) {
+TEST(PushController, BaseCommandMovesThePusherPoint) {
   PushControllerParams p;
-  p.bumper_point = Eigen::Vector2d(0.165, 0.04);
+  p.pusher_point = Eigen::Vector2d(0.165, 0.04);
   p.limits.max_linear_accel = p.limits.max_angular_accel = 1e9;  // no acceleration limit here
   for (double heading : {0.0, 0.7, -2.0})
     for (const Eigen::Vector2d& V : {Eigen::Vector2d(0.1, 0.0), Eigen::Vector2d(0.05, 0.08), Eigen::Vector2d(-0.02, -0.1)}) {
@@ -72,8 +72,8 @@ TEST(PushController, BaseCommandMovesTheBumperPoint) {
       ASSERT_FALSE(c.limited);
       const double dt = 1e-6;
       auto point = [&](double x, double y, double g) {
-        return Eigen::Vector2d(x + std::cos(g) * p.bumper_point.x() - std::sin(g) * p.bumper_point.y(),
-                               y + std::sin(g) * p.bumper_point.x() + std::cos(g) * p.bumper_point.y());
+        return Eigen::Vector2d(x + std::cos(g) * p.pusher_point.x() - std::sin(g) * p.pusher_point.y(),
+                               y + std::sin(g) * p.pusher_point.x() + std::cos(g) * p.pusher_point.y());
       };
       const Eigen::Vector2d before = point(0, 0, heading);
       const Eigen::Vector2d after = point(c.v * std::cos(heading) * dt, c.v * std::sin(heading) * dt, heading + c.omega * dt);
@@ -95,7 +95,7 @@ TEST(PushController, BaseCommandRespectsTheLimits) {
   EXPECT_NEAR(step.v, 0.1 + 0.3 * 0.1, 1e-12);
   EXPECT_TRUE(step.limited);
   PushControllerParams bad = p;
-  bad.bumper_point = Eigen::Vector2d(0.0, 0.1);  // on the wheel axis: not holonomic
+  bad.pusher_point = Eigen::Vector2d(0.0, 0.1);  // on the wheel axis: not holonomic
   EXPECT_NE(bad.validate(), "");
 }
 

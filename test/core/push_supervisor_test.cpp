@@ -69,7 +69,7 @@ class PushSupervisorTest : public ::testing::Test {
     return in;
   }
 
-  /// The robot pose whose tip centre is r behind the contact point (the bumper point on it, gap
+  /// The robot pose whose tip centre is r behind the contact point (the pusher point on it, gap
   /// 0), shifted `along` the face (tangent R(theta) (0, 1) for this face) and with its heading
   /// `turn` off the face's inward normal.
   Eigen::Vector3d touching(const PushSupervisor& s, const Eigen::Vector3d& box, double along = 0.0,
@@ -77,7 +77,7 @@ class PushSupervisorTest : public ::testing::Test {
     const Eigen::Vector2d n = rot(box.z()) * Eigen::Vector2d(1.0, 0.0), t(-n.y(), n.x());
     const Eigen::Vector2d tip = s.contactPoint(box) - params_.pusher_radius * n + along * t;
     const double heading = box.z() + turn;
-    const Eigen::Vector2d centre = tip - rot(heading) * params_.push.bumper_point;
+    const Eigen::Vector2d centre = tip - rot(heading) * params_.push.pusher_point;
     return {centre.x(), centre.y(), heading};
   }
 
@@ -152,7 +152,7 @@ TEST_F(PushSupervisorTest, EachBadParamIsNamed) {
       {"contact_distance", [](SupervisorParams& p) { p.contact_distance = p.contact_loss_distance; }},
       // The law's own parameters (PushControllerParams::validate) come through.
       {"max_linear", [](SupervisorParams& p) { p.push.limits.max_linear = -1.0; }},
-      {"bumper_point", [](SupervisorParams& p) { p.push.bumper_point = {0.0, 0.0}; }},
+      {"pusher_point", [](SupervisorParams& p) { p.push.pusher_point = {0.0, 0.0}; }},
   };
   for (const Case& c : cases) {
     SupervisorParams p;
@@ -214,7 +214,7 @@ TEST_F(PushSupervisorTest, StartRefusals) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// 3. The pre-contact pose, for a turned box: the tip centre (robot + R bumper_point) lies
+// 3. The pre-contact pose, for a turned box: the tip centre (robot + R pusher_point) lies
 // approach_standoff + pusher_radius behind the contact point along the face's inward normal,
 // the heading along it. A few rotations and additions of O(1) numbers: 1e-12.
 
@@ -227,12 +227,12 @@ TEST_F(PushSupervisorTest, PreContactPoseGeometry) {
     EXPECT_LT((s.contactPoint(b) - contact).norm(), 1e-12);
     const Eigen::Vector3d pre = s.preContactPose(b);
     EXPECT_NEAR(std::remainder(pre.z() - theta, 2 * M_PI), 0.0, 1e-12) << theta;
-    const Eigen::Vector2d tip = pre.head<2>() + rot(pre.z()) * params_.push.bumper_point;
+    const Eigen::Vector2d tip = pre.head<2>() + rot(pre.z()) * params_.push.pusher_point;
     const Eigen::Vector2d d = contact - tip;
     EXPECT_NEAR(d.dot(n), params_.approach_standoff + params_.pusher_radius, 1e-12) << theta;
     EXPECT_NEAR(d.x() * n.y() - d.y() * n.x(), 0.0, 1e-12) << theta;  // on the normal through the contact
     // The tip's surface point facing the face is approach_standoff short of it.
-    EXPECT_LT((s.bumperPoint(pre, b) - (contact - params_.approach_standoff * n)).norm(), 1e-12);
+    EXPECT_LT((s.pusherPoint(pre, b) - (contact - params_.approach_standoff * n)).norm(), 1e-12);
   }
 }
 
@@ -275,15 +275,15 @@ TEST_F(PushSupervisorTest, ApproachContactPushSequence) {
   const Eigen::Vector3d pre = s.preContactPose(box()), at = r.inputs[first_contact].robot;
   EXPECT_LE((at.head<2>() - pre.head<2>()).norm(), params_.approach_position_tolerance);
   EXPECT_LE(std::abs(std::remainder(at.z() - pre.z(), 2 * M_PI)), params_.approach_heading_tolerance);
-  // PUSH starts when the bumper reaches the face, and not before.
+  // PUSH starts when the tip reaches the face, and not before.
   const SupervisorOutput& push = r.outputs.back();
   EXPECT_LE(push.contact_gap, params_.contact_distance);
   EXPECT_GT(push.contact_gap, -0.01);  // it did not drive through the face to get there
   EXPECT_GT(r.outputs[r.outputs.size() - 2].contact_gap, params_.contact_distance);
-  // ... on the contact point: the creep steers the bumper point's offset along the face from the
+  // ... on the contact point: the creep steers the pusher point's offset along the face from the
   // approach's 2 cm tolerance towards 0 (gain 1/s over > 2 s: well under 1 cm).
   const Eigen::Vector2d n = rot(box().z()) * Eigen::Vector2d(1.0, 0.0);
-  const Eigen::Vector2d off = s.bumperPoint(r.last.robot, box()) - s.contactPoint(box());
+  const Eigen::Vector2d off = s.pusherPoint(r.last.robot, box()) - s.contactPoint(box());
   EXPECT_LT(std::abs(off.x() * n.y() - off.y() * n.x()), 0.01);
   // The push commands motion towards the face.
   EXPECT_GT(push.command.v, 0.0);

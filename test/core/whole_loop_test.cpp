@@ -86,7 +86,7 @@ LoopResult runLoop(const Eigen::Vector3d& start, double level = 0.0) {
       // WHOLE_LOOP_TRACE=1: a line every 0.5 s (debugging aid; nothing is asserted on it).
       if (std::getenv("WHOLE_LOOP_TRACE") && k % (10 * control_every) == 0) {
         const Eigen::Vector3d b = world.boxPose(), rb = world.robotPose();
-        const Eigen::Vector2d touch = supervisor.bumperPoint(rb, b) - b.head<2>();
+        const Eigen::Vector2d touch = supervisor.pusherPoint(rb, b) - b.head<2>();
         std::printf("  offset along the face %.3f m\n", -std::sin(b.z()) * touch.x() + std::cos(b.z()) * touch.y());
         std::printf("  t %.1f %s box (%.3f %.3f %.3f) tracked (%.3f %.3f %.3f) robot (%.3f %.3f %.3f) phi %.3f gap %.4f cmd (%.3f %.3f) touch %d\n", t,
                     phaseName(out.phase), b.x() - goal.x(), b.y(), b.z(), in.box.x() - goal.x(), in.box.y(), in.box.z(), rb.x(), rb.y(), rb.z(), out.phi,

@@ -1,6 +1,6 @@
 // The feedback law (thesis Sec. 4.2) and what a differential-drive base must do to follow it:
 // phi = u(box pose relative to the goal) from the feedback table, clamped to the friction cone,
-// then the base velocities that move a point of the robot's bumper with the contact's velocity.
+// then the base velocities that move the robot's pushing tip with the contact's velocity.
 // Pure functions of the state: unit-tested without ROS; the controller node wraps them. The laws
 // that decide phi are objects behind push_law.h; the model runner is closed_loop.h.
 #pragma once
@@ -10,6 +10,7 @@
 
 #include "point_push/control/feedback_table.h"
 #include "point_push/mechanics/body.h"
+#include "point_push/mechanics/pusher.h"
 
 namespace point_push {
 
@@ -28,9 +29,9 @@ struct PushControllerParams {
   double max_angle = 0.45; ///< [rad] |phi| clamp: the friction cone, atan(mu_c) (Eq. 3.9)
   double goal_position_tolerance = 0.02;  ///< [m] stop within this of the goal position ...
   double goal_angle_tolerance = 0.05;     ///< [rad] ... and this of its heading
-  /// [m] the pushing point on the bumper in the robot frame (x forward, y left): it must lie off
-  /// the wheel axis (x != 0) to be holonomic for a unicycle. A Turtlebot's bumper front: (0.165, 0).
-  Eigen::Vector2d bumper_point{0.165, 0.0};
+  /// [m] the centre of the robot's round pushing tip in the robot frame (x forward, y left;
+  /// mechanics/pusher.h): it must lie off the wheel axis (x != 0) to be holonomic for a unicycle.
+  Eigen::Vector2d pusher_point{kDefaultPusherX, 0.0};
   BaseLimits limits;
   std::string validate() const;  ///< what is wrong, or empty
 };
@@ -55,7 +56,7 @@ struct BaseCommand {
   bool limited = false;  ///< scaled down by a velocity or acceleration limit
 };
 
-/// The unicycle command (v, omega) that moves the bumper point b (robot frame) with the world
+/// The unicycle command (v, omega) that moves the pusher point b (robot frame) with the world
 /// velocity `point_velocity`: in the robot frame b moves at (v - omega b_y, omega b_x), so
 /// omega = V_y / b_x and v = V_x + omega b_y. The command is then scaled (direction kept) into
 /// the velocity limits, and towards `previous` within the acceleration limits over dt [s].

@@ -19,7 +19,7 @@ namespace point_push {
 enum class PushPhase {
   IDLE,      ///< no goal
   APPROACH,  ///< driving to the pre-contact pose behind the contact point, then turning to push
-  CONTACT,   ///< creeping forward until the bumper touches the face
+  CONTACT,   ///< creeping forward until the tip touches the face
   PUSH,      ///< pushing with the feedback law
   DONE,      ///< the box is at the goal: stopped
   STOPPED,   ///< a safety stop (reason says which): stopped until the next goal
@@ -27,29 +27,28 @@ enum class PushPhase {
 const char* phaseName(PushPhase phase);
 
 struct SupervisorParams {
-  SupervisorParams() { push.bumper_point = {0.215, 0.0}; }
-  /// speed, angle clamp, goal tolerances, base limits, and push.bumper_point: the centre of the
-  /// robot's round pushing tip in the robot frame (default (0.215, 0): config/world.yaml's
-  /// pusher_x; the thesis's "pushing implement", Sec. 3.3.2). The base moves that point with the
+  /// speed, angle clamp, goal tolerances, base limits, and push.pusher_point: the centre of the
+  /// robot's round pushing tip in the robot frame (mechanics/pusher.h; the thesis's "pushing
+  /// implement", Sec. 3.3.2). The base moves that point with the
   /// law's contact velocity (baseCommand); a tip of small radius rolls only pusher_radius times
   /// the change of relative heading along the face, so the point-contact model holds.
   PushControllerParams push;
-  double pusher_radius = 0.01;  ///< [m] the tip's radius
+  double pusher_radius = kDefaultPusherRadius;  ///< [m] the tip's radius
   /// [s] a box pose older than this stops the robot. The tracker publishes a pose per 10 Hz scan
   /// while tracking; 0.25 rides out one scan it could not place (0.2 gave false stops in the
   /// simulated system under load: a pose 0.23 s old). With the controller's 40 Hz tick the base
   /// gets its zero command within 0.275 s of the last pose (issue 7: within 0.3 s).
   double box_timeout = 0.25;
-  /// [m] during the push, a bumper this much short of the face (the contact is lost) stops it.
+  /// [m] during the push, the tip this much short of the face (the contact is lost) stops it.
   double contact_loss_distance = 0.04;
-  double approach_standoff = 0.12;   ///< [m] the pre-contact pose: bumper this far behind the contact
+  double approach_standoff = 0.12;   ///< [m] the pre-contact pose: the tip this far behind the contact
   double approach_speed = 0.2;       ///< [m/s] driving to it
   double approach_angular_speed = 0.8;  ///< [rad/s] turning
   double approach_position_tolerance = 0.02;  ///< [m] pre-contact pose reached within this ...
   double approach_heading_tolerance = 0.03;   ///< [rad] ... and this (then CONTACT)
   double contact_speed = 0.05;       ///< [m/s] creeping to the face
-  double contact_distance = 0.005;   ///< [m] bumper this close to the face: PUSH
-  /// [1/s] during the push the bumper point is pulled towards the contact point at this rate
+  double contact_distance = 0.005;   ///< [m] the tip this close to the face: PUSH
+  /// [1/s] during the push the pusher point is pulled towards the contact point at this rate
   /// (on top of the law's contact velocity): it keeps the robot on the face's contact point
   /// against drift along the face. 0.5: in the MuJoCo world (whole_loop_test, approach with
   /// acceleration limits) 0, 0.15 and 0.5 deliver both undisturbed thesis starts, only 0.5 also
@@ -87,7 +86,7 @@ struct SupervisorOutput {
   double angle_to_goal = 0.0;     ///< [rad] box heading to goal's
   double phi = 0.0;               ///< [rad] the law's pushing angle (PUSH)
   bool inside_table = false;      ///< the table interpolated (PUSH); false: its hull fallback
-  double contact_gap = 0.0;       ///< [m] bumper point to the face along its normal (> 0: short of it)
+  double contact_gap = 0.0;       ///< [m] pusher point to the face along its normal (> 0: short of it)
 };
 
 class PushSupervisor {
@@ -108,7 +107,7 @@ class PushSupervisor {
   const Eigen::Vector3d& goal() const { return goal_; }
   /// The pushing tip's point facing the box's contact face (where it touches the face it pushes),
   /// the contact point, the pre-contact robot pose; all in the fixed frame.
-  Eigen::Vector2d bumperPoint(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const;
+  Eigen::Vector2d pusherPoint(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const;
   Eigen::Vector2d contactPoint(const Eigen::Vector3d& box) const;
   Eigen::Vector3d preContactPose(const Eigen::Vector3d& box) const;
 
@@ -130,7 +129,7 @@ class PushSupervisor {
   bool atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal) const;
   double gap(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const;
   /// The base command that moves the pushing tip with `velocity` (fixed frame).
-  BaseCommand moveBumper(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot, const Eigen::Vector3d& box,
+  BaseCommand movePusher(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot, const Eigen::Vector3d& box,
                          double dt) const;
 
   const Body& body_;

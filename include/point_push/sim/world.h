@@ -22,9 +22,10 @@
 
 #include "point_push/mechanics/body.h"
 #include "point_push/mechanics/friction_disturbance.h"
+#include "point_push/mechanics/pusher.h"
 #include "point_push/perception/box_tracker.h"
 #include "point_push/sim/laser.h"
-#include "point_push/sim/pin_push_harness.h"  // SimError
+#include "point_push/sim/pin_push_harness.h"
 
 namespace point_push {
 
@@ -56,8 +57,8 @@ struct RobotSpec {
   /// bumper, at the box's centre-of-mass height. With the bumper itself (its radius about half the
   /// box's face) the contact would roll r * (change of relative heading) along the face, and the
   /// point-contact model's pushing angle could not be realised; the tip rolls only its own radius.
-  double pusher_x = 0.215;        ///< [m] the tip's centre ahead of the robot's centre (5 cm past the bumper)
-  double pusher_radius = 0.01;    ///< [m]
+  double pusher_x = kDefaultPusherX;            ///< [m] the tip's centre ahead of the robot's centre
+  double pusher_radius = kDefaultPusherRadius;  ///< [m]
   /// [s] the wheel servos' time constant (PI: proportional gain m / tau, integral time 5 tau).
   double servo_time_constant = 0.01;
 };
