@@ -25,6 +25,18 @@
 # footprint. A square box's theta is only known modulo pi/2.
 length: 0.3
 width: 0.3
+# [m] the true length and width lie within the above +- these, >= 0 and < half the side: 0 is a
+# known size; above 0 each track estimates its size from the scans (the fit's prior is the nominal
+# size with sigma tolerance / 2) and box_pose is the centre of the estimated rectangle.
+length_tolerance: 0.0
+width_tolerance: 0.0
+# [m] radius of the footprint's rounded corners, >= 0 and < half the shorter side: the faces are
+# fitted as a rounded rectangle's and a face may show as short as side - 2 radius. 0: sharp.
+corner_radius: 0.0
+# [-] in [0, 1]: of the beams that would hit the box, at least this fraction must return from it.
+# A beam without a return (+-inf, NaN, out of limits) is unknown, not free space (a dark or shiny
+# face gives none: 22 % on a real RC car), but a short fragment amid such beams is not a face.
+min_return_fraction: 0.5
 # [m] a seen face may be this much longer or shorter than the side it matches, on top of the beam
 # spacing at its ends; > 0 and < half the shorter side. 0.04 doubled the false candidates on the
 # empty-room bag, the synthetic sweep needs far less.
@@ -60,16 +72,19 @@ search_y_min: -1.5
 search_y_max: 1.5
 
 # --- track --------------------------------------------------------------------------------------
-# [m] a candidate further than this from the prediction is not the box, > 0.
+# [m] a candidate further than this plus 3 sigmas of the predicted position from the prediction
+# is not the box, > 0 (the sigmas widen the gate for a fast or briefly unseen target).
 gate_distance: 0.15
-# [rad] nor one whose theta (modulo the box's symmetry) differs more, > 0.
+# [rad] nor one whose theta (modulo the box's symmetry) differs more (+ 3 sigmas), > 0.
 gate_angle: 0.35
 # [s] without a match for this long the track is LOST (said in one box_state), then SEARCHING
 # again; > 0. Until then the pose is predicted through the occlusion (box_state matched false).
 lost_timeout: 0.3
-# [-] integer >= 1: consecutive gated detections before a new track is reported. 3 (75 ms at
-# 40 Hz): on the empty-room bag 2 let box-like clutter through in 1.2 % of the scans, 3 in 0.2 %.
-confirm_detections: 3
+# [-] integer >= 1: consecutive gated detections before a new track is reported. 4 (100 ms at
+# 40 Hz): the gates that follow targets up to 3 m/s also associate static box-like clutter moving
+# past a moving scanner; on the empty-room bag 3 then reported a box in up to 1.8 % of the scans,
+# 4 in none.
+confirm_detections: 4
 # [m/s^2] white-acceleration process noise of x and y, > 0 (constant-velocity model).
 accel_sigma: 1.0
 # [rad/s^2] likewise for theta, > 0.
@@ -78,8 +93,9 @@ angular_accel_sigma: 3.0
 measurement_sigma_xy: 0.01
 # [rad] std dev of one scan's fitted theta, > 0.
 measurement_sigma_theta: 0.02
-# [m/s] velocity std dev of a new track, > 0 (a track may start on a box already moving).
-initial_speed_sigma: 0.5
+# [m/s] velocity std dev of a new track, > 0: 1.5 takes targets up to 3 m/s (2 sigma) from their
+# second scan on (every gate is gate_distance / gate_angle plus 3 predicted sigmas).
+initial_speed_sigma: 1.5
 # [rad/s] likewise for theta, > 0.
 initial_angular_speed_sigma: 1.0
 

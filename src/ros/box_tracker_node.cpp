@@ -89,6 +89,10 @@ std::string readParameters(const ros::NodeHandle& private_nh, BoxTrackerNodePara
   const std::vector<std::pair<const char*, double*>> doubles = {
       {"length", &t.length},
       {"width", &t.width},
+      {"length_tolerance", &t.length_tolerance},
+      {"width_tolerance", &t.width_tolerance},
+      {"corner_radius", &t.corner_radius},
+      {"min_return_fraction", &t.min_return_fraction},
       {"side_tolerance", &t.side_tolerance},
       {"corner_angle_tolerance", &t.corner_angle_tolerance},
       {"outline_tolerance", &t.outline_tolerance},

@@ -4,6 +4,7 @@
 #include <rosbag/view.h>
 #include <sensor_msgs/LaserScan.h>
 
+#include <iomanip>
 #include <iostream>
 
 #include "cli.h"
@@ -16,16 +17,21 @@ namespace {
 
 const char* kTrackHelp =
     "usage: point_push track --bag F.bag --topic /scan --out poses.csv [--footprint L,W]\n"
-    "                        [--region XMIN,XMAX,YMIN,YMAX]\n"
+    "                        [--region XMIN,XMAX,YMIN,YMAX] [--corner-radius R]\n"
+    "                        [--size-tolerance DL,DW]\n"
     "\n"
     "Runs the box tracker on every sensor_msgs/LaserScan of one topic of a bag, in bag order,\n"
-    "without a ROS master, and writes poses.csv with header stamp,x,y,theta,status: the box centre\n"
-    "[m, m, rad] in the scan's frame while tracking, status `none` (and empty pose) when no box is\n"
-    "found. Refused scans are counted on stderr.\n"
+    "without a ROS master, and writes poses.csv with header stamp,x,y,theta,status,length,width:\n"
+    "the scan's stamp (sec.nsec, exact), the box centre [m, m, rad] in the scan's frame and the\n"
+    "track's size [m] while tracking, status `none` (and empty pose) when no box is found.\n"
+    "Refused scans are counted on stderr.\n"
     "\n"
     "  --bag F.bag            the bag file\n"
     "  --topic T              the LaserScan topic\n"
     "  --footprint L,W        box footprint [m] (default 0.3,0.3)\n"
+    "  --corner-radius R      radius of the footprint's rounded corners [m] (default 0: sharp)\n"
+    "  --size-tolerance DL,DW the true size is within the footprint +- DL, DW [m]: the track\n"
+    "                         estimates it (default 0,0: the footprint is exact)\n"
     "  --region XMIN,XMAX,YMIN,YMAX  search region of the box centre in the scan frame [m]\n"
     "                         (default 0.2,3,-1.5,1.5)\n"
     "  --out poses.csv        output\n";
@@ -34,6 +40,7 @@ const char* kTrackHelp =
 
 int runTrack(const std::vector<std::string>& args) {
   const Options o(args, {{"bag", true}, {"topic", true}, {"footprint", true}, {"region", true}, {"out", true},
+                         {"corner-radius", true}, {"size-tolerance", true},
                          {"help", false}});
   if (o.has("help")) {
     std::cout << kTrackHelp;
@@ -44,6 +51,8 @@ int runTrack(const std::vector<std::string>& args) {
   if (const auto f = o.optionalList("footprint", 2)) p.length = (*f)(0), p.width = (*f)(1);
   if (const auto r = o.optionalList("region", 4))
     p.search_x_min = (*r)(0), p.search_x_max = (*r)(1), p.search_y_min = (*r)(2), p.search_y_max = (*r)(3);
+  if (const auto r = o.optionalNumber("corner-radius")) p.corner_radius = *r;
+  if (const auto t = o.optionalList("size-tolerance", 2)) p.length_tolerance = (*t)(0), p.width_tolerance = (*t)(1);
   if (const std::string bad = p.validate(); !bad.empty()) throw UsageError("tracker parameters: " + bad);
   rosbag::Bag bag;
   try {
@@ -55,7 +64,7 @@ int runTrack(const std::vector<std::string>& args) {
   if (view.size() == 0) throw UsageError(bag_path + ": no messages on topic " + topic);
   BoxTracker tracker(p);
   AtomicFile f(out);
-  f.stream() << "stamp,x,y,theta,status\n";
+  f.stream() << "stamp,x,y,theta,status,length,width\n";
   long scans = 0, refused = 0, found = 0;
   for (const rosbag::MessageInstance& m : view) {
     const sensor_msgs::LaserScan::ConstPtr msg = m.instantiate<sensor_msgs::LaserScan>();
@@ -64,13 +73,16 @@ int runTrack(const std::vector<std::string>& args) {
     const TrackEstimate e = tracker.update(s);
     ++scans;
     if (!e.error.empty()) ++refused;
+    // The message's own sec.nsec: a double (or 10 digits) would round an epoch stamp.
+    f.stream() << msg->header.stamp.sec << '.' << std::setw(9) << std::setfill('0') << msg->header.stamp.nsec
+               << std::setfill(' ') << ',';
     f.stream().precision(10);
-    f.stream() << s.stamp << ',';
     if (e.has_pose) {
       ++found;
-      f.stream() << e.pose(0) << ',' << e.pose(1) << ',' << e.pose(2) << ",tracking\n";
+      f.stream() << e.pose(0) << ',' << e.pose(1) << ',' << e.pose(2) << ",tracking," << e.length << ','
+                 << e.width << '\n';
     } else {
-      f.stream() << ",,,none\n";
+      f.stream() << ",,,none,,\n";
     }
   }
   f.commit();

@@ -303,11 +303,19 @@ TEST(Cli, TrackRunsOnABag) {
   std::ifstream in(out);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "stamp,x,y,theta,status");
+  EXPECT_EQ(line, "stamp,x,y,theta,status,length,width");
   int rows = 0, found = 0;
   while (std::getline(in, line)) {
     ++rows;
     found += line.find(",tracking") != std::string::npos;
+    // The stamp exactly as sec.nsec: 10 significant digits rounded these epoch stamps to whole
+    // seconds.
+    const std::string stamp = line.substr(0, line.find(','));
+    ASSERT_EQ(stamp.size(), 20u) << line;  // 10 digits, '.', 9 digits
+    EXPECT_EQ(stamp[10], '.') << line;
+    if (rows == 1) {
+      EXPECT_EQ(stamp, "1394219504.572257250");  // the bag's first /left_scan
+    }
   }
   EXPECT_EQ(rows, 435);
   EXPECT_LE(found, 435 / 100);
@@ -315,4 +323,8 @@ TEST(Cli, TrackRunsOnABag) {
   expectUserError("track --bag " + bag + " --topic /nope --out " + temp("t3.csv"), "no messages on topic", temp("t3.csv"));
   expectUserError("track --bag " + bag + " --topic /left_scan --footprint 0,0.3 --out " + temp("t4.csv"), "tracker parameters",
                   temp("t4.csv"));
+  expectUserError("track --bag " + bag + " --topic /left_scan --corner-radius 0.2 --out " + temp("t5.csv"),
+                  "corner_radius", temp("t5.csv"));
+  expectUserError("track --bag " + bag + " --topic /left_scan --size-tolerance 0.01 --out " + temp("t6.csv"),
+                  "size-tolerance", temp("t6.csv"));
 }

@@ -546,6 +546,10 @@ TEST_F(BoxTrackerNodeTest, LaunchedParametersAreCompleteAndTheCoreDefaults) {
   BoxTrackerParams& t = read.tracker;
   for (double* v : {&t.length,
                     &t.width,
+                    &t.length_tolerance,
+                    &t.width_tolerance,
+                    &t.corner_radius,
+                    &t.min_return_fraction,
                     &t.side_tolerance,
                     &t.corner_angle_tolerance,
                     &t.outline_tolerance,
@@ -578,6 +582,10 @@ TEST_F(BoxTrackerNodeTest, LaunchedParametersAreCompleteAndTheCoreDefaults) {
   const BoxTrackerParams& c = d.tracker;
   EXPECT_DOUBLE_EQ(t.length, c.length);
   EXPECT_DOUBLE_EQ(t.width, c.width);
+  EXPECT_DOUBLE_EQ(t.length_tolerance, c.length_tolerance);
+  EXPECT_DOUBLE_EQ(t.width_tolerance, c.width_tolerance);
+  EXPECT_DOUBLE_EQ(t.corner_radius, c.corner_radius);
+  EXPECT_DOUBLE_EQ(t.min_return_fraction, c.min_return_fraction);
   EXPECT_DOUBLE_EQ(t.side_tolerance, c.side_tolerance);
   EXPECT_DOUBLE_EQ(t.corner_angle_tolerance, c.corner_angle_tolerance);
   EXPECT_DOUBLE_EQ(t.outline_tolerance, c.outline_tolerance);

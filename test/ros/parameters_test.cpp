@@ -218,6 +218,10 @@ TEST_F(ReadParameters, TrackerReadsEveryParameter) {
   const std::vector<std::pair<const char*, double BoxTrackerParams::*>> core = {
       {"length", &BoxTrackerParams::length},
       {"width", &BoxTrackerParams::width},
+      {"length_tolerance", &BoxTrackerParams::length_tolerance},
+      {"width_tolerance", &BoxTrackerParams::width_tolerance},
+      {"corner_radius", &BoxTrackerParams::corner_radius},
+      {"min_return_fraction", &BoxTrackerParams::min_return_fraction},
       {"side_tolerance", &BoxTrackerParams::side_tolerance},
       {"corner_angle_tolerance", &BoxTrackerParams::corner_angle_tolerance},
       {"outline_tolerance", &BoxTrackerParams::outline_tolerance},

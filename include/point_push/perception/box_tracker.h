@@ -25,6 +25,10 @@ struct Scan {
   double angle_increment = 0.0;  ///< [rad] between beams, > 0 (counter-clockwise order)
   double range_min = 0.0;        ///< [m]
   double range_max = 0.0;        ///< [m]
+  /// [s] time between beams, >= 0: beam i is taken at stamp + i time_increment (0: the beams are
+  /// taken as simultaneous). A box's measurement is dated at its own beams' time.
+  double time_increment = 0.0;
+  double scan_time = 0.0;        ///< [s] time between scans, >= 0 (only checked)
   std::vector<float> ranges;     ///< [m]
   /// Number of intensities the message carried: 0 (the scanner gives none) or one per range. Only
   /// checked (the tracker does not use them): any other count is a malformed message.
@@ -42,6 +46,8 @@ Scan scanFromMessage(const LaserScan& msg) {
   s.angle_increment = msg.angle_increment;
   s.range_min = msg.range_min;
   s.range_max = msg.range_max;
+  s.time_increment = msg.time_increment;
+  s.scan_time = msg.scan_time;
   s.ranges.assign(msg.ranges.begin(), msg.ranges.end());
   s.intensities = msg.intensities.size();
   return s;
@@ -51,16 +57,25 @@ Scan scanFromMessage(const LaserScan& msg) {
 /// non-finite stamp or angle field, an increment <= 0, range limits not 0 <= range_min < range_max,
 /// no ranges, beams spanning more than one turn, an angle_max that is not the angle of the last
 /// range (angle_min + increment (n - 1), to half an increment: the angles and the number of ranges
-/// disagree), or intensities neither absent nor one per range. Single invalid ranges are not an
-/// error (they are skipped).
+/// disagree), intensities neither absent nor one per range, or a time_increment or scan_time
+/// that is not finite and >= 0. Single invalid ranges are not an error: a beam without a return
+/// (+-inf, NaN, outside [range_min, range_max]) is unknown, neither surface nor free space.
 std::string validate(const Scan& scan);
 
 /// Tracker parameters. Defaults (here and only here) are for a 0.3 m x 0.3 m box and a Hokuyo
 /// UTM-30LX / URG class scanner (sigma about 1 cm).
 struct BoxTrackerParams {
   // --- the box
-  double length = 0.3;  ///< [m] footprint side along theta
+  double length = 0.3;  ///< [m] footprint side along theta (nominal, see length_tolerance)
   double width = 0.3;   ///< [m] the other side
+  /// [m] the true length lies within length +- this, >= 0: 0 is a known size; above 0 each track
+  /// estimates its length from the data (a prior of sigma tolerance / 2, refined scan by scan).
+  double length_tolerance = 0.0;
+  double width_tolerance = 0.0;  ///< [m] likewise for the width
+  /// [m] radius of the footprint's rounded corners, in [0, half the shorter side): a face of a
+  /// rounded box shows its flat part (side - 2 radius) and some of its two arcs, and the fit is
+  /// to the rounded outline. 0: a sharp rectangle.
+  double corner_radius = 0.0;
   /// [m] a seen face may be this much longer or shorter than the side it matches, on top of the
   /// beam spacing at its ends (a face's ends lie up to one beam spacing inside the true corners).
   /// 0.03: on the empty-room bag (box_tracker_test) 0.04 doubled the single-scan false
@@ -73,6 +88,11 @@ struct BoxTrackerParams {
   double outline_tolerance = 0.03;
   /// [m] RMS distance of the points to their face lines above which a candidate is refused.
   double max_fit_rms = 0.015;
+  /// Of the beams that would hit the box, at least this fraction must return from it, in [0, 1]:
+  /// beams without a return are unknown (a dark, shiny or grazing surface gives none; the RC car
+  /// of the real recordings misses about 22 % of them), but a short fragment amid them is not a
+  /// whole face. 0.5 also bounds how much of a face may hide in them at its ends.
+  double min_return_fraction = 0.5;
 
   // --- segmentation
   /// [rad] Borges-Aldon breakpoint angle lambda: consecutive points further apart than
@@ -91,18 +111,24 @@ struct BoxTrackerParams {
   double search_y_max = 1.5;   ///< [m]
 
   // --- track
-  double gate_distance = 0.15;  ///< [m] a candidate further than this from the prediction is not the box
-  double gate_angle = 0.35;     ///< [rad] nor one whose theta (mod the symmetry) differs more
+  /// [m] a candidate further than this plus 3 predicted position sigmas from the prediction is
+  /// not the box (the sigmas: a fast or long-unseen track's gate is wider).
+  double gate_distance = 0.15;
+  double gate_angle = 0.35;     ///< [rad] nor one whose theta (mod the symmetry) differs more (+ 3 sigma)
   double lost_timeout = 0.3;    ///< [s] without a match: the track is LOST, then SEARCHING again
   /// Consecutive gated detections before a new track is reported (track initiation: one odd
-  /// segment in one scan is not a box). 3 (75 ms at 40 Hz): on the empty-room bag 2 let box-like
-  /// clutter through in 1.2 % of the scans, 3 in 0.2 % (box_tracker_test).
-  int confirm_detections = 3;
+  /// segment in one scan is not a box). 4 (100 ms at 40 Hz, 0.3 s at 12.6 Hz): the gates that
+  /// follow targets up to 3 m/s also let static box-like clutter, moving past a moving scanner,
+  /// be associated; on the empty-room bag 3 then reported a box in 0.7-1.8 % of the scans per
+  /// scanner, 4 in none (box_tracker_test).
+  int confirm_detections = 4;
   double accel_sigma = 1.0;          ///< [m/s^2] white-acceleration process noise (x, y)
   double angular_accel_sigma = 3.0;  ///< [rad/s^2] likewise for theta
   double measurement_sigma_xy = 0.01;     ///< [m] std dev of a fitted centre
   double measurement_sigma_theta = 0.02;  ///< [rad] std dev of a fitted theta
-  double initial_speed_sigma = 0.5;          ///< [m/s] velocity std dev of a new track
+  /// [m/s] velocity std dev of a new track. 1.5: targets up to 3 m/s (2 sigma) are gated from
+  /// their second scan on (the gate grows with the predicted covariance, see gate_distance).
+  double initial_speed_sigma = 1.5;
   double initial_angular_speed_sigma = 1.0;  ///< [rad/s] likewise for theta
 
   /// Empty if valid; otherwise names the first bad parameter and why.
@@ -136,15 +162,29 @@ Segmentation segmentScan(const Scan& scan, const BoxTrackerParams& params);
 /// A box seen in one scan.
 struct BoxCandidate {
   Eigen::Vector3d pose = Eigen::Vector3d::Zero();  ///< centre x [m], y [m], theta [rad]
-  double residual = 0.0;  ///< [m] RMS distance of the used faces' points to the fitted box sides
-  int faces = 0;          ///< faces seen: 1 (depth from the known size) or 2 (a corner)
+  double residual = 0.0;  ///< [m] RMS distance of the cluster's points to the fitted outline
+  int faces = 0;          ///< faces seen: 1 (depth from the size) or 2 (a corner)
+  double length = 0.0;    ///< [m] fitted length (the prior's when the data say nothing)
+  double width = 0.0;     ///< [m] fitted width
+  /// Covariance of (x, y, theta, length, width) from the fit [m^2, rad^2]; the size rows are the
+  /// prior's when the size is known (tolerance 0: zero).
+  Eigen::Matrix<double, 5, 5> covariance = Eigen::Matrix<double, 5, 5>::Zero();
+  double time = 0.0;      ///< [s] when its beams were taken (stamp + time_increment x beam)
+  int cluster = -1;       ///< index into Segmentation::clusters
+  int points = 0;         ///< returns from it (its cluster's points)
+  /// Of the beams that would hit it, the fraction that return from it (the others: no return).
+  double return_fraction = 0.0;
 };
 
 /// Every box the segmentation supports, whatever the search region (theta in (-pi/2, pi/2], or
-/// (-pi/4, pi/4] for a square). Strict: each used face matches a side, a corner is convex
-/// towards the sensor and near 90 deg, all points of the cluster lie on the box outline, and
-/// the cluster's ends are free (the next return beyond is further away or absent: not occluded,
-/// not the scan's edge, not continuing along the face's line).
+/// (-pi/4, pi/4] for a square). Hypotheses from one face or a corner, then a robust fit of the
+/// (rounded) outline to the cluster's points, the size free within its tolerance. Strict: each
+/// used face matches a side (allowing the corner arcs and the beam spacing at its ends), a
+/// corner is convex towards the sensor and near 90 deg, all points of the cluster lie on the
+/// outline, the cluster's ends are free (the next return beyond, past beams without a return,
+/// is further away: not occluded, not the scan's edge, not continuing along the face's line),
+/// and no beam returns from behind the box. Beams without a return are unknown: they neither
+/// support nor contradict a box.
 std::vector<BoxCandidate> findBoxes(const Scan& scan, const Segmentation& segmentation,
                                     const BoxTrackerParams& params);
 
@@ -162,12 +202,21 @@ struct TrackEstimate {
   Eigen::Vector3d pose = Eigen::Vector3d::Zero();      ///< x [m], y [m], theta [rad] (unwrapped)
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< [m/s, m/s, rad/s]
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< of pose [m^2, rad^2]
+  /// [m] the track's size: estimated (filtered over the scans) when the footprint has a
+  /// tolerance, else the footprint's; the pose is the centre of this rectangle.
+  double length = 0.0;
+  double width = 0.0;
+  double length_sigma = 0.0;  ///< [m] their std devs (0: known)
+  double width_sigma = 0.0;
   double residual = 0.0;  ///< [m] of the matched candidate
   int faces = 0;          ///< of the matched candidate, 0 if none
   std::string error;      ///< validate(scan)'s message for a refused scan (then no pose)
 };
 
-/// Scan-driven tracker of one box. Not thread-safe (one per scan stream).
+/// Scan-driven tracker of one box. Several hypotheses are tracked at once (the box and box-like
+/// clutter); the one reported is the confirmed track with the most support (returns matched
+/// over the recent scans), so a piece of clutter that started a track first does not hide the
+/// box. Not thread-safe (one per scan stream).
 class BoxTracker {
  public:
   /// Throws std::invalid_argument with params.validate()'s message on bad parameters.
@@ -186,18 +235,30 @@ class BoxTracker {
     Eigen::Vector2d x = Eigen::Vector2d::Zero();
     Eigen::Matrix2d p = Eigen::Matrix2d::Zero();
   };
-  void predict(double dt);
-  void correct(const Eigen::Vector3d& z);
-  Eigen::Vector3d pose() const { return {f_[0].x(0), f_[1].x(0), f_[2].x(0)}; }
+  struct Track {
+    Filter1d f[3];
+    double time = 0.0;                  ///< [s] the time f refers to (its last measurement's beams)
+    double size[2] = {0.0, 0.0};        ///< estimated length, width [m]
+    double size_var[2] = {0.0, 0.0};    ///< their variances [m^2]
+    double last_match = 0.0;            ///< [s] scan stamp of the last match
+    int confirmations = 0;              ///< gated detections (confirmed at confirm_detections)
+    double support = 0.0;               ///< matched returns, decaying by half every scan unmatched
+    bool confirmed = false;
+    int id = 0;
+    int matched = -1;                   ///< index of this scan's candidate, -1 if none
+  };
+  void predict(Track& t, double dt) const;
+  void correct(Track& t, const Eigen::Vector3d& z) const;
+  void start(Track& t, const BoxCandidate& c, double stamp) const;
 
   BoxTrackerParams params_;
   double symmetry_;  ///< [rad] pi/2 for a square footprint, pi otherwise
   TrackStatus status_ = TrackStatus::SEARCHING;
-  Filter1d f_[3];
+  std::vector<Track> tracks_;
+  int reported_ = -1;  ///< id of the track reported last, -1 if none
+  int next_id_ = 0;
   bool have_time_ = false;
   double last_stamp_ = 0.0;
-  double last_match_ = 0.0;
-  int confirmations_ = 0;  ///< gated detections of the not yet confirmed track
 };
 
 }  // namespace point_push
