@@ -525,7 +525,11 @@ bool scanAgrees(const Context& cx, BoxCandidate& cand) {
     }
     ++hits;
     if (v > pred + tol) return false;  // through the box
-    if (v >= pred - 4.0 * tol) ++seen;  // on the box (not something in front of it)
+    // On the box, not something in front of it: against the whole box (where the shrunk one is
+    // entered far behind a grazing face, its return is still on the box).
+    const double front = castBox(scan.angle_min + i * scan.angle_increment, cand.pose, a + tol, b + tol,
+                                 cx.p.corner_radius);
+    if (v >= std::min(pred, front) - 4.0 * tol) ++seen;
   }
   // Most of the beams that return must return from the box (else something stands in front), and
   // the box must return at least min_return_fraction of the beams that would hit it: a short
@@ -622,13 +626,15 @@ OutlineFit fitOutline(const Context& cx, int cb, int ce, const Eigen::Vector3d& 
     damped.diagonal() *= 1.0 + lambda;
     Vector5d step = -damped.ldlt().solve(g);
     if (!step.allFinite()) break;
+    // Converged: a step this small changes nothing that matters (0.01 mm, 1e-5 rad).
+    if (step.head<2>().norm() < 1e-5 && std::abs(step(2)) < 1e-5 && step.tail<2>().norm() < 1e-5) break;
     Vector5d next = x + step;
     next(3) = std::max(next(3), min_side);
     next(4) = std::max(next(4), min_side);
     const double next_cost = linearise(next, false);
     if (next_cost < cost) {
       x = next;
-      const bool done = step.head<2>().norm() < 1e-5 && std::abs(step(2)) < 1e-5 && step.tail<2>().norm() < 1e-5;
+      const bool done = cost - next_cost < 1e-6 * cost;
       cost = linearise(x, true);
       lambda = std::max(lambda / 4.0, 1e-6);
       if (done) break;
@@ -669,6 +675,16 @@ bool accept(const Context& cx, int cluster, const std::vector<LineFit>& faces, B
   const bool refine = cx.p.corner_radius > 0.0 || cx.p.length_tolerance > 0.0 || cx.p.width_tolerance > 0.0;
   OutlineFit fit;
   if (refine) {
+    // Cheap refusals first: a cluster longer than the largest box's diagonal, or with a point
+    // far off the hypothesis' outline (a wall, a cluster going on into other structure), is no
+    // box whatever the fit does.
+    const double diagonal = std::hypot(cx.p.length + cx.p.length_tolerance, cx.p.width + cx.p.width_tolerance);
+    if ((cx.seg.points[ce - 1] - cx.seg.points[cb]).norm() > diagonal + 2.0 * cx.p.outline_tolerance) return false;
+    const double a0 = 0.5 * cx.p.length, b0 = 0.5 * cx.p.width;
+    for (int i = cb; i < ce; ++i) {
+      const Sdf f = roundedSdf(toBox(cx.seg.points[i], cand->pose), a0, b0, cx.p.corner_radius);
+      if (std::abs(f.d) > 3.0 * cx.p.outline_tolerance + cx.p.length_tolerance + cx.p.width_tolerance) return false;
+    }
     fit = fitOutline(cx, cb, ce, cand->pose, limits);
   } else {
     fit.pose = cand->pose;
