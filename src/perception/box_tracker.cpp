@@ -186,15 +186,42 @@ Segmentation segmentScan(const Scan& scan, const BoxTrackerParams& params) {
   const int n = static_cast<int>(scan.ranges.size());
   out.points.reserve(n);
   out.beams.reserve(n);
+  // The beams' directions by rotating the first by the increment (two products per beam instead
+  // of a sine and a cosine, most of the segmentation's time on 1081 beams); renewed every 64 beams
+  // so that rounding cannot add up.
+  const double cd = std::cos(scan.angle_increment), sd = std::sin(scan.angle_increment);
+  double c = 0.0, sn = 0.0;
   for (int i = 0; i < n; ++i) {
+    if (i % 64 == 0) {
+      const double a = scan.angle_min + i * scan.angle_increment;
+      c = std::cos(a);
+      sn = std::sin(a);
+    } else {
+      const double c_next = c * cd - sn * sd;
+      sn = sn * cd + c * sd;
+      c = c_next;
+    }
     const float r = scan.ranges[i];
     if (!validRange(scan, r)) continue;
-    const double a = scan.angle_min + i * scan.angle_increment;
-    out.points.emplace_back(r * std::cos(a), r * std::sin(a));
+    out.points.emplace_back(r * c, r * sn);
     out.beams.push_back(i);
   }
-  const auto& pts = out.points;
+  auto& pts = out.points;
   const int m = static_cast<int>(pts.size());
+  // A scan of the whole turn has no edge: an object across its first and last beams is one
+  // cluster. Start at the widest gap between consecutive returns instead (a breakpoint whatever
+  // the threshold).
+  const bool full_turn = n * scan.angle_increment >= 2.0 * kPi - 0.5 * scan.angle_increment;
+  if (full_turn && m > 1) {
+    int seam = 0;
+    double widest = (pts[0] - pts[m - 1]).norm();
+    for (int j = 1; j < m; ++j) {
+      const double d = (pts[j] - pts[j - 1]).norm();
+      if (d > widest) widest = d, seam = j;
+    }
+    std::rotate(pts.begin(), pts.begin() + seam, pts.end());
+    std::rotate(out.beams.begin(), out.beams.begin() + seam, out.beams.end());
+  }
 
   // Breakpoints (Borges & Aldon 2004): consecutive points are one surface unless further apart
   // than the distance a surface at incidence lambda would put between them,
@@ -207,7 +234,7 @@ Segmentation segmentScan(const Scan& scan, const BoxTrackerParams& params) {
   for (int j = 1; j <= m; ++j) {
     bool brk = (j == m);
     if (!brk) {
-      const int steps = out.beams[j] - out.beams[j - 1];
+      const int steps = (out.beams[j] - out.beams[j - 1] + n) % n;  // (across the seam of a full turn)
       const double dphi = steps * scan.angle_increment;
       if (dphi >= params.breakpoint_lambda) {
         brk = true;
@@ -470,11 +497,8 @@ double slab(const Eigen::Vector2d& o, const Eigen::Vector2d& v, double a, double
 
 // Range along the ray at `angle` to the rounded rectangle (pose, half sides a, b, radius r), +inf
 // if missed: the first entry into the union of its two cross rectangles and four corner discs.
-double castBox(double angle, const Eigen::Vector3d& pose, double a, double b, double r) {
-  const double c = std::cos(pose.z()), s = std::sin(pose.z());
-  const Eigen::Vector2d u(std::cos(angle), std::sin(angle));
-  const Eigen::Vector2d o(-(c * pose.x() + s * pose.y()), -(-s * pose.x() + c * pose.y()));
-  const Eigen::Vector2d v(c * u.x() + s * u.y(), -s * u.x() + c * u.y());
+// In the box frame: the sensor at o, the ray's direction v.
+double castBox(const Eigen::Vector2d& o, const Eigen::Vector2d& v, double a, double b, double r) {
   if (r <= 0.0) return slab(o, v, a, b);
   double t = std::min(slab(o, v, a, b - r), slab(o, v, a - r, b));
   for (const double cx : {a - r, r - a})
@@ -510,26 +534,30 @@ bool scanAgrees(const Context& cx, BoxCandidate& cand) {
   const int first = static_cast<int>(std::floor((bearing - half_span - scan.angle_min) / scan.angle_increment));
   const int last = static_cast<int>(std::ceil((bearing + half_span - scan.angle_min) / scan.angle_increment));
   int hits = 0, seen = 0, unknown = 0;
-  for (int k = first; k <= last; ++k) {
+  // In the box frame: the sensor, and the first beam's direction, turned by the increment per beam.
+  const double c = std::cos(cand.pose.z()), s = std::sin(cand.pose.z());
+  const Eigen::Vector2d o(-(c * cand.pose.x() + s * cand.pose.y()), -(-s * cand.pose.x() + c * cand.pose.y()));
+  const double a0 = scan.angle_min + first * scan.angle_increment - cand.pose.z();
+  Eigen::Vector2d v(std::cos(a0), std::sin(a0));
+  const double cd = std::cos(scan.angle_increment), sd = std::sin(scan.angle_increment);
+  for (int k = first; k <= last; ++k, v = Eigen::Vector2d(v.x() * cd - v.y() * sd, v.y() * cd + v.x() * sd)) {
     int i = k;
     if (i < 0 || i >= cx.n) {
       if (!cx.full_turn) continue;
       i = (i % cx.n + cx.n) % cx.n;
     }
-    const double pred = castBox(scan.angle_min + i * scan.angle_increment, cand.pose, a, b, r);
+    const double pred = castBox(o, v, a, b, r);
     if (!std::isfinite(pred)) continue;
-    const float v = scan.ranges[i];
-    if (!validRange(scan, v)) {
+    const float range = scan.ranges[i];
+    if (!validRange(scan, range)) {
       ++unknown;
       continue;
     }
     ++hits;
-    if (v > pred + tol) return false;  // through the box
+    if (range > pred + tol) return false;  // through the box
     // On the box, not something in front of it: against the whole box (where the shrunk one is
     // entered far behind a grazing face, its return is still on the box).
-    const double front = castBox(scan.angle_min + i * scan.angle_increment, cand.pose, a + tol, b + tol,
-                                 cx.p.corner_radius);
-    if (v >= std::min(pred, front) - 4.0 * tol) ++seen;
+    if (range >= pred - 4.0 * tol || range >= castBox(o, v, a + tol, b + tol, cx.p.corner_radius) - 4.0 * tol) ++seen;
   }
   // Most of the beams that return must return from the box (else something stands in front), and
   // the box must return at least min_return_fraction of the beams that would hit it: a short
@@ -705,9 +733,9 @@ bool accept(const Context& cx, int cluster, const std::vector<LineFit>& faces, B
   cand->residual = fit.rms;
   cand->cluster = cluster;
   cand->points = ce - cb;
-  double beams = 0.0;
-  for (int i = cb; i < ce; ++i) beams += cx.seg.beams[i];
-  cand->time = cx.scan.stamp + cx.scan.time_increment * beams / (ce - cb);
+  double beams = 0.0;  // the cluster's mean beam (counted on from its first, across a seam)
+  for (int i = cb; i < ce; ++i) beams += (cx.seg.beams[i] - cx.seg.beams[cb] + cx.n) % cx.n;
+  cand->time = cx.scan.stamp + cx.scan.time_increment * (cx.seg.beams[cb] + beams / (ce - cb));
   return scanAgrees(cx, *cand);
 }
 

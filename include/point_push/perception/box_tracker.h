@@ -149,7 +149,9 @@ struct LineSegment {
 
 /// The scan cut into clusters (breakpoints) and line segments (split-and-merge).
 struct Segmentation {
-  std::vector<Eigen::Vector2d> points;  ///< [m] valid returns, in beam order
+  /// [m] valid returns, in beam order (a scan of the whole turn from its widest gap between
+  /// returns on: an object across the first and last beams is one cluster)
+  std::vector<Eigen::Vector2d> points;
   std::vector<int> beams;               ///< beam index of each point
   /// [begin, end) ranges of points, one per cluster.
   std::vector<std::pair<int, int>> clusters;
