@@ -90,6 +90,7 @@ std::string validate(const Scan& scan) {
     return describe("time_increment", scan.time_increment, "must be finite and >= 0");
   if (!std::isfinite(scan.scan_time) || scan.scan_time < 0.0)
     return describe("scan_time", scan.scan_time, "must be finite and >= 0");
+  if (!scan.sensor_velocity.allFinite()) return "sensor_velocity: not finite";
   if (scan.ranges.empty()) return "ranges: empty (no beams)";
   const double span = scan.angle_increment * static_cast<double>(scan.ranges.size() - 1);
   if (span > 2.0 * kPi + 1e-6) {
@@ -190,6 +191,7 @@ Segmentation segmentScan(const Scan& scan, const BoxTrackerParams& params) {
   // of a sine and a cosine, most of the segmentation's time on 1081 beams); renewed every 64 beams
   // so that rounding cannot add up.
   const double cd = std::cos(scan.angle_increment), sd = std::sin(scan.angle_increment);
+  const bool deskew = scan.time_increment > 0.0 && !scan.sensor_velocity.isZero();
   double c = 0.0, sn = 0.0;
   for (int i = 0; i < n; ++i) {
     if (i % 64 == 0) {
@@ -205,6 +207,14 @@ Segmentation segmentScan(const Scan& scan, const BoxTrackerParams& params) {
     if (!validRange(scan, r)) continue;
     out.points.emplace_back(r * c, r * sn);
     out.beams.push_back(i);
+    if (deskew) {
+      // The sensor, tau after the stamp, is at (v tau, omega tau) in the stamp's frame (a
+      // constant twist over the sweep, to first order in omega tau).
+      const double tau = i * scan.time_increment, turn = scan.sensor_velocity.z() * tau;
+      const double ct = std::cos(turn), st = std::sin(turn);
+      Eigen::Vector2d& q = out.points.back();
+      q = Eigen::Vector2d(ct * q.x() - st * q.y(), st * q.x() + ct * q.y()) + scan.sensor_velocity.head<2>() * tau;
+    }
   }
   auto& pts = out.points;
   const int m = static_cast<int>(pts.size());

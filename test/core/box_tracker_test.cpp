@@ -110,6 +110,10 @@ TEST(ScanValidate, BadFieldsAreNamedAndGiveNoPose) {
       {"angle_max", [](Scan& s) { s.angle_increment *= 0.99; }},  // 1080 x 1 % = 10.8 beams off
       {"intensities", [](Scan& s) { s.intensities = s.ranges.size() - 1; }},
       {"intensities", [](Scan& s) { s.intensities = 1; }},
+      {"time_increment", [](Scan& s) { s.time_increment = -1e-5; }},
+      {"time_increment", [](Scan& s) { s.time_increment = s_nan; }},
+      {"scan_time", [](Scan& s) { s.scan_time = s_inf; }},
+      {"sensor_velocity", [](Scan& s) { s.sensor_velocity.z() = s_nan; }},
   };
   std::mt19937 rng(7);
   BoxTracker tracker{BoxTrackerParams{}};
@@ -245,6 +249,41 @@ TEST(BoxFit, FullTurnScanJoinsABoxAcrossItsSeam) {
   ASSERT_EQ(cands.size(), 1u);
   EXPECT_LT((cands[0].pose.head<2>() - truth.head<2>()).norm(), 0.01);
   EXPECT_LT(angleError(cands[0].pose.z(), truth.z(), M_PI), 1.0 * kDeg);
+}
+
+// The beams of a sweep are not simultaneous: a Hokuyo (1081 beams, 25 ms per turn) turning at
+// 1 rad/s and driving at 0.5 m/s sees a box 1.5 m to its left 9 ms into the sweep, turned by half
+// a degree and moved since the stamp. With the sensor's velocity the points are moved into the
+// frame at the stamp: the pose is the box's at the stamp (within 2 mm, 0.1 deg, noise-free);
+// without, it is 1-2 cm off.
+TEST(BoxFit, SensorMotionDuringTheSweepIsUndone) {
+  const Eigen::Vector3d truth(0.3, 1.5, 0.4);  // in the sensor's frame at the stamp
+  const Eigen::Vector3d velocity(0.5, 0.0, 1.0);
+  Scan s = synthetic::emptyScan(0.0);
+  s.time_increment = 0.025 / 1440.0;
+  const auto sides = synthetic::boxSides(truth, 0.3, 0.3);
+  for (size_t i = 0; i < s.ranges.size(); ++i) {
+    // The sensor tau after the stamp: at (v tau, omega tau) in the stamp's frame.
+    const double tau = i * s.time_increment, a = s.angle_min + i * s.angle_increment + velocity.z() * tau;
+    const Eigen::Vector2d origin = velocity.head<2>() * tau, u(std::cos(a), std::sin(a));
+    double r = std::numeric_limits<double>::infinity();
+    for (const auto& w : sides) r = std::min(r, synthetic::hit(u, w.a - origin, w.b - origin));
+    if (std::isfinite(r)) s.ranges[i] = static_cast<float>(r);
+  }
+  const BoxTrackerParams p;
+  const auto skewed = findBoxes(s, segmentScan(s, p), p);
+  s.sensor_velocity = velocity;
+  const auto deskewed = findBoxes(s, segmentScan(s, p), p);
+  ASSERT_EQ(skewed.size(), 1u);
+  ASSERT_EQ(deskewed.size(), 1u);
+  const double before = (skewed[0].pose.head<2>() - truth.head<2>()).norm();
+  const double after = (deskewed[0].pose.head<2>() - truth.head<2>()).norm();
+  std::printf("sweep de-skew: %.1f mm %.2f deg without, %.1f mm %.2f deg with\n", 1e3 * before,
+              angleError(skewed[0].pose.z(), truth.z(), M_PI / 2) / kDeg, 1e3 * after,
+              angleError(deskewed[0].pose.z(), truth.z(), M_PI / 2) / kDeg);
+  EXPECT_GT(before, 0.01);
+  EXPECT_LT(after, 0.002);
+  EXPECT_LT(angleError(deskewed[0].pose.z(), truth.z(), M_PI / 2), 0.1 * kDeg);
 }
 
 // A room's walls and corners are not boxes; a box in the room is found (its face ends are

@@ -29,6 +29,11 @@ struct Scan {
   /// taken as simultaneous). A box's measurement is dated at its own beams' time.
   double time_increment = 0.0;
   double scan_time = 0.0;        ///< [s] time between scans, >= 0 (only checked)
+  /// The sensor's own motion during the scan, in the scan frame at `stamp`: (vx [m/s], vy [m/s],
+  /// omega [rad/s]), zero if unknown (not in the message: the caller fills it, e.g. from tf). With
+  /// time_increment > 0 every beam's point is moved into the frame at the stamp (de-skewed): a
+  /// scanner turning at 1 rad/s over a 25 ms sweep would otherwise bend a box's faces by 1.4 deg.
+  Eigen::Vector3d sensor_velocity = Eigen::Vector3d::Zero();
   std::vector<float> ranges;     ///< [m]
   /// Number of intensities the message carried: 0 (the scanner gives none) or one per range. Only
   /// checked (the tracker does not use them): any other count is a malformed message.
@@ -58,7 +63,7 @@ Scan scanFromMessage(const LaserScan& msg) {
 /// no ranges, beams spanning more than one turn, an angle_max that is not the angle of the last
 /// range (angle_min + increment (n - 1), to half an increment: the angles and the number of ranges
 /// disagree), intensities neither absent nor one per range, or a time_increment or scan_time
-/// that is not finite and >= 0. Single invalid ranges are not an error: a beam without a return
+/// that is not finite and >= 0, or a sensor_velocity that is not finite. Single invalid ranges are not an error: a beam without a return
 /// (+-inf, NaN, outside [range_min, range_max]) is unknown, neither surface nor free space.
 std::string validate(const Scan& scan);
 
