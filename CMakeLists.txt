@@ -191,8 +191,12 @@ target_compile_options(point_push PRIVATE ${POINT_PUSH_WARNINGS})
 # sees rosbag and sensor_msgs.
 find_package(rosbag REQUIRED)
 find_package(sensor_msgs REQUIRED)
-target_include_directories(point_push SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
-target_link_libraries(point_push PRIVATE ${rosbag_LIBRARIES})
+# `track --frame` looks the poses up in the bag's tf (tf2's BufferCore, no master).
+find_package(tf2 REQUIRED)
+find_package(tf2_msgs REQUIRED)
+target_include_directories(point_push SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS}
+  ${tf2_INCLUDE_DIRS} ${tf2_msgs_INCLUDE_DIRS})
+target_link_libraries(point_push PRIVATE ${rosbag_LIBRARIES} ${tf2_LIBRARIES})
 
 # --------------------------------------------------------------------------------------
 # Micro-benchmarks (Google Benchmark): one executable per test/bench/<name>_bench.cpp,

@@ -47,6 +47,8 @@
   <depend>rosgraph_msgs</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
+  <!-- point_push track, its frame option: the tf of a bag (tf2_msgs/TFMessage) -->
+  <depend>tf2_msgs</depend>
   <depend>std_srvs</depend>
   <!-- launch/*.launch use $(find ...) and $(eval ...) -->
   <exec_depend>roslaunch</exec_depend>

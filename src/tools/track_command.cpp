@@ -3,6 +3,11 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/LaserScan.h>
+#include <tf2/buffer_core.h>
+#include <tf2/exceptions.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <cmath>
 
 #include <iomanip>
 #include <iostream>
@@ -18,7 +23,7 @@ namespace {
 const char* kTrackHelp =
     "usage: point_push track --bag F.bag --topic /scan --out poses.csv [--footprint L,W]\n"
     "                        [--region XMIN,XMAX,YMIN,YMAX] [--corner-radius R]\n"
-    "                        [--size-tolerance DL,DW]\n"
+    "                        [--size-tolerance DL,DW] [--frame F]\n"
     "\n"
     "Runs the box tracker on every sensor_msgs/LaserScan of one topic of a bag, in bag order,\n"
     "without a ROS master, and writes poses.csv with header stamp,x,y,theta,status,length,width:\n"
@@ -34,13 +39,16 @@ const char* kTrackHelp =
     "                         estimates it (default 0,0: the footprint is exact)\n"
     "  --region XMIN,XMAX,YMIN,YMAX  search region of the box centre in the scan frame [m]\n"
     "                         (default 0.2,3,-1.5,1.5)\n"
+    "  --frame F              write the poses in frame F (x, y, theta of the box in F) through\n"
+    "                         the bag's /tf and /tf_static at each scan's stamp; a scan without\n"
+    "                         that transform gets status `no_transform` (counted on stderr)\n"
     "  --out poses.csv        output\n";
 
 }  // namespace
 
 int runTrack(const std::vector<std::string>& args) {
   const Options o(args, {{"bag", true}, {"topic", true}, {"footprint", true}, {"region", true}, {"out", true},
-                         {"corner-radius", true}, {"size-tolerance", true},
+                         {"corner-radius", true}, {"size-tolerance", true}, {"frame", true},
                          {"help", false}});
   if (o.has("help")) {
     std::cout << kTrackHelp;
@@ -62,6 +70,19 @@ int runTrack(const std::vector<std::string>& args) {
   }
   rosbag::View view(bag, rosbag::TopicQuery(topic));
   if (view.size() == 0) throw UsageError(bag_path + ": no messages on topic " + topic);
+  // --frame: the bag's whole tf history, so a scan finds its transform wherever it lies.
+  const std::string frame = o.has("frame") ? o.text("frame") : "";
+  tf2::BufferCore tf(ros::Duration(std::max(1.0, (view.getEndTime() - view.getBeginTime()).toSec() + 10.0)));
+  if (!frame.empty()) {
+    rosbag::View tf_view(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
+    if (tf_view.size() == 0) throw UsageError(bag_path + ": --frame " + frame + ": no /tf or /tf_static in the bag");
+    for (const rosbag::MessageInstance& m : tf_view) {
+      const tf2_msgs::TFMessage::ConstPtr t = m.instantiate<tf2_msgs::TFMessage>();
+      if (!t) throw UsageError(bag_path + ": " + m.getTopic() + " does not hold tf2_msgs/TFMessage");
+      for (const auto& transform : t->transforms) tf.setTransform(transform, "bag", m.getTopic() == "/tf_static");
+    }
+  }
+  long no_transform = 0;
   BoxTracker tracker(p);
   AtomicFile f(out);
   f.stream() << "stamp,x,y,theta,status,length,width\n";
@@ -77,16 +98,38 @@ int runTrack(const std::vector<std::string>& args) {
     f.stream() << msg->header.stamp.sec << '.' << std::setw(9) << std::setfill('0') << msg->header.stamp.nsec
                << std::setfill(' ') << ',';
     f.stream().precision(10);
-    if (e.has_pose) {
+    Eigen::Vector3d pose = e.pose;
+    bool placed = true;
+    if (e.has_pose && !frame.empty()) {
+      try {
+        const auto t = tf.lookupTransform(frame, msg->header.frame_id, msg->header.stamp).transform;
+        const auto& q = t.rotation;
+        // The laser's x axis in F, and its handedness (an upside-down laser counts theta clockwise).
+        const double xx = 1 - 2 * (q.y * q.y + q.z * q.z), yx = 2 * (q.x * q.y + q.w * q.z);
+        const double xy = 2 * (q.x * q.y - q.w * q.z), yy = 1 - 2 * (q.x * q.x + q.z * q.z);
+        const double zz = 1 - 2 * (q.x * q.x + q.y * q.y);
+        pose = Eigen::Vector3d(t.translation.x + xx * e.pose(0) + xy * e.pose(1),
+                               t.translation.y + yx * e.pose(0) + yy * e.pose(1),
+                               std::atan2(yx, xx) + (zz >= 0.0 ? e.pose(2) : -e.pose(2)));
+      } catch (const tf2::TransformException&) {
+        placed = false;
+        ++no_transform;
+      }
+    }
+    if (e.has_pose && placed) {
       ++found;
-      f.stream() << e.pose(0) << ',' << e.pose(1) << ',' << e.pose(2) << ",tracking," << e.length << ','
+      f.stream() << pose(0) << ',' << pose(1) << ',' << pose(2) << ",tracking," << e.length << ','
                  << e.width << '\n';
+    } else if (e.has_pose) {
+      f.stream() << ",,,no_transform,,\n";
     } else {
       f.stream() << ",,,none,,\n";
     }
   }
   f.commit();
-  std::cerr << "track: " << scans << " scans, box in " << found << ", " << refused << " refused\n";
+  std::cerr << "track: " << scans << " scans, box in " << found << ", " << refused << " refused";
+  if (!frame.empty()) std::cerr << ", " << no_transform << " without a transform to " << frame;
+  std::cerr << "\n";
   return 0;
 }
 

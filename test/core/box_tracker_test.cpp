@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -609,4 +610,60 @@ TEST(BoxTracker, RealRoundedRectangleAgainstMotionCapture) {
       EXPECT_NEAR(real::percentile(sc.width, 0.5), 0.194, 0.005);
     }
   }
+}
+
+// point_push track --frame odom on the simulated bag (bags/sim_tracking.bag: the scans, the tf
+// odom <- base_link <- laser, and the box's true pose in odom at every scan's stamp): the CSV's
+// poses through the bag's tf against the truth. The tracker's simulated accuracy (as
+// tracking_replay.test): at least 95 % of the 1050 scans with a pose, median within 1 cm and
+// 1 deg. On a bag whose tf lacks the laser's frame every pose is `no_transform`.
+TEST(BoxTracker, TrackCommandWritesPosesInTheBagsFixedFrame) {
+  const std::string bag = std::string(POINT_PUSH_SOURCE_DIR) + "/bags/sim_tracking.bag";
+  const std::string out = testing::TempDir() + "track_frame.csv";
+  const std::string cmd = std::string(POINT_PUSH_CLI) + " track --bag " + bag +
+                          " --topic /scan --region -3,3,-3,3 --frame odom --out " + out + " 2> /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::map<long, Eigen::Vector3d> truth;
+  rosbag::Bag b(bag, rosbag::bagmode::Read);
+  for (const rosbag::MessageInstance& m : rosbag::View(b, rosbag::TopicQuery("/ground_truth/box_pose"))) {
+    const auto p = m.instantiate<geometry_msgs::PoseStamped>();
+    const auto& q = p->pose.orientation;
+    truth[std::lround(p->header.stamp.toSec() * 1000)] = Eigen::Vector3d(
+        p->pose.position.x, p->pose.position.y, std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)));
+  }
+  std::ifstream in(out);
+  std::string line;
+  std::getline(in, line);
+  ASSERT_EQ(line, "stamp,x,y,theta,status,length,width");
+  std::vector<double> position, angle;
+  while (std::getline(in, line)) {
+    double stamp, x, y, theta;
+    char status[32] = {0};
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%31[a-z_]", &stamp, &x, &y, &theta, status) != 5) continue;
+    ASSERT_STREQ(status, "tracking") << line;
+    const auto t = truth.find(std::lround(stamp * 1000));
+    if (t == truth.end()) continue;
+    position.push_back(std::hypot(x - t->second.x(), y - t->second.y()));
+    angle.push_back(std::abs(std::remainder(theta - t->second.z(), M_PI / 2)));
+  }
+  std::printf("track --frame odom: %zu poses; median %.1f mm, %.2f deg\n", position.size(), 1e3 * median(position),
+              median(angle) / kDeg);
+  EXPECT_GE(position.size(), 0.95 * 1050);
+  EXPECT_LE(median(position), 0.01);
+  EXPECT_LE(median(angle), 1.0 * kDeg);
+
+  const std::string real = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/real_rectangles/datmo_parallel.bag";
+  if (!std::ifstream(real).good()) return;  // (the real-recordings test reports the missing data)
+  const std::string cmd2 = std::string(POINT_PUSH_CLI) + " track --bag " + real +
+                           " --topic /scan --footprint 0.444,0.194 --corner-radius 0.057 --region -6,6,-6,6"
+                           " --frame map --out " + out + " 2> /dev/null";
+  ASSERT_EQ(std::system(cmd2.c_str()), 0) << cmd2;
+  std::ifstream in2(out);
+  int placed = 0, unplaced = 0;
+  while (std::getline(in2, line)) {
+    placed += line.find(",tracking,") != std::string::npos;
+    unplaced += line.find(",no_transform,") != std::string::npos;
+  }
+  EXPECT_EQ(placed, 0);
+  EXPECT_GT(unplaced, 100);
 }
