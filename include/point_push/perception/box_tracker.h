@@ -32,7 +32,7 @@ struct Scan {
   /// The sensor's own motion during the scan, in the scan frame at `stamp`: (vx [m/s], vy [m/s],
   /// omega [rad/s]), zero if unknown (not in the message: the caller fills it, e.g. from tf). With
   /// time_increment > 0 every beam's point is moved into the frame at the stamp (de-skewed): a
-  /// scanner turning at 1 rad/s over a 25 ms sweep would otherwise bend a box's faces by 1.4 deg.
+  /// scanner turning at 1 rad/s would otherwise see a box late in a 25 ms sweep 1.4 deg turned.
   Eigen::Vector3d sensor_velocity = Eigen::Vector3d::Zero();
   std::vector<float> ranges;     ///< [m]
   /// Number of intensities the message carried: 0 (the scanner gives none) or one per range. Only
@@ -62,9 +62,10 @@ Scan scanFromMessage(const LaserScan& msg) {
 /// non-finite stamp or angle field, an increment <= 0, range limits not 0 <= range_min < range_max,
 /// no ranges, beams spanning more than one turn, an angle_max that is not the angle of the last
 /// range (angle_min + increment (n - 1), to half an increment: the angles and the number of ranges
-/// disagree), intensities neither absent nor one per range, or a time_increment or scan_time
-/// that is not finite and >= 0, or a sensor_velocity that is not finite. Single invalid ranges are not an error: a beam without a return
-/// (+-inf, NaN, outside [range_min, range_max]) is unknown, neither surface nor free space.
+/// disagree), intensities neither absent nor one per range, a time_increment or scan_time that
+/// is not finite and >= 0, or a sensor_velocity that is not finite. Single invalid ranges are not
+/// an error: a beam without a return (+-inf, NaN, outside [range_min, range_max]) is unknown,
+/// neither surface nor free space.
 std::string validate(const Scan& scan);
 
 /// Tracker parameters. Defaults (here and only here) are for a 0.3 m x 0.3 m box and a Hokuyo
@@ -91,7 +92,8 @@ struct BoxTrackerParams {
   /// [m] every point of the candidate's cluster must lie this close to the fitted box outline
   /// (it rejects clusters that continue into other structure: walls, door frames, furniture).
   double outline_tolerance = 0.03;
-  /// [m] RMS distance of the points to their face lines above which a candidate is refused.
+  /// [m] RMS distance of the points to their face lines (or, refined, to the fitted outline) above
+  /// which a candidate is refused.
   double max_fit_rms = 0.015;
   /// Of the beams that would hit the box, at least this fraction must return from it, in [0, 1]:
   /// beams without a return are unknown (a dark, shiny or grazing surface gives none; the RC car
@@ -169,7 +171,7 @@ Segmentation segmentScan(const Scan& scan, const BoxTrackerParams& params);
 /// A box seen in one scan.
 struct BoxCandidate {
   Eigen::Vector3d pose = Eigen::Vector3d::Zero();  ///< centre x [m], y [m], theta [rad]
-  double residual = 0.0;  ///< [m] RMS distance of the cluster's points to the fitted outline
+  double residual = 0.0;  ///< [m] RMS distance of the points to the face lines, or to the outline
   int faces = 0;          ///< faces seen: 1 (depth from the size) or 2 (a corner)
   double length = 0.0;    ///< [m] fitted length (the prior's when the data say nothing)
   double width = 0.0;     ///< [m] fitted width
@@ -184,8 +186,9 @@ struct BoxCandidate {
 };
 
 /// Every box the segmentation supports, whatever the search region (theta in (-pi/2, pi/2], or
-/// (-pi/4, pi/4] for a square). Hypotheses from one face or a corner, then a robust fit of the
-/// (rounded) outline to the cluster's points, the size free within its tolerance. Strict: each
+/// (-pi/4, pi/4] for a square). Hypotheses from one face or a corner; with a corner radius or a
+/// size tolerance each is refined by a robust fit of the rounded outline to the cluster's points,
+/// the size free within its tolerance (a sharp box of known size keeps its faces' fit). Strict: each
 /// used face matches a side (allowing the corner arcs and the beam spacing at its ends), a
 /// corner is convex towards the sensor and near 90 deg, all points of the cluster lie on the
 /// outline, the cluster's ends are free (the next return beyond, past beams without a return,
