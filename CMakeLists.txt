@@ -38,6 +38,7 @@ find_package(catkin REQUIRED COMPONENTS
   sensor_msgs
   rosgraph_msgs
   tf2
+  tf2_msgs
   tf2_ros
   std_srvs
   message_generation
@@ -222,8 +223,10 @@ target_compile_options(point_push PRIVATE ${POINT_PUSH_WARNINGS})
 # `track` reads LaserScans from a bag with rosbag's C++ API (no master): the tool, not the core,
 # sees rosbag and sensor_msgs (a catkin component above: its headers are in ${catkin_INCLUDE_DIRS}).
 find_package(rosbag REQUIRED)
+# `track --frame` looks the poses up in the bag's tf (tf2's BufferCore, no master; tf2 and
+# tf2_msgs are catkin components above).
 target_include_directories(point_push SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
-target_link_libraries(point_push PRIVATE ${rosbag_LIBRARIES})
+target_link_libraries(point_push PRIVATE ${rosbag_LIBRARIES} ${tf2_LIBRARIES})
 
 # --------------------------------------------------------------------------------------
 # Micro-benchmarks (Google Benchmark): one executable per test/bench/<name>_bench.cpp,

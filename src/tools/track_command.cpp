@@ -7,10 +7,15 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/LaserScan.h>
+#include <tf2/buffer_core.h>
+#include <tf2/exceptions.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <iomanip>
 #include <iostream>
 #include <limits>
 
@@ -25,26 +30,35 @@ namespace {
 
 const char* kTrackHelp =
     "usage: point_push track --bag F.bag --topic /scan --out poses.csv [--footprint L,W]\n"
-    "                        [--region XMIN,XMAX,YMIN,YMAX]\n"
+    "                        [--region XMIN,XMAX,YMIN,YMAX] [--corner-radius R]\n"
+    "                        [--size-tolerance DL,DW] [--frame F]\n"
     "\n"
     "Runs the box tracker on every sensor_msgs/LaserScan of one topic of a bag, in bag order,\n"
-    "without a ROS master, and writes poses.csv with header stamp,x,y,theta,status: the box centre\n"
-    "[m, m, rad] in the scan's frame while tracking, status `none` (and empty pose) when no box is\n"
-    "found. Refused scans are counted on stderr.\n"
+    "without a ROS master, and writes poses.csv with header stamp,x,y,theta,status,length,width:\n"
+    "the scan's stamp (sec.nsec, exact), the box centre [m, m, rad] in the scan's frame and the\n"
+    "track's size [m] while tracking, status `none` (and empty pose) when no box is found.\n"
+    "Refused scans are counted on stderr.\n"
     "\n"
     "  --bag F.bag            the bag file\n"
     "  --topic T              the LaserScan topic\n"
     "  --footprint L,W        box footprint [m] (default 0.3,0.3)\n"
+    "  --corner-radius R      radius of the footprint's rounded corners [m] (default 0: sharp)\n"
+    "  --size-tolerance DL,DW the true size is within the footprint +- DL, DW [m]: the track\n"
+    "                         estimates it (default 0,0: the footprint is exact)\n"
     "  --region XMIN,XMAX,YMIN,YMAX  search region of the box centre in the scan frame [m]\n"
     "                         (default 0.2,3,-1.5,1.5)\n"
+    "  --frame F              write the poses in frame F (x, y, theta of the box in F) through\n"
+    "                         the bag's /tf and /tf_static at each scan's stamp; a scan without\n"
+    "                         that transform gets status `no_transform` (counted on stderr)\n"
     "  --out poses.csv        output\n"
     "\n"
     "A corrupted bag is refused (exit code 2) with no output, also when it crashes the bag reader:\n"
     "the bag is read in a child process.\n";
 
 // Reads the bag and writes the CSV (the child's work). Returns the exit code; throws like any
-// command.
-int trackBag(const std::string& bag_path, const std::string& topic, const std::string& out, const BoxTrackerParams& p) {
+// command. `frame`: "" for the scan's own frame, else the fixed frame the poses are written in.
+int trackBag(const std::string& bag_path, const std::string& topic, const std::string& out, const BoxTrackerParams& p,
+             const std::string& frame) {
   rosbag::Bag bag;
   try {
     bag.open(bag_path, rosbag::bagmode::Read);
@@ -52,15 +66,26 @@ int trackBag(const std::string& bag_path, const std::string& topic, const std::s
     throw UsageError(bag_path + ": cannot be read as a bag (" + e.what() + ")");
   }
   BoxTracker tracker(p);
-  AtomicFile f(out);
-  f.stream() << "stamp,x,y,theta,status\n";
-  long scans = 0, refused = 0, found = 0;
+  long scans = 0, refused = 0, found = 0, no_transform = 0;
   // rosbag reads chunks and deserialises messages lazily, while iterating: a corrupted bag that
   // opened fine throws here (rosbag::BagFormatException, ros::serialization's
   // StreamOverrunException, both ros::Exception).
   try {
     rosbag::View view(bag, rosbag::TopicQuery(topic));
     if (view.size() == 0) throw UsageError(bag_path + ": no messages on topic " + topic);
+    // --frame: the bag's whole tf history, so a scan finds its transform wherever it lies.
+    tf2::BufferCore tf(ros::Duration(std::max(1.0, (view.getEndTime() - view.getBeginTime()).toSec() + 10.0)));
+    if (!frame.empty()) {
+      rosbag::View tf_view(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
+      if (tf_view.size() == 0) throw UsageError(bag_path + ": --frame " + frame + ": no /tf or /tf_static in the bag");
+      for (const rosbag::MessageInstance& m : tf_view) {
+        const tf2_msgs::TFMessage::ConstPtr t = m.instantiate<tf2_msgs::TFMessage>();
+        if (!t) throw UsageError(bag_path + ": " + m.getTopic() + " does not hold tf2_msgs/TFMessage");
+        for (const auto& transform : t->transforms) tf.setTransform(transform, "bag", m.getTopic() == "/tf_static");
+      }
+    }
+    AtomicFile f(out);
+    f.stream() << "stamp,x,y,theta,status,length,width\n";
     for (const rosbag::MessageInstance& m : view) {
       const sensor_msgs::LaserScan::ConstPtr msg = m.instantiate<sensor_msgs::LaserScan>();
       if (!msg) throw UsageError(bag_path + ": topic " + topic + " does not hold sensor_msgs/LaserScan");
@@ -68,21 +93,46 @@ int trackBag(const std::string& bag_path, const std::string& topic, const std::s
       const TrackEstimate e = tracker.update(s);
       ++scans;
       if (!e.error.empty()) ++refused;
+      // The message's own sec.nsec: a double (or 10 digits) would round an epoch stamp.
+      f.stream() << msg->header.stamp.sec << '.' << std::setw(9) << std::setfill('0') << msg->header.stamp.nsec
+                 << std::setfill(' ') << ',';
       f.stream().precision(10);
-      f.stream() << s.stamp << ',';
-      if (e.has_pose) {
+      Eigen::Vector3d pose = e.pose;
+      bool placed = true;
+      if (e.has_pose && !frame.empty()) {
+        try {
+          const auto t = tf.lookupTransform(frame, msg->header.frame_id, msg->header.stamp).transform;
+          const auto& q = t.rotation;
+          // The laser's x axis in F, and its handedness (an upside-down laser counts theta clockwise).
+          const double xx = 1 - 2 * (q.y * q.y + q.z * q.z), yx = 2 * (q.x * q.y + q.w * q.z);
+          const double xy = 2 * (q.x * q.y - q.w * q.z), yy = 1 - 2 * (q.x * q.x + q.z * q.z);
+          const double zz = 1 - 2 * (q.x * q.x + q.y * q.y);
+          pose = Eigen::Vector3d(t.translation.x + xx * e.pose(0) + xy * e.pose(1),
+                                 t.translation.y + yx * e.pose(0) + yy * e.pose(1),
+                                 std::atan2(yx, xx) + (zz >= 0.0 ? e.pose(2) : -e.pose(2)));
+        } catch (const tf2::TransformException&) {
+          placed = false;
+          ++no_transform;
+        }
+      }
+      if (e.has_pose && placed) {
         ++found;
-        f.stream() << e.pose(0) << ',' << e.pose(1) << ',' << e.pose(2) << ",tracking\n";
+        f.stream() << pose(0) << ',' << pose(1) << ',' << pose(2) << ",tracking," << e.length << ',' << e.width
+                   << '\n';
+      } else if (e.has_pose) {
+        f.stream() << ",,,no_transform,,\n";
       } else {
-        f.stream() << ",,,none\n";
+        f.stream() << ",,,none,,\n";
       }
     }
+    f.commit();
   } catch (const ros::Exception& e) {
     throw UsageError(bag_path + ": corrupted bag, refused after " + std::to_string(scans) + " scans (" + e.what() +
                      ")");
   }
-  f.commit();
-  std::cerr << "track: " << scans << " scans, box in " << found << ", " << refused << " refused\n";
+  std::cerr << "track: " << scans << " scans, box in " << found << ", " << refused << " refused";
+  if (!frame.empty()) std::cerr << ", " << no_transform << " without a transform to " << frame;
+  std::cerr << "\n";
   return 0;
 }
 
@@ -93,11 +143,11 @@ std::string oneLine(std::string s) {
   return s;
 }
 
-
 }  // namespace
 
 int runTrack(const std::vector<std::string>& args) {
   const Options o(args, {{"bag", true}, {"topic", true}, {"footprint", true}, {"region", true}, {"out", true},
+                         {"corner-radius", true}, {"size-tolerance", true}, {"frame", true},
                          {"help", false}});
   if (o.has("help")) {
     std::cout << kTrackHelp;
@@ -108,6 +158,8 @@ int runTrack(const std::vector<std::string>& args) {
   if (const auto f = o.optionalList("footprint", 2)) p.length = (*f)(0), p.width = (*f)(1);
   if (const auto r = o.optionalList("region", 4))
     p.search_x_min = (*r)(0), p.search_x_max = (*r)(1), p.search_y_min = (*r)(2), p.search_y_max = (*r)(3);
+  if (const auto r = o.optionalNumber("corner-radius")) p.corner_radius = *r;
+  if (const auto t = o.optionalList("size-tolerance", 2)) p.length_tolerance = (*t)(0), p.width_tolerance = (*t)(1);
   if (const std::string bad = p.validate(); !bad.empty()) throw UsageError("tracker parameters: " + bad);
   try {
     // A bag may be large, but it must be a file: rosbag would read a device forever.
@@ -116,6 +168,7 @@ int runTrack(const std::vector<std::string>& args) {
     throw UsageError(e.what());
   }
 
+  const std::string frame = o.has("frame") ? o.text("frame") : "";
   // rosbag trusts the file: some corruptions crash it where no exception can be caught (a
   // segfault on a damaged chunk header, a failed assertion on a huge record length). So the bag
   // is read in a child process whose stderr comes through a pipe: its messages are passed on
@@ -133,7 +186,7 @@ int runTrack(const std::vector<std::string>& args) {
     ::close(pipe_fd[1]);
     int code = 2;
     try {
-      code = trackBag(bag_path, topic, out, p);
+      code = trackBag(bag_path, topic, out, p, frame);
     } catch (const std::bad_alloc&) {
       std::cerr << "point_push track: " << bag_path << ": corrupted bag (out of memory reading it)\n";
     } catch (const std::exception& e) {
