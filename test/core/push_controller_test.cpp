@@ -203,18 +203,28 @@ TEST(PushController, AdaptiveLawIsTheTableLawWhileNothingIsSeen) {
   EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 0, {}, &table), ControlError);
 }
 
+// Start B [-0.9, -0.7, 0.5] with the two +y supports' friction +50 % throughout (the thesis's
+// sustained disturbance, Figs. 4.12-4.15), and what the laws need for it: the thesis grid's table
+// and a planner of direct approaches (t_f <= 30 s, as the table's plans).
+class SustainedDisturbance : public ::testing::Test {
+ protected:
+  static PlannerOptions directOnly() {
+    PlannerOptions o;
+    o.max_final_time = 30.0;
+    return o;
+  }
+  const Body box = Body::thesisBox();
+  const FeedbackTable table = FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
+  const PushControllerParams p;
+  const PushPlanner planner{box, directOnly()};
+  const Eigen::Vector3d start{-0.9, -0.7, 0.5};
+  const std::vector<FrictionDisturbance> d = {{0, 1.5}, {1, 1.5}};
+};
+
 // Under the sustained disturbance (thesis Figs. 4.12-4.15: both the optimizer and the table law
 // fail) the adaptive law delivers from [-0.9, -0.7, 0.5] at +50 % without a loop (within the
 // thesis's 12 s plan time + 2 s), where the table law ends more than 5 cm away.
-TEST(PushController, AdaptiveLawDeliversUnderTheSustainedDisturbance) {
-  const Body box = Body::thesisBox();
-  const FeedbackTable table = FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
-  PushControllerParams p;
-  PlannerOptions o;
-  o.max_final_time = 30.0;
-  const PushPlanner planner(box, o);
-  const Eigen::Vector3d start(-0.9, -0.7, 0.5);
-  const std::vector<FrictionDisturbance> d = {{0, 1.5}, {1, 1.5}};
+TEST_F(SustainedDisturbance, AdaptiveLawDelivers) {
   const ClosedLoopRun plain =
       runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, TableLaw(table, p, Eigen::Vector3d::Zero()), 60.0);
   const ClosedLoopRun adaptive =
@@ -230,15 +240,7 @@ TEST(PushController, AdaptiveLawDeliversUnderTheSustainedDisturbance) {
 // (the adaptive law's estimate, phase and plans are forgotten; before the laws were objects a
 // law was a fresh lambda per run). Start B with the sustained +50 % on the +y side: the adaptive
 // law estimates, re-plans and follows plans, so every piece of its state is exercised.
-TEST(PushController, ALawRunTwiceRunsTheSame) {
-  const Body box = Body::thesisBox();
-  const FeedbackTable table = FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
-  PushControllerParams p;
-  PlannerOptions o;
-  o.max_final_time = 30.0;
-  const PushPlanner planner(box, o);
-  const Eigen::Vector3d start(-0.9, -0.7, 0.5);
-  const std::vector<FrictionDisturbance> d = {{0, 1.5}, {1, 1.5}};
+TEST_F(SustainedDisturbance, ALawRunTwiceRunsTheSame) {
   AdaptiveLaw adaptive(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table);
   TableLaw plain(table, p, Eigen::Vector3d::Zero());
   for (PushLaw* law : {static_cast<PushLaw*>(&adaptive), static_cast<PushLaw*>(&plain)}) {

@@ -23,6 +23,7 @@
 #include "point_push/BoxState.h"
 #include "point_push/PushStatus.h"
 #include "point_push/PushTo.h"
+#include "wait_for.h"
 
 namespace {
 
@@ -123,14 +124,7 @@ class ClockWorld {
 
 ClockWorld* g_world = nullptr;
 
-bool waitFor(const std::function<bool()>& done, double wall_seconds) {
-  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(wall_seconds);
-  while (ros::ok() && ros::WallTime::now() < give_up) {
-    if (done()) return true;
-    ros::WallDuration(0.002).sleep();
-  }
-  return done();
-}
+using point_push_test::waitFor;
 
 TEST(ControllerClock, ADeadClockStopsTheRobot) {
   ros::NodeHandle pnh("~");

@@ -38,6 +38,7 @@
 #include "point_push/LoadTable.h"
 #include "point_push/PushStatus.h"
 #include "point_push/PushTo.h"
+#include "wait_for.h"
 
 namespace {
 
@@ -239,14 +240,7 @@ class World {
 
 World* g_world = nullptr;
 
-bool waitFor(const std::function<bool()>& done, double wall_seconds) {
-  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(wall_seconds);
-  while (ros::ok() && ros::WallTime::now() < give_up) {
-    if (done()) return true;
-    ros::WallDuration(0.002).sleep();
-  }
-  return done();
-}
+using point_push_test::waitFor;
 
 // roscpp's service calls have no timeout: the call runs on its own thread, abandoned (and the
 // test failed) if it does not answer within `wall_seconds`.
