@@ -11,6 +11,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -308,6 +309,13 @@ bool BoxTrackerNode::lookUp(const std::string& frame, const ros::Time& stamp, tf
     ROS_WARN_STREAM_THROTTLE(1.0, "no transform " << params_.fixed_frame << " <- '" << frame
                                                   << "' at the scan's stamp " << stamp
                                                   << ", no pose published: " << e.what());
+    return false;
+  } catch (const std::runtime_error& e) {
+    // ros::Time arithmetic on a stamp that is no time (unnormalised nanoseconds at the end of
+    // its range: "Time is out of dual 32-bit range"): the scan cannot be placed, the node goes on.
+    ROS_WARN_STREAM_THROTTLE(1.0, "scan stamp " << stamp.sec << " s " << stamp.nsec
+                                                << " ns cannot be looked up in tf, no pose published: "
+                                                << e.what());
     return false;
   }
   return true;
