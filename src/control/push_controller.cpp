@@ -29,11 +29,21 @@ Eigen::Vector3d poseInGoalFrame(const Eigen::Vector3d& box, const Eigen::Vector3
   return {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), std::remainder(box(2) - goal(2), 2 * M_PI)};
 }
 
+namespace {
+bool withinGoalTolerances(const Eigen::Vector3d& rel, const PushControllerParams& p) {
+  return rel.head<2>().norm() <= p.goal_position_tolerance && std::abs(rel(2)) <= p.goal_angle_tolerance;
+}
+}  // namespace
+
+bool atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal, const PushControllerParams& p) {
+  return withinGoalTolerances(poseInGoalFrame(box, goal), p);
+}
+
 PushDecision decide(const FeedbackTable& table, const PushControllerParams& p, const Eigen::Vector3d& box,
                     const Eigen::Vector3d& goal, FeedbackTable::Cursor* cursor) {
   PushDecision d;
   const Eigen::Vector3d rel = poseInGoalFrame(box, goal);
-  d.at_goal = rel.head<2>().norm() <= p.goal_position_tolerance && std::abs(rel(2)) <= p.goal_angle_tolerance;
+  d.at_goal = withinGoalTolerances(rel, p);
   if (d.at_goal) return d;
   const FeedbackTable::Lookup l = table.lookup(rel, cursor);
   d.inside_table = l.inside;

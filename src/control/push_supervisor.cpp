@@ -86,10 +86,6 @@ bool PushSupervisor::inDomain(const Eigen::Vector3d& box, const Eigen::Vector3d&
   return (rel.array() >= domain_min_.array()).all() && (rel.array() <= domain_max_.array()).all();
 }
 
-bool PushSupervisor::atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal) const {
-  const Eigen::Vector3d rel = poseInGoalFrame(box, goal);
-  return rel.head<2>().norm() <= p_.push.goal_position_tolerance && std::abs(rel.z()) <= p_.push.goal_angle_tolerance;
-}
 
 Eigen::Vector2d PushSupervisor::pusherPoint(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const {
   // The tip's centre, then its surface point facing the face (-n is the face's outward normal).
@@ -135,13 +131,14 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
   }
   // The domain is checked before the table is looked up: a goal far outside it (1e300 m) would
   // reach the table's exact-arithmetic hull fallback with numbers it cannot represent.
-  if (!inDomain(now.box, goal) && !atGoal(now.box, goal)) {
+  if (!inDomain(now.box, goal) && !atGoal(now.box, goal, p_.push)) {
     const Eigen::Vector3d rel = poseInGoalFrame(now.box, goal);
     std::ostringstream s;
     s << "the box, at (" << rel.x() << ", " << rel.y() << ", " << rel.z()
       << ") relative to the goal, is outside the feedback table's domain";
     return s.str();
   }
+  // One look-up now, for its cursor: the push's first walk then starts at the box's cell.
   FeedbackTable::Cursor cursor;
   decide(table_, p_.push, now.box, goal, &cursor);
   // A goal given while the robot moves (a preemption) keeps the last command and its time: the
@@ -316,7 +313,7 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
     return true;
   }
   // Goal first, then the domain, and only then the table (see start()).
-  if (atGoal(in.box, goal_)) {
+  if (atGoal(in.box, goal_, p_.push)) {
     out = brake(out, PushPhase::DONE, "goal reached", p_.push.limits, dt);
     return true;
   }

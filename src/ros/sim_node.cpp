@@ -196,14 +196,8 @@ void SimNode::publishScan(const ros::Time& stamp) {
   sensor_msgs::LaserScan msg;
   msg.header.stamp = stamp;
   msg.header.frame_id = params_.laser_frame;
-  msg.angle_min = static_cast<float>(s.angle_min);
-  msg.angle_max = static_cast<float>(s.angle_max);
-  msg.angle_increment = static_cast<float>(s.angle_increment);
-  msg.time_increment = 0.0f;  // rendered at one instant (World::scan)
+  scanToMessage(s, &msg);  // time_increment 0: rendered at one instant (World::scan)
   msg.scan_time = static_cast<float>(1.0 / spec.rate);
-  msg.range_min = static_cast<float>(s.range_min);
-  msg.range_max = static_cast<float>(s.range_max);
-  msg.ranges = s.ranges;
   scan_pub_.publish(msg);
 }
 

@@ -97,13 +97,8 @@ class HostileScans {
     sensor_msgs::LaserScan m;
     m.header.stamp = stamp;
     m.header.frame_id = "laser";
-    m.angle_min = static_cast<float>(s.angle_min);
-    m.angle_max = static_cast<float>(s.angle_max);
-    m.angle_increment = static_cast<float>(s.angle_increment);
+    point_push::scanToMessage(s, &m);
     m.scan_time = static_cast<float>(kScanPeriod);
-    m.range_min = static_cast<float>(s.range_min);
-    m.range_max = static_cast<float>(s.range_max);
-    m.ranges = s.ranges;
     const int corruptions = 1 + static_cast<int>(rng_() % 3);
     for (int k = 0; k < corruptions; ++k) corrupt(m);
     return m;
@@ -216,12 +211,7 @@ sensor_msgs::LaserScan boxScan(const ros::Time& stamp, std::mt19937& rng) {
   sensor_msgs::LaserScan m;
   m.header.stamp = stamp;
   m.header.frame_id = "laser";
-  m.angle_min = static_cast<float>(s.angle_min);
-  m.angle_max = static_cast<float>(s.angle_max);
-  m.angle_increment = static_cast<float>(s.angle_increment);
-  m.range_min = static_cast<float>(s.range_min);
-  m.range_max = static_cast<float>(s.range_max);
-  m.ranges = s.ranges;
+  point_push::scanToMessage(s, &m);
   return m;
 }
 

@@ -247,13 +247,8 @@ class BoxTrackerNodeTest : public ::testing::Test {
   sensor_msgs::LaserScan toMsg(const Scan& s) const {
     sensor_msgs::LaserScan m;
     m.header.frame_id = laser_frame_;
-    m.angle_min = s.angle_min;
-    m.angle_max = s.angle_max;
-    m.angle_increment = s.angle_increment;
+    point_push::scanToMessage(s, &m);
     m.scan_time = period_.toSec();
-    m.range_min = s.range_min;
-    m.range_max = s.range_max;
-    m.ranges = s.ranges;
     return m;
   }
   sensor_msgs::LaserScan boxScan() {

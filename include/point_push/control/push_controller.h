@@ -39,6 +39,9 @@ struct PushControllerParams {
 /// The box pose (x, y, theta) in the goal's frame, theta wrapped to (-pi, pi].
 Eigen::Vector3d poseInGoalFrame(const Eigen::Vector3d& box, const Eigen::Vector3d& goal);
 
+/// Within both of p's goal tolerances: the laws' and the supervisor's common stop (Sec. 4.2).
+bool atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal, const PushControllerParams& p);
+
 struct PushDecision {
   bool at_goal = false;       ///< within both goal tolerances: stop
   double phi = 0.0;           ///< [rad] pushing angle in the box frame, clamped

@@ -26,7 +26,4 @@ class PushLaw {
   virtual std::string name() const = 0;
 };
 
-/// Within both of p's goal tolerances (the laws' common stop, Sec. 4.2).
-bool atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal, const PushControllerParams& p);
-
 }  // namespace point_push

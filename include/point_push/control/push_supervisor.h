@@ -125,8 +125,6 @@ class PushSupervisor {
   bool approachStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
   bool contactStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
   bool pushStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
-  /// The box within push.goal_*_tolerance of the goal.
-  bool atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal) const;
   double gap(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const;
   /// The base command that moves the pushing tip with `velocity` (fixed frame).
   BaseCommand movePusher(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot, const Eigen::Vector3d& box,

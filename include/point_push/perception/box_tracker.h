@@ -60,6 +60,20 @@ Scan scanFromMessage(const LaserScan& msg) {
   return s;
 }
 
+/// The reverse: `scan`'s fields into a sensor_msgs/LaserScan (the header, intensities and
+/// sensor_velocity, which the message does not carry, are left to the caller).
+template <class LaserScan>
+void scanToMessage(const Scan& scan, LaserScan* msg) {
+  msg->angle_min = static_cast<float>(scan.angle_min);
+  msg->angle_max = static_cast<float>(scan.angle_max);
+  msg->angle_increment = static_cast<float>(scan.angle_increment);
+  msg->time_increment = static_cast<float>(scan.time_increment);
+  msg->scan_time = static_cast<float>(scan.scan_time);
+  msg->range_min = static_cast<float>(scan.range_min);
+  msg->range_max = static_cast<float>(scan.range_max);
+  msg->ranges = scan.ranges;
+}
+
 /// Empty if the scan can be used; otherwise what is wrong with it (the first problem found): a
 /// non-finite stamp or angle field, an increment <= 0, range limits not 0 <= range_min < range_max,
 /// no ranges, beams spanning more than one turn, an angle_max that is not the angle of the last
