@@ -1,9 +1,78 @@
 #include "point_push/control/replanning_law.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace point_push {
+
+PlanResult solveReplan(const ReplanQuery& q, const std::atomic<bool>* cancel) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point began = Clock::now();
+  PlanRequest r;
+  r.start = q.start;
+  r.goal = q.goal;
+  r.speed = q.p.speed;
+  r.segments = q.segments;
+  r.max_angle = q.p.max_angle;
+  PlannerOptions o = q.options;
+  o.warm_start = q.warm_start;
+  PlannerOptions loops = o;
+  loops.max_final_time = 0.0;  // the planner's automatic limit, 20 (d + 1 m) / v: room for loops
+  // The budget left for the next planner call (its time_limit); false when none is left.
+  bool out_of_time = false;
+  auto budget = [&](PlannerOptions* opt) {
+    if (!(q.deadline > 0.0)) return true;
+    const double left = q.deadline - std::chrono::duration<double>(Clock::now() - began).count();
+    if (left <= 0.0) return !(out_of_time = true);
+    opt->time_limit = left;
+    return true;
+  };
+  auto solve = [&](const Body& body, PlannerOptions opt) {
+    PlanResult none;
+    none.status = PlanStatus::kDeadline;
+    none.message = "deadline: the re-plan's budget of " + std::to_string(q.deadline) + " s is spent";
+    return budget(&opt) ? PushPlanner(body, opt).plan(r, cancel) : none;
+  };
+  // Inside a loop (the plan followed is longer than the direct limit) the loop is re-planned
+  // first, one solve instead of three; a faster direct approach that has appeared near it would
+  // be its optimum too (a local solver: not guaranteed), and the direct solves follow if it fails.
+  const bool in_loop = q.allow_loops && q.options.max_final_time > 0.0 &&
+                       q.warm_start.size() == size_t(q.segments) + 1 && q.warm_start.back() > q.options.max_final_time;
+  PlanResult plan = solve(q.body, in_loop ? loops : o);
+  // A stopped solve is the answer: the caller decides what to do without a plan.
+  auto stopped = [](const PlanResult& x) {
+    return x.status == PlanStatus::kDeadline || x.status == PlanStatus::kCancelled ||
+           x.status == PlanStatus::kInvalidRequest;
+  };
+  // A loop around the goal only when no direct approach (the options' own t_f limit) comes
+  // within the goal tolerances — on `body`, nor on the `optimistic` body if one is given: the
+  // loop is a commitment.
+  auto nearMiss = [&](const PlanResult& x) {
+    return x.terminal_error.head<2>().norm() <= q.p.goal_position_tolerance &&
+           std::abs(x.terminal_error(2)) <= q.p.goal_angle_tolerance;
+  };
+  if (in_loop && !plan.success && !stopped(plan)) plan = solve(q.body, o);
+  if (!plan.success && !stopped(plan) && !nearMiss(plan) && q.allow_loops && o.max_final_time > 0.0) {
+    bool direct = false;
+    if (q.optimistic) {
+      const PlanResult x = solve(*q.optimistic, o);
+      if (stopped(x)) return x;
+      direct = x.success || nearMiss(x);
+    }
+    if (!direct) {
+      PlanResult loop = solve(q.body, loops);
+      if (loop.success || stopped(loop)) plan = std::move(loop);
+    }
+  }
+  return plan;
+}
+
+std::vector<double> shiftedWarmStart(const std::vector<double>& angles, double final_time, double elapsed) {
+  std::vector<double> warm = angles;
+  warm.push_back(std::max(final_time - elapsed, 0.5 * final_time));
+  return warm;
+}
 
 PlanFollower::PlanFollower(const PushControllerParams& p, const Eigen::Vector3d& goal, int segments,
                            double replan_period, bool allow_loops)
@@ -24,60 +93,29 @@ PushDecision PlanFollower::step(const Body& body, const PlannerOptions& options,
   d.at_goal = atGoal(pose, goal_, p_);
   d.inside_table = true;
   if (t - solved_at_ >= replan_period_ - 1e-9) {
-    PlanRequest r;
-    r.start = pose;
-    r.goal = goal_;
-    r.speed = p_.speed;
-    r.segments = segments_;
-    r.max_angle = p_.max_angle;
-    PlannerOptions o = options;
-    o.warm_start = warm_;
-    PlannerOptions loops = o;
-    loops.max_final_time = 0.0;  // the planner's automatic limit, 20 (d + 1 m) / v: room for loops
-    // Inside a loop (the plan followed is longer than the direct limit) the loop is re-planned
-    // first, one solve instead of three; a faster direct approach that has appeared near it would
-    // be its optimum too (a local solver: not guaranteed), and the direct solves follow if it fails.
-    const bool in_loop = allow_loops_ && options.max_final_time > 0.0 && warm_.size() == size_t(segments_) + 1 &&
-                         warm_.back() > options.max_final_time;
-    PlanResult plan = PushPlanner(body, in_loop ? loops : o).plan(r);
-    // A loop around the goal only when no direct approach (the options' own t_f limit) comes
-    // within the goal tolerances — on `body`, nor on the `optimistic` body if one is given: the
-    // loop is a commitment.
-    auto nearMiss = [&](const PlanResult& q) {
-      return q.terminal_error.head<2>().norm() <= p_.goal_position_tolerance &&
-             std::abs(q.terminal_error(2)) <= p_.goal_angle_tolerance;
-    };
-    if (in_loop && !plan.success) plan = PushPlanner(body, o).plan(r);
-    if (!plan.success && !nearMiss(plan) && allow_loops_ && o.max_final_time > 0.0) {
-      bool direct = false;
-      if (optimistic) {
-        const PlanResult q = PushPlanner(*optimistic, o).plan(r);
-        direct = q.success || nearMiss(q);
-      }
-      if (!direct) {
-        PlanResult loop = PushPlanner(body, loops).plan(r);
-        if (loop.success) plan = std::move(loop);
-      }
-    }
+    ReplanQuery q{body, optimistic ? std::optional<Body>(*optimistic) : std::nullopt, options, p_, pose, goal_,
+                  segments_, allow_loops_, warm_};
+    const PlanResult plan = solveReplan(q);
     solved_at_ = t;
     angles_ = plan.angles;
     final_time_ = plan.final_time;
-    // Warm start for the next solve: the same plan a period later (angles kept, final time shortened).
+    // Warm start for the next solve: the same plan a period later.
     warm_.clear();
-    if (plan.success) {
-      warm_ = plan.angles;
-      warm_.push_back(std::max(plan.final_time - replan_period_, 0.5 * plan.final_time));
-    }
+    if (plan.success) warm_ = shiftedWarmStart(plan.angles, plan.final_time, replan_period_);
   }
   // Between solves the plan itself is followed (its segments may be shorter than the period near
   // the goal); past its end, its last angle.
-  double phi = 0.0;
-  if (!angles_.empty() && final_time_ > 0.0) {
-    const double segment = final_time_ / angles_.size();
-    phi = angles_[std::min(angles_.size() - 1, static_cast<size_t>((t - solved_at_) / segment))];
-  }
-  d.phi = std::clamp(phi, -p_.max_angle, p_.max_angle);
+  d.phi = followedAngle(angles_, final_time_, t - solved_at_, p_.max_angle);
   return d;
+}
+
+double followedAngle(const std::vector<double>& angles, double final_time, double since, double max_angle) {
+  double phi = 0.0;
+  if (!angles.empty() && final_time > 0.0) {
+    const double segment = final_time / angles.size();
+    phi = angles[std::min(angles.size() - 1, static_cast<size_t>(std::max(since, 0.0) / segment))];
+  }
+  return std::clamp(phi, -max_angle, max_angle);
 }
 
 ReplanningLaw::ReplanningLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,

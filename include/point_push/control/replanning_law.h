@@ -11,13 +11,45 @@
 // first.
 #pragma once
 
+#include <atomic>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "point_push/control/push_law.h"
 #include "point_push/planning/push_planner.h"
 
 namespace point_push {
+
+/// Everything one re-plan needs, by value, so that it can be solved on another thread while the
+/// caller's body, options and plan change (async_replanning_law.h).
+struct ReplanQuery {
+  Body body;                      ///< planned on
+  std::optional<Body> optimistic;  ///< see PlanFollower::step
+  PlannerOptions options;         ///< its t_f limit, tolerances; warm start and time limit are set per call
+  PushControllerParams p;         ///< speed, phi_max, the goal tolerances
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();
+  int segments = 6;
+  bool allow_loops = false;
+  std::vector<double> warm_start;  ///< N angles then t_f, or empty
+  /// [s] wall-clock budget of the whole re-plan, over all its planner calls (0: none). Past it the
+  /// answer has status kDeadline.
+  double deadline = 0.0;
+};
+
+/// The re-plan itself (direct first; a loop only when no direct approach comes within the goal
+/// tolerances on `body` nor on `optimistic`; inside a loop, the loop first). The one place the
+/// laws call the planner. Stops with kCancelled when `cancel` becomes true.
+PlanResult solveReplan(const ReplanQuery& q, const std::atomic<bool>* cancel = nullptr);
+
+/// The warm start for a re-plan `elapsed` [s] after a plan (angles, final time [s]) that reached
+/// the goal was solved: the same angles, the final time shortened by `elapsed` (by at most half).
+std::vector<double> shiftedWarmStart(const std::vector<double>& angles, double final_time, double elapsed);
+
+/// The angle of a plan (angles, final time [s]) `since` [s] after its start, clamped to
+/// +-max_angle: past its end its last angle, 0 without a plan.
+double followedAngle(const std::vector<double>& angles, double final_time, double since, double max_angle);
 
 /// The re-planning step that ReplanningLaw and AdaptiveLaw share: when a period has passed, a new
 /// plan from the pose; between solves, the plan followed.
