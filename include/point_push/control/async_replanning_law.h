@@ -14,7 +14,7 @@
 // followed, shifted to the solve's start.
 //
 // For reproducible results on the model (tests, the CLI), `wait_for_solve` makes each step wait
-// for the solve it asked for: the law is then ReplanningLaw's, solve for solve.
+// for the solve it asked for: with no deadline the law is then ReplanningLaw, step for step.
 #pragma once
 
 #include <atomic>
