@@ -260,15 +260,16 @@ TEST(AsyncReplanningLaw, TheDeadlineStopsASolveAndItsAnswerIsNotUsed) {
 }
 
 // With wait_for_solve (and no deadline) the law is ReplanningLaw on the model: from the thesis's
-// start [-0.9, 0.3, 0] under the temporary disturbance of push_controller_test (+25 % on the +y
-// side, 2-6 s) both deliver, along the same path, step for step. The one difference is the warm
-// start's final time, shortened by the measured time since the last solve instead of the nominal
-// period — equal but for rounding (1e-16 s); measured: the angles agree to 1.2e-14 rad and the
-// end to 1e-15 m. Tolerances: 1e-9 rad and 1e-9 m, rounding with room, far below anything a
-// different plan would give.
+// start [-0.9, -0.7, 0.5] under the temporary disturbance of push_controller_test (+25 % on the
+// +y side, 2-6 s) both deliver, along the same path, in the same number of steps. The one
+// difference is the warm start's final time, shortened by the measured time since the last solve
+// instead of the nominal period — equal but for rounding (1e-16 s), which Ipopt may resolve
+// differently within its tolerances (1e-4 m, 1e-4 rad). Measured: the angles agree to 2.1e-5 rad
+// and the end to 5e-7 m (from [-0.9, 0.3, 0]: to 1e-14). Tolerances: 1e-3 rad and 1e-4 m, the
+// solver's tolerances with room.
 TEST(AsyncReplanningLaw, WaitingForEachSolveIsTheReplanningLaw) {
   Fixture f;
-  const Eigen::Vector3d start(-0.9, 0.3, 0.0);
+  const Eigen::Vector3d& start = f.start;
   const std::vector<FrictionDisturbance> d = {{0, 1.25, 2.0, 6.0}, {1, 1.25, 2.0, 6.0}};
   const ClosedLoopRun sync =
       runClosedLoop(f.box, start, f.goal, f.p, d, ReplanningLaw(f.planner, f.p, f.goal, 6, 0.25), 60);
@@ -279,15 +280,54 @@ TEST(AsyncReplanningLaw, WaitingForEachSolveIsTheReplanningLaw) {
   ASSERT_TRUE(sync.reached);
   EXPECT_TRUE(async.reached) << async.final_error.transpose();
   EXPECT_EQ(async.time, sync.time);
-  EXPECT_LE((async.final_error - sync.final_error).norm(), 1e-9);
+  EXPECT_LE((async.final_error - sync.final_error).norm(), 1e-4);
   ASSERT_EQ(async.trajectory.size(), sync.trajectory.size());
   double worst = 0.0;
   for (size_t k = 0; k < sync.trajectory.size(); ++k)
     worst = std::max(worst, std::abs(sync.trajectory[k](4) - async.trajectory[k](4)));
-  EXPECT_LE(worst, 1e-9);
+  EXPECT_LE(worst, 1e-3);
   const AsyncReplanStats& s = law.follower().stats();
   EXPECT_EQ(s.used, s.submitted);
   EXPECT_EQ(s.stale + s.foreign + s.failed, 0);
+}
+
+// Answers that arrive late, as on the robot, still deliver: on the model at the controller's
+// 40 Hz, every answer is taken exactly 0.1 s (4 steps) after its solve was asked for — a
+// deterministic stand-in for a solve's wall time, about twice a loop's p95 — so each plan is
+// followed from 0.1 s into it, after the staleness check against the pose then. From the thesis's
+// start [-0.9, -0.7, 0.5] under +25 % on the +y side for 2-6 s the law delivers within the goal
+// tolerances (2 cm, 0.05 rad) as the synchronous law does, in about the same time (0.5 s: a few
+// control steps, where a wrong plan would cost seconds); a right answer is never judged stale
+// (the box followed the previous plan for 0.1 s, 1 cm, which differs from the new one by far less
+// than the 1 cm / 0.025 rad tolerance).
+TEST(AsyncReplanningLaw, AnswersTakenLateStillDeliver) {
+  Fixture f;
+  struct Late : PushLaw {
+    AsyncReplanningLaw& law;
+    double latency, asked_at = 0.0;
+    Late(AsyncReplanningLaw& l, double s) : law(l), latency(s) {}
+    PushDecision decide(double t, const Eigen::Vector3d& box) override {
+      if (law.follower().solving() && t - asked_at >= latency - 1e-9) law.waitForSolve();
+      const int before = law.follower().stats().submitted;
+      const PushDecision d = law.decide(t, box);
+      if (law.follower().stats().submitted != before) asked_at = t;
+      return d;
+    }
+    void reset() override { law.reset(); }
+    std::string name() const override { return "late"; }
+  };
+  const std::vector<FrictionDisturbance> d = {{0, 1.25, 2.0, 6.0}, {1, 1.25, 2.0, 6.0}};
+  AsyncReplanningLaw law(f.planner, f.p, f.goal, 6, f.params, &f.table);
+  Late late(law, 0.1);
+  const ClosedLoopRun run = runClosedLoop(f.box, f.start, f.goal, f.p, d, late, 60, 0.025);
+  const ClosedLoopRun sync =
+      runClosedLoop(f.box, f.start, f.goal, f.p, d, ReplanningLaw(f.planner, f.p, f.goal, 6, 0.25), 60, 0.025);
+  ASSERT_TRUE(sync.reached);
+  EXPECT_TRUE(run.reached) << run.final_error.transpose() << " after " << run.time << " s";
+  const AsyncReplanStats& s = law.follower().stats();
+  EXPECT_GT(s.used, 10);
+  EXPECT_EQ(s.stale + s.foreign + s.failed, 0);
+  EXPECT_NEAR(run.time, sync.time, 0.5);  // measured: 12.0 s against 11.975 s
 }
 
 // Bad parameters are refused, naming the field; without a table the law pushes straight (phi 0)
