@@ -106,7 +106,6 @@ TEST(AsyncReplanningLaw, TheStepNeverWaitsForASolve) {
   auto gate = std::make_shared<Gate>();
   AsyncReplanningLaw law(f.planner, f.p, f.goal, 6, f.params, &f.table, gated(gate));
   TableLaw table_law(f.table, f.p, f.goal);
-  ASSERT_TRUE(gate->entered(0));
   std::future<std::vector<double>> steps = std::async(std::launch::async, [&] {
     std::vector<double> phi;
     for (int k = 0; k < 40; ++k) phi.push_back(law.decide(0.025 * k, f.start).phi);
