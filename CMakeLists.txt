@@ -41,6 +41,8 @@ find_package(catkin REQUIRED COMPONENTS
   tf2_msgs
   tf2_ros
   std_srvs
+  actionlib
+  actionlib_msgs
   message_generation
 )
 find_package(yaml-cpp REQUIRED)
@@ -78,14 +80,15 @@ endif()
 # --------------------------------------------------------------------------------------
 add_message_files(FILES BoxState.msg PushStatus.msg)
 add_service_files(FILES PlanPush.srv PushTo.srv LoadTable.srv)
-generate_messages(DEPENDENCIES geometry_msgs nav_msgs std_msgs)
+add_action_files(FILES PushBox.action)
+generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs nav_msgs std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES point_push_mechanics point_push_planning point_push_control point_push_perception point_push_sim
     point_push_ros
   CATKIN_DEPENDS message_runtime roscpp geometry_msgs nav_msgs std_msgs visualization_msgs
-    sensor_msgs rosgraph_msgs tf2 tf2_ros std_srvs
+    sensor_msgs rosgraph_msgs tf2 tf2_ros std_srvs actionlib actionlib_msgs
 )
 
 # --------------------------------------------------------------------------------------

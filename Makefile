@@ -24,8 +24,8 @@ DEB_PACKAGES := build-essential cmake
 # ROS 1: catkin (catkin_make, catkin_test_results) and the core dev packages
 # (roscpp, rostest, rosbag, message generation, common msgs)
 DEB_PACKAGES += catkin ros-core-dev
-# tf2 (the sim node's and the tracker's frames)
-DEB_PACKAGES += libtf2-ros-dev
+# tf2 (the sim node's and the tracker's frames); actionlib (the controller's push_box action)
+DEB_PACKAGES += libtf2-ros-dev libactionlib-dev
 # core library: YAML configuration, linear algebra, the planner's NLP solver (Ipopt 3.11),
 # the feedback table's Delaunay triangulation (CGAL 5.5, header-only; it depends on libgmp-dev
 # and libmpfr-dev, which it needs), the simulated world (MuJoCo 2.2)

@@ -50,6 +50,9 @@
   <!-- point_push track, its frame option: the tf of a bag (tf2_msgs/TFMessage) -->
   <depend>tf2_msgs</depend>
   <depend>std_srvs</depend>
+  <!-- the push_box action (controller node server, push_goal client) -->
+  <depend>actionlib</depend>
+  <depend>actionlib_msgs</depend>
   <!-- launch/*.launch use $(find ...) and $(eval ...) -->
   <exec_depend>roslaunch</exec_depend>
   <!-- rviz:=true of sim.launch, robot.launch and replay.launch -->

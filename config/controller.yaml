@@ -10,8 +10,14 @@ rate: 40.0                  # [Hz] control ticks (a stale pose is noticed within
 tick_timeout: 0.25          # [s] wall time without a tick (a dead /clock under use_sim_time, a stuck
                             # spinner) after which a watchdog publishes a zero cmd_vel and stops the
                             # push; in [2 / rate, 5]
-fixed_frame: odom           # frame of box_pose, of goals (push_to transforms into it) and of the status
+fixed_frame: odom           # frame of box_pose, of goals (push_box transforms into it) and of the status
 base_frame: base_link       # the robot (tf2: fixed_frame -> base_frame)
+
+# --- goals: the actionlib server push_box (point_push/PushBoxAction)
+transform_timeout: 1.0      # [s] a push_box goal in another frame waits this long for its
+                            # transform, then is rejected (push_to does not wait); in [0, 60]
+goal_topic: push_box_simple/goal  # geometry_msgs/PoseStamped goals sent to push_box: set rviz's
+                            # "2D Nav Goal" tool to this topic (as move_base_simple/goal for move_base)
 
 # --- goal
 goal_position_tolerance: 0.02   # [m] stop within this of the goal position ...

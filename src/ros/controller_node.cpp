@@ -18,6 +18,8 @@ namespace point_push {
 
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 std::string got(double value) {
   std::ostringstream s;
   s << " (got " << value << ")";
@@ -45,6 +47,9 @@ std::string ControllerNodeParams::validate() const {
   if (!(rate >= 1.0 && rate <= 200.0)) return "rate: must be in [1, 200] Hz" + got(rate);
   if (!(tick_timeout >= 2.0 / rate && tick_timeout <= 5.0))
     return "tick_timeout: must be in [2 / rate, 5] s (two ticks at least)" + got(tick_timeout);
+  if (!(transform_timeout >= 0.0 && transform_timeout <= 60.0))
+    return "transform_timeout: must be in [0, 60] s" + got(transform_timeout);
+  if (goal_topic.empty()) return "goal_topic: must not be empty";
   for (const auto& [name, f] :
        {std::pair<std::string, std::string>{"fixed_frame", fixed_frame}, {"base_frame", base_frame}}) {
     if (f.empty()) return name + ": must not be empty";
@@ -59,7 +64,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
   PushControllerParams& c = s.push;
   std::vector<double> pusher, margin;
   const std::string error = firstError(
-      {checkKnown(all, {"table_file", "body_file", "rate", "tick_timeout", "fixed_frame", "base_frame", "goal_position_tolerance",
+      {checkKnown(all, {"table_file", "body_file", "rate", "tick_timeout", "transform_timeout", "goal_topic", "fixed_frame", "base_frame", "goal_position_tolerance",
                         "goal_angle_tolerance", "final_position_tolerance", "final_angle_tolerance", "pusher_point",
                         "pusher_radius", "max_linear", "max_angular", "max_linear_accel", "max_angular_accel",
                         "box_timeout", "contact_loss_distance", "approach_standoff", "approach_speed",
@@ -67,6 +72,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
                         "contact_speed", "contact_distance", "contact_gain", "domain_margin"}),
        readString(all, "table_file", &p->table_file), readString(all, "body_file", &p->body_file),
        readDouble(all, "rate", &p->rate), readDouble(all, "tick_timeout", &p->tick_timeout),
+       readDouble(all, "transform_timeout", &p->transform_timeout), readString(all, "goal_topic", &p->goal_topic),
        readString(all, "fixed_frame", &p->fixed_frame),
        readString(all, "base_frame", &p->base_frame),
        readDouble(all, "goal_position_tolerance", &c.goal_position_tolerance),
@@ -99,6 +105,11 @@ ControllerNode::~ControllerNode() {
   // The side threads first: their callbacks use the members below.
   if (watchdog_spinner_) watchdog_spinner_->stop();
   if (table_spinner_) table_spinner_->stop();
+  if (action_spinner_) action_spinner_->stop();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (supervisor_) endActionGoal(GoalEnd::ABORTED, "the controller node is shutting down");
+  }
   if (cmd_pub_) publishZero();  // leave the base standing
 }
 
@@ -152,6 +163,19 @@ bool ControllerNode::initialize() {
     table_service_ = table_nh.advertiseService("load_table", &ControllerNode::loadTable, this);
     table_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &table_queue_);
     table_spinner_->start();
+  }
+  {
+    ros::NodeHandle action_nh(nh_);
+    action_nh.setCallbackQueue(&action_queue_);
+    action_server_ = std::make_unique<PushBoxServer>(action_nh, "push_box", false);
+    action_server_->registerGoalCallback([this](PushBoxServer::GoalHandle g) { actionGoal(g); });
+    action_server_->registerCancelCallback([this](PushBoxServer::GoalHandle g) { actionCancel(g); });
+    action_server_->start();
+    // rviz's 2D Nav Goal: through an action client of our own, as move_base does.
+    simple_goal_client_ = std::make_unique<actionlib::SimpleActionClient<PushBoxAction>>(action_nh, "push_box", false);
+    simple_goal_sub_ = action_nh.subscribe(params_.goal_topic, 1, &ControllerNode::simpleGoal, this);
+    action_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &action_queue_);
+    action_spinner_->start();
   }
   last_tick_ = ros::WallTime::now();
   timer_ = nh_.createTimer(ros::Duration(1.0 / params_.rate), &ControllerNode::tick, this);
@@ -227,6 +251,7 @@ void ControllerNode::watchdog(const ros::WallTimerEvent&) {
   publishZero();
   last_command_zero_ = true;
   logged_phase_ = supervisor_->phase();  // logged here: the tick's phase log would name another cause
+  endActionGoal(GoalEnd::ABORTED, reason.str());
 }
 
 void ControllerNode::tick(const ros::TimerEvent&) {
@@ -265,6 +290,7 @@ void ControllerNode::tick(const ros::TimerEvent&) {
   s.reason = (!have_robot && out.phase == PushPhase::STOPPED) ? tf_error : out.reason;
   s.command = cmd;
   status_pub_.publish(s);
+  serveActionGoal(out);
   if (out.phase != logged_phase_) {
     ROS_INFO_STREAM("phase " << phaseName(out.phase) << (s.reason.empty() ? "" : ": " + s.reason));
     logged_phase_ = out.phase;
@@ -294,51 +320,64 @@ void ControllerNode::tick(const ros::TimerEvent&) {
   }
 }
 
-bool ControllerNode::pushTo(PushTo::Request& request, PushTo::Response& response) {
-  // The goal's transform is looked up without waiting: the node spins one thread, so a service
-  // that waited for tf would delay the control tick's safety stops.
-  const auto& g = request.goal;
+bool ControllerNode::goalInFixedFrame(const geometry_msgs::PoseStamped& g, ros::Duration wait, Eigen::Vector3d* fixed,
+                                      double* frame_yaw, std::string* error) {
   if (const std::string e = quaternionProblem(g.pose.orientation); !e.empty()) {
-    response.success = false;
-    response.message = "goal: " + e;
-    ROS_WARN_STREAM("push_to refused: " << response.message);
-    return true;
+    *error = "goal: " + e;
+    return false;
   }
   const Eigen::Vector3d raw(g.pose.position.x, g.pose.position.y, quaternionToYaw(g.pose.orientation));
   if (!raw.allFinite()) {
+    *error = "goal: position not finite";
+    return false;
+  }
+  *fixed = raw;
+  *frame_yaw = 0.0;
+  const std::string frame = g.header.frame_id.empty() ? params_.fixed_frame : g.header.frame_id;
+  if (frame == params_.fixed_frame) return true;
+  try {
+    std::string why;
+    if (wait > ros::Duration(0) && !tf_buffer_.canTransform(params_.fixed_frame, frame, g.header.stamp, wait, &why))
+      throw tf2::TransformException(why.empty() ? "no transform within ~transform_timeout" : why);
+    const auto t = tf_buffer_.lookupTransform(params_.fixed_frame, frame, g.header.stamp);
+    const double yaw = quaternionToYaw(t.transform.rotation), c = std::cos(yaw), s = std::sin(yaw);
+    *fixed = {t.transform.translation.x + c * raw.x() - s * raw.y(), t.transform.translation.y + s * raw.x() + c * raw.y(),
+              raw.z() + yaw};
+    *frame_yaw = yaw;
+    return true;
+  } catch (const tf2::TransformException& e) {
+    *error = "goal: cannot transform from '" + frame + "' to '" + params_.fixed_frame + "': " + e.what();
+    return false;
+  }
+}
+
+std::string ControllerNode::startPush(const Eigen::Vector3d& goal) {
+  SupervisorInput in;
+  std::string tf_error;
+  if (!inputs(&in, &tf_error)) return tf_error;
+  return supervisor_->start(goal, in);
+}
+
+bool ControllerNode::pushTo(PushTo::Request& request, PushTo::Response& response) {
+  // The goal's transform is looked up without waiting: the service runs on the tick's queue, so
+  // a service that waited for tf would delay the control tick's safety stops (push_box waits).
+  Eigen::Vector3d goal;
+  double frame_yaw = 0.0;
+  std::string problem;
+  if (!goalInFixedFrame(request.goal, ros::Duration(0), &goal, &frame_yaw, &problem)) {
     response.success = false;
-    response.message = "goal: position not finite";
+    response.message = problem;
     ROS_WARN_STREAM("push_to refused: " << response.message);
     return true;
   }
-  Eigen::Vector3d goal = raw;
-  const std::string frame = g.header.frame_id.empty() ? params_.fixed_frame : g.header.frame_id;
-  if (frame != params_.fixed_frame) {
-    try {
-      const auto t = tf_buffer_.lookupTransform(params_.fixed_frame, frame, g.header.stamp);
-      const double yaw = quaternionToYaw(t.transform.rotation), c = std::cos(yaw), s = std::sin(yaw);
-      goal = {t.transform.translation.x + c * raw.x() - s * raw.y(), t.transform.translation.y + s * raw.x() + c * raw.y(),
-              raw.z() + yaw};
-    } catch (const tf2::TransformException& e) {
-      response.success = false;
-      response.message = "goal: cannot transform from '" + frame + "' to '" + params_.fixed_frame + "': " + e.what();
-      return true;
-    }
-  }
   std::lock_guard<std::mutex> lock(mutex_);
-  SupervisorInput in;
-  std::string tf_error;
-  if (!inputs(&in, &tf_error)) {
-    response.success = false;
-    response.message = tf_error;
-    return true;
-  }
-  const std::string refused = supervisor_->start(goal, in);
+  const std::string refused = startPush(goal);
   response.success = refused.empty();
   response.message = refused.empty() ? "pushing to (" + std::to_string(goal.x()) + ", " + std::to_string(goal.y()) +
                                            ", " + std::to_string(goal.z()) + ") in " + params_.fixed_frame
                                      : refused;
   if (refused.empty()) {
+    endActionGoal(GoalEnd::PREEMPTED, "preempted by a push_to goal");
     ROS_INFO_STREAM("push_to: " << response.message);
   } else {
     ROS_WARN_STREAM("push_to refused: " << response.message);
@@ -346,11 +385,123 @@ bool ControllerNode::pushTo(PushTo::Request& request, PushTo::Response& response
   return true;
 }
 
+void ControllerNode::actionGoal(PushBoxServer::GoalHandle handle) {
+  // On the action queue's thread: waiting for the goal's transform delays no tick.
+  const PushBoxGoalConstPtr goal_msg = handle.getGoal();
+  Eigen::Vector3d goal;
+  double frame_yaw = 0.0;
+  std::string problem;
+  PushBoxResult rejected;
+  if (!goalInFixedFrame(goal_msg->target_pose, ros::Duration(params_.transform_timeout), &goal, &frame_yaw,
+                        &problem)) {
+    rejected.message = problem;
+    handle.setRejected(rejected, problem);
+    ROS_WARN_STREAM("push_box goal rejected: " << problem);
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (const std::string refused = startPush(goal); !refused.empty()) {
+    rejected.message = refused;
+    handle.setRejected(rejected, refused);
+    ROS_WARN_STREAM("push_box goal rejected: " << refused);
+    return;
+  }
+  // The supervisor now pushes to the new goal (from the command on the wire): the old one ends.
+  endActionGoal(GoalEnd::PREEMPTED, "preempted by a new goal");
+  std::ostringstream accepted;
+  accepted << "pushing to (" << goal.x() << ", " << goal.y() << ", " << goal.z() << ") in " << params_.fixed_frame;
+  handle.setAccepted(accepted.str());
+  ActionGoal a;
+  a.handle = handle;
+  a.goal = goal;
+  a.frame_yaw = frame_yaw;
+  a.start = ros::Time::now();
+  action_goal_ = a;
+  ROS_INFO_STREAM("push_box: " << accepted.str());
+}
+
+void ControllerNode::actionCancel(PushBoxServer::GoalHandle handle) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!action_goal_ || !(action_goal_->handle == handle)) return;  // not ours (ended already)
+  // Cancel and preempt stop at once (a zero command now), as the cancel service does.
+  supervisor_->cancel("preempted");
+  publishZero();
+  last_command_zero_ = true;
+  logged_phase_ = supervisor_->phase();
+  endActionGoal(GoalEnd::PREEMPTED, "cancelled: the robot is stopped");
+  ROS_INFO("push_box: goal cancelled, robot stopped");
+}
+
+void ControllerNode::simpleGoal(const geometry_msgs::PoseStamped& msg) {
+  PushBoxGoal goal;
+  goal.target_pose = msg;
+  simple_goal_client_->sendGoal(goal);
+}
+
+PushBoxResult ControllerNode::actionResult(bool reached, const std::string& message) const {
+  PushBoxResult r;
+  r.reached = reached;
+  // The error of the tracked box in the goal's frame (the frame the user gave the goal in).
+  const Eigen::Vector3d& g = action_goal_->goal;
+  const double c = std::cos(action_goal_->frame_yaw), s = std::sin(action_goal_->frame_yaw);
+  const double dx = box_.x() - g.x(), dy = box_.y() - g.y();
+  r.final_error = {c * dx + s * dy, -s * dx + c * dy, std::remainder(box_.z() - g.z(), 2.0 * kPi)};
+  r.time = (ros::Time::now() - action_goal_->start).toSec();
+  r.path_length = action_goal_->path_length;
+  r.message = message;
+  return r;
+}
+
+void ControllerNode::endActionGoal(GoalEnd how, const std::string& message) {
+  if (!action_goal_) return;
+  const PushBoxResult r = actionResult(how == GoalEnd::SUCCEEDED, message);
+  switch (how) {
+    case GoalEnd::SUCCEEDED: action_goal_->handle.setSucceeded(r, message); break;
+    case GoalEnd::ABORTED: action_goal_->handle.setAborted(r, message); break;
+    // actionlib: cancelling an active goal ends it PREEMPTED.
+    case GoalEnd::PREEMPTED: action_goal_->handle.setCanceled(r, message); break;
+  }
+  action_goal_.reset();
+}
+
+void ControllerNode::serveActionGoal(const SupervisorOutput& out) {
+  if (!action_goal_) return;
+  ActionGoal& a = *action_goal_;
+  if (have_box_) {
+    if (a.last_box.allFinite()) a.path_length += (box_ - a.last_box).head<2>().norm();
+    a.last_box = box_;
+  }
+  if (out.phase == PushPhase::DONE) {
+    // At the goal the base brakes over a few ticks and the box slides on with it: the result
+    // reports the box at rest, from the first pose measured after the base has stopped.
+    if (!last_command_zero_) return;
+    if (a.stopped_at.isZero()) a.stopped_at = ros::Time::now();
+    if (box_stamp_ <= a.stopped_at && (ros::Time::now() - a.stopped_at).toSec() < params_.supervisor.box_timeout)
+      return;
+    return endActionGoal(GoalEnd::SUCCEEDED, out.reason);
+  }
+  if (out.phase == PushPhase::STOPPED || out.phase == PushPhase::IDLE)
+    return endActionGoal(GoalEnd::ABORTED, out.reason.empty() ? "stopped" : out.reason);
+  const ros::Time now = ros::Time::now();
+  if (!a.last_feedback.isZero() && (now - a.last_feedback).toSec() < 0.099) return;  // ~10 Hz
+  a.last_feedback = now;
+  PushBoxFeedback f;
+  f.phase_name = phaseName(out.phase);
+  f.box_pose = toPose2D(box_);
+  f.distance_to_goal = out.distance_to_goal;
+  f.angle_to_goal = out.angle_to_goal;
+  f.law = "table";
+  f.friction_excess = 0.0;
+  f.friction_confidence = 0.0;
+  a.handle.publishFeedback(f);
+}
+
 bool ControllerNode::cancel(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
   std::lock_guard<std::mutex> lock(mutex_);
   supervisor_->cancel();
   publishZero();
   last_command_zero_ = true;
+  endActionGoal(GoalEnd::PREEMPTED, "cancelled by the cancel service");
   response.success = true;
   response.message = std::string("cancelled; phase ") + phaseName(supervisor_->phase());
   return true;

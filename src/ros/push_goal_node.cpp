@@ -1,14 +1,16 @@
 #include "point_push/ros/push_goal_node.h"
 
+#include <actionlib/client/simple_action_client.h>
 #include <ros/console.h>
 #include <ros/ros.h>
 
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <sstream>
 
-#include "point_push/PushTo.h"
+#include "point_push/PushBoxAction.h"
 #include "point_push/ros/conversions.h"
 #include "point_push/ros/parameters.h"
 
@@ -74,81 +76,94 @@ int PushGoalNode::run() {
     double t;
     Eigen::Vector3d robot, truth, tracked;
   };
+  // Written by the callbacks (the spinner's one thread), read here after the push has ended.
+  std::mutex mutex;
   std::vector<Sample> samples;
-  PushStatus status;
-  bool have_status = false, have_truth = false, have_tracked = false;
+  bool have_truth = false;
   Eigen::Vector3d truth = Eigen::Vector3d::Constant(NAN), tracked = Eigen::Vector3d::Constant(NAN);
-  ros::Subscriber a = nh_.subscribe<PushStatus>("push_status", 10, [&](const PushStatus::ConstPtr& m) {
-    status = *m;
-    have_status = true;
-  });
   ros::Subscriber b = nh_.subscribe<geometry_msgs::PoseStamped>(
       "ground_truth/box_pose", 10, [&](const geometry_msgs::PoseStamped::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
         truth = {m->pose.position.x, m->pose.position.y, quaternionToYaw(m->pose.orientation)};
         have_truth = true;
       });
   ros::Subscriber c = nh_.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
       "box_pose", 10, [&](const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
         tracked = {m->pose.pose.position.x, m->pose.pose.position.y, quaternionToYaw(m->pose.pose.orientation)};
-        have_tracked = true;
       });
   tf2_ros::Buffer buffer;
   tf2_ros::TransformListener listener(buffer);
-  ros::ServiceClient client = nh_.serviceClient<PushTo>("push_to");
-  ROS_INFO_STREAM("push_goal: waiting for push_to");
-  while (ros::ok() && !client.waitForExistence(ros::Duration(1.0))) {
+  ros::AsyncSpinner spinner(1);  // the subscriptions and the sampling timer
+  spinner.start();
+  // The client spins its own queue: sendGoal's callbacks and waitForResult need no loop here.
+  actionlib::SimpleActionClient<PushBoxAction> client(nh_, "push_box", true);
+  ROS_INFO_STREAM("push_goal: waiting for push_box");
+  while (ros::ok() && !client.waitForServer(ros::Duration(1.0))) {
   }
-  while (ros::ok() && ros::Time::now().isZero()) ros::WallDuration(0.01).sleep(), ros::spinOnce();
+  ros::Time::waitForValid();  // under use_sim_time, the first /clock
   const ros::Time begin = ros::Time::now();
-  PushTo srv;
-  srv.request.goal.header.frame_id = params_.frame_id;
-  srv.request.goal.pose.position.x = params_.goal.x();
-  srv.request.goal.pose.position.y = params_.goal.y();
-  srv.request.goal.pose.orientation = yawToQuaternion(params_.goal.z());
+  PushBoxGoal goal;
+  goal.target_pose.header.frame_id = params_.frame_id;
+  goal.target_pose.pose.position.x = params_.goal.x();
+  goal.target_pose.pose.position.y = params_.goal.y();
+  goal.target_pose.pose.orientation = yawToQuaternion(params_.goal.z());
+  // A sample every 0.1 s of (simulated) time while the goal is active.
+  ros::Time start;
+  ros::Timer sampler = nh_.createTimer(
+      ros::Duration(0.1),
+      [&](const ros::TimerEvent&) {
+        Eigen::Vector3d robot = Eigen::Vector3d::Constant(NAN);
+        try {
+          const auto t = buffer.lookupTransform(params_.frame_id, params_.base_frame, ros::Time(0));
+          robot = {t.transform.translation.x, t.transform.translation.y, quaternionToYaw(t.transform.rotation)};
+        } catch (const tf2::TransformException&) {
+        }
+        std::lock_guard<std::mutex> lock(mutex);
+        if (start.isZero()) return;
+        samples.push_back({(ros::Time::now() - start).toSec(), robot, truth, tracked});
+      },
+      false, false);
   std::string last;
+  bool accepted = false;
+  actionlib::SimpleClientGoalState state(actionlib::SimpleClientGoalState::LOST);
+  // The tracker needs a few scans before the controller can accept a goal: a rejected goal is
+  // sent again every ~retry_period until ~timeout.
   while (ros::ok()) {
-    if (!client.call(srv)) {
-      last = "the push_to call failed";
-    } else if (srv.response.success) {
+    client.sendGoal(
+        goal, actionlib::SimpleActionClient<PushBoxAction>::SimpleDoneCallback(),
+        [&]() {
+          std::lock_guard<std::mutex> lock(mutex);
+          start = ros::Time::now();
+          sampler.start();
+        });
+    const ros::Duration left = ros::Duration(params_.timeout) - (ros::Time::now() - begin);
+    if (!client.waitForResult(left > ros::Duration(0) ? left : ros::Duration(1e-3))) {
+      client.cancelGoal();
+      client.waitForResult(ros::Duration(2.0));
+      last = "timeout";
+      std::lock_guard<std::mutex> lock(mutex);
+      accepted = !start.isZero();
       break;
-    } else {
-      last = srv.response.message;
     }
+    state = client.getState();
+    if (state != actionlib::SimpleClientGoalState::REJECTED) {
+      accepted = true;
+      last = client.getResult() ? client.getResult()->message : state.getText();
+      break;
+    }
+    last = state.getText();
     ROS_INFO_STREAM_THROTTLE(2.0, "push_goal: not yet accepted: " << last);
     if ((ros::Time::now() - begin).toSec() > params_.timeout) break;
-    const ros::Time next = ros::Time::now() + ros::Duration(params_.retry_period);
-    while (ros::ok() && ros::Time::now() < next) ros::WallDuration(0.005).sleep(), ros::spinOnce();
+    ros::Duration(params_.retry_period).sleep();
   }
-  const bool accepted = srv.response.success;
-  const ros::Time start = ros::Time::now();
-  ROS_INFO_STREAM("push_goal: " << (accepted ? srv.response.message : "refused: " + last));
-  // Follow the push: a sample every 0.1 s of (simulated) time.
-  ros::Time next_sample = start;
-  while (accepted && ros::ok()) {
-    ros::WallDuration(0.002).sleep();
-    ros::spinOnce();
-    const ros::Time now = ros::Time::now();
-    if (now >= next_sample) {
-      next_sample = now + ros::Duration(0.1);
-      Eigen::Vector3d robot = Eigen::Vector3d::Constant(NAN);
-      try {
-        const auto t = buffer.lookupTransform(params_.frame_id, params_.base_frame, ros::Time(0));
-        robot = {t.transform.translation.x, t.transform.translation.y, quaternionToYaw(t.transform.rotation)};
-      } catch (const tf2::TransformException&) {
-      }
-      samples.push_back({(now - start).toSec(), robot, truth, tracked});
-    }
-    if (have_status && status.header.stamp > start &&
-        (status.phase == PushStatus::DONE || status.phase == PushStatus::STOPPED))
-      break;
-    if ((now - start).toSec() > params_.timeout) {
-      last = "timeout";
-      break;
-    }
-  }
+  sampler.stop();
+  ROS_INFO_STREAM("push_goal: " << (accepted ? "ended " + std::string(state.toString()) + ": " + last
+                                             : "refused: " + last));
   // Let the box come to rest, then measure.
-  const ros::Time settle = ros::Time::now() + ros::Duration(1.0);
-  while (ros::ok() && ros::Time::now() < settle) ros::WallDuration(0.005).sleep(), ros::spinOnce();
+  ros::Duration(1.0).sleep();
+  std::lock_guard<std::mutex> lock(mutex);
+  if (start.isZero()) start = ros::Time::now();
   const Eigen::Vector3d final_pose = have_truth ? truth : tracked;
   Eigen::Vector3d error = final_pose - params_.goal;
   error.z() = std::remainder(error.z(), 2 * kPi);
@@ -158,13 +173,17 @@ int PushGoalNode::run() {
     const Eigen::Vector3d& q = have_truth ? samples[i - 1].truth : samples[i - 1].tracked;
     if (p.allFinite() && q.allFinite()) path += (p - q).head<2>().norm();
   }
-  const bool reached = accepted && have_status && status.phase == PushStatus::DONE;
+  const PushBoxResultConstPtr result = client.getResult();
+  const bool reached = accepted && state == actionlib::SimpleClientGoalState::SUCCEEDED && result && result->reached;
+  // outcome.json keeps the phase names of push_status: DONE (succeeded), STOPPED (aborted or
+  // preempted), none (never accepted).
+  const std::string phase = !accepted ? "none" : state == actionlib::SimpleClientGoalState::SUCCEEDED ? "DONE"
+                                                                                                     : "STOPPED";
   std::ostringstream json;
   json << "{\"reached\": " << (reached ? "true" : "false") << ", \"final_error\": [" << number(error.x()) << ", "
        << number(error.y()) << ", " << number(error.z()) << "], \"time\": " << number((ros::Time::now() - start).toSec())
        << ", \"path_length\": " << number(path) << ", \"phase\": "
-       << quoted(have_status ? status.phase_name : "none") << ", \"reason\": "
-       << quoted(!accepted ? "push_to refused: " + last : have_status ? status.reason : last)
+       << quoted(phase) << ", \"reason\": " << quoted(!accepted ? "push_box rejected: " + last : last)
        << ", \"measured_from\": " << quoted(have_truth ? "ground_truth/box_pose" : "box_pose") << "}";
   if (!params_.out_dir.empty()) {
     std::ofstream csv(params_.out_dir + "/paths.csv");

@@ -3,11 +3,17 @@
 // approach, contact, push, stop. Timer-driven (~rate, 40 Hz). Reads the box pose from the
 // tracker (`box_pose`, `box_state`) and the robot pose through tf2 (~fixed_frame -> ~base_frame);
 // publishes `cmd_vel` (geometry_msgs/Twist; zero whenever it is not moving, never NaN, never
-// over the limits), `push_status` (point_push/PushStatus) and `~markers`. Services: `push_to`
-// (point_push/PushTo), `cancel` (std_srvs/Trigger), `load_table` (point_push/LoadTable).
-// Parameters: config/controller.yaml is their reference.
+// over the limits), `push_status` (point_push/PushStatus) and `~markers`. The goal interface is
+// the actionlib server `push_box` (point_push/PushBoxAction: feedback, result, preempt, cancel)
+// and ~goal_topic (a geometry_msgs/PoseStamped, rviz's "2D Nav Goal", sent to push_box). The
+// services `push_to` (point_push/PushTo) and `cancel` (std_srvs/Trigger) are kept as thin
+// wrappers (a push_to goal preempts an action goal, cancel ends it); `load_table`
+// (point_push/LoadTable). Parameters: config/controller.yaml is their reference.
 #pragma once
 
+#include <actionlib/client/simple_action_client.h>
+#include <actionlib/server/action_server.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <ros/callback_queue.h>
 #include <ros/node_handle.h>
@@ -21,12 +27,15 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "point_push/BoxState.h"
 #include "point_push/LoadTable.h"
+#include "point_push/PushBoxAction.h"
 #include "point_push/PushTo.h"
 #include "point_push/control/feedback_table.h"
 #include "point_push/control/push_supervisor.h"
@@ -43,6 +52,12 @@ struct ControllerNodeParams {
   /// ~tick_timeout [s] wall time without a control tick (a dead /clock under use_sim_time, a
   /// stalled spinner) after which a watchdog publishes a zero cmd_vel and stops the push.
   double tick_timeout = 0.25;
+  /// ~transform_timeout [s]: how long a push_box goal in another frame waits for its transform
+  /// before it is rejected.
+  double transform_timeout = 1.0;
+  /// ~goal_topic: geometry_msgs/PoseStamped goals (rviz's "2D Nav Goal" tool set to this topic)
+  /// sent to push_box, as move_base_simple/goal is to move_base.
+  std::string goal_topic = "push_box_simple/goal";
   SupervisorParams supervisor;          ///< the rest (see config/controller.yaml)
   std::string validate() const;
 };
@@ -52,6 +67,8 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
 
 class ControllerNode {
  public:
+  using PushBoxServer = actionlib::ActionServer<PushBoxAction>;
+
   ControllerNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh);
   ~ControllerNode();
   /// Parameters, body and table (its compatibility checked); on a problem ROS_FATAL naming it,
@@ -65,6 +82,23 @@ class ControllerNode {
   bool pushTo(PushTo::Request& request, PushTo::Response& response);
   bool cancel(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
   bool loadTable(LoadTable::Request& request, LoadTable::Response& response);
+  /// push_box goals and cancels, on the action queue's thread (a goal may wait for tf there).
+  void actionGoal(PushBoxServer::GoalHandle goal);
+  void actionCancel(PushBoxServer::GoalHandle goal);
+  /// ~goal_topic: sent to push_box through the node's own client.
+  void simpleGoal(const geometry_msgs::PoseStamped& msg);
+  /// A goal pose in ~fixed_frame: transformed (waiting up to `wait` for tf), or "" and *error.
+  bool goalInFixedFrame(const geometry_msgs::PoseStamped& goal, ros::Duration wait, Eigen::Vector3d* fixed,
+                        double* frame_yaw, std::string* error);
+  /// Starts a push to `goal` (~fixed_frame); "" or why it is refused. Under mutex_.
+  std::string startPush(const Eigen::Vector3d& goal);
+  /// The result of the action goal in progress, now.
+  PushBoxResult actionResult(bool reached, const std::string& message) const;
+  enum class GoalEnd { SUCCEEDED, ABORTED, PREEMPTED };
+  /// Ends the action goal in progress (if any) with `how`. Under mutex_.
+  void endActionGoal(GoalEnd how, const std::string& message);
+  /// Per tick while an action goal runs: path length, feedback (at most ~10 Hz), the end.
+  void serveActionGoal(const SupervisorOutput& out);
   /// The supervisor's inputs now (robot pose from tf2: false if it is not available).
   bool inputs(SupervisorInput* in, std::string* error);
   /// Loads and checks a table file: "" or why it is refused. Touches no state the tick uses
@@ -84,6 +118,26 @@ class ControllerNode {
   ros::Subscriber box_pose_sub_, box_state_sub_;
   ros::Publisher cmd_pub_, status_pub_, marker_pub_;
   ros::ServiceServer push_service_, cancel_service_, table_service_;
+  ros::Subscriber simple_goal_sub_;
+  /// push_box on a queue and thread of its own: a goal in another frame waits for its transform
+  /// there, not in the tick's queue.
+  ros::CallbackQueue action_queue_;
+  std::unique_ptr<ros::AsyncSpinner> action_spinner_;
+  std::unique_ptr<PushBoxServer> action_server_;
+  std::unique_ptr<actionlib::SimpleActionClient<PushBoxAction>> simple_goal_client_;
+  /// The action goal being pushed (under mutex_): its handle, the yaw of its frame in
+  /// ~fixed_frame (final_error is reported in the goal's frame), when it started, the box's path.
+  struct ActionGoal {
+    PushBoxServer::GoalHandle handle;
+    Eigen::Vector3d goal;  ///< in ~fixed_frame
+    double frame_yaw = 0.0;
+    ros::Time start;
+    double path_length = 0.0;
+    Eigen::Vector3d last_box = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    ros::Time last_feedback;
+    ros::Time stopped_at;  ///< DONE: when the base had braked to a stop
+  };
+  std::optional<ActionGoal> action_goal_;
   ros::Timer timer_;
   /// load_table and the watchdog each on a queue of their own, served by a thread of their own:
   /// reading and triangulating a table takes up to seconds and must not delay the tick, and

@@ -1,6 +1,6 @@
-// The push_goal node: a one-shot client of the controller for launch files and `make demo`. Calls
-// `push_to` with ~goal (retrying every ~retry_period until the controller accepts it: the tracker
-// needs a few scans first), follows `push_status` until DONE or STOPPED (or ~timeout), records
+// The push_goal node: a one-shot actionlib client of the controller (`push_box`) for launch files
+// and `make demo`. Sends ~goal (again every ~retry_period while the controller rejects it: the
+// tracker needs a few scans first), waits for the result (or ~timeout, then cancels), records
 // the robot's path (tf2) and the box's true (`ground_truth/box_pose`, simulation) and tracked
 // (`box_pose`) paths, then writes ~out_dir/paths.csv and ~out_dir/outcome.json and prints the
 // outcome as one JSON object on its last line: {"reached", "final_error": [dx, dy, dtheta],
@@ -18,7 +18,6 @@
 #include <string>
 #include <vector>
 
-#include "point_push/PushStatus.h"
 
 namespace point_push {
 
