@@ -13,6 +13,18 @@ tick_timeout: 0.25          # [s] wall time without a tick (a dead /clock under 
 fixed_frame: odom           # frame of box_pose, of goals (push_box transforms into it) and of the status
 base_frame: base_link       # the robot (tf2: fixed_frame -> base_frame)
 
+# --- the pushing law (doc/control.md, "The pushing laws")
+law: replan                 # table: the thesis's feedback table (Sec. 4.2), goals only within its
+                            #   domain; replan: Ipopt re-plans from every measured pose (beyond the
+                            #   thesis), on a worker thread, the table deciding until the first plan;
+                            # adaptive: the table law until the friction estimate from the tracked
+                            #   poses is confident of a one-sided disturbance, then re-planning on
+                            #   the estimated body (Sec. 4.4's future work). replan and adaptive
+                            #   accept goals beyond the table's domain (a loop when needed).
+replan_period: 0.25         # [s] between re-plans (replan, adaptive); in [0.025, 60]
+replan_deadline: 0.25       # [s] wall-clock limit of one re-plan; a late answer is not used; in (0, 10]
+allow_loops: true           # plan a loop when no direct approach of <= 30 s reaches the goal
+
 # --- goals: the actionlib server push_box (point_push/PushBoxAction)
 transform_timeout: 1.0      # [s] a push_box goal in another frame waits this long for its
                             # transform, then is rejected (push_to does not wait); in [0, 60]

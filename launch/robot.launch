@@ -21,6 +21,7 @@
        roslaunch point_push robot.launch base:=turtlebot3 laser_x:=0.05 laser_z:=0.12
        roslaunch point_push robot.launch push:=true goal_x:=1.0 goal_y:=0.3 goal_theta:=0.0 rviz:=true -->
 <launch>
+  <arg name="law" default="" doc="the pushing law: table, replan or adaptive (empty: config/controller.yaml's)"/>
   <arg name="base" default="turtlebot2" doc="turtlebot2 | turtlebot3: chooses the velocity topic"/>
   <!-- An unknown base stops roslaunch here ("... base must be turtlebot2 or turtlebot3 ...")
        instead of publishing on a topic nothing reads. -->
@@ -72,6 +73,7 @@
     <arg name="body_file" value="$(arg body_file)"/>
   </include>
   <include file="$(find point_push)/launch/controller.launch">
+    <arg name="law" value="$(arg law)"/>
     <arg name="body_file" value="$(arg body_file)"/>
     <arg name="table_file" value="$(arg table_file)"/>
     <arg name="cmd_vel" value="$(arg cmd_vel)"/>

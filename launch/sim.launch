@@ -5,6 +5,7 @@
        roslaunch point_push sim.launch rviz:=true
        roslaunch point_push sim.launch goal_x:=1.2 goal_y:=0.0 goal_theta:=0.0 -->
 <launch>
+  <arg name="law" default="" doc="the pushing law: table, replan or adaptive (empty: config/controller.yaml's)"/>
   <arg name="rviz" default="false" doc="open rviz with config/point_push.rviz"/>
   <arg name="goal_x" default="1.2" doc="box goal [m] in odom"/>
   <arg name="goal_y" default="0.0"/>
@@ -39,6 +40,7 @@
     <arg name="body_file" value="$(arg body_file)"/>
   </include>
   <include file="$(find point_push)/launch/controller.launch">
+    <arg name="law" value="$(arg law)"/>
     <arg name="body_file" value="$(arg body_file)"/>
   </include>
   <node if="$(arg push)" pkg="point_push" type="push_goal_node" name="push_goal" output="screen"

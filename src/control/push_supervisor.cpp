@@ -64,8 +64,9 @@ std::string SupervisorParams::validate() const {
   return "";
 }
 
-PushSupervisor::PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params)
-    : body_(body), table_(table), p_(params) {
+PushSupervisor::PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params,
+                               PushLawFactory law_factory)
+    : body_(body), table_(table), p_(params), law_factory_(std::move(law_factory)) {
   if (const std::string e = params.validate(); !e.empty()) throw ControlError(e);
   const auto n = body.contactFaceNormal();
   if (!n) throw ControlError("body: the contact is at a corner; the supervisor pushes on a face");
@@ -131,16 +132,26 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
   }
   // The domain is checked before the table is looked up: a goal far outside it (1e300 m) would
   // reach the table's exact-arithmetic hull fallback with numbers it cannot represent.
-  if (!inDomain(now.box, goal) && !atGoal(now.box, goal, p_.push)) {
+  const bool in_domain = inDomain(now.box, goal);
+  if (!in_domain && !atGoal(now.box, goal, p_.push) && !law_factory_) {
     const Eigen::Vector3d rel = poseInGoalFrame(now.box, goal);
     std::ostringstream s;
     s << "the box, at (" << rel.x() << ", " << rel.y() << ", " << rel.z()
       << ") relative to the goal, is outside the feedback table's domain";
     return s.str();
   }
+  std::unique_ptr<PushLaw> law;
+  if (law_factory_) {
+    try {
+      law = law_factory_(goal, in_domain);
+    } catch (const ControlError& e) {
+      return e.what();
+    }
+    if (!law) return "no pushing law for this goal";
+  }
   // One look-up now, for its cursor: the push's first walk then starts at the box's cell.
   FeedbackTable::Cursor cursor;
-  decide(table_, p_.push, now.box, goal, &cursor);
+  if (in_domain) decide(table_, p_.push, now.box, goal, &cursor);
   // A goal given while the robot moves (a preemption) keeps the last command and its time: the
   // new goal's first commands ramp from it within the acceleration limits, as the rest do.
   const bool moving = phase_ == PushPhase::APPROACH || phase_ == PushPhase::CONTACT || phase_ == PushPhase::PUSH ||
@@ -153,6 +164,8 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
     have_previous_time_ = false;
   }
   cursor_ = cursor;
+  law_ = std::move(law);
+  law_started_ = false;
   return "";
 }
 
@@ -327,11 +340,21 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
       out = stop(out, PushPhase::STOPPED, "passed the goal: " + s.str());
     return true;
   }
-  if (!inDomain(in.box, goal_)) {
+  if (!law_ && !inDomain(in.box, goal_)) {
     out = stop(out, PushPhase::STOPPED, "the box left the feedback table's domain");
     return true;
   }
-  const PushDecision d = decide(table_, p_.push, in.box, goal_, &cursor_);
+  PushDecision d;
+  if (law_) {
+    if (!law_started_) law_t0_ = in.time, law_started_ = true;
+    d = law_->decide(in.time - law_t0_, in.box);
+    if (!std::isfinite(d.phi)) {
+      out = stop(out, PushPhase::STOPPED, "the pushing law (" + law_->name() + ") gave no finite angle");
+      return true;
+    }
+  } else {
+    d = decide(table_, p_.push, in.box, goal_, &cursor_);
+  }
   out.phi = d.phi;
   out.inside_table = d.inside_table;
   // The law's contact velocity, plus a pull of the pusher point onto the contact point.

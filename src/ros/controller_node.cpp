@@ -7,10 +7,12 @@
 #include <tf2/LinearMath/Transform.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "point_push/PushStatus.h"
+#include "point_push/control/async_replanning_law.h"
 #include "point_push/ros/conversions.h"
 #include "point_push/ros/parameters.h"
 
@@ -50,6 +52,11 @@ std::string ControllerNodeParams::validate() const {
   if (!(transform_timeout >= 0.0 && transform_timeout <= 60.0))
     return "transform_timeout: must be in [0, 60] s" + got(transform_timeout);
   if (goal_topic.empty()) return "goal_topic: must not be empty";
+  if (law != "table" && law != "replan" && law != "adaptive")
+    return "law: must be table, replan or adaptive (got '" + law + "')";
+  if (!(replan_period >= 0.025 && replan_period <= 60.0)) return "replan_period: must be in [0.025, 60] s" + got(replan_period);
+  if (!(replan_deadline > 0.0 && replan_deadline <= 10.0))
+    return "replan_deadline: must be in (0, 10] s" + got(replan_deadline);
   for (const auto& [name, f] :
        {std::pair<std::string, std::string>{"fixed_frame", fixed_frame}, {"base_frame", base_frame}}) {
     if (f.empty()) return name + ": must not be empty";
@@ -64,7 +71,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
   PushControllerParams& c = s.push;
   std::vector<double> pusher, margin;
   const std::string error = firstError(
-      {checkKnown(all, {"table_file", "body_file", "rate", "tick_timeout", "transform_timeout", "goal_topic", "fixed_frame", "base_frame", "goal_position_tolerance",
+      {checkKnown(all, {"table_file", "body_file", "rate", "tick_timeout", "transform_timeout", "goal_topic", "law", "replan_period", "replan_deadline", "allow_loops", "fixed_frame", "base_frame", "goal_position_tolerance",
                         "goal_angle_tolerance", "final_position_tolerance", "final_angle_tolerance", "pusher_point",
                         "pusher_radius", "max_linear", "max_angular", "max_linear_accel", "max_angular_accel",
                         "box_timeout", "contact_loss_distance", "approach_standoff", "approach_speed",
@@ -73,6 +80,8 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
        readString(all, "table_file", &p->table_file), readString(all, "body_file", &p->body_file),
        readDouble(all, "rate", &p->rate), readDouble(all, "tick_timeout", &p->tick_timeout),
        readDouble(all, "transform_timeout", &p->transform_timeout), readString(all, "goal_topic", &p->goal_topic),
+       readString(all, "law", &p->law), readDouble(all, "replan_period", &p->replan_period),
+       readDouble(all, "replan_deadline", &p->replan_deadline), readBool(all, "allow_loops", &p->allow_loops),
        readString(all, "fixed_frame", &p->fixed_frame),
        readString(all, "base_frame", &p->base_frame),
        readDouble(all, "goal_position_tolerance", &c.goal_position_tolerance),
@@ -128,6 +137,21 @@ std::string ControllerNode::openTable(const std::string& path, std::unique_ptr<F
   }
 }
 
+PushLawFactory ControllerNode::lawFactory(const FeedbackTable& table, const PushControllerParams& push) const {
+  if (params_.law == "table") return nullptr;
+  const int segments = table.info().segments;
+  AsyncReplanParams a;
+  a.replan_period = params_.replan_period;
+  a.deadline = params_.replan_deadline;
+  a.allow_loops = params_.allow_loops;
+  const PushPlanner* planner = replanner_.get();
+  return [planner, push, segments, a, &table](const Eigen::Vector3d& goal, bool in_domain) -> std::unique_ptr<PushLaw> {
+    // Inside the table's domain the table decides until the first plan arrives; beyond it the
+    // table's hull fallback is no law at all: phi = 0 for the few ticks of the first solve.
+    return std::make_unique<AsyncReplanningLaw>(*planner, push, goal, segments, a, in_domain ? &table : nullptr);
+  };
+}
+
 bool ControllerNode::initialize() {
   const std::string ns = private_nh_.getNamespace();
   if (const std::string e = readParameters(private_nh_, &params_); !e.empty()) {
@@ -143,8 +167,13 @@ bool ControllerNode::initialize() {
   }
   params_.supervisor.push.speed = table_->info().speed;
   params_.supervisor.push.max_angle = table_->info().max_angle;
+  {
+    PlannerOptions options;
+    options.max_final_time = 30.0;  // as the table's plans; a loop gets the automatic limit
+    replanner_ = std::make_unique<PushPlanner>(*body_, options);
+  }
   try {
-    supervisor_ = std::make_unique<PushSupervisor>(*body_, *table_, params_.supervisor);
+    supervisor_ = std::make_unique<PushSupervisor>(*body_, *table_, params_.supervisor, lawFactory(*table_, params_.supervisor.push));
   } catch (const ControlError& e) {
     ROS_FATAL_STREAM("bad parameter " << ns << ": " << e.what());
     return false;
@@ -189,7 +218,7 @@ bool ControllerNode::initialize() {
   ROS_INFO_STREAM("controller: table " << params_.table_file << " (" << table_->info().plans_solved << " plans, speed "
                                        << table_->info().speed << " m/s), body " << params_.body_file << ", "
                                        << params_.rate << " Hz, frames " << params_.fixed_frame << " -> "
-                                       << params_.base_frame);
+                                       << params_.base_frame << ", law " << params_.law);
   return true;
 }
 
@@ -254,9 +283,23 @@ void ControllerNode::watchdog(const ros::WallTimerEvent&) {
   endActionGoal(GoalEnd::ABORTED, reason.str());
 }
 
+void ControllerNode::logTickPeriods() {
+  if (tick_periods_.size() < 10) return tick_periods_.clear();
+  std::vector<double> p = tick_periods_;
+  std::sort(p.begin(), p.end());
+  const auto at = [&p](double q) { return 1e3 * p[std::min(p.size() - 1, static_cast<size_t>(q * p.size()))]; };
+  ROS_INFO("control tick period over the push: p50 %.1f ms, p99 %.1f ms, max %.1f ms (%zu ticks, law %s)", at(0.5),
+           at(0.99), 1e3 * p.back(), p.size(), params_.law.c_str());
+  tick_periods_.clear();
+}
+
 void ControllerNode::tick(const ros::TimerEvent&) {
   std::lock_guard<std::mutex> lock(mutex_);
-  last_tick_ = ros::WallTime::now();
+  const ros::WallTime now = ros::WallTime::now();
+  const PushPhase before = supervisor_->phase();
+  if (before == PushPhase::APPROACH || before == PushPhase::CONTACT || before == PushPhase::PUSH)
+    tick_periods_.push_back((now - last_tick_).toSec());
+  last_tick_ = now;
   SupervisorInput in;
   std::string tf_error;
   const bool have_robot = inputs(&in, &tf_error);
@@ -291,6 +334,7 @@ void ControllerNode::tick(const ros::TimerEvent&) {
   s.command = cmd;
   status_pub_.publish(s);
   serveActionGoal(out);
+  if ((out.phase == PushPhase::DONE || out.phase == PushPhase::STOPPED) && !tick_periods_.empty()) logTickPeriods();
   if (out.phase != logged_phase_) {
     ROS_INFO_STREAM("phase " << phaseName(out.phase) << (s.reason.empty() ? "" : ": " + s.reason));
     logged_phase_ = out.phase;
@@ -490,7 +534,7 @@ void ControllerNode::serveActionGoal(const SupervisorOutput& out) {
   f.box_pose = toPose2D(box_);
   f.distance_to_goal = out.distance_to_goal;
   f.angle_to_goal = out.angle_to_goal;
-  f.law = "table";
+  f.law = params_.law;
   f.friction_excess = 0.0;
   f.friction_confidence = 0.0;
   a.handle.publishFeedback(f);
@@ -533,7 +577,7 @@ bool ControllerNode::loadTable(LoadTable::Request& request, LoadTable::Response&
   sp.push.max_angle = table->info().max_angle;
   std::unique_ptr<PushSupervisor> supervisor;
   try {
-    supervisor = std::make_unique<PushSupervisor>(*body_, *table, sp);
+    supervisor = std::make_unique<PushSupervisor>(*body_, *table, sp, lawFactory(*table, sp.push));
   } catch (const ControlError& e) {
     return refuse(e.what());
   }

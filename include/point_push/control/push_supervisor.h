@@ -8,10 +8,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
+#include <memory>
 #include <string>
 
 #include "point_push/control/feedback_table.h"
 #include "point_push/control/push_controller.h"
+#include "point_push/control/push_law.h"
 #include "point_push/mechanics/body.h"
 
 namespace point_push {
@@ -25,6 +28,11 @@ enum class PushPhase {
   STOPPED,   ///< a safety stop (reason says which): stopped until the next goal
 };
 const char* phaseName(PushPhase phase);
+
+/// Makes the pushing law of one push (the controller's ~law): called by start() with the goal
+/// (fixed frame) and whether the box is inside the feedback table's domain for it. Throws
+/// ControlError to refuse the goal (the message says why).
+using PushLawFactory = std::function<std::unique_ptr<PushLaw>(const Eigen::Vector3d& goal, bool in_table_domain)>;
 
 struct SupervisorParams {
   /// speed, angle clamp, goal tolerances, base limits, and push.pusher_point: the centre of the
@@ -91,8 +99,12 @@ struct SupervisorOutput {
 
 class PushSupervisor {
  public:
-  /// Throws ControlError on invalid params or a body whose contact is at a corner.
-  PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params);
+  /// Throws ControlError on invalid params or a body whose contact is at a corner. Without a
+  /// `law_factory` the supervisor pushes with the table law and only within the table's domain
+  /// (the thesis's controller); with one, the factory's law decides, and the table's domain bounds
+  /// neither the goals nor the push (a re-planning law delivers from beyond it).
+  PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params,
+                 PushLawFactory law_factory = nullptr);
 
   /// Starts pushing to `goal` (box pose, fixed frame). Returns "" or why it is refused: a non-
   /// finite goal, no box pose yet or a stale one, or the box outside the table's domain for this
@@ -104,6 +116,9 @@ class PushSupervisor {
   SupervisorOutput update(const SupervisorInput& in);
 
   PushPhase phase() const { return phase_; }
+  /// The law of the current push (null: none started, or the table law of a supervisor without a
+  /// factory).
+  const PushLaw* law() const { return law_.get(); }
   const Eigen::Vector3d& goal() const { return goal_; }
   /// The pushing tip's point facing the box's contact face (where it touches the face it pushes),
   /// the contact point, the pre-contact robot pose; all in the fixed frame.
@@ -144,6 +159,10 @@ class PushSupervisor {
   double previous_time_ = 0.0;
   bool have_previous_time_ = false;
   FeedbackTable::Cursor cursor_;
+  PushLawFactory law_factory_;
+  std::unique_ptr<PushLaw> law_;  ///< the factory's law of this push
+  double law_t0_ = 0.0;           ///< [s] when the law's push began (its first decision)
+  bool law_started_ = false;
 };
 
 }  // namespace point_push

@@ -32,12 +32,14 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "point_push/BoxState.h"
 #include "point_push/LoadTable.h"
 #include "point_push/PushBoxAction.h"
 #include "point_push/PushTo.h"
 #include "point_push/control/feedback_table.h"
+#include "point_push/planning/push_planner.h"
 #include "point_push/control/push_supervisor.h"
 #include "point_push/mechanics/body.h"
 
@@ -58,6 +60,13 @@ struct ControllerNodeParams {
   /// ~goal_topic: geometry_msgs/PoseStamped goals (rviz's "2D Nav Goal" tool set to this topic)
   /// sent to push_box, as move_base_simple/goal is to move_base.
   std::string goal_topic = "push_box_simple/goal";
+  /// ~law: the pushing law (config/controller.yaml): "table" (the thesis's feedback table, within
+  /// its domain), "replan" (Ipopt re-planning on a worker thread), "adaptive" (friction
+  /// estimation, then re-planning).
+  std::string law = "adaptive";
+  double replan_period = 0.25;    ///< ~replan_period [s] between re-plans (replan, adaptive)
+  double replan_deadline = 0.25;  ///< ~replan_deadline [s] wall-clock limit of one re-plan
+  bool allow_loops = true;        ///< ~allow_loops: plan a loop when no direct approach reaches the goal
   SupervisorParams supervisor;          ///< the rest (see config/controller.yaml)
   std::string validate() const;
 };
@@ -104,6 +113,11 @@ class ControllerNode {
   /// Loads and checks a table file: "" or why it is refused. Touches no state the tick uses
   /// (only the body, which never changes), so it runs without the mutex.
   std::string openTable(const std::string& path, std::unique_ptr<FeedbackTable>* table) const;
+  /// The supervisor's law factory for ~law over `table` (null for "table": the thesis's controller).
+  PushLawFactory lawFactory(const FeedbackTable& table, const PushControllerParams& push) const;
+  /// Logs the control timer's period over the push that just ended (p50, p99, max): a solve on
+  /// the worker thread must not stretch it.
+  void logTickPeriods();
   /// Wall-clock watchdog: no tick for ~tick_timeout while moving -> zero cmd_vel, push stopped.
   void watchdog(const ros::WallTimerEvent&);
   void publishZero();
@@ -112,6 +126,7 @@ class ControllerNode {
   ControllerNodeParams params_;
   std::unique_ptr<Body> body_;
   std::unique_ptr<FeedbackTable> table_;
+  std::unique_ptr<PushPlanner> replanner_;  ///< the re-planning laws' (nominal body, 30 s plans)
   std::unique_ptr<PushSupervisor> supervisor_;
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
@@ -148,6 +163,7 @@ class ControllerNode {
   std::mutex load_mutex_;  ///< one load_table at a time
   std::mutex mutex_;  ///< callbacks and services vs the tick and the watchdog
   ros::WallTime last_tick_;   ///< wall time of the last tick (under mutex_)
+  std::vector<double> tick_periods_;  ///< [s] wall time between ticks during the push (under mutex_)
   bool last_command_zero_ = true;  ///< the last cmd_vel published was zero (under mutex_)
   bool have_box_ = false, box_lost_ = false;
   Eigen::Vector3d box_ = Eigen::Vector3d::Zero();
