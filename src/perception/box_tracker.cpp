@@ -180,10 +180,13 @@ const char* toString(TrackStatus status) {
 }
 
 // --------------------------------------------------------------------------------------
-// Segmentation
+// Segmentation: returns to points, points to clusters (breakpoints), each cluster to line
+// segments (split, merge, share the cut points, fit).
 // --------------------------------------------------------------------------------------
-Segmentation segmentScan(const Scan& scan, const BoxTrackerParams& params) {
-  Segmentation out;
+namespace {
+
+// The valid returns as points (deskewed when the sensor moves during the sweep) and their beams.
+void scanPoints(const Scan& scan, Segmentation& out) {
   const int n = static_cast<int>(scan.ranges.size());
   out.points.reserve(n);
   out.beams.reserve(n);
@@ -216,28 +219,36 @@ Segmentation segmentScan(const Scan& scan, const BoxTrackerParams& params) {
       q = Eigen::Vector2d(ct * q.x() - st * q.y(), st * q.x() + ct * q.y()) + scan.sensor_velocity.head<2>() * tau;
     }
   }
+}
+
+// A scan of the whole turn has no edge: an object across its first and last beams is one
+// cluster. Start at the widest gap between consecutive returns instead (a breakpoint whatever
+// the threshold).
+void startAtWidestGap(const Scan& scan, Segmentation& out) {
+  const int n = static_cast<int>(scan.ranges.size());
   auto& pts = out.points;
   const int m = static_cast<int>(pts.size());
-  // A scan of the whole turn has no edge: an object across its first and last beams is one
-  // cluster. Start at the widest gap between consecutive returns instead (a breakpoint whatever
-  // the threshold).
   const bool full_turn = n * scan.angle_increment >= 2.0 * kPi - 0.5 * scan.angle_increment;
-  if (full_turn && m > 1) {
-    int seam = 0;
-    double widest = (pts[0] - pts[m - 1]).norm();
-    for (int j = 1; j < m; ++j) {
-      const double d = (pts[j] - pts[j - 1]).norm();
-      if (d > widest) widest = d, seam = j;
-    }
-    std::rotate(pts.begin(), pts.begin() + seam, pts.end());
-    std::rotate(out.beams.begin(), out.beams.begin() + seam, out.beams.end());
+  if (!full_turn || m <= 1) return;
+  int seam = 0;
+  double widest = (pts[0] - pts[m - 1]).norm();
+  for (int j = 1; j < m; ++j) {
+    const double d = (pts[j] - pts[j - 1]).norm();
+    if (d > widest) widest = d, seam = j;
   }
+  std::rotate(pts.begin(), pts.begin() + seam, pts.end());
+  std::rotate(out.beams.begin(), out.beams.begin() + seam, out.beams.end());
+}
 
-  // Breakpoints (Borges & Aldon 2004): consecutive points are one surface unless further apart
-  // than the distance a surface at incidence lambda would put between them,
-  // r sin(dphi) / sin(lambda - dphi), plus 3 sigma of range noise. Across k beams without a
-  // return, k times the one-beam distance: the formula for dphi = k increments grows without
-  // bound as dphi nears lambda, and would join a box to whatever lies a few dropouts beyond it.
+// Breakpoints (Borges & Aldon 2004): consecutive points are one surface unless further apart
+// than the distance a surface at incidence lambda would put between them,
+// r sin(dphi) / sin(lambda - dphi), plus 3 sigma of range noise. Across k beams without a
+// return, k times the one-beam distance: the formula for dphi = k increments grows without
+// bound as dphi nears lambda, and would join a box to whatever lies a few dropouts beyond it.
+void clusterAtBreakpoints(const Scan& scan, const BoxTrackerParams& params, Segmentation& out) {
+  const int n = static_cast<int>(scan.ranges.size());
+  const auto& pts = out.points;
+  const int m = static_cast<int>(pts.size());
   const double sin_inc = std::sin(scan.angle_increment);
   const double sin_lambda_inc = std::sin(params.breakpoint_lambda - scan.angle_increment);
   int start = 0;
@@ -259,97 +270,125 @@ Segmentation segmentScan(const Scan& scan, const BoxTrackerParams& params) {
       start = j;
     }
   }
+}
 
+// Split (iterative end-point fit) of the points [cb, ce): cut at the point furthest from the
+// chord while it is further than split_distance. The inclusive piece ends: piece k is
+// [cuts[k], cuts[k+1]].
+std::vector<int> splitAtFurthest(const std::vector<Eigen::Vector2d>& pts, int cb, int ce,
+                                 double split_distance) {
+  std::vector<int> cuts{cb};
+  std::vector<int> stack{cb, ce - 1};  // pending [b, e] inclusive ranges (as pairs)
+  std::vector<int> ends;
+  while (!stack.empty()) {
+    const int e = stack.back();
+    stack.pop_back();
+    const int b = stack.back();
+    stack.pop_back();
+    int k = -1;
+    double best = split_distance;
+    if (e - b >= 2) {
+      const Eigen::Vector2d chord = pts[e] - pts[b];
+      const double len = chord.norm();
+      for (int i = b + 1; i < e; ++i) {
+        const Eigen::Vector2d d = pts[i] - pts[b];
+        const double dist = len > 0 ? std::abs(chord.x() * d.y() - chord.y() * d.x()) / len : d.norm();
+        if (dist > best) {
+          best = dist;
+          k = i;
+        }
+      }
+    }
+    if (k < 0) {
+      ends.push_back(e);
+    } else {  // right half first on the stack, so the left is done first
+      stack.insert(stack.end(), {k, e, b, k});
+    }
+  }
+  std::sort(ends.begin(), ends.end());
+  cuts.insert(cuts.end(), ends.begin(), ends.end());
+  return cuts;
+}
+
+// Merge neighbours whose union is still one line within split_distance (the split may cut a
+// straight run at a noisy point).
+void mergeCollinear(const std::vector<Eigen::Vector2d>& pts, double split_distance,
+                    std::vector<int>& cuts) {
+  for (bool merged = true; merged && cuts.size() > 2;) {
+    merged = false;
+    for (size_t k = 1; k + 1 < cuts.size(); ++k) {
+      const LineFit f = fitLine(pts, cuts[k - 1], cuts[k + 1] + 1);
+      if (maxDistance(pts, cuts[k - 1], cuts[k + 1] + 1, f) < split_distance) {
+        cuts.erase(cuts.begin() + k);
+        merged = true;
+        break;
+      }
+    }
+  }
+}
+
+// The pieces [b, e) between the cuts. Pieces share their cut point; give it to the piece whose
+// line it fits better (a corner point counted in both faces would bias both fits).
+std::vector<std::pair<int, int>> piecesBetween(const std::vector<Eigen::Vector2d>& pts,
+                                               const std::vector<int>& cuts) {
+  std::vector<std::pair<int, int>> pieces;  // [b, e)
+  for (size_t k = 0; k + 1 < cuts.size(); ++k) pieces.emplace_back(cuts[k], cuts[k + 1] + 1);
+  for (size_t k = 0; k + 1 < pieces.size(); ++k) {
+    auto& left = pieces[k];
+    auto& right = pieces[k + 1];
+    const int shared = left.second - 1;
+    if (left.second - left.first < 3 || right.second - right.first < 3) {
+      ++right.first;  // too short to fit without it: keep it on the left
+      continue;
+    }
+    const LineFit fl = fitLine(pts, left.first, left.second - 1);
+    const LineFit fr = fitLine(pts, right.first + 1, right.second);
+    if (fl.distance(pts[shared]) <= fr.distance(pts[shared]))
+      ++right.first;
+    else
+      --left.second;
+  }
+  return pieces;
+}
+
+// The line segment of the points [piece.first, piece.second) of cluster `cluster`.
+LineSegment fitSegment(const std::vector<Eigen::Vector2d>& pts, const std::pair<int, int>& piece,
+                       int cluster) {
+  const LineFit f = fitLine(pts, piece.first, piece.second);
+  LineSegment s;
+  s.direction = f.direction;
+  double tmin = std::numeric_limits<double>::infinity(), tmax = -tmin;
+  for (int i = piece.first; i < piece.second; ++i) {
+    const double t = f.direction.dot(pts[i] - f.mean);
+    tmin = std::min(tmin, t);
+    tmax = std::max(tmax, t);
+  }
+  s.first = f.mean + tmin * f.direction;
+  s.last = f.mean + tmax * f.direction;
+  s.length = tmax - tmin;
+  s.rms = std::sqrt(std::max(f.mse, 0.0));
+  s.begin = piece.first;
+  s.end = piece.second;
+  s.cluster = cluster;
+  return s;
+}
+
+}  // namespace
+
+Segmentation segmentScan(const Scan& scan, const BoxTrackerParams& params) {
+  Segmentation out;
+  scanPoints(scan, out);
+  startAtWidestGap(scan, out);
+  clusterAtBreakpoints(scan, params, out);
   const int min_pts = params.min_segment_points;
-  std::vector<int> cuts;   // inclusive piece ends: piece k is [cuts[k], cuts[k+1]]
-  std::vector<int> stack;  // pending [b, e] inclusive ranges (as pairs)
   for (int c = 0; c < static_cast<int>(out.clusters.size()); ++c) {
     const int cb = out.clusters[c].first, ce = out.clusters[c].second;
     if (ce - cb < min_pts) continue;
-    // Split (iterative end-point fit): cut at the point furthest from the chord while it is
-    // further than split_distance.
-    cuts.assign({cb});
-    stack.assign({cb, ce - 1});
-    std::vector<int> ends;
-    while (!stack.empty()) {
-      const int e = stack.back();
-      stack.pop_back();
-      const int b = stack.back();
-      stack.pop_back();
-      int k = -1;
-      double best = params.split_distance;
-      if (e - b >= 2) {
-        const Eigen::Vector2d chord = pts[e] - pts[b];
-        const double len = chord.norm();
-        for (int i = b + 1; i < e; ++i) {
-          const Eigen::Vector2d d = pts[i] - pts[b];
-          const double dist = len > 0 ? std::abs(chord.x() * d.y() - chord.y() * d.x()) / len : d.norm();
-          if (dist > best) {
-            best = dist;
-            k = i;
-          }
-        }
-      }
-      if (k < 0) {
-        ends.push_back(e);
-      } else {  // right half first on the stack, so the left is done first
-        stack.insert(stack.end(), {k, e, b, k});
-      }
-    }
-    std::sort(ends.begin(), ends.end());
-    cuts.insert(cuts.end(), ends.begin(), ends.end());
-    // Merge neighbours whose union is still one line within split_distance (the split may cut
-    // a straight run at a noisy point).
-    for (bool merged = true; merged && cuts.size() > 2;) {
-      merged = false;
-      for (size_t k = 1; k + 1 < cuts.size(); ++k) {
-        const LineFit f = fitLine(pts, cuts[k - 1], cuts[k + 1] + 1);
-        if (maxDistance(pts, cuts[k - 1], cuts[k + 1] + 1, f) < params.split_distance) {
-          cuts.erase(cuts.begin() + k);
-          merged = true;
-          break;
-        }
-      }
-    }
-    // Pieces share their cut point; give it to the piece whose line it fits better (a corner
-    // point counted in both faces would bias both fits).
-    std::vector<std::pair<int, int>> pieces;  // [b, e)
-    for (size_t k = 0; k + 1 < cuts.size(); ++k) pieces.emplace_back(cuts[k], cuts[k + 1] + 1);
-    for (size_t k = 0; k + 1 < pieces.size(); ++k) {
-      auto& left = pieces[k];
-      auto& right = pieces[k + 1];
-      const int shared = left.second - 1;
-      if (left.second - left.first < 3 || right.second - right.first < 3) {
-        ++right.first;  // too short to fit without it: keep it on the left
-        continue;
-      }
-      const LineFit fl = fitLine(pts, left.first, left.second - 1);
-      const LineFit fr = fitLine(pts, right.first + 1, right.second);
-      if (fl.distance(pts[shared]) <= fr.distance(pts[shared]))
-        ++right.first;
-      else
-        --left.second;
-    }
-    for (const auto& pc : pieces) {
-      if (pc.second - pc.first < min_pts) continue;
-      const LineFit f = fitLine(pts, pc.first, pc.second);
-      LineSegment s;
-      s.direction = f.direction;
-      double tmin = std::numeric_limits<double>::infinity(), tmax = -tmin;
-      for (int i = pc.first; i < pc.second; ++i) {
-        const double t = f.direction.dot(pts[i] - f.mean);
-        tmin = std::min(tmin, t);
-        tmax = std::max(tmax, t);
-      }
-      s.first = f.mean + tmin * f.direction;
-      s.last = f.mean + tmax * f.direction;
-      s.length = tmax - tmin;
-      s.rms = std::sqrt(std::max(f.mse, 0.0));
-      s.begin = pc.first;
-      s.end = pc.second;
-      s.cluster = c;
-      out.segments.push_back(s);
-    }
+    std::vector<int> cuts = splitAtFurthest(out.points, cb, ce, params.split_distance);
+    mergeCollinear(out.points, params.split_distance, cuts);
+    for (const auto& piece : piecesBetween(out.points, cuts))
+      if (piece.second - piece.first >= min_pts)
+        out.segments.push_back(fitSegment(out.points, piece, c));
   }
   return out;
 }
