@@ -97,14 +97,10 @@ std::vector<SupportSpec> supportsWith(const Body& b, const std::function<void(in
   return s;
 }
 
-}  // namespace
-
-int reproducePlanning(const std::string& dir, bool plots) {
-  const Body box = Body::thesisBox();
-  const PushPlanner planner(box);
-  const Eigen::Vector3d sym(1.0, 0.3, 0.0), asym(1.0, 0.1, -0.75);
-
-  std::cerr << "[1/4] Figs. 3.3-3.6, 3.8: plans\n";
+// Figs. 3.3-3.6, 3.8: plans for the symmetric goal against N and speed, and for the asymmetric
+// goal. Returns Fig. 3.3's plan (N = 6, 0.1 m/s, |phi| <= 0.45), the one Tables 3.2-3.7 replay.
+PlanResult writePlanFigures(const std::string& dir, const PushPlanner& planner, const Eigen::Vector3d& sym,
+                            const Eigen::Vector3d& asym) {
   const PlanResult base = planner.plan(thesisCase(sym, 6));
   writeFigure(dir, {"fig3_3", {{"N=6", base}}});
   Figure f34{"fig3_4", {}}, f35{"fig3_5", {}}, f36{"fig3_6", {}}, f38{"fig3_8", {}};
@@ -115,7 +111,11 @@ int reproducePlanning(const std::string& dir, bool plots) {
   // Fig. 3.8: a perfectly rough contact, no practical limit on the angle (1.5 rad).
   for (double v : {0.1, 0.25, 0.5}) f38.plans.emplace_back("v=" + csvNumber(v, 6) + " m/s", planner.plan(thesisCase(sym, 6, v, 1.5)));
   for (const Figure* f : {&f34, &f35, &f36, &f38}) writeFigure(dir, *f);
-  // Figs. 3.9-3.11: the curved fence, goal [1, 0.3, 0], N = 6, 0.1 m/s, robot radii 50-500 mm.
+  return base;
+}
+
+// Figs. 3.9-3.11: the curved fence, goal [1, 0.3, 0], N = 6, 0.1 m/s, robot radii 50-500 mm.
+void writeFenceFigures(const std::string& dir, const Body& box) {
   std::cerr << "      Figs. 3.9-3.11: curved-fence plans for 6 robot radii (about 15 s each)\n";
   std::vector<std::pair<std::string, RollingPlanResult>> fence;
   for (double radius : {0.05, 0.1, 0.2, 0.3, 0.4, 0.5}) {
@@ -127,17 +127,20 @@ int reproducePlanning(const std::string& dir, bool plots) {
   }
   writeRollingFigure(dir, "fig3_9", {fence.front()});
   writeRollingFigure(dir, "fig3_10_11", fence);
+}
 
-  std::cerr << "[2/4] Table 3.1: solve times against N\n";
-  struct Timing {
-    int n;
-    double sym_ms, asym_ms, sym_tf, asym_tf;
-    bool sym_ok, asym_ok;
-  };
+// Table 3.1: one row per N, the symmetric and the asymmetric goal.
+struct Timing {
+  int n;
+  double sym_ms, asym_ms, sym_tf, asym_tf;
+  bool sym_ok, asym_ok;
+};
+
+// Table 3.1's solve times. `direct` is the planner with the final time bounded (20 s), for the
+// asymmetric goal.
+std::vector<Timing> solveTimes(const PushPlanner& planner, const PushPlanner& direct, const Eigen::Vector3d& sym,
+                               const Eigen::Vector3d& asym) {
   std::vector<Timing> timings;
-  PlannerOptions limited;
-  limited.max_final_time = 20.0;
-  const PushPlanner direct(box, limited);
   for (int n : {2, 3, 4, 5, 6, 7, 12, 18}) {
     // Median of five solves: the times are milliseconds, so a single one is noisy.
     auto median = [&](const PushPlanner& pl, const PlanRequest& r, PlanResult& last) {
@@ -153,11 +156,18 @@ int reproducePlanning(const std::string& dir, bool plots) {
     t.asym_tf = a.final_time, t.asym_ok = a.success;
     timings.push_back(t);
   }
-  const PlanResult asym045 = direct.plan(thesisCase(asym, 6, 0.1, 0.45));
+  return timings;
+}
 
-  std::cerr << "[3/4] Tables 3.2-3.7, Fig. 3.12: the N = 6 plan replayed on varied systems\n";
+// One of Tables 3.2-3.7: its title and its rows.
+using ReplayTable = std::pair<std::string, std::vector<Replay>>;
+
+// Tables 3.2-3.7 and Fig. 3.12: `base` (the N = 6 plan for `sym`) replayed open loop on a varied
+// speed, floor friction, mass, inertia, support pattern and one support's friction.
+std::vector<ReplayTable> replayTables(const std::string& dir, const Body& box, const PlanResult& base,
+                                      const Eigen::Vector3d& sym) {
   const PlanRequest r6 = thesisCase(sym, 6);
-  std::vector<std::pair<std::string, std::vector<Replay>>> tables;
+  std::vector<ReplayTable> tables;
   {
     std::vector<Replay> t;
     Figure f312{"fig3_12", {}};
@@ -211,8 +221,13 @@ int reproducePlanning(const std::string& dir, bool plots) {
                            r6, base));
     tables.emplace_back("Table 3.7: one support's friction coefficient", t);
   }
+  return tables;
+}
 
-  std::cerr << "[4/4] tables.md\n";
+// tables.md: Table 3.1 (with `asym045`, the asymmetric goal at |phi| <= 0.45, as the reason for
+// 0.6) and Tables 3.2-3.7, each beside the thesis's numbers.
+void writeTablesMarkdown(const std::string& dir, const std::vector<Timing>& timings, const PlanResult& asym045,
+                         const std::vector<ReplayTable>& tables) {
   AtomicFile md(dir + "/tables.md");
   std::ostream& os = md.stream();
   os << "# Planning results (thesis Sec. 3.3.1) recomputed\n\n"
@@ -258,15 +273,42 @@ int reproducePlanning(const std::string& dir, bool plots) {
     }
   }
   md.commit();
-  {
-    AtomicFile csv(dir + "/tables_3_2_to_3_7.csv");
-    csv.stream() << "table,value,along,dx,dy,dtheta\n";
-    for (const auto& [name, rows] : tables)
-      for (const auto& rp : rows)
-        csv.stream() << '"' << name << "\"," << rp.label << ',' << csvNumber(rp.along, 6) << ',' << csvNumber(rp.error(0), 6) << ','
-                     << csvNumber(rp.error(1), 6) << ',' << csvNumber(rp.error(2), 6) << '\n';
-    csv.commit();
-  }
+}
+
+void writeTablesCsv(const std::string& dir, const std::vector<ReplayTable>& tables) {
+  AtomicFile csv(dir + "/tables_3_2_to_3_7.csv");
+  csv.stream() << "table,value,along,dx,dy,dtheta\n";
+  for (const auto& [name, rows] : tables)
+    for (const auto& rp : rows)
+      csv.stream() << '"' << name << "\"," << rp.label << ',' << csvNumber(rp.along, 6) << ',' << csvNumber(rp.error(0), 6) << ','
+                   << csvNumber(rp.error(1), 6) << ',' << csvNumber(rp.error(2), 6) << '\n';
+  csv.commit();
+}
+
+}  // namespace
+
+int reproducePlanning(const std::string& dir, bool plots) {
+  const Body box = Body::thesisBox();
+  const PushPlanner planner(box);
+  const Eigen::Vector3d sym(1.0, 0.3, 0.0), asym(1.0, 0.1, -0.75);
+
+  std::cerr << "[1/4] Figs. 3.3-3.6, 3.8: plans\n";
+  const PlanResult base = writePlanFigures(dir, planner, sym, asym);
+  writeFenceFigures(dir, box);
+
+  std::cerr << "[2/4] Table 3.1: solve times against N\n";
+  PlannerOptions limited;
+  limited.max_final_time = 20.0;
+  const PushPlanner direct(box, limited);
+  const std::vector<Timing> timings = solveTimes(planner, direct, sym, asym);
+  const PlanResult asym045 = direct.plan(thesisCase(asym, 6, 0.1, 0.45));
+
+  std::cerr << "[3/4] Tables 3.2-3.7, Fig. 3.12: the N = 6 plan replayed on varied systems\n";
+  const std::vector<ReplayTable> tables = replayTables(dir, box, base, sym);
+
+  std::cerr << "[4/4] tables.md\n";
+  writeTablesMarkdown(dir, timings, asym045, tables);
+  writeTablesCsv(dir, tables);
   if (!plots) return 0;
   if (!runPlotScript("plot_planning.py", dir)) return 1;
   std::cerr << "figures: " << dir << "/fig3_*.png, tables: " << dir << "/tables.md\n";
