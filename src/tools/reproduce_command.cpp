@@ -2,6 +2,7 @@
 // dynamic model, as CSV files plus PNG plots drawn by scripts/plot_case_study.py.
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <limits>
@@ -131,11 +132,26 @@ void writeMotion(const std::string& file, const Body& body) {
   out.commit();
 }
 
+// Where the plot scripts are: $POINT_PUSH_SCRIPTS_DIR; else, for an installed tool
+// (<prefix>/lib/point_push/point_push), the package's share directory, which the install puts
+// them in and which a relocated prefix takes along; else the source tree's (the build's tool:
+// devel/share/point_push has no scripts).
+std::string scriptsDirectory() {
+  if (const char* env = std::getenv("POINT_PUSH_SCRIPTS_DIR")) return env;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed =
+        exe.parent_path().parent_path().parent_path() / "share" / "point_push" / "scripts";
+    if (std::filesystem::is_directory(installed, ec)) return installed.string();
+  }
+  return POINT_PUSH_SCRIPTS_DIR;
+}
+
 }  // namespace
 
 bool runPlotScript(const std::string& script, const std::string& dir) {
-  const char* env = std::getenv("POINT_PUSH_SCRIPTS_DIR");
-  const std::string path = std::string(env ? env : POINT_PUSH_SCRIPTS_DIR) + "/" + script;
+  const std::string path = scriptsDirectory() + "/" + script;
   const std::string cmd = "/usr/bin/python3 '" + path + "' '" + dir + "'";
   if (std::system(cmd.c_str()) == 0) return true;
   std::cerr << "point_push: the CSV files are in " << dir << " but plotting failed (" << cmd << ")\n";
