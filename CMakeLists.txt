@@ -320,15 +320,33 @@ install(TARGETS point_push_mechanics point_push_planning point_push_control poin
 install(TARGETS point_push ${POINT_PUSH_NODES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
-install(DIRECTORY include/
+# "<dir>/." rather than "<dir>/": in the workspace the package's entries are symlinks to the
+# repository's, and install(DIRECTORY <link>/) copies the link itself (onto include/, which the
+# generated message headers have already made, it fails: "cannot duplicate symlink"; elsewhere the
+# prefix would point into the checkout); "<link>/." is the directory the link points to, whose
+# contents are installed.
+install(DIRECTORY include/.
   DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION}
   FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp"
 )
-install(DIRECTORY launch/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)
-if(EXISTS ${PROJECT_SOURCE_DIR}/config)
-  install(DIRECTORY config/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/config)
-endif()
-if(EXISTS ${PROJECT_SOURCE_DIR}/scripts)
-  install(DIRECTORY scripts/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts
-    USE_SOURCE_PERMISSIONS)
-endif()
+install(DIRECTORY launch/. DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)
+# The parameter files, the rviz configuration and the default feedback table (controller.launch's
+# $(find point_push)/config/default.table).
+install(DIRECTORY config/. DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/config)
+# The launch-prefix wrapper (end_roslaunch_after.sh) and the CLI's plot scripts, executable.
+install(DIRECTORY scripts/. DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts USE_SOURCE_PERMISSIONS)
+# The recorded bags: replay.launch plays bags/sim_tracking.bag by default ($(find point_push)).
+install(DIRECTORY bags/. DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/bags)
+# catkin_package() installs package.xml from the package directory, where (in the Makefile's
+# workspace) it is a symlink to the repository's, and file(INSTALL) copies a link as a link: put
+# the file itself in its place, so that the prefix does not depend on the checkout. DESTDIR as
+# CMake's own install rules honour it (hence catkin_lint's pragma: an install-time variable, not a
+# configure-time one).
+#catkin_lint: ignore_once env_var
+install(CODE "
+  set(_installed \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}\")
+  if(IS_SYMLINK \"\${_installed}/package.xml\")
+    file(REMOVE \"\${_installed}/package.xml\")
+    file(COPY \"${_point_push_package_xml}\" DESTINATION \"\${_installed}\")
+  endif()
+")
