@@ -306,6 +306,12 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(${_name} PRIVATE POINT_PUSH_SOURCE_DIR="${POINT_PUSH_SOURCE_DIR}"
       PLANNER_NODE_EXECUTABLE="$<TARGET_FILE:planner_node>")
   endforeach()
+
+  # The installed package (test/ros/install_test.cpp) in the prefix `catkin_make install` fills:
+  # the Makefile's test target installs there before it runs the tests.
+  if(TARGET install_test)
+    target_compile_definitions(install_test PRIVATE POINT_PUSH_INSTALL_PREFIX="${CMAKE_INSTALL_PREFIX}")
+  endif()
 endif()
 
 # --------------------------------------------------------------------------------------

@@ -63,6 +63,10 @@ BUILD_SHOWN  := $(patsubst $(ROOT)/%,%,$(BUILD))
 WS           := $(BUILD)/ws
 DEVEL_BIN    := $(WS)/devel/lib/point_push
 TEST_RESULTS := $(WS)/build/test_results
+# catkin_make's install space (its default: the workspace's install/; CMAKE_INSTALL_PREFIX, which
+# install_test is compiled with).
+INSTALL      := $(WS)/install
+INSTALL_SHOWN := $(patsubst $(ROOT)/%,%,$(INSTALL))
 JOBS         ?= 2
 BENCH_ARGS   ?=
 
@@ -128,6 +132,11 @@ build: deps
 # counted; a rostest wrapper case is counted only when it fails (a crash, a time-out, a
 # node that did not launch), so a passing .test is not counted once more.
 # ROS_HOME (rostest's and the nodes' logs) is kept inside BUILD, not in ~/.ros.
+# Before the tests run, `catkin_make install` fills $(INSTALL) (emptied first, so that a file the
+# install rules no longer list is not left over): install_test runs the package from there.
+# install/fast, the install rules without the dependency check of every target (18 s against
+# 0.5 s on 2 busy cores): `build`, a prerequisite, has just built all that `install` copies (the
+# tests are not part of it).
 # --------------------------------------------------------------------------------------
 define TEST_SUMMARY_PY
 import glob, os, sys
@@ -172,6 +181,9 @@ test: export ROS_HOME := $(BUILD)/ros
 test: build
 	@rm -rf $(TEST_RESULTS)
 	$(CATKIN_MAKE) tests -j$(JOBS)
+	@echo "make test: catkin_make install into $(INSTALL_SHOWN) (for install_test; log: $(INSTALL_SHOWN).log)"
+	@rm -rf $(INSTALL)
+	@$(CATKIN_MAKE) install/fast > $(INSTALL).log 2>&1 || { tail -30 $(INSTALL).log >&2; exit 1; }
 	$(CATKIN_MAKE) run_tests -j1
 	@rc=0; catkin_test_results $(TEST_RESULTS) > /dev/null || rc=$$?; \
 	src=0; $(PYTHON) -c "$$TEST_SUMMARY_PY" $(TEST_RESULTS) || src=$$?; \
