@@ -122,25 +122,59 @@ TEST_F(Installed, ShareHoldsTheLaunchFilesConfigScriptsAndBags) {
   EXPECT_EQ(access((kShare + "/scripts/end_roslaunch_after.sh").c_str(), X_OK), 0);
 }
 
-// The nodes and the CLI, found as roslaunch and rosrun find them (catkin's libexec directory of
-// the prefix), run with the prefix's libraries.
-TEST_F(Installed, NodesAndCliRun) {
-  Outcome r = inPrefix(scratch_,
-                       "for n in sim_node box_tracker_node planner_node controller_node push_goal_node "
-                       "static_frames_node point_push; do\n"
-                       "  f=$(catkin_find --first-only --libexec point_push $n)\n"
-                       "  echo \"$f\"\n"
-                       "  if ldd \"$f\" | grep -E 'libpoint_push_[a-z]+\\.so' | grep -v '=> " + kPrefix +
-                           "/lib/'; then echo \"$f: a library not from the prefix\"; exit 1; fi\n"
-                       "done\n"
-                       "rosrun point_push point_push --help | head -3",
-                       30.0);
+// Every installed launch file loads as roslaunch loads it (its $(find point_push) includes and
+// rosparam files, evaluated in the prefix), each point_push node it starts is an executable of
+// the prefix, and each parameter naming a file of the share directory (the default table, the
+// body, the world) names one that is there. The launch files sim.launch's push below does not
+// start (robot.launch, replay.launch, the recording ones) are checked here.
+TEST_F(Installed, EveryLaunchFileResolvesInThePrefix) {
+  const fs::path check = scratch_.path() / "load_launch_files.py";
+  std::ofstream(check) << R"py(import os, sys
+import roslaunch.config, roslib.packages, rospkg
+share = rospkg.RosPack().get_path('point_push')
+prefix = os.path.dirname(os.path.dirname(share))
+launch = os.path.join(share, 'launch')
+for f in sorted(os.listdir(launch)):
+    try:
+        c = roslaunch.config.load_config_default([os.path.join(launch, f)], None, verbose=False)
+    except Exception as e:
+        sys.exit('%s: %s' % (f, e))
+    for n in c.nodes:
+        if n.package == 'point_push':
+            exe = roslib.packages.find_node(n.package, n.type)
+            if not exe or not exe[0].startswith(prefix + '/'):
+                sys.exit('%s: node %s: %s is not an executable of the prefix (%s)' % (f, n.name, n.type, exe))
+    for name, p in c.params.items():
+        if isinstance(p.value, str) and p.value.startswith(share + '/') and not os.path.exists(p.value):
+            sys.exit('%s: %s = %s does not exist' % (f, name, p.value))
+    print('loaded', f)
+)py";
+  const Outcome r = inPrefix(scratch_, "python3 '" + check.string() + "'", 60.0);
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* exe : {"sim_node", "box_tracker_node", "planner_node", "controller_node", "push_goal_node",
-                          "static_frames_node", "point_push"})
-    EXPECT_NE(r.output.find(kPrefix + "/lib/point_push/" + exe + "\n"), std::string::npos) << exe << ":\n"
-                                                                                           << r.output;
-  EXPECT_NE(r.output.find("usage"), std::string::npos) << r.output;
+  for (const auto& entry : fs::directory_iterator(kSource + "/launch"))
+    EXPECT_NE(r.output.find("loaded " + entry.path().filename().string() + "\n"), std::string::npos)
+        << entry.path() << ":\n" << r.output;
+}
+
+// Every node (one per src/nodes/<name>_node.cpp) and the CLI are executables of the prefix, each
+// libpoint_push_*.so they need resolves to the prefix's lib/ (a library left out of the install,
+// or one found elsewhere, fails), and rosrun finds the CLI and runs it.
+TEST_F(Installed, NodesAndCliRunOnThePrefixsLibraries) {
+  std::string executables = "point_push";
+  for (const auto& entry : fs::directory_iterator(kSource + "/src/nodes"))
+    if (entry.path().extension() == ".cpp") executables += " " + entry.path().stem().string();
+  const Outcome r = inPrefix(scratch_,
+                             "for n in " + executables + "; do\n"
+                             "  f='" + kPrefix + "/lib/point_push/'$n\n"
+                             "  [ -x \"$f\" ] || { echo \"$f: not installed\"; exit 1; }\n"
+                             "  if ldd \"$f\" | grep -E 'libpoint_push_[a-z]+\\.so' | grep -v '=> " + kPrefix +
+                                 "/lib/'; then echo \"$f: a library not from the prefix\"; exit 1; fi\n"
+                             "done\n"
+                             "rosrun point_push point_push --help | head -3",
+                             30.0);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(executables.size(), std::string("point_push sim_node").size());
+  EXPECT_NE(r.output.find("usage: point_push"), std::string::npos) << r.output;
 }
 
 // The CLI's plot scripts travel with its prefix: a copy of the installed tool in a prefix of its
