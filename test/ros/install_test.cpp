@@ -143,10 +143,12 @@ for f in sorted(os.listdir(launch)):
         if n.package == 'point_push':
             exe = roslib.packages.find_node(n.package, n.type)
             if not exe or not exe[0].startswith(prefix + '/'):
-                sys.exit('%s: node %s: %s is not an executable of the prefix (%s)' % (f, n.name, n.type, exe))
+                sys.exit('%s: node %s: %s is not an executable of the prefix (%s)'
+                         % (f, n.name, n.type, exe))
     for name, p in c.params.items():
-        if isinstance(p.value, str) and p.value.startswith(share + '/') and not os.path.exists(p.value):
-            sys.exit('%s: %s = %s does not exist' % (f, name, p.value))
+        value = p.value
+        if isinstance(value, str) and value.startswith(share + '/') and not os.path.exists(value):
+            sys.exit('%s: %s = %s does not exist' % (f, name, value))
     print('loaded', f)
 )py";
   const Outcome r = inPrefix(scratch_, "python3 '" + check.string() + "'", 60.0);
