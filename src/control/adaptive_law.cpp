@@ -7,6 +7,8 @@ namespace point_push {
 std::string AdaptiveLawParams::validate() const {
   if (!(replan_period > 0.0) || !std::isfinite(replan_period)) return "replan_period: must be > 0 [s]";
   if (!(dead_band >= 0.0) || !std::isfinite(dead_band)) return "dead_band: must be >= 0";
+  if (const std::string bad = laser_estimator.validate(); laser_poses && !bad.empty()) return "laser_estimator." + bad;
+  if (const std::string bad = gate.validate(); laser_poses && !bad.empty()) return "gate." + bad;
   return estimator.validate();
 }
 
@@ -29,6 +31,9 @@ AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams&
       table_law_(table ? std::make_unique<TableLaw>(*table, p, goal) : nullptr),
       follower_(p, goal, segments, params_.replan_period, params_.allow_loops),
       estimator_(planner.body(), params_.estimator),
+      laser_(params_.laser_poses ? std::make_unique<LaserFrictionEstimator>(planner.body(), p.speed, params_.laser_estimator)
+                                 : nullptr),
+      gate_(params_.gate),
       replanning_(table == nullptr),
       body_(planner.body()) {}
 
@@ -36,16 +41,43 @@ void AdaptiveLaw::reset() {
   if (table_law_) table_law_->reset();
   follower_.reset();
   estimator_ = SideFrictionEstimator(planner_.body(), params_.estimator);
+  if (laser_) laser_->reset();  // keeps its rate table: it depends on the body and speed only
+  gate_.reset();
   replanning_ = table_law_ == nullptr;
   last_phi_ = 0.0;
   excess_ = 0.0;
   body_ = planner_.body();
 }
 
+void AdaptiveLaw::observe(double t, const Eigen::Vector3d& box) {
+  if (!laser_) throw ControlError("adaptive law: observe() needs laser_poses");
+  if (laser_->measure(t, box)) gate_.update(laser_->estimate());
+}
+
+AdaptiveLawStatus AdaptiveLaw::status() const {
+  AdaptiveLawStatus s;
+  s.estimate = estimate();
+  if (laser_) s.sigma = laser_->estimate().sigma, s.confidence = laser_->estimate().confidence;
+  s.disturbance_seen = laser_ ? gate_.open() : replanning_;
+  s.replanning = replanning_;
+  s.phase = replanning_ ? "replan" : "table";
+  return s;
+}
+
 PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
-  estimator_.add(t, box, last_phi_);
-  const double c = std::abs(estimator_.estimate()) < params_.dead_band ? 0.0 : estimator_.estimate();
-  if (c != 0.0) replanning_ = true;
+  double c = 0.0;
+  if (laser_) {
+    // Until the gate opens the estimate is noise as far as the law is concerned; after, the
+    // newest fit (outside the dead band) is the body planned on.
+    if (gate_.open()) {
+      replanning_ = true;
+      c = std::abs(laser_->estimate().excess) < params_.dead_band ? 0.0 : laser_->estimate().excess;
+    }
+  } else {
+    estimator_.add(t, box, last_phi_);
+    c = std::abs(estimator_.estimate()) < params_.dead_band ? 0.0 : estimator_.estimate();
+    if (c != 0.0) replanning_ = true;
+  }
   PushDecision d;
   if (!replanning_) {
     d = table_law_->decide(t, box);
@@ -57,6 +89,7 @@ PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
     d = follower_.step(body_, planner_.options(), c != 0.0 ? &planner_.body() : nullptr, t, box);
   }
   last_phi_ = d.phi;
+  if (laser_) laser_->command(t, d.phi);
   return d;
 }
 

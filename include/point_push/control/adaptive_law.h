@@ -7,6 +7,12 @@
 // (warm-started, the plan followed between solves, loops as in ReplanningLaw). A loop is planned
 // only when no direct approach comes within the goal tolerances on the estimated body nor on the
 // nominal one (the disturbance may end any moment).
+//
+// On the robot the poses are the laser tracker's (noisy, 10 Hz, with unmatched scans), not the
+// control step's: with `laser_poses` the estimate comes from the poses given to observe() at their
+// stamps, through LaserFrictionEstimator (laser_friction_estimator.h), and the table phase ends
+// only when its FrictionGate opens (|c| outside the gate's dead band with a confidence that noise
+// alone does not reach). status() is what a node publishes: estimate, confidence, phase.
 #pragma once
 
 #include <memory>
@@ -14,6 +20,7 @@
 
 #include "point_push/control/feedback_table.h"
 #include "point_push/control/friction_estimator.h"
+#include "point_push/control/laser_friction_estimator.h"
 #include "point_push/control/replanning_law.h"
 #include "point_push/control/table_law.h"
 
@@ -26,7 +33,25 @@ struct AdaptiveLawParams {
   /// on one side): the table law stays in charge, and no body is rebuilt for noise.
   double dead_band = 0.05;
   SideFrictionEstimatorParams estimator;  ///< its speed is set from the law's
+  /// Estimate from the poses given to observe() (the laser tracker's) instead of decide()'s:
+  /// LaserFrictionEstimator, and the table phase ends when `gate` opens.
+  bool laser_poses = false;
+  LaserFrictionEstimatorParams laser_estimator;  ///< with laser_poses
+  FrictionGateParams gate;                       ///< with laser_poses
   std::string validate() const;  ///< what is wrong, or empty
+};
+
+/// What the adaptive law is doing, for a node to publish.
+struct AdaptiveLawStatus {
+  double estimate = 0.0;    ///< the one-sided excess c (friction_estimator.h), 0 until a fit
+  double sigma = 0.0;       ///< its standard error (laser_poses; 0 otherwise)
+  double confidence = 0.0;  ///< |c| / sigma (laser_poses; 0 otherwise)
+  /// laser_poses: the gate has opened (a disturbance is seen); the next decide() leaves the table
+  /// phase. Without laser_poses: as replanning.
+  bool disturbance_seen = false;
+  bool replanning = false;  ///< left the table phase: the optimizer decides
+  /// The law in use now: "table" (the thesis's table, no disturbance seen) or "replan".
+  std::string phase;
 };
 
 class AdaptiveLaw : public PushLaw {
@@ -40,8 +65,14 @@ class AdaptiveLaw : public PushLaw {
   std::string name() const override { return "adaptive"; }
   /// The current estimate of the one-sided friction excess c (0 until a fit), and whether the law
   /// has left the table phase.
-  double estimate() const { return estimator_.estimate(); }
+  double estimate() const { return laser_ ? laser_->estimate().excess : estimator_.estimate(); }
   bool replanning() const { return replanning_; }
+  /// With laser_poses: a pose the tracker measured (matched in a scan, not predicted) at time t
+  /// [s] on decide()'s clock (since the push began), increasing. Refits the estimate and feeds the
+  /// gate; the phase changes at the next decide(). ControlError without laser_poses or for a
+  /// non-finite pose or a time that does not increase.
+  void observe(double t, const Eigen::Vector3d& box);
+  AdaptiveLawStatus status() const;
 
  private:
   const PushPlanner& planner_;
@@ -49,6 +80,8 @@ class AdaptiveLaw : public PushLaw {
   std::unique_ptr<TableLaw> table_law_;  ///< null without a table
   PlanFollower follower_;
   SideFrictionEstimator estimator_;
+  std::unique_ptr<LaserFrictionEstimator> laser_;  ///< with laser_poses
+  FrictionGate gate_;
   bool replanning_;           ///< a disturbance has been seen: the optimizer decides from then on
   double last_phi_ = 0.0;
   double excess_ = 0.0;       ///< the excess body_ was built with
