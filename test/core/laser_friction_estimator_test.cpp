@@ -201,13 +201,15 @@ TEST(LaserFrictionEstimatorWorld, MeasuredTrackerNoise) {
 // Poses of the model of `truth` at 10 Hz with the angle commanded at 40 Hz as a slow sine (the
 // estimate must not rely on one angle), integrated with 1 ms RK4 steps including the rotation's
 // transient, which the estimator leaves out.
-FrictionEstimate observeModel(const Body& nominal, double c, double duration) {
+// `outlier` [rad] is added to the heading of the pose at outlier_time [s].
+FrictionEstimate observeModel(const Body& nominal, double c, double duration, double outlier = 0.0,
+                              double outlier_time = -1.0) {
   LaserFrictionEstimator e(nominal, 0.1);
   const PointContactModel model(withSideFriction(nominal, c));
   PushState s(-0.9, 0.3, 0.2, 0.0);
   for (int k = 0; k * 0.025 <= duration + 1e-9; ++k) {
     const double t = k * 0.025, phi = 0.3 * std::sin(1.3 * t);
-    if (k % 4 == 0) e.measure(t, s.head<3>());
+    if (k % 4 == 0) e.measure(t, s.head<3>() + Eigen::Vector3d(0.0, 0.0, std::abs(t - outlier_time) < 1e-9 ? outlier : 0.0));
     e.command(t, phi);
     auto f = [&](double, const PushState& y) { return model.derivative(y, 0.1, phi); };
     for (int i = 0; i < 25; ++i) s = rk4Step(f, t + i * 0.001, s, 0.001);
@@ -229,6 +231,16 @@ TEST(LaserFrictionEstimator, RecoversAKnownExcessFromCleanPoses) {
       EXPECT_GT(e.confidence, 10.0) << "true excess " << c;
     }
   }
+}
+
+// One mis-fitted scan (the tracker gates headings within 0.35 rad; 0.3 rad off here) at the end of
+// the window, where it weighs most on the slope, moves the estimate of a clean undisturbed push by
+// less than 0.05 (a fifth of the gate's dead band): the Huber fit bounds its pull. A least-squares
+// fit (checked with the Huber threshold made infinite) is moved to 0.26, past the dead band.
+TEST(LaserFrictionEstimator, OneOutlierDoesNotMoveTheEstimate) {
+  const Body box = Body::thesisBox();
+  const FrictionEstimate e = observeModel(box, 0.0, 3.0, 0.3, 3.0);
+  EXPECT_LT(std::abs(e.excess), 0.05) << e.excess;
 }
 
 TEST(LaserFrictionEstimator, WaitsForPosesAndCommandsAndRefusesBadInput) {

@@ -46,10 +46,13 @@ struct LaserFrictionEstimatorParams {
   double max_angle = 0.6;
   int angle_points = 49;     ///< grid points in phi
   /// [rad] the least heading noise sigma the fit assumes (a window of lucky scans must not make
-  /// it over-confident), and the Huber loss's scale unit (k = 1.5 of these robust sigmas).
+  /// it over-confident; the tracker's, measured in the world: 2.6 mrad). The Huber threshold is
+  /// 1.5 robust sigmas of the residuals, never less than 1.5 of this.
   double heading_sigma = 0.003;
   /// Variance inflation for correlated heading errors: the tracker's Kalman filter smooths the
-  /// headings, so consecutive errors are not independent (measured: laser_friction_estimator_test).
+  /// headings, so consecutive errors are not independent. 3: (1 + rho) / (1 - rho), the
+  /// inflation of a slope's variance under AR(1) errors, for the lag-1 correlation rho = 0.48
+  /// measured in the world (laser_friction_estimator_test, MeasuredTrackerNoise).
   double correlation = 3.0;
   std::string validate() const;  ///< what is wrong ("<field>: ..."), or empty
 };
