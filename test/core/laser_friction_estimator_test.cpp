@@ -412,6 +412,21 @@ TEST_F(TrackedModelRuns, TheSustainedDisturbanceIsDetectedWithin3s) {
   EXPECT_GT(law.status().confidence, FrictionGateParams().min_confidence);
 }
 
+// observe() is for laser_poses only; bad estimator or gate parameters are refused by name.
+TEST_F(TrackedModelRuns, ObserveNeedsLaserPosesAndBadParametersAreNamed) {
+  AdaptiveLaw plain(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table);
+  EXPECT_THROW(plain.observe(0.1, Eigen::Vector3d::Zero()), ControlError);
+  EXPECT_EQ(plain.status().phase, "table");
+  AdaptiveLawParams bad = laser();
+  bad.gate.confirmations = 0;
+  EXPECT_NE(bad.validate().find("gate.confirmations"), std::string::npos) << bad.validate();
+  EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), ControlError);
+  bad = laser();
+  bad.laser_estimator.window = -1.0;
+  EXPECT_NE(bad.validate().find("laser_estimator.window"), std::string::npos) << bad.validate();
+  EXPECT_THROW(law.observe(NAN, Eigen::Vector3d::Zero()), ControlError);
+}
+
 // The estimator made for model poses (SideFrictionEstimator: the model run from the window's first
 // pose and its heading difference) on the same tracker-like poses, undisturbed: its estimate leaves
 // the adaptive law's dead band (0.05), i.e. the law it fed would have switched on noise alone.
