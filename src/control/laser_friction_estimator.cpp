@@ -67,8 +67,10 @@ LaserFrictionEstimator::LaserFrictionEstimator(const Body& body, double speed,
     : params_(params) {
   if (const std::string bad = params.validate(); !bad.empty()) throw ControlError("laser friction estimator: " + bad);
   if (!(speed > 0.0) || !std::isfinite(speed)) throw ControlError("laser friction estimator: speed must be > 0 [m/s]");
+  // Evenly spaced nodes from -max_excess to max_excess, no further apart than excess_step.
   const int half = static_cast<int>(std::ceil(params.max_excess / params.excess_step - 1e-9));
-  for (int j = -half; j <= half; ++j) excess_nodes_.push_back(std::clamp(j * params.excess_step, -params.max_excess, params.max_excess));
+  step_ = params.max_excess / half;
+  for (int j = -half; j <= half; ++j) excess_nodes_.push_back(j * step_);
   const size_t nc = excess_nodes_.size();
   table_.resize(params.angle_points * nc);
   for (size_t j = 0; j < nc; ++j) {
@@ -120,6 +122,11 @@ bool LaserFrictionEstimator::measure(double t, const Eigen::Vector3d& pose) {
   const size_t nc = excess_nodes_.size();
   Pose p{t, pose(2), std::vector<double>(nc, 0.0)};
   if (!poses_.empty()) {
+    // A tracker knows a symmetric footprint's heading only modulo its symmetry (pi/2 for a square,
+    // pi otherwise), and a new track may start on another branch; the box itself turns far less
+    // than pi/4 between scans, so the branch nearest the previous heading is the box's.
+    const double quarter = 0.5 * M_PI;
+    p.theta -= quarter * std::round((p.theta - poses_.back().theta) / quarter);
     // The heading turn from the previous pose, command piece by command piece (each angle held
     // from its time to the next command's).
     const double t0 = poses_.back().t;
@@ -145,7 +152,7 @@ void LaserFrictionEstimator::fit() {
   for (size_t k = 1; k < n; ++k)
     for (size_t j = 0; j < nc; ++j) cum[k * nc + j] = cum[(k - 1) * nc + j] + poses_[k].turn[j];
   auto residuals = [&](double c, std::vector<double>& r) {
-    const double u = std::clamp((c - excess_nodes_.front()) / params_.excess_step, 0.0, nc - 1.0);
+    const double u = std::clamp((c - excess_nodes_.front()) / step_, 0.0, nc - 1.0);
     const size_t j = std::min(static_cast<size_t>(u), nc - 2);
     const double w = u - j;
     r.resize(n);
@@ -180,17 +187,17 @@ void LaserFrictionEstimator::fit() {
   if (best > 0 && best + 1 < nc) {  // the parabola's vertex through the best node and its neighbours
     const double f0 = costs[best - 1], f1 = costs[best], f2 = costs[best + 1];
     const double den = f0 - 2.0 * f1 + f2;
-    if (den > 0.0) c += std::clamp(0.5 * (f0 - f2) / den, -0.5, 0.5) * params_.excess_step;
+    if (den > 0.0) c += std::clamp(0.5 * (f0 - f2) / den, -0.5, 0.5) * step_;
   }
   // Its standard error: residual scale at c over the root of the centred sensitivity's sum of
   // squares (the offset is fitted too), inflated for the correlated errors.
   residuals(c, r);
   const double s = robustScale(r, params_.heading_sigma);
-  const double u = std::clamp((c - excess_nodes_.front()) / params_.excess_step, 0.0, nc - 1.0);
+  const double u = std::clamp((c - excess_nodes_.front()) / step_, 0.0, nc - 1.0);
   const size_t j = std::min(static_cast<size_t>(u), nc - 2);
   double mean = 0.0, ss = 0.0;
   std::vector<double> sens(n);
-  for (size_t k = 0; k < n; ++k) mean += (sens[k] = (cum[k * nc + j + 1] - cum[k * nc + j]) / params_.excess_step);
+  for (size_t k = 0; k < n; ++k) mean += (sens[k] = (cum[k * nc + j + 1] - cum[k * nc + j]) / step_);
   mean /= static_cast<double>(n);
   for (double x : sens) ss += (x - mean) * (x - mean);
   FrictionEstimate e;

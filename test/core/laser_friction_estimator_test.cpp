@@ -202,14 +202,18 @@ TEST(LaserFrictionEstimatorWorld, MeasuredTrackerNoise) {
 // estimate must not rely on one angle), integrated with 1 ms RK4 steps including the rotation's
 // transient, which the estimator leaves out.
 // `outlier` [rad] is added to the heading of the pose at outlier_time [s].
+// From `branch_time` [s] on the headings are reported pi/2 further (a new track of the square box
+// on another branch of its symmetry).
 FrictionEstimate observeModel(const Body& nominal, double c, double duration, double outlier = 0.0,
-                              double outlier_time = -1.0) {
-  LaserFrictionEstimator e(nominal, 0.1);
+                              double outlier_time = -1.0, const LaserFrictionEstimatorParams& params = {},
+                              double branch_time = INFINITY) {
+  LaserFrictionEstimator e(nominal, 0.1, params);
   const PointContactModel model(withSideFriction(nominal, c));
   PushState s(-0.9, 0.3, 0.2, 0.0);
   for (int k = 0; k * 0.025 <= duration + 1e-9; ++k) {
     const double t = k * 0.025, phi = 0.3 * std::sin(1.3 * t);
-    if (k % 4 == 0) e.measure(t, s.head<3>() + Eigen::Vector3d(0.0, 0.0, std::abs(t - outlier_time) < 1e-9 ? outlier : 0.0));
+    const double off = (std::abs(t - outlier_time) < 1e-9 ? outlier : 0.0) + (t >= branch_time ? kPi / 2 : 0.0);
+    if (k % 4 == 0) e.measure(t, s.head<3>() + Eigen::Vector3d(0.0, 0.0, off));
     e.command(t, phi);
     auto f = [&](double, const PushState& y) { return model.derivative(y, 0.1, phi); };
     for (int i = 0; i < 25; ++i) s = rk4Step(f, t + i * 0.001, s, 0.001);
@@ -231,6 +235,12 @@ TEST(LaserFrictionEstimator, RecoversAKnownExcessFromCleanPoses) {
       EXPECT_GT(e.confidence, 10.0) << "true excess " << c;
     }
   }
+  // A range that is not a whole number of grid steps (the nodes are spaced evenly, closer).
+  LaserFrictionEstimatorParams odd;
+  odd.max_excess = 1.25;
+  EXPECT_NEAR(observeModel(box, 0.6, 3.0, 0.0, -1.0, odd).excess, 0.6, 0.03);
+  // The heading on another branch of the square's symmetry from 2 s on: the same estimate.
+  EXPECT_NEAR(observeModel(box, 0.6, 3.0, 0.0, -1.0, {}, 2.0).excess, observeModel(box, 0.6, 3.0).excess, 1e-9);
 }
 
 // One mis-fitted scan (the tracker gates headings within 0.35 rad; 0.3 rad off here) at the end of

@@ -79,7 +79,9 @@ class LaserFrictionEstimator {
   void command(double t, double phi);
   /// A pose measured at time t [s] (increasing; only poses the tracker matched in a scan, not
   /// predictions). Refits; returns whether a fit was made. ControlError for a non-finite value
-  /// or a time that does not increase. Poses before the first command are not used.
+  /// or a time that does not increase. Poses before the first command are not used. The heading
+  /// is taken modulo pi/2, on the branch nearest the previous pose's (a new track of a symmetric
+  /// box may start on another).
   bool measure(double t, const Eigen::Vector3d& pose);
 
   const FrictionEstimate& estimate() const { return estimate_; }
@@ -97,6 +99,7 @@ class LaserFrictionEstimator {
   void fit();
 
   LaserFrictionEstimatorParams params_;
+  double step_ = 0.0;  ///< spacing of excess_nodes_ (at most excess_step)
   std::vector<double> excess_nodes_;
   std::vector<double> table_;  ///< omega*[i * excess_nodes + j] for angle node i, excess node j
   std::deque<std::pair<double, double>> commands_;  ///< (t, phi), the first one in force at the newest pose
