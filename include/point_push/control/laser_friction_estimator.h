@@ -35,8 +35,9 @@
 namespace point_push {
 
 struct LaserFrictionEstimatorParams {
-  /// [s] of poses fitted. 2: ~20 scans at 10 Hz; the sigma of c halves from 1 s to 2 s (the
-  /// sensitivity grows with the window's length), and 2 s is short against a 12-30 s push.
+  /// [s] of poses fitted. 2: ~20 scans at 10 Hz. The sigma of c falls as window^-1.5 (twice
+  /// the poses, each with a turn's sensitivity to c that grows with the time since the window's
+  /// start), and 2 s is still short against a 10-30 s push (detection in the world: ~1 s).
   double window = 2.0;
   int min_poses = 8;         ///< no fit with fewer poses in the window (dropouts thin it)
   double max_excess = 1.5;   ///< c is searched in [-max_excess, max_excess]
