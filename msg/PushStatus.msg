@@ -23,3 +23,6 @@ uint8 table_status
 float64 contact_gap             # [m] pushing tip short of the contact face (< 0: pressing into it)
 string reason                   # why it stopped (DONE, STOPPED), else empty
 geometry_msgs/Twist command     # what was published on cmd_vel this tick
+string law                      # the law deciding now: table, replan, or adaptive: table / adaptive: replan (~law)
+float64 friction_excess         # adaptive: the estimated one-sided support friction excess c (0: nominal)
+float64 friction_confidence     # adaptive: |c| / its standard error (the law acts from 4 on)

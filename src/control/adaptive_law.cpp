@@ -7,6 +7,7 @@ namespace point_push {
 std::string AdaptiveLawParams::validate() const {
   if (!(replan_period > 0.0) || !std::isfinite(replan_period)) return "replan_period: must be > 0 [s]";
   if (!(dead_band >= 0.0) || !std::isfinite(dead_band)) return "dead_band: must be >= 0";
+  if (asynchronous && !(deadline > 0.0 && deadline <= 60.0)) return "deadline: must be in (0, 60] s";
   if (const std::string bad = laser_estimator.validate(); laser_poses && !bad.empty()) return "laser_estimator." + bad;
   if (const std::string bad = gate.validate(); laser_poses && !bad.empty()) return "gate." + bad;
   return estimator.validate();
@@ -22,6 +23,14 @@ AdaptiveLawParams checked(const AdaptiveLawParams& a, const PushControllerParams
   return out;
 }
 
+AsyncReplanParams asyncParams(const AdaptiveLawParams& a) {
+  AsyncReplanParams r;
+  r.replan_period = a.replan_period;
+  r.allow_loops = a.allow_loops;
+  r.deadline = a.deadline;
+  return r;
+}
+
 }  // namespace
 
 AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
@@ -30,6 +39,7 @@ AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams&
       params_(checked(params, p, segments)),
       table_law_(table ? std::make_unique<TableLaw>(*table, p, goal) : nullptr),
       follower_(p, goal, segments, params_.replan_period, params_.allow_loops),
+      async_(params_.asynchronous ? std::make_unique<AsyncPlanFollower>(p, goal, segments, asyncParams(params_)) : nullptr),
       estimator_(planner.body(), params_.estimator),
       laser_(params_.laser_poses ? std::make_unique<LaserFrictionEstimator>(planner.body(), p.speed, params_.laser_estimator)
                                  : nullptr),
@@ -40,6 +50,7 @@ AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams&
 void AdaptiveLaw::reset() {
   if (table_law_) table_law_->reset();
   follower_.reset();
+  if (async_) async_->reset();
   estimator_ = SideFrictionEstimator(planner_.body(), params_.estimator);
   if (laser_) laser_->reset();  // keeps its rate table: it depends on the body and speed only
   gate_.reset();
@@ -82,11 +93,19 @@ PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
   if (!replanning_) {
     d = table_law_->decide(t, box);
   } else {
-    if (c != excess_) {
+    // Asynchronously the body changes only between solves: a solve's answer is used only for the
+    // body it was asked for, and the estimate moves with every scan.
+    if (c != excess_ && !(async_ && async_->solving())) {
       excess_ = c;
       body_ = withSideFriction(planner_.body(), c);
     }
-    d = follower_.step(body_, planner_.options(), c != 0.0 ? &planner_.body() : nullptr, t, box);
+    const Body* optimistic = excess_ != 0.0 ? &planner_.body() : nullptr;
+    if (!async_) {
+      d = follower_.step(body_, planner_.options(), optimistic, t, box);
+    } else {
+      d = async_->step(body_, planner_.options(), optimistic, t, box);
+      if (!async_->following()) d = table_law_ ? table_law_->decide(t, box) : PushDecision{};
+    }
   }
   last_phi_ = d.phi;
   if (laser_) laser_->command(t, d.phi);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -166,7 +167,16 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
   cursor_ = cursor;
   law_ = std::move(law);
   law_started_ = false;
+  last_observed_ = -std::numeric_limits<double>::infinity();
   return "";
+}
+
+void PushSupervisor::observe(double stamp, const Eigen::Vector3d& box) {
+  if (!law_ || !law_started_ || phase_ != PushPhase::PUSH || !box.allFinite() || !std::isfinite(stamp)) return;
+  const double t = stamp - law_t0_;
+  if (t < 0.0 || t <= last_observed_) return;  // before the push began, or seen already
+  last_observed_ = t;
+  law_->observe(t, box);
 }
 
 void PushSupervisor::cancel(const std::string& reason) {

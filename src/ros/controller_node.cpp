@@ -9,9 +9,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 #include "point_push/PushStatus.h"
+#include "point_push/control/adaptive_law.h"
 #include "point_push/control/async_replanning_law.h"
 #include "point_push/ros/conversions.h"
 #include "point_push/ros/parameters.h"
@@ -144,11 +146,21 @@ PushLawFactory ControllerNode::lawFactory(const FeedbackTable& table, const Push
   a.replan_period = params_.replan_period;
   a.deadline = params_.replan_deadline;
   a.allow_loops = params_.allow_loops;
+  AdaptiveLawParams adaptive;
+  adaptive.replan_period = params_.replan_period;
+  adaptive.allow_loops = params_.allow_loops;
+  adaptive.laser_poses = true;   // the tracker's poses, through observe() (boxStateCallback)
+  adaptive.asynchronous = true;  // the tick never waits for Ipopt
+  adaptive.deadline = params_.replan_deadline;
   const PushPlanner* planner = replanner_.get();
-  return [planner, push, segments, a, &table](const Eigen::Vector3d& goal, bool in_domain) -> std::unique_ptr<PushLaw> {
-    // Inside the table's domain the table decides until the first plan arrives; beyond it the
-    // table's hull fallback is no law at all: phi = 0 for the few ticks of the first solve.
-    return std::make_unique<AsyncReplanningLaw>(*planner, push, goal, segments, a, in_domain ? &table : nullptr);
+  const bool is_adaptive = params_.law == "adaptive";
+  return [=, &table](const Eigen::Vector3d& goal, bool in_domain) -> std::unique_ptr<PushLaw> {
+    // Inside the table's domain the table decides (until the first plan arrives, or until a
+    // disturbance is seen); beyond it the table's hull fallback is no law at all: the re-planning
+    // law from the start (phi = 0 for the few ticks of the first solve).
+    const FeedbackTable* t = in_domain ? &table : nullptr;
+    if (is_adaptive) return std::make_unique<AdaptiveLaw>(*planner, push, goal, segments, adaptive, t);
+    return std::make_unique<AsyncReplanningLaw>(*planner, push, goal, segments, a, t);
   };
 }
 
@@ -242,6 +254,10 @@ void ControllerNode::boxPoseCallback(const geometry_msgs::PoseWithCovarianceStam
 void ControllerNode::boxStateCallback(const BoxState& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   box_lost_ = msg.status == BoxState::LOST;
+  // The laws that estimate (adaptive) take the poses the tracker matched in a scan, at the scan's
+  // stamp: not the ones it coasted through an occlusion with.
+  if (msg.status == BoxState::TRACKING && msg.matched && msg.header.frame_id == params_.fixed_frame)
+    supervisor_->observe(msg.header.stamp.toSec(), Eigen::Vector3d(msg.pose.x, msg.pose.y, msg.pose.theta));
 }
 
 bool ControllerNode::inputs(SupervisorInput* in, std::string* error) {
@@ -332,8 +348,15 @@ void ControllerNode::tick(const ros::TimerEvent&) {
   s.contact_gap = out.contact_gap;
   s.reason = (!have_robot && out.phase == PushPhase::STOPPED) ? tf_error : out.reason;
   s.command = cmd;
+  s.law = params_.law;
+  if (const auto* adaptive = dynamic_cast<const AdaptiveLaw*>(supervisor_->law())) {
+    const AdaptiveLawStatus st = adaptive->status();
+    s.law = "adaptive: " + st.phase;
+    s.friction_excess = st.estimate;
+    s.friction_confidence = st.confidence;
+  }
   status_pub_.publish(s);
-  serveActionGoal(out);
+  serveActionGoal(out, s);
   if ((out.phase == PushPhase::DONE || out.phase == PushPhase::STOPPED) && !tick_periods_.empty()) logTickPeriods();
   if (out.phase != logged_phase_) {
     ROS_INFO_STREAM("phase " << phaseName(out.phase) << (s.reason.empty() ? "" : ": " + s.reason));
@@ -359,6 +382,19 @@ void ControllerNode::tick(const ros::TimerEvent&) {
     m.pose.position.x = c.x(), m.pose.position.y = c.y();
     m.scale.x = m.scale.y = m.scale.z = 0.03;
     m.color.r = 1.0, m.color.g = 0.0, m.color.b = 0.0;
+    markers.markers.push_back(m);
+    // The law in use and the friction estimate, above the box.
+    m.ns = "law";
+    m.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
+    m.pose.position.x = box_.x(), m.pose.position.y = box_.y() + 0.35, m.pose.position.z = 0.2;
+    m.scale.x = m.scale.y = 0.0, m.scale.z = 0.08;
+    m.color.r = m.color.g = m.color.b = 1.0;
+    std::ostringstream text;
+    text << s.law;
+    if (s.friction_confidence > 0.0)
+      text << std::fixed << std::setprecision(2) << "  c " << s.friction_excess << " (" << std::setprecision(1)
+           << s.friction_confidence << " sigma)";
+    m.text = text.str();
     markers.markers.push_back(m);
     marker_pub_.publish(markers);
   }
@@ -508,7 +544,7 @@ void ControllerNode::endActionGoal(GoalEnd how, const std::string& message) {
   action_goal_.reset();
 }
 
-void ControllerNode::serveActionGoal(const SupervisorOutput& out) {
+void ControllerNode::serveActionGoal(const SupervisorOutput& out, const PushStatus& status) {
   if (!action_goal_) return;
   ActionGoal& a = *action_goal_;
   if (have_box_) {
@@ -534,9 +570,9 @@ void ControllerNode::serveActionGoal(const SupervisorOutput& out) {
   f.box_pose = toPose2D(box_);
   f.distance_to_goal = out.distance_to_goal;
   f.angle_to_goal = out.angle_to_goal;
-  f.law = params_.law;
-  f.friction_excess = 0.0;
-  f.friction_confidence = 0.0;
+  f.law = status.law;
+  f.friction_excess = status.friction_excess;
+  f.friction_confidence = status.friction_confidence;
   a.handle.publishFeedback(f);
 }
 

@@ -18,6 +18,7 @@
 #include <memory>
 #include <string>
 
+#include "point_push/control/async_replanning_law.h"
 #include "point_push/control/feedback_table.h"
 #include "point_push/control/friction_estimator.h"
 #include "point_push/control/laser_friction_estimator.h"
@@ -38,6 +39,12 @@ struct AdaptiveLawParams {
   bool laser_poses = false;
   LaserFrictionEstimatorParams laser_estimator;  ///< with laser_poses
   FrictionGateParams gate;                       ///< with laser_poses
+  /// Re-plan on a worker thread (AsyncPlanFollower, async_replanning_law.h) so that decide()
+  /// never waits for Ipopt: the controller node's setting. Until the first plan arrives the table
+  /// law (or phi = 0 without a table) decides. Off: each re-plan is solved inside decide(), which
+  /// keeps model runs reproducible.
+  bool asynchronous = false;
+  double deadline = 0.25;  ///< [s] with asynchronous: wall-clock limit of one re-plan
   std::string validate() const;  ///< what is wrong, or empty
 };
 
@@ -71,7 +78,7 @@ class AdaptiveLaw : public PushLaw {
   /// [s] on decide()'s clock (since the push began), increasing. Refits the estimate and feeds the
   /// gate; the phase changes at the next decide(). ControlError without laser_poses or for a
   /// non-finite pose or a time that does not increase.
-  void observe(double t, const Eigen::Vector3d& box);
+  void observe(double t, const Eigen::Vector3d& box) override;
   AdaptiveLawStatus status() const;
 
  private:
@@ -79,6 +86,7 @@ class AdaptiveLaw : public PushLaw {
   AdaptiveLawParams params_;
   std::unique_ptr<TableLaw> table_law_;  ///< null without a table
   PlanFollower follower_;
+  std::unique_ptr<AsyncPlanFollower> async_;  ///< with asynchronous
   SideFrictionEstimator estimator_;
   std::unique_ptr<LaserFrictionEstimator> laser_;  ///< with laser_poses
   FrictionGate gate_;

@@ -20,6 +20,10 @@ class PushLaw {
   /// The decision at time t [s] since the push began (increasing from call to call) for the box at
   /// `box` (x, y, theta in the goal's fixed frame).
   virtual PushDecision decide(double t, const Eigen::Vector3d& box) = 0;
+  /// A pose the sensor measured at time t [s] on decide()'s clock, increasing (the laser
+  /// tracker's matched poses, at their scan stamps), for a law that estimates from measurements
+  /// rather than from the poses decide() is given (AdaptiveLaw with laser_poses). Others ignore it.
+  virtual void observe(double t, const Eigen::Vector3d& box) { (void)t, (void)box; }
   /// Forgets what the law learned or planned: the next decide() starts a new push.
   virtual void reset() = 0;
   /// A short name for logs and tables ("table", "open-loop", "replan", "adaptive").

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -114,6 +115,10 @@ class PushSupervisor {
   /// goal).
   void cancel(const std::string& reason = "cancelled");
   SupervisorOutput update(const SupervisorInput& in);
+  /// A pose the tracker measured (matched in a scan) at `stamp` [s, the inputs' clock], passed to
+  /// the law (PushLaw::observe) while it pushes; ignored before the law's first decision and at or
+  /// before the previous stamp (a repeated or reordered message).
+  void observe(double stamp, const Eigen::Vector3d& box);
 
   PushPhase phase() const { return phase_; }
   /// The law of the current push (null: none started, or the table law of a supervisor without a
@@ -163,6 +168,7 @@ class PushSupervisor {
   std::unique_ptr<PushLaw> law_;  ///< the factory's law of this push
   double law_t0_ = 0.0;           ///< [s] when the law's push began (its first decision)
   bool law_started_ = false;
+  double last_observed_ = -std::numeric_limits<double>::infinity();  ///< [s] law time
 };
 
 }  // namespace point_push

@@ -37,6 +37,7 @@
 #include "point_push/BoxState.h"
 #include "point_push/LoadTable.h"
 #include "point_push/PushBoxAction.h"
+#include "point_push/PushStatus.h"
 #include "point_push/PushTo.h"
 #include "point_push/control/feedback_table.h"
 #include "point_push/planning/push_planner.h"
@@ -107,7 +108,7 @@ class ControllerNode {
   /// Ends the action goal in progress (if any) with `how`. Under mutex_.
   void endActionGoal(GoalEnd how, const std::string& message);
   /// Per tick while an action goal runs: path length, feedback (at most ~10 Hz), the end.
-  void serveActionGoal(const SupervisorOutput& out);
+  void serveActionGoal(const SupervisorOutput& out, const PushStatus& status);
   /// The supervisor's inputs now (robot pose from tf2: false if it is not available).
   bool inputs(SupervisorInput* in, std::string* error);
   /// Loads and checks a table file: "" or why it is refused. Touches no state the tick uses
