@@ -14,10 +14,9 @@ namespace {
 
 AdaptiveLawParams checked(const AdaptiveLawParams& a, const PushControllerParams& p, int segments) {
   if (segments < 1) throw ControlError("adaptive law: needs segments >= 1");
-  AdaptiveLawParams out = a;
-  out.estimator.speed = p.speed;
-  if (const std::string bad = out.validate(); !bad.empty()) throw ControlError("adaptive law: " + bad);
-  return out;
+  if (const std::string bad = a.validate(); !bad.empty()) throw ControlError("adaptive law: " + bad);
+  if (const std::string bad = p.task.validate(); !bad.empty()) throw ControlError("adaptive law: " + bad);
+  return a;
 }
 
 }  // namespace
@@ -28,14 +27,14 @@ AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams&
       params_(checked(params, p, segments)),
       table_law_(table ? std::make_unique<TableLaw>(*table, p, goal) : nullptr),
       follower_(p, goal, segments, params_.replan_period, params_.allow_loops),
-      estimator_(planner.body(), params_.estimator),
+      estimator_(planner.body(), p.task, params_.estimator),
       replanning_(table == nullptr),
       body_(planner.body()) {}
 
 void AdaptiveLaw::reset() {
   if (table_law_) table_law_->reset();
   follower_.reset();
-  estimator_ = SideFrictionEstimator(planner_.body(), params_.estimator);
+  estimator_.reset();
   replanning_ = table_law_ == nullptr;
   last_phi_ = 0.0;
   excess_ = 0.0;

@@ -50,7 +50,7 @@ ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start, cons
     if (rel(0) > pass_limit) break;  // passed the goal: the law cannot bring it back
     if (!d.inside_table) ++run.left_table;
     const PointContactModel& m = modelAt(t);
-    auto f = [&](double, const PushState& y) { return m.derivative(y, p.speed, d.phi); };
+    auto f = [&](double, const PushState& y) { return m.derivative(y, p.task.speed, d.phi); };
     for (int k = 0; k < steps; ++k) {
       const Eigen::Vector2d before = s.head<2>();
       s = rk4Step(f, t + k * h, s, h);

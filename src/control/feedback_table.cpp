@@ -201,9 +201,9 @@ void FeedbackTable::Impl::build() {
   if (!(std::isfinite(theta_scale) && theta_scale >= kMinThetaScale && theta_scale <= kMaxThetaScale))
     throw TableError(what + ": theta_scale must be in [" + formatDouble(kMinThetaScale) + ", " +
                      formatDouble(kMaxThetaScale) + "] m/rad, got " + formatDouble(theta_scale));
-  if (!std::isfinite(info.speed)) throw TableError(what + ": speed is not finite");
-  if (!std::isfinite(info.max_angle)) throw TableError(what + ": max_angle is not finite");
-  if (info.segments < 0 || info.plans_solved < 0 || info.plans_failed < 0)
+  if (!std::isfinite(info.task.speed)) throw TableError(what + ": speed is not finite");
+  if (!std::isfinite(info.task.max_angle)) throw TableError(what + ": max_angle is not finite");
+  if (info.task.segments < 0 || info.plans_solved < 0 || info.plans_failed < 0)
     throw TableError(what + ": segments, plans_solved and plans_failed must be >= 0");
   for (size_t i = 0; i < samples.size(); ++i) {
     if (!samples[i].pose.allFinite() || !std::isfinite(samples[i].phi))
@@ -351,9 +351,9 @@ void FeedbackTable::save(const std::string& path) const {
   body.reserve(100 * m.samples.size() + 512);
   body += std::string(kMagic) + " " + std::to_string(kVersion) + "\n";
   body += "body_description " + escape(m.info.body_description) + "\n";
-  body += "speed " + formatDouble(m.info.speed) + "\n";
-  body += "max_angle " + formatDouble(m.info.max_angle) + "\n";
-  body += "segments " + std::to_string(m.info.segments) + "\n";
+  body += "speed " + formatDouble(m.info.task.speed) + "\n";
+  body += "max_angle " + formatDouble(m.info.task.max_angle) + "\n";
+  body += "segments " + std::to_string(m.info.task.segments) + "\n";
   body += "grid_description " + escape(m.info.grid_description) + "\n";
   body += "plans_solved " + std::to_string(m.info.plans_solved) + "\n";
   body += "plans_failed " + std::to_string(m.info.plans_failed) + "\n";
@@ -478,12 +478,12 @@ std::string checkContent(const TableInfo& info, double theta_scale, const std::v
     return std::string(field) + " must be in [" + formatDouble(lo) + ", " + formatDouble(hi) + "] " + unit + ", got " +
            formatDouble(v);
   };
-  if (!(info.speed >= kMinTableSpeed && info.speed <= kMaxTableSpeed))
-    return range("speed", info.speed, kMinTableSpeed, kMaxTableSpeed, "m/s");
-  if (!isValidMaxAngle(info.max_angle))
-    return "max_angle must be in (0, pi/2) rad, got " + formatDouble(info.max_angle);
-  if (info.segments < 1 || info.segments > kMaxTableSegments)
-    return "segments must be in 1.." + std::to_string(kMaxTableSegments) + ", got " + std::to_string(info.segments);
+  if (!(info.task.speed >= kMinTableSpeed && info.task.speed <= kMaxTableSpeed))
+    return range("speed", info.task.speed, kMinTableSpeed, kMaxTableSpeed, "m/s");
+  if (!isValidMaxAngle(info.task.max_angle))
+    return "max_angle must be in (0, pi/2) rad, got " + formatDouble(info.task.max_angle);
+  if (info.task.segments < 1 || info.task.segments > kMaxTableSegments)
+    return "segments must be in 1.." + std::to_string(kMaxTableSegments) + ", got " + std::to_string(info.task.segments);
   if (info.plans_solved < 1) return "plans_solved must be >= 1 (the samples come from solved plans), got 0";
   if (!(theta_scale >= kMinThetaScale && theta_scale <= kMaxThetaScale))
     return range("theta_scale", theta_scale, kMinThetaScale, kMaxThetaScale, "m/rad");
@@ -495,9 +495,9 @@ std::string checkContent(const TableInfo& info, double theta_scale, const std::v
              formatDouble(s.pose.x()) + ", " + formatDouble(s.pose.y()) + ")";
     if (std::abs(s.pose.z()) > kMaxTableHeading)
       return at + "theta must be within +-2 pi rad, got " + formatDouble(s.pose.z());
-    if (std::abs(s.phi) > info.max_angle + kTableAngleSlack)
+    if (std::abs(s.phi) > info.task.max_angle + kTableAngleSlack)
       return at + "phi " + formatDouble(s.phi) + " rad is beyond the table's max_angle " +
-             formatDouble(info.max_angle) + " rad";
+             formatDouble(info.task.max_angle) + " rad";
   }
   return "";
 }
@@ -549,9 +549,9 @@ FeedbackTable FeedbackTable::load(const std::string& path) {
   r.next(&line);  // magic and version, checked above
   TableInfo info;
   info.body_description = r.text("body_description");
-  info.speed = r.number("speed");
-  info.max_angle = r.number("max_angle");
-  info.segments = static_cast<int>(r.integer("segments", 0, 1000000));
+  info.task.speed = r.number("speed");
+  info.task.max_angle = r.number("max_angle");
+  info.task.segments = static_cast<int>(r.integer("segments", 0, 1000000));
   info.grid_description = r.text("grid_description");
   info.plans_solved = static_cast<int>(r.integer("plans_solved", 0, 1000000000));
   info.plans_failed = static_cast<int>(r.integer("plans_failed", 0, 1000000000));
@@ -574,22 +574,13 @@ FeedbackTable FeedbackTable::load(const std::string& path) {
   return FeedbackTable(std::move(impl));
 }
 
-void FeedbackTable::checkCompatible(const TableInfo& expected) const {
+void FeedbackTable::checkBuiltFor(const Body& body) const {
   const Impl& m = *impl_;
   const std::string what = m.source.empty() ? std::string("feedback table") : describeFile(m.source);
-  if (m.info.body_description != expected.body_description) {
+  const std::string expected = body.canonicalDescription();
+  if (m.info.body_description != expected) {
     throw TableError(what + " was built for another body (field body_description): table '" +
-                     m.info.body_description.substr(0, 200) + "', expected '" + expected.body_description.substr(0, 200) +
-                     "'");
-  }
-  const auto close = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); };
-  if (!close(m.info.speed, expected.speed)) {
-    throw TableError(what + " was built for another speed (field speed): table " + formatDouble(m.info.speed) +
-                     " m/s, expected " + formatDouble(expected.speed) + " m/s");
-  }
-  if (!close(m.info.max_angle, expected.max_angle)) {
-    throw TableError(what + " was built for another angle limit (field max_angle): table " +
-                     formatDouble(m.info.max_angle) + " rad, expected " + formatDouble(expected.max_angle) + " rad");
+                     m.info.body_description.substr(0, 200) + "', expected '" + expected.substr(0, 200) + "'");
   }
 }
 

@@ -19,15 +19,22 @@ Body withSideFriction(const Body& body, double c) {
 }
 
 std::string SideFrictionEstimatorParams::validate() const {
-  if (!(speed > 0.0) || !std::isfinite(speed)) return "speed: must be > 0 [m/s]";
   if (!(window >= 0.1) || !std::isfinite(window)) return "window: must be >= 0.1 s";
   if (!(max_excess > 0.0) || !std::isfinite(max_excess)) return "max_excess: must be > 0";
   return "";
 }
 
-SideFrictionEstimator::SideFrictionEstimator(const Body& body, const SideFrictionEstimatorParams& params)
-    : body_(body), params_(params) {
+SideFrictionEstimator::SideFrictionEstimator(const Body& body, const PushTask& task,
+                                             const SideFrictionEstimatorParams& params)
+    : body_(body), speed_(task.speed), params_(params) {
+  if (!(speed_ > 0.0) || !std::isfinite(speed_)) throw ControlError("friction estimator: speed: must be > 0 [m/s]");
   if (const std::string bad = params.validate(); !bad.empty()) throw ControlError("friction estimator: " + bad);
+}
+
+void SideFrictionEstimator::reset() {
+  samples_.clear();
+  estimate_ = 0.0;
+  residual_ = 0.0;
 }
 
 namespace {
@@ -48,7 +55,7 @@ double SideFrictionEstimator::cost(double c) const {
     const double dt = samples_[k + 1].t - samples_[k].t;
     const int steps = std::max(1, static_cast<int>(std::ceil(dt / kMaxStep)));
     const double h = dt / steps, phi = samples_[k + 1].phi;
-    auto f = [&](double, const PushState& y) { return model.derivative(y, params_.speed, phi); };
+    auto f = [&](double, const PushState& y) { return model.derivative(y, speed_, phi); };
     for (int i = 0; i < steps; ++i) s = rk4Step(f, samples_[k].t + i * h, s, h);
     const Eigen::Vector3d& m = samples_[k + 1].pose;
     sum += (s.head<2>() - m.head<2>()).squaredNorm() + std::pow(kLever * std::remainder(s(2) - m(2), 2 * M_PI), 2);

@@ -14,8 +14,7 @@ std::string BaseLimits::validate() const {
 }
 
 std::string PushControllerParams::validate() const {
-  if (!(speed > 0.0) || !std::isfinite(speed)) return "speed: must be > 0 [m/s]";
-  if (!isValidMaxAngle(max_angle)) return "max_angle: must be in (0, pi/2) [rad]";
+  if (const std::string bad = task.validate(); !bad.empty()) return bad;
   if (!(goal_position_tolerance > 0.0)) return "goal_position_tolerance: must be > 0 [m]";
   if (!(goal_angle_tolerance > 0.0)) return "goal_angle_tolerance: must be > 0 [rad]";
   if (!pusher_point.allFinite() || std::abs(pusher_point.x()) < 1e-3)
@@ -47,8 +46,8 @@ PushDecision decide(const FeedbackTable& table, const PushControllerParams& p, c
   if (d.at_goal) return d;
   const FeedbackTable::Lookup l = table.lookup(rel, cursor);
   d.inside_table = l.inside;
-  d.clamped = std::abs(l.phi) > p.max_angle;
-  d.phi = std::clamp(l.phi, -p.max_angle, p.max_angle);
+  d.clamped = std::abs(l.phi) > p.task.max_angle;
+  d.phi = std::clamp(l.phi, -p.task.max_angle, p.task.max_angle);
   return d;
 }
 

@@ -64,9 +64,16 @@ std::string SupervisorParams::validate() const {
   return "";
 }
 
+namespace {
+SupervisorParams runningTask(SupervisorParams p, const FeedbackTable& table) {
+  p.push.task = table.info().task;
+  return p;
+}
+}  // namespace
+
 PushSupervisor::PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params)
-    : body_(body), table_(table), p_(params) {
-  if (const std::string e = params.validate(); !e.empty()) throw ControlError(e);
+    : body_(body), table_(table), p_(runningTask(params, table)) {
+  if (const std::string e = p_.validate(); !e.empty()) throw ControlError(e);
   const auto n = body.contactFaceNormal();
   if (!n) throw ControlError("body: the contact is at a corner; the supervisor pushes on a face");
   normal_ = *n;
@@ -335,7 +342,7 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
   out.phi = d.phi;
   out.inside_table = d.inside_table;
   // The law's contact velocity, plus a pull of the pusher point onto the contact point.
-  const Eigen::Vector2d v = contactVelocity(p_.push.speed, in.box.z(), d.phi) +
+  const Eigen::Vector2d v = contactVelocity(p_.push.task.speed, in.box.z(), d.phi) +
                             p_.contact_gain * (contactPoint(in.box) - pusherPoint(in.robot, in.box));
   *cmd = movePusher(v, in.robot, in.box, dt);
   return false;

@@ -27,11 +27,10 @@ PushDecision PlanFollower::step(const Body& body, const PlannerOptions& options,
     PlanRequest r;
     r.start = pose;
     r.goal = goal_;
-    r.speed = p_.speed;
-    r.segments = segments_;
-    r.max_angle = p_.max_angle;
-    PlannerOptions o = options;
-    o.warm_start = warm_;
+    r.task = p_.task;
+    r.task.segments = segments_;
+    r.warm_start = warm_;
+    const PlannerOptions& o = options;
     PlannerOptions loops = o;
     loops.max_final_time = 0.0;  // the planner's automatic limit, 20 (d + 1 m) / v: room for loops
     // Inside a loop (the plan followed is longer than the direct limit) the loop is re-planned
@@ -76,7 +75,7 @@ PushDecision PlanFollower::step(const Body& body, const PlannerOptions& options,
     const double segment = final_time_ / angles_.size();
     phi = angles_[std::min(angles_.size() - 1, static_cast<size_t>((t - solved_at_) / segment))];
   }
-  d.phi = std::clamp(phi, -p_.max_angle, p_.max_angle);
+  d.phi = std::clamp(phi, -p_.task.max_angle, p_.task.max_angle);
   return d;
 }
 

@@ -96,7 +96,7 @@ bool readAll(int fd, void* data, size_t n) {
 
 }  // namespace
 
-TableBuild buildTable(const Body& body, const PlanRequest& request, const TableGrid& grid,
+TableBuild buildTable(const Body& body, const PushTask& task, const TableGrid& grid,
                       const PlannerOptions& options, int threads, const std::function<void(int, int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   if (const std::string bad = grid.validate(); !bad.empty()) throw ControlError(bad);
@@ -117,9 +117,9 @@ TableBuild buildTable(const Body& body, const PlanRequest& request, const TableG
       ::close(fd[0]);
       const PushPlanner planner(body, options);
       for (size_t i = w; i < starts.size(); i += threads) {
-        PlanRequest r = request;
+        PlanRequest r;
         r.start = starts[i];
-        r.goal = Eigen::Vector3d::Zero();
+        r.task = task;
         const PlanResult p = planner.plan(r);
         const std::vector<TableSample> samples = p.success ? samplePlan(p, grid.sample_interval)
                                                              : std::vector<TableSample>();
@@ -192,12 +192,10 @@ TableBuild buildTable(const Body& body, const PlanRequest& request, const TableG
   return out;
 }
 
-TableInfo tableInfo(const Body& body, const PlanRequest& request, const TableGrid& grid, const TableBuild& build) {
+TableInfo tableInfo(const Body& body, const PushTask& task, const TableGrid& grid, const TableBuild& build) {
   TableInfo info;
   info.body_description = body.canonicalDescription();
-  info.speed = request.speed;
-  info.max_angle = request.max_angle;
-  info.segments = request.segments;
+  info.task = task;
   info.grid_description = grid.describe();
   info.plans_solved = build.solved;
   info.plans_failed = static_cast<int>(build.failed.size());

@@ -24,10 +24,10 @@ double distance(const PlanRequest& r) { return (r.goal.head<2>() - r.start.head<
 // Bounds on t_f [s]: the contact moves at v, so the object cannot arrive in much less than the
 // straight-line time; the upper bound leaves room for a full loop and a half around the goal.
 std::pair<double, double> timeBounds(const PlanRequest& r, const PlannerOptions& o) {
-  const double straight = distance(r) / r.speed;
+  const double straight = distance(r) / r.task.speed;
   const double lo = std::max(1e-3, 0.2 * straight);
   return {lo,
-          o.max_final_time > 0.0 ? std::max(o.max_final_time, 2 * lo) : 20.0 * (distance(r) + 1.0) / r.speed};
+          o.max_final_time > 0.0 ? std::max(o.max_final_time, 2 * lo) : 20.0 * (distance(r) + 1.0) / r.task.speed};
 }
 
 // The quasi-static curvature psi(phi) [rad/m] (Eq. 2.18) tabulated over [-phi_max, phi_max], and its
@@ -66,11 +66,11 @@ class CurvatureTable {
 // starting point (ch. 2.7). Final time: the path length at speed v.
 Eigen::VectorXd dubinsGuess(const PlanRequest& r, const CurvatureTable& table, double radius) {
   const DubinsPath path = shortestDubinsPath(r.start, r.goal, radius);
-  const int n = r.segments;
+  const int n = r.task.segments;
   Eigen::VectorXd z(n + 1);
   const double length = std::max(path.length(), 1e-6);
   for (int k = 0; k < n; ++k) z(k) = table.angleFor(path.curvature((k + 0.5) * length / n));
-  z(n) = length / r.speed;
+  z(n) = length / r.task.speed;
   return z;
 }
 
@@ -81,14 +81,14 @@ double stiffestRate(const PointContactModel& model, const PlanRequest& r) {
   Eigen::Matrix4d A;
   Eigen::Vector4d b;
   for (double f : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
-    const double phi = f * r.max_angle;
+    const double phi = f * r.task.max_angle;
     double w_star = 0.0;
     try {
-      w_star = dynamicSteadyOmega(model, r.speed, phi);
+      w_star = dynamicSteadyOmega(model, r.task.speed, phi);
     } catch (const NoSteadyStateError&) {
     }
     for (double w : {0.0, w_star}) {
-      model.derivative(PushState(0.0, 0.0, 0.0, w), r.speed, phi, A, b);
+      model.derivative(PushState(0.0, 0.0, 0.0, w), r.task.speed, phi, A, b);
       rate = std::max(rate, std::abs(A(3, 3)));
     }
   }
@@ -131,14 +131,14 @@ std::optional<std::string> PushPlanner::validate(const PlanRequest& r) {
                " (got " + number(v) + ")";
     }
   }
-  if (!(r.speed >= kMinPlanSpeed && r.speed <= kMaxPlanSpeed))
+  if (!(r.task.speed >= kMinPlanSpeed && r.task.speed <= kMaxPlanSpeed))
     return "speed must be in [" + number(kMinPlanSpeed) + ", " + number(kMaxPlanSpeed) + "] m/s (got " +
-           number(r.speed) + "; below the minimum the integration steps grow as 1/v^2)";
-  if (r.segments < 1 || r.segments > kMaxPlanSegments)
+           number(r.task.speed) + "; below the minimum the integration steps grow as 1/v^2)";
+  if (r.task.segments < 1 || r.task.segments > kMaxPlanSegments)
     return "segments must be between 1 and " + std::to_string(kMaxPlanSegments) + " (got " +
-           std::to_string(r.segments) + ")";
-  if (!isValidMaxAngle(r.max_angle))
-    return "max_angle must be in (0, pi/2) rad (Eq. 3.9: atan of the contact friction; got " + number(r.max_angle) +
+           std::to_string(r.task.segments) + ")";
+  if (!isValidMaxAngle(r.task.max_angle))
+    return "max_angle must be in (0, pi/2) rad (Eq. 3.9: atan of the contact friction; got " + number(r.task.max_angle) +
            ")";
   if (distance(r) > kMaxPlanDistance)
     return "goal must be within " + number(kMaxPlanDistance) + " m of start (got " + number(distance(r)) +
@@ -178,27 +178,27 @@ namespace {
 // Everything one plan() or planNelderMead() call shares: the model, the starts, the shooting map.
 struct Setup {
   Setup(const Body& body, const PlanRequest& r, const PlannerOptions& o)
-      : model(body), table(body, r.max_angle) {
+      : model(body), table(body, r.task.max_angle) {
     // Deterministic starts: a warm start, the Dubins guess at 80 % of the quasi-static turning
     // limit, a tighter one (half the radius: transients let the dynamic object turn tighter than
     // the steady state does), a gentler one (1.5 x), and pushing straight for 1.1 x the straight time.
-    warm = static_cast<int>(o.warm_start.size()) == r.segments + 1;
-    if (warm) starts.push_back(Eigen::Map<const Eigen::VectorXd>(o.warm_start.data(), r.segments + 1));
+    warm = static_cast<int>(r.warm_start.size()) == r.task.segments + 1;
+    if (warm) starts.push_back(Eigen::Map<const Eigen::VectorXd>(r.warm_start.data(), r.task.segments + 1));
     const double radius = 1.0 / std::max(table.maxCurvature() * 0.8, 1e-6);
     starts.push_back(dubinsGuess(r, table, radius));
     starts.push_back(dubinsGuess(r, table, 0.5 * radius));  // tighter than quasi-static allows
     starts.push_back(dubinsGuess(r, table, 1.5 * radius));
-    Eigen::VectorXd straight = Eigen::VectorXd::Zero(r.segments + 1);
-    straight(r.segments) = std::max(1.1 * distance(r) / r.speed, 1.0);
+    Eigen::VectorXd straight = Eigen::VectorXd::Zero(r.task.segments + 1);
+    straight(r.task.segments) = std::max(1.1 * distance(r) / r.task.speed, 1.0);
     starts.push_back(straight);
     const auto [lo, hi] = timeBounds(r, o);
     for (auto& z : starts) {
-      z.head(r.segments) = z.head(r.segments).cwiseMax(-r.max_angle).cwiseMin(r.max_angle);
-      z(r.segments) = std::clamp(z(r.segments), lo, hi);
+      z.head(r.task.segments) = z.head(r.task.segments).cwiseMax(-r.task.max_angle).cwiseMin(r.task.max_angle);
+      z(r.task.segments) = std::clamp(z(r.task.segments), lo, hi);
     }
     // Steps per segment fixed once from the first start, so every start sees the same map.
     const double h = std::min(o.rk4_step, 1.0 / stiffestRate(model, r));
-    const int m = std::max(1, static_cast<int>(std::ceil(starts.front()(r.segments) / (r.segments * h))));
+    const int m = std::max(1, static_cast<int>(std::ceil(starts.front()(r.task.segments) / (r.task.segments * h))));
     shooting.emplace(model, r, m, o.heading_on_circle);
   }
   PointContactModel model;
@@ -209,7 +209,7 @@ struct Setup {
 };
 
 void fill(PlanResult& out, const PushShooting& s, const Eigen::VectorXd& z, const PlanRequest& r) {
-  const int n = r.segments;
+  const int n = r.task.segments;
   out.angles.assign(z.data(), z.data() + n);
   out.final_time = z(n);
   out.terminal_error = s.terminalError(z);
@@ -248,7 +248,7 @@ PlanResult timedPlan(const Body& body, const PlannerOptions& o, const PlanReques
     out.status = PlanStatus::kSolved;
     out.success = true;
     out.message = "start is within the tolerances of the goal: nothing to push (t_f = 0)";
-    out.angles.assign(r.segments, 0.0);
+    out.angles.assign(r.task.segments, 0.0);
     out.final_pose = r.start;
     out.terminal_error = at_start;
     out.path = {Eigen::Vector4d(0.0, r.start(0), r.start(1), r.start(2))};
@@ -256,11 +256,11 @@ PlanResult timedPlan(const Body& body, const PlannerOptions& o, const PlanReques
     return out;
   }
   Setup setup(body, r, o);
-  const long steps = static_cast<long>(setup.shooting->steps()) * r.segments;
-  if (steps * (r.segments + 1) > kMaxPlanWork) {
+  const long steps = static_cast<long>(setup.shooting->steps()) * r.task.segments;
+  if (steps * (r.task.segments + 1) > kMaxPlanWork) {
     std::ostringstream os;
-    os << "speed " << r.speed << " m/s, goal distance " << distance(r) << " m and segments " << r.segments
-       << " need " << steps << " RK4 steps x " << r.segments + 1 << " sensitivities per evaluation, beyond the "
+    os << "speed " << r.task.speed << " m/s, goal distance " << distance(r) << " m and segments " << r.task.segments
+       << " need " << steps << " RK4 steps x " << r.task.segments + 1 << " sensitivities per evaluation, beyond the "
        << "planner's limit of " << kMaxPlanWork << ": push faster, nearer or with fewer segments";
     out.message = os.str();
     return out;
@@ -308,12 +308,12 @@ PlanResult PushPlanner::plan(const PlanRequest& request, const std::atomic<bool>
           stopped = sol.stopped;
           const Eigen::Vector3d e = shooting.terminalError(sol.x);
           if (reached(e, options_)) {
-            const double tf = sol.x(r.segments);
-            if (!best || tf < (*best)(r.segments) * (1 - 1e-3)) {
+            const double tf = sol.x(r.task.segments);
+            if (!best || tf < (*best)(r.task.segments) * (1 - 1e-3)) {
               best = sol.x, agreeing = 1;
             } else {
-              if (tf < (*best)(r.segments)) best = sol.x;
-              if (std::abs(tf - (*best)(r.segments)) <= 1e-3 * tf) ++agreeing;
+              if (tf < (*best)(r.task.segments)) best = sol.x;
+              if (std::abs(tf - (*best)(r.task.segments)) <= 1e-3 * tf) ++agreeing;
             }
           } else if (weightedError(e) < closest_error) {
             closest = sol.x, closest_error = weightedError(e);
@@ -336,7 +336,7 @@ PlanResult PushPlanner::plan(const PlanRequest& request, const std::atomic<bool>
             if (!stopped) {
               const NlpSolution faster = solveWithIpopt(problem, closest, settings.warmStart());
               out.iterations += faster.iterations;
-              if (reached(shooting.terminalError(faster.x), options_) && faster.x(r.segments) < (*best)(r.segments))
+              if (reached(shooting.terminalError(faster.x), options_) && faster.x(r.task.segments) < (*best)(r.task.segments))
                 best = faster.x;
             }
           }
@@ -362,8 +362,8 @@ PlanResult PushPlanner::plan(const PlanRequest& request, const std::atomic<bool>
         } else {
           fill(out, shooting, closest, r);
           out.status = PlanStatus::kUnreachable;
-          os << "goal " << poseText(r.goal) << " not reached with |phi| <= " << r.max_angle << " rad over "
-             << r.segments << " segments at " << r.speed << " m/s; the closest pose reached is "
+          os << "goal " << poseText(r.goal) << " not reached with |phi| <= " << r.task.max_angle << " rad over "
+             << r.task.segments << " segments at " << r.task.speed << " m/s; the closest pose reached is "
              << poseText(out.final_pose) << ", error " << poseText(out.terminal_error) << " (tolerances "
              << options_.position_tolerance << " m, " << options_.angle_tolerance << " rad)";
           out.message = os.str();
@@ -381,14 +381,14 @@ PlanResult PushPlanner::planNelderMead(const PlanRequest& request) const {
         constexpr double kPenalty = 100.0;
         auto cost = [&](const Eigen::VectorXd& z) {
           const Eigen::Vector3d e = shooting.terminalError(z, nullptr, false);
-          return z(r.segments) +
+          return z(r.task.segments) +
                  kPenalty * (std::abs(e(0)) + std::abs(e(1)) + kHeadingWeight * std::abs(e(2)));
         };
-        Eigen::VectorXd lo(r.segments + 1), hi(r.segments + 1);
-        lo.head(r.segments).setConstant(-r.max_angle);
-        hi.head(r.segments).setConstant(r.max_angle);
-        lo(r.segments) = t_lo;
-        hi(r.segments) = t_hi;
+        Eigen::VectorXd lo(r.task.segments + 1), hi(r.task.segments + 1);
+        lo.head(r.task.segments).setConstant(-r.task.max_angle);
+        hi.head(r.task.segments).setConstant(r.task.max_angle);
+        lo(r.task.segments) = t_lo;
+        hi(r.task.segments) = t_hi;
         NelderMeadOptions nm;
         const NelderMeadResult res = nelderMead(cost, setup.starts.front(), nm, &lo, &hi);
         out.iterations = res.iterations;
@@ -405,14 +405,14 @@ PlanResult PushPlanner::planNelderMead(const PlanRequest& request) const {
 std::vector<Eigen::Vector4d> PushPlanner::predict(const PlanRequest& r, const std::vector<double>& angles,
                                                   double final_time) const {
   if (const auto bad = validate(r)) throw PlanningError("predict: " + *bad);
-  if (static_cast<int>(angles.size()) != r.segments || !(final_time > 0.0))
+  if (static_cast<int>(angles.size()) != r.task.segments || !(final_time > 0.0))
     throw PlanningError("predict: need one angle per segment and a final time > 0");
   const PointContactModel model(body_);
-  const int m = std::max(1, static_cast<int>(std::ceil(final_time / (r.segments * options_.rk4_step))));
+  const int m = std::max(1, static_cast<int>(std::ceil(final_time / (r.task.segments * options_.rk4_step))));
   const PushShooting shooting(model, r, m);
-  Eigen::VectorXd z(r.segments + 1);
-  for (int k = 0; k < r.segments; ++k) z(k) = angles[k];
-  z(r.segments) = final_time;
+  Eigen::VectorXd z(r.task.segments + 1);
+  for (int k = 0; k < r.task.segments; ++k) z(k) = angles[k];
+  z(r.task.segments) = final_time;
   return shooting.path(z);
 }
 

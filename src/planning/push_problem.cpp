@@ -7,7 +7,7 @@ namespace point_push {
 
 PushShooting::PushShooting(const PointContactModel& model, const PlanRequest& request, int steps_per_segment,
                            bool heading_on_circle)
-    : model_(model), req_(request), n_(request.segments), m_(steps_per_segment), on_circle_(heading_on_circle) {
+    : model_(model), req_(request), n_(request.task.segments), m_(steps_per_segment), on_circle_(heading_on_circle) {
   if (n_ < 1 || m_ < 1) throw PlanningError("PushShooting: segments and steps must be >= 1");
 }
 
@@ -35,7 +35,7 @@ Sens timesStateJacobian(const Eigen::Matrix4d& A, const Sens& M) {
 }  // namespace
 
 void PushShooting::simulate(const Eigen::VectorXd& z, bool with_jac, std::vector<Eigen::Vector4d>* path) const {
-  const double v = req_.speed, tf = z(n_);
+  const double v = req_.task.speed, tf = z(n_);
   const double h = tf / (n_ * m_), dh = 1.0 / (n_ * m_);  // dh = d h / d t_f
   PushState s(req_.start(0), req_.start(1), req_.start(2), 0.0);
   // Sensitivities per segment (Sens above), chained at the end: a fixed 4 x 4, whatever N is.
@@ -134,11 +134,11 @@ std::vector<Eigen::Vector4d> PushShooting::path(const Eigen::VectorXd& z) const 
 
 namespace {
 void planBounds(const PlanRequest& r, double t_lo, double t_hi, Eigen::VectorXd& x_lo, Eigen::VectorXd& x_hi) {
-  const int n = r.segments;
+  const int n = r.task.segments;
   x_lo.resize(n + 1);
   x_hi.resize(n + 1);
-  x_lo.head(n).setConstant(-r.max_angle);
-  x_hi.head(n).setConstant(r.max_angle);
+  x_lo.head(n).setConstant(-r.task.max_angle);
+  x_hi.head(n).setConstant(r.task.max_angle);
   x_lo(n) = t_lo;
   x_hi(n) = t_hi;
 }

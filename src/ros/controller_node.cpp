@@ -105,11 +105,7 @@ ControllerNode::~ControllerNode() {
 std::string ControllerNode::openTable(const std::string& path, std::unique_ptr<FeedbackTable>* table) const {
   try {
     auto t = std::make_unique<FeedbackTable>(FeedbackTable::load(path));
-    TableInfo expected;
-    expected.body_description = body_->canonicalDescription();
-    expected.speed = t->info().speed;        // the table's own speed and angle limit are
-    expected.max_angle = t->info().max_angle;  // the controller's: only the body can disagree
-    t->checkCompatible(expected);
+    t->checkBuiltFor(*body_);  // its task (speed, angle limit) is the push's: the supervisor runs it
     *table = std::move(t);
     return "";
   } catch (const TableError& e) {
@@ -130,8 +126,6 @@ bool ControllerNode::initialize() {
     ROS_FATAL_STREAM("bad parameter " << ns << "/table_file: " << e);
     return false;
   }
-  params_.supervisor.push.speed = table_->info().speed;
-  params_.supervisor.push.max_angle = table_->info().max_angle;
   try {
     supervisor_ = std::make_unique<PushSupervisor>(*body_, *table_, params_.supervisor);
   } catch (const ControlError& e) {
@@ -163,7 +157,7 @@ bool ControllerNode::initialize() {
     watchdog_spinner_->start();
   }
   ROS_INFO_STREAM("controller: table " << params_.table_file << " (" << table_->info().plans_solved << " plans, speed "
-                                       << table_->info().speed << " m/s), body " << params_.body_file << ", "
+                                       << table_->info().task.speed << " m/s), body " << params_.body_file << ", "
                                        << params_.rate << " Hz, frames " << params_.fixed_frame << " -> "
                                        << params_.base_frame);
   return true;
@@ -370,19 +364,16 @@ bool ControllerNode::loadTable(LoadTable::Request& request, LoadTable::Response&
     ROS_WARN_STREAM("load_table refused: " << why);
     return true;
   };
-  SupervisorParams sp;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (running()) return refuse("a push is running: cancel it first");
-    sp = params_.supervisor;
   }
   std::unique_ptr<FeedbackTable> table;
   if (const std::string e = openTable(request.path, &table); !e.empty()) return refuse(e);
-  sp.push.speed = table->info().speed;
-  sp.push.max_angle = table->info().max_angle;
   std::unique_ptr<PushSupervisor> supervisor;
   try {
-    supervisor = std::make_unique<PushSupervisor>(*body_, *table, sp);
+    // params_ is only written by initialize(), before the services exist: no lock needed.
+    supervisor = std::make_unique<PushSupervisor>(*body_, *table, params_.supervisor);
   } catch (const ControlError& e) {
     return refuse(e.what());
   }
@@ -391,7 +382,6 @@ bool ControllerNode::loadTable(LoadTable::Request& request, LoadTable::Response&
   if (running()) return refuse("a push started while the table was read: cancel it first");
   supervisor_ = std::move(supervisor);  // before the table it refers to is replaced
   table_ = std::move(table);
-  params_.supervisor = sp;
   response.success = true;
   response.message = "loaded " + request.path + " (" + std::to_string(table_->info().plans_solved) + " plans)";
   ROS_INFO_STREAM("load_table: " << response.message);

@@ -49,15 +49,15 @@ geometry_msgs::Quaternion yawToQuaternion(double theta) {
   return q;
 }
 
-PlanRequest toPlanRequest(const PlanPush::Request& request, const PlanRequest& defaults) {
+PlanRequest toPlanRequest(const PlanPush::Request& request, const PushTask& defaults) {
   PlanRequest query;
   query.start = toEigen(request.start);
   query.goal = toEigen(request.goal);
   // Exact comparisons on purpose: 0 is the message's "not given" (a field left at its
   // default), not a small number. NaN compares unequal and reaches the planner's validation.
-  query.speed = request.speed == 0.0 ? defaults.speed : request.speed;
-  query.segments = request.segments == 0 ? defaults.segments : request.segments;
-  query.max_angle = request.max_angle == 0.0 ? defaults.max_angle : request.max_angle;
+  query.task.speed = request.speed == 0.0 ? defaults.speed : request.speed;
+  query.task.segments = request.segments == 0 ? defaults.segments : request.segments;
+  query.task.max_angle = request.max_angle == 0.0 ? defaults.max_angle : request.max_angle;
   return query;
 }
 

@@ -126,15 +126,15 @@ int runBuildTable(const std::vector<std::string>& args) {
   }
   const Body body = Body::fromYamlFile(o.text("body"));
   const std::string out_path = o.text("out");
-  PlanRequest r;
-  r.speed = o.optionalNumber("speed").value_or(0.1);
-  requirePositive("speed", r.speed);
-  requireRange("speed", r.speed, kMinTableSpeed, kMaxTableSpeed, "m/s");
+  PushTask task;
+  task.speed = o.optionalNumber("speed").value_or(0.1);
+  requirePositive("speed", task.speed);
+  requireRange("speed", task.speed, kMinTableSpeed, kMaxTableSpeed, "m/s");
   const double n = o.optionalNumber("segments").value_or(6);
   if (n != std::floor(n) || n < 1 || n > kMaxPlanSegments) throw UsageError("--segments: must be a whole number 1..200");
-  r.segments = static_cast<int>(n);
-  r.max_angle = o.optionalNumber("max-angle").value_or(0.45);
-  if (!isValidMaxAngle(r.max_angle)) throw UsageError("--max-angle: must be in (0, pi/2) rad");
+  task.segments = static_cast<int>(n);
+  task.max_angle = o.optionalNumber("max-angle").value_or(0.45);
+  if (!isValidMaxAngle(task.max_angle)) throw UsageError("--max-angle: must be in (0, pi/2) rad");
   PlannerOptions po;
   po.max_final_time = o.optionalNumber("max-time").value_or(30.0);
   requirePositive("max-time", po.max_final_time);
@@ -153,7 +153,7 @@ int runBuildTable(const std::vector<std::string>& args) {
   if (const std::string bad = g.validate(); !bad.empty()) throw UsageError(bad);
   const double workers = o.optionalNumber("workers").value_or(0);
   if (workers != std::floor(workers) || workers < 0 || workers > 256) throw UsageError("--workers: must be 0..256");
-  const TableBuild b = buildTable(body, r, g, po, static_cast<int>(workers), [](int done, int total) {
+  const TableBuild b = buildTable(body, task, g, po, static_cast<int>(workers), [](int done, int total) {
     const int width = 40, filled = width * done / std::max(1, total);
     std::cerr << "\r[" << std::string(filled, '#') << std::string(width - filled, ' ') << "] " << done << "/" << total
               << " plans" << std::flush;
@@ -163,7 +163,7 @@ int runBuildTable(const std::vector<std::string>& args) {
     std::cerr << "not reached, left out: start (" << f(0) << ", " << f(1) << ", " << f(2) << ")\n";
   std::cerr << b.solved << " plans solved, " << b.failed.size() << " not, " << b.samples.size() << " samples, "
             << b.wall_seconds << " s\n";
-  const TableInfo info = tableInfo(body, r, g, b);
+  const TableInfo info = tableInfo(body, task, g, b);
   if (b.samples.empty()) throw UsageError("no plan reached the goal: no table written");
   FeedbackTable(b.samples, info).save(out_path);
   std::cerr << "table: " << out_path << "\n";
@@ -180,8 +180,8 @@ int runTableInfo(const std::vector<std::string>& args) {
   const FeedbackTable t = FeedbackTable::load(o.positional()[0]);
   const TableInfo& i = t.info();
   std::cout << "{\"file\": " << jsonString(o.positional()[0]) << ", \"samples\": " << t.samples().size()
-            << ", \"vertices\": " << t.vertexCount() << ", \"speed\": " << jsonNumber(i.speed)
-            << ", \"max_angle\": " << jsonNumber(i.max_angle) << ", \"segments\": " << i.segments
+            << ", \"vertices\": " << t.vertexCount() << ", \"speed\": " << jsonNumber(i.task.speed)
+            << ", \"max_angle\": " << jsonNumber(i.task.max_angle) << ", \"segments\": " << i.task.segments
             << ", \"plans_solved\": " << i.plans_solved << ", \"plans_failed\": " << i.plans_failed
             << ", \"theta_scale\": " << jsonNumber(t.thetaScale()) << ", \"grid\": " << jsonString(i.grid_description)
             << ", \"body\": " << jsonString(i.body_description) << "}\n";
@@ -198,19 +198,17 @@ int runPush(const std::vector<std::string>& args) {
   }
   const Body body = Body::fromYamlFile(o.text("body"));
   const FeedbackTable table = FeedbackTable::load(o.text("table"));
-  TableInfo expected = table.info();
-  expected.body_description = body.canonicalDescription();
-  table.checkCompatible(expected);
+  table.checkBuiltFor(body);
   const auto start = o.optionalList("start", 3);
   if (!start) throw UsageError("missing required option --start (see --help)");
   requirePose("start", *start);
   const Eigen::Vector3d goal = o.optionalList("goal", 3).value_or(Eigen::VectorXd(Eigen::Vector3d::Zero()));
   requirePose("goal", goal);
   PushControllerParams p;
-  p.speed = o.optionalNumber("speed").value_or(table.info().speed);
-  requirePositive("speed", p.speed);
-  requireRange("speed", p.speed, kMinSpeed, kMaxSpeed, "m/s");
-  p.max_angle = table.info().max_angle;
+  p.task = table.info().task;  // --speed may push the table's law faster or slower than it was built for
+  p.task.speed = o.optionalNumber("speed").value_or(p.task.speed);
+  requirePositive("speed", p.task.speed);
+  requireRange("speed", p.task.speed, kMinSpeed, kMaxSpeed, "m/s");
   const double max_time = o.optionalNumber("max-time").value_or(120.0);
   requirePositive("max-time", max_time);
   requireRange("max-time", max_time, 0.0, kMaxDuration, "s");
@@ -251,19 +249,17 @@ int runPush(const std::vector<std::string>& args) {
     AdaptiveLawParams a;
     a.replan_period = every;
     a.allow_loops = loops;
-    law = std::make_unique<AdaptiveLaw>(replanner, p, goal, table.info().segments, a, &table);
+    law = std::make_unique<AdaptiveLaw>(replanner, p, goal, p.task.segments, a, &table);
   } else if (o.has("replan")) {
     const double every = *o.optionalNumber("replan");
     requirePositive("replan", every);
     requireRange("replan", every, kClosedLoopStep, 60.0, "s");
-    law = std::make_unique<ReplanningLaw>(replanner, p, goal, table.info().segments, every, loops);
+    law = std::make_unique<ReplanningLaw>(replanner, p, goal, p.task.segments, every, loops);
   } else if (o.has("open-loop")) {
     PlanRequest r;
     r.start = *start;
     r.goal = goal;
-    r.speed = p.speed;
-    r.segments = table.info().segments;
-    r.max_angle = p.max_angle;
+    r.task = p.task;
     plan = PushPlanner(body).plan(r);
     if (!plan.success) throw UsageError("no open-loop plan from this start: " + plan.message);
     law = std::make_unique<OpenLoopLaw>(plan.angles, plan.final_time, p, goal);

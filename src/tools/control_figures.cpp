@@ -54,9 +54,8 @@ ClosedLoopRun informedPlan(const Body& box, const Eigen::Vector3d& start, const 
   constexpr int kSegments = 12;
   PlanRequest r;
   r.start = start;
-  r.segments = kSegments;
-  r.speed = p.speed;
-  r.max_angle = p.max_angle;
+  r.task = p.task;
+  r.task.segments = kSegments;
   const PlanResult nominal = PushPlanner(box).plan(r);
   Eigen::VectorXd z(kSegments + 1);
   for (int k = 0; k < kSegments; ++k) z(k) = nominal.angles.empty() ? 0.0 : nominal.angles[k];
@@ -72,8 +71,8 @@ ClosedLoopRun informedPlan(const Body& box, const Eigen::Vector3d& start, const 
     return Eigen::Vector3d(q(1), q(2), 0.15 * std::remainder(q(3), 2 * M_PI)).norm();
   };
   Eigen::VectorXd lo(kSegments + 1), hi(kSegments + 1);
-  lo.head(kSegments).setConstant(-p.max_angle);
-  hi.head(kSegments).setConstant(p.max_angle);
+  lo.head(kSegments).setConstant(-p.task.max_angle);
+  hi.head(kSegments).setConstant(p.task.max_angle);
   lo(kSegments) = 1.0;
   hi(kSegments) = 30.0;
   NelderMeadOptions o;
@@ -92,25 +91,21 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
   FeedbackTable table = [&] {
     if (!table_file.empty()) return FeedbackTable::load(table_file);
     std::cerr << "[0/4] building the default table (thesis grid, about 40 s)\n";
-    PlanRequest r;
-    r.speed = p.speed;
-    r.segments = 6;
-    r.max_angle = p.max_angle;
+    const PushTask task;  // the thesis's: 0.1 m/s, 0.45 rad, 6 segments
     PlannerOptions po;
     po.max_final_time = 30.0;
     const TableGrid grid;
-    const TableBuild b = buildTable(box, r, grid, po, 0, [](int done, int total) {
+    const TableBuild b = buildTable(box, task, grid, po, 0, [](int done, int total) {
       std::cerr << "\r  " << done << "/" << total << " plans" << std::flush;
     });
     std::cerr << "\n  " << b.solved << " solved, " << b.failed.size() << " not\n";
-    const TableInfo info = tableInfo(box, r, grid, b);
+    const TableInfo info = tableInfo(box, task, grid, b);
     FeedbackTable t(b.samples, info);
     t.save(dir + "/default.table");
     return t;
   }();
-  TableInfo expected = table.info();
-  expected.body_description = box.canonicalDescription();
-  table.checkCompatible(expected);
+  table.checkBuiltFor(box);
+  p.task = table.info().task;  // every law below runs the table's task
 
   std::vector<Study> studies = {{"A [-0.9, 0.3, 0]", {-0.9, 0.3, 0.0}, {}},
                                 {"B [-0.9, -0.7, 0.5]", {-0.9, -0.7, 0.5}, {}}};
@@ -121,9 +116,7 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
   for (auto& s : studies) {
     PlanRequest r;
     r.start = s.start;
-    r.speed = p.speed;
-    r.segments = table.info().segments;
-    r.max_angle = p.max_angle;
+    r.task = p.task;
     s.plan = planner.plan(r);
     if (!s.plan.success) throw UsageError("no open-loop plan from " + s.start_label + ": " + s.plan.message);
   }
@@ -132,7 +125,7 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
   // loop takes about 45 s more, so its runs get 120 s and are not cut off past the goal.
   auto adaptive = [&](const Body& truth, const Eigen::Vector3d& start, const std::vector<FrictionDisturbance>& d) {
     return runClosedLoop(truth, start, Eigen::Vector3d::Zero(), p, d,
-                         AdaptiveLaw(replanner, p, Eigen::Vector3d::Zero(), table.info().segments, {}, &table), 120.0,
+                         AdaptiveLaw(replanner, p, Eigen::Vector3d::Zero(), p.task.segments, {}, &table), 120.0,
                          0.05, std::numeric_limits<double>::infinity());
   };
 
@@ -220,7 +213,7 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
         // pose feedback on the nominal model can recover.
         const ClosedLoopRun rp = runClosedLoop(
             box, s.start, Eigen::Vector3d::Zero(), p, d,
-            ReplanningLaw(replanner, p, Eigen::Vector3d::Zero(), table.info().segments, 0.25), max_time);
+            ReplanningLaw(replanner, p, Eigen::Vector3d::Zero(), p.task.segments, 0.25), max_time);
         f.stream() << '"' << s.start_label << "\"," << level << ",replanned," << errorRow(rp) << '\n';
         f.stream() << '"' << s.start_label << "\"," << level << ",informed-plan," << errorRow(informedPlan(box, s.start, p, d))
                    << '\n';

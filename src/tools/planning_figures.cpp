@@ -20,9 +20,9 @@ namespace {
 PlanRequest thesisCase(const Eigen::Vector3d& goal, int segments, double speed = 0.1, double max_angle = 0.45) {
   PlanRequest r;
   r.goal = goal;
-  r.speed = speed;
-  r.segments = segments;
-  r.max_angle = max_angle;
+  r.task.speed = speed;
+  r.task.segments = segments;
+  r.task.max_angle = max_angle;
   return r;
 }
 
@@ -163,7 +163,7 @@ int reproducePlanning(const std::string& dir, bool plots) {
     Figure f312{"fig3_12", {}};
     for (double v : {0.05, 0.1, 0.25, 0.5, 0.75, 1.0}) {
       PlanRequest rv = r6;
-      rv.speed = v;
+      rv.task.speed = v;
       // Same angles over the same distance: the segments last v0/v as long.
       PlanResult at_v = base;
       at_v.final_time = base.final_time * 0.1 / v;

@@ -48,7 +48,7 @@ void BM_SideFrictionEstimatorRefit(benchmark::State& state) {
   double c = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
-    SideFrictionEstimator e(box);
+    SideFrictionEstimator e(box, PushTask());
     for (size_t k = 0; k + 1 < p.t.size(); ++k) e.add(p.t[k], p.pose[k], p.phi[k]);
     state.ResumeTiming();
     e.add(p.t.back(), p.pose.back(), p.phi.back());  // the window is full: one refit

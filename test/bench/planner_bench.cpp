@@ -16,9 +16,9 @@ namespace {
 PlanRequest thesisCase(int segments) {
   PlanRequest r;
   r.goal = Eigen::Vector3d(1.0, 0.3, 0.0);
-  r.speed = 0.1;
-  r.segments = segments;
-  r.max_angle = 0.45;
+  r.task.speed = 0.1;
+  r.task.segments = segments;
+  r.task.max_angle = 0.45;
   return r;
 }
 

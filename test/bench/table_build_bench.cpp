@@ -11,14 +11,14 @@ namespace {
 
 void BM_BuildDefaultTable(benchmark::State& state) {
   const Body box = Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml");
-  PlanRequest r;
-  r.speed = 0.1;
-  r.segments = 6;
-  r.max_angle = 0.45;
+  PushTask task;
+  task.speed = 0.1;
+  task.segments = 6;
+  task.max_angle = 0.45;
   PlannerOptions o;
   o.max_final_time = 30.0;
   TableBuild b;
-  for (auto _ : state) b = buildTable(box, r, TableGrid(), o);
+  for (auto _ : state) b = buildTable(box, task, TableGrid(), o);
   state.counters["plans_solved"] = b.solved;
   state.counters["plans_failed"] = static_cast<double>(b.failed.size());
   state.counters["samples"] = static_cast<double>(b.samples.size());

@@ -421,7 +421,7 @@ TEST(DenseKktSolver, PlannerAgreesWithMumps) {
   const Body box = Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml");
   PlanRequest r;
   r.goal = Eigen::Vector3d(1.0, 0.3, 0.0);
-  r.segments = 6;
+  r.task.segments = 6;
   PlannerOptions dense_options, mumps_options;
   dense_options.linear_solver = "dense";
   mumps_options.linear_solver = "mumps";
@@ -430,7 +430,7 @@ TEST(DenseKktSolver, PlannerAgreesWithMumps) {
   ASSERT_TRUE(d.success) << d.message;
   ASSERT_TRUE(m.success) << m.message;
   EXPECT_NEAR(d.final_time, m.final_time, 1e-6);
-  for (int k = 0; k < r.segments; ++k) EXPECT_NEAR(d.angles[k], m.angles[k], 1e-5) << k;
+  for (int k = 0; k < r.task.segments; ++k) EXPECT_NEAR(d.angles[k], m.angles[k], 1e-5) << k;
   EXPECT_LT(d.terminal_error.head<2>().norm(), 1e-3);
   EXPECT_LT(std::abs(d.terminal_error(2)), 1e-3);
 

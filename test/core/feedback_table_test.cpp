@@ -23,9 +23,9 @@ namespace {
 TableInfo someInfo() {
   TableInfo info;
   info.body_description = "mass 2 kg\ninertia 0.03\tkg m^2 \\ supports 4";  // escapes round-trip
-  info.speed = 0.1;
-  info.max_angle = 1.0;  // >= every phi of the tables below (load refuses |phi| > max_angle)
-  info.segments = 6;
+  info.task.speed = 0.1;
+  info.task.max_angle = 1.0;  // >= every phi of the tables below (load refuses |phi| > max_angle)
+  info.task.segments = 6;
   info.grid_description = "x -1 m, 20 x 0.1 m, 15 orientations to 1.5708 rad, mirrored, 0.25 s";
   info.plans_solved = 580;
   info.plans_failed = 0;
@@ -245,9 +245,9 @@ TEST(FeedbackTable, SaveLoadRoundTripIsExact) {
   EXPECT_EQ(loaded.thetaScale(), 0.37);
   const TableInfo a = table.info(), b = loaded.info();
   EXPECT_EQ(b.body_description, a.body_description);
-  EXPECT_EQ(b.speed, a.speed);
-  EXPECT_EQ(b.max_angle, a.max_angle);
-  EXPECT_EQ(b.segments, a.segments);
+  EXPECT_EQ(b.task.speed, a.task.speed);
+  EXPECT_EQ(b.task.max_angle, a.task.max_angle);
+  EXPECT_EQ(b.task.segments, a.task.segments);
   EXPECT_EQ(b.grid_description, a.grid_description);
   EXPECT_EQ(b.plans_solved, a.plans_solved);
   EXPECT_EQ(b.plans_failed, a.plans_failed);
@@ -399,36 +399,23 @@ TEST(FeedbackTable, AbsurdPosesAreRefusedBeforeTheGeometry) {
   EXPECT_NEAR(table.lookup({0.25, 0.25, 0.25}, &cursor).phi, cubeField({0.25, 0.25, 0.25}), 1e-12);
 }
 
-// A table for another body, speed or angle limit is refused with the field named; the build's own
-// description (segments, grid, plan counts) does not matter.
-TEST(FeedbackTable, IncompatibleTablesAreRefused) {
+// A table is run only on the body it was built for: another body is refused with the field, both
+// descriptions and the file named. Its task needs no check, the caller takes it from the table.
+TEST(FeedbackTable, TablesForAnotherBodyAreRefused) {
   const TempFile file("compat.table");
-  FeedbackTable(cubeSamples(), someInfo(), 1.0).save(file.path());
+  TableInfo info = someInfo();
+  info.body_description = Body::thesisBox().canonicalDescription();
+  FeedbackTable(cubeSamples(), info, 1.0).save(file.path());
   const FeedbackTable table = FeedbackTable::load(file.path());
-  TableInfo expected = someInfo();
-  EXPECT_NO_THROW(table.checkCompatible(expected));
-  expected.segments = 12;
-  expected.grid_description = "another grid";
-  expected.plans_solved = 1;
-  EXPECT_NO_THROW(table.checkCompatible(expected));
-
-  TableInfo body = someInfo();
-  body.body_description = "mass 3 kg";
-  const std::string eb = errorOf([&] { table.checkCompatible(body); });
-  EXPECT_NE(eb.find("body_description"), std::string::npos) << eb;
-  EXPECT_NE(eb.find(file.path()), std::string::npos) << eb;
-  TableInfo speed = someInfo();
-  speed.speed = 0.2;
-  const std::string es = errorOf([&] { table.checkCompatible(speed); });
-  EXPECT_NE(es.find("speed"), std::string::npos) << es;
-  EXPECT_NE(es.find("0.2"), std::string::npos) << es;
-  TableInfo angle = someInfo();
-  angle.max_angle = 0.6;
-  EXPECT_NE(errorOf([&] { table.checkCompatible(angle); }).find("max_angle"), std::string::npos);
-  // The caller's own arithmetic (0.1 computed as 0.3 / 3) is forgiven (1e-9 relative).
-  TableInfo computed = someInfo();
-  computed.speed = 0.3 / 3.0;
-  EXPECT_NO_THROW(table.checkCompatible(computed));
+  EXPECT_NO_THROW(table.checkBuiltFor(Body::thesisBox()));
+  const Body heavier = Body::thesisBox().withDensityScaled(1.5);
+  const std::string e = errorOf([&] { table.checkBuiltFor(heavier); });
+  EXPECT_NE(e.find("another body (field body_description)"), std::string::npos) << e;
+  EXPECT_NE(e.find(file.path()), std::string::npos) << e;
+  EXPECT_NE(e.find(heavier.canonicalDescription().substr(0, 40)), std::string::npos) << e;
+  // A table in memory names itself.
+  EXPECT_NE(errorOf([&] { FeedbackTable(cubeSamples(), someInfo(), 1.0).checkBuiltFor(heavier); }).find("feedback table"),
+            std::string::npos);
 }
 
 // The measurement behind kDefaultThetaScale (documented there): tables of 600 trajectory-shaped

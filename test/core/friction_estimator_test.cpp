@@ -17,7 +17,7 @@ namespace {
 // estimator. The truth is integrated with 5 ms RK4 steps, the fit's own runs use 10 ms: the
 // estimate is not the truth by construction.
 SideFrictionEstimator observe(const Body& nominal, const Body& truth, double duration) {
-  SideFrictionEstimator e(nominal);
+  SideFrictionEstimator e(nominal, PushTask());
   const PointContactModel model(truth);
   PushState s(-0.9, 0.3, 0.2, 0.0);
   double phi = 0.0;
@@ -66,7 +66,7 @@ TEST(SideFrictionEstimator, RecoversAKnownExcess) {
 TEST(SideFrictionEstimator, FollowsAChangeWithinItsWindow) {
   const Body box = Body::thesisBox();
   const Body heavy = withSideFriction(box, 0.8);
-  SideFrictionEstimator e(box);
+  SideFrictionEstimator e(box, PushTask());
   const PointContactModel calm(box), sticky(heavy);
   PushState s(-0.9, -0.7, 0.5, 0.0);
   double last_before = 1.0;
@@ -85,7 +85,7 @@ TEST(SideFrictionEstimator, FollowsAChangeWithinItsWindow) {
 // Until the window (0.5 s) is full there is no fit and the estimate is 0; bad input is refused.
 TEST(SideFrictionEstimator, WaitsForItsWindowAndRefusesBadInput) {
   const Body box = Body::thesisBox();
-  SideFrictionEstimator e(box);
+  SideFrictionEstimator e(box, PushTask());
   for (int k = 0; k < 10; ++k) EXPECT_FALSE(e.add(0.05 * k, Eigen::Vector3d(0.005 * k, 0.0, 0.0), 0.0));
   EXPECT_EQ(e.estimate(), 0.0);
   EXPECT_THROW(e.add(0.3, Eigen::Vector3d::Zero(), 0.0), ControlError);  // time went back
@@ -93,8 +93,8 @@ TEST(SideFrictionEstimator, WaitsForItsWindowAndRefusesBadInput) {
   EXPECT_THROW(e.add(1.0, Eigen::Vector3d::Zero(), INFINITY), ControlError);
   SideFrictionEstimatorParams bad;
   bad.window = 0.01;
-  EXPECT_THROW(SideFrictionEstimator(box, bad), ControlError);
+  EXPECT_THROW(SideFrictionEstimator(box, PushTask(), bad), ControlError);
   bad = SideFrictionEstimatorParams();
   bad.max_excess = -1.0;
-  EXPECT_THROW(SideFrictionEstimator(box, bad), ControlError);
+  EXPECT_THROW(SideFrictionEstimator(box, PushTask(), bad), ControlError);
 }

@@ -25,9 +25,9 @@ PlanRequest request(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, d
   PlanRequest r;
   r.start = start;
   r.goal = goal;
-  r.speed = speed;
-  r.segments = segments;
-  r.max_angle = 0.45;
+  r.task.speed = speed;
+  r.task.segments = segments;
+  r.task.max_angle = 0.45;
   return r;
 }
 
@@ -86,12 +86,12 @@ TEST(PlannerLimits, EachOutOfRangeFieldIsRefusedByName) {
   }
   for (double v : {0.0, -0.1, 0.001, 1e-300, 1e300, nan, inf}) {
     PlanRequest r = ok;
-    r.speed = v;
+    r.task.speed = v;
     cases.push_back({r, "speed"});
   }
   for (int n : {0, -1, 1000}) {
     PlanRequest r = ok;
-    r.segments = n;
+    r.task.segments = n;
     cases.push_back({r, "segments"});
   }
   cases.push_back({request({0, 0, 0}, {100, 100, 0}), "goal must be within"});

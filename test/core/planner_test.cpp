@@ -18,9 +18,9 @@ PlanRequest thesisRequest(const Eigen::Vector3d& goal, int segments, double max_
   PlanRequest r;
   r.start = Eigen::Vector3d::Zero();
   r.goal = goal;
-  r.speed = 0.1;
-  r.segments = segments;
-  r.max_angle = max_angle;
+  r.task.speed = 0.1;
+  r.task.segments = segments;
+  r.task.max_angle = max_angle;
   return r;
 }
 
@@ -175,10 +175,10 @@ TEST(PushPlanner, NoRandomStartBeatsTheDefault) {
   std::uniform_real_distribution<double> angle(-0.45, 0.45), time(10.0, 20.0);
   int solved = 0;
   for (int i = 0; i < 16; ++i) {
-    PlannerOptions o;
-    for (int k = 0; k < 6; ++k) o.warm_start.push_back(angle(rng));
-    o.warm_start.push_back(time(rng));
-    const PlanResult p = PushPlanner(defaultBody(), o).plan(r);
+    PlanRequest w = r;
+    for (int k = 0; k < 6; ++k) w.warm_start.push_back(angle(rng));
+    w.warm_start.push_back(time(rng));
+    const PlanResult p = PushPlanner(defaultBody()).plan(w);
     if (!p.success) continue;
     ++solved;
     EXPECT_GE(p.final_time, 0.995 * best.final_time) << "start " << i;
@@ -191,10 +191,10 @@ TEST(PushPlanner, WarmStartFromTheSolution) {
   const PlanRequest r = thesisRequest({1.0, 0.3, 0.0}, 6);
   const PlanResult cold = PushPlanner(defaultBody()).plan(r);
   ASSERT_TRUE(cold.success);
-  PlannerOptions o;
-  o.warm_start = cold.angles;
-  o.warm_start.push_back(cold.final_time);
-  const PlanResult warm = PushPlanner(defaultBody(), o).plan(r);
+  PlanRequest w = r;
+  w.warm_start = cold.angles;
+  w.warm_start.push_back(cold.final_time);
+  const PlanResult warm = PushPlanner(defaultBody()).plan(w);
   ASSERT_TRUE(warm.success);
   EXPECT_LT(warm.iterations, cold.iterations);
   EXPECT_NEAR(warm.final_time, cold.final_time, 1e-6 * cold.final_time);
@@ -214,7 +214,7 @@ TEST(PushPlanner, RefusesBadRequests) {
   r = thesisRequest({1.0, 0.3, 0.0}, 0);
   expectInvalid(r, "segments");
   r = thesisRequest({1.0, 0.3, 0.0}, 6);
-  r.speed = 0.0;
+  r.task.speed = 0.0;
   expectInvalid(r, "speed");
   r = thesisRequest({1.0, 0.3, 0.0}, 6, 1.7);
   expectInvalid(r, "max_angle");

@@ -25,8 +25,8 @@ FeedbackTable linearTable() {
       for (double th = -1.0; th <= 1.01; th += 0.5) s.push_back({Eigen::Vector3d(x, y, th), 0.5 * x - 2 * y + 0.3 * th});
   TableInfo info;
   info.body_description = "test";
-  info.speed = 0.1;
-  info.max_angle = 0.45;
+  info.task.speed = 0.1;
+  info.task.max_angle = 0.45;
   return FeedbackTable(s, info);
 }
 

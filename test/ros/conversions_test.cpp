@@ -68,7 +68,7 @@ TEST(Conversions, QuaternionToYawTakesAnyNormAndRefusesZero) {
 }
 
 TEST(Conversions, ZeroFieldsTakeTheDefaultsOthersPassUnchanged) {
-  PlanRequest defaults;
+  PushTask defaults;
   defaults.speed = 0.2;
   defaults.segments = 5;
   defaults.max_angle = 0.4;
@@ -79,26 +79,26 @@ TEST(Conversions, ZeroFieldsTakeTheDefaultsOthersPassUnchanged) {
   PlanRequest query = toPlanRequest(request, defaults);
   EXPECT_EQ(query.start, Eigen::Vector3d(0.1, 0.2, 0.3));
   EXPECT_EQ(query.goal, Eigen::Vector3d(1.0, 0.3, 0.0));
-  EXPECT_EQ(query.speed, 0.2);
-  EXPECT_EQ(query.segments, 5);
-  EXPECT_EQ(query.max_angle, 0.4);
+  EXPECT_EQ(query.task.speed, 0.2);
+  EXPECT_EQ(query.task.segments, 5);
+  EXPECT_EQ(query.task.max_angle, 0.4);
 
   request.speed = 0.5;
   request.segments = 8;
   request.max_angle = 0.3;
   query = toPlanRequest(request, defaults);
-  EXPECT_EQ(query.speed, 0.5);
-  EXPECT_EQ(query.segments, 8);
-  EXPECT_EQ(query.max_angle, 0.3);
+  EXPECT_EQ(query.task.speed, 0.5);
+  EXPECT_EQ(query.task.segments, 8);
+  EXPECT_EQ(query.task.max_angle, 0.3);
 
   // Bad values reach the planner, whose validation refuses them with its message.
   request.speed = -0.1;
   request.segments = -1;
   request.max_angle = std::numeric_limits<double>::quiet_NaN();
   query = toPlanRequest(request, defaults);
-  EXPECT_EQ(query.speed, -0.1);
-  EXPECT_EQ(query.segments, -1);
-  EXPECT_TRUE(std::isnan(query.max_angle));
+  EXPECT_EQ(query.task.speed, -0.1);
+  EXPECT_EQ(query.task.segments, -1);
+  EXPECT_TRUE(std::isnan(query.task.max_angle));
 }
 
 TEST(Conversions, PathHasOnePoseStampedPerSample) {

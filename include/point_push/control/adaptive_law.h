@@ -25,7 +25,7 @@ struct AdaptiveLawParams {
   /// Estimates |c| below this are taken as none (friction_estimator.h; c = 0.05 is 5 % more friction
   /// on one side): the table law stays in charge, and no body is rebuilt for noise.
   double dead_band = 0.05;
-  SideFrictionEstimatorParams estimator;  ///< its speed is set from the law's
+  SideFrictionEstimatorParams estimator;  ///< run at the law's task speed
   std::string validate() const;  ///< what is wrong, or empty
 };
 

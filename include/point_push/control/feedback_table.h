@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "point_push/mechanics/body.h"
+#include "point_push/mechanics/push_task.h"
 #include "point_push/util/error.h"
 
 namespace point_push {
@@ -25,13 +27,13 @@ struct TableSample {
   double phi = 0.0;                                ///< [rad] the optimal pushing angle there
 };
 
-/// What a table was built for and how; stored in the file. The first three fields define the
-/// control problem (checkCompatible compares them); the others only describe the build.
+/// What a table was built for and how; stored in the file. The body and the task define the
+/// control problem: a table is run only on the body it was built for (checkBuiltFor), and at its
+/// own task's speed and angle limit (the laws and the controller read them from here). The others
+/// only describe the build.
 struct TableInfo {
-  std::string body_description;  ///< the caller's canonical text of the body parameters (any text)
-  double speed = 0.0;            ///< [m/s] the constant pushing speed of the plans
-  double max_angle = 0.0;        ///< [rad] the plans' limit |phi| <= max_angle
-  int segments = 0;              ///< piecewise-constant angles per plan
+  std::string body_description;  ///< the body's canonicalDescription() (in memory: any text)
+  PushTask task;                 ///< the plans' speed, max_angle and segments (file lines of those names)
   std::string grid_description;  ///< the grid of start poses (TableGrid::describe())
   int plans_solved = 0;
   int plans_failed = 0;
@@ -98,7 +100,7 @@ class FeedbackTable {
   /// (their phi averaged). Throws TableError on: no samples, a non-finite number, theta_scale
   /// outside [kMinThetaScale, kMaxThetaScale], a sample with |x| or |y| > kMaxTableCoordinate,
   /// negative plan counts, or fewer than four distinct poses not all in one plane (a degenerate
-  /// table cannot interpolate in 3-D). The other ranges (speed, max_angle, segments, phi) are
+  /// table cannot interpolate in 3-D). The other ranges (task, phi) are
   /// load()'s: a table in memory may carry any field for tests.
   FeedbackTable(std::vector<TableSample> samples, TableInfo info, double theta_scale = kDefaultThetaScale);
   FeedbackTable(FeedbackTable&&) noexcept;
@@ -142,11 +144,10 @@ class FeedbackTable {
   /// > kMaxTableHeading or |phi| > max_angle + kTableAngleSlack.
   static FeedbackTable load(const std::string& path);
 
-  /// Refuses (TableError naming the field, both values and the file) a table built for another
-  /// problem: body_description must be equal, speed and max_angle equal within 1e-9 relative
-  /// (they round-trip exactly through the file; the tolerance only forgives the caller's own
-  /// arithmetic). segments, grid and plan counts describe the build and are not compared.
-  void checkCompatible(const TableInfo& expected) const;
+  /// Refuses (TableError naming the field body_description, both descriptions and the file) a
+  /// table built for another body than `body`: its interpolated angles are another body's optimal
+  /// pushes. The task needs no check: whoever runs the table takes its task from info().
+  void checkBuiltFor(const Body& body) const;
 
   const TableInfo& info() const;
   double thetaScale() const;

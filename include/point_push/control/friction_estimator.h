@@ -20,6 +20,7 @@
 #include <deque>
 
 #include "point_push/mechanics/body.h"
+#include "point_push/mechanics/push_task.h"
 
 namespace point_push {
 
@@ -27,7 +28,6 @@ namespace point_push {
 Body withSideFriction(const Body& body, double c);
 
 struct SideFrictionEstimatorParams {
-  double speed = 0.1;    ///< [m/s] pushing speed of the contact
   double window = 0.5;   ///< [s] of measured poses fitted (the estimate lags a change by about this)
   double max_excess = 1.5;  ///< c is searched in [-max_excess, max_excess]
   std::string validate() const;  ///< what is wrong, or empty
@@ -35,8 +35,11 @@ struct SideFrictionEstimatorParams {
 
 class SideFrictionEstimator {
  public:
-  /// Throws BodyError for bad parameters.
-  SideFrictionEstimator(const Body& body, const SideFrictionEstimatorParams& params = {});
+  /// The poses come from pushing `body` at task.speed (the contact's). Throws BodyError for bad
+  /// parameters or a task speed that is not > 0.
+  SideFrictionEstimator(const Body& body, const PushTask& task, const SideFrictionEstimatorParams& params = {});
+  /// Forgets the poses and the estimate (as constructed).
+  void reset();
 
   /// A measured pose at time t [s] (increasing) and the pushing angle that was applied since the
   /// previous one (unused for the first). Refits the estimate once the window is full; returns
@@ -58,6 +61,7 @@ class SideFrictionEstimator {
   double cost(double c) const;
 
   Body body_;
+  double speed_;  ///< [m/s] of the contact
   SideFrictionEstimatorParams params_;
   std::deque<Sample> samples_;
   double estimate_ = 0.0;

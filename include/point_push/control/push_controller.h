@@ -10,6 +10,7 @@
 
 #include "point_push/control/feedback_table.h"
 #include "point_push/mechanics/body.h"
+#include "point_push/mechanics/push_task.h"
 #include "point_push/mechanics/pusher.h"
 
 namespace point_push {
@@ -25,8 +26,9 @@ struct BaseLimits {
 };
 
 struct PushControllerParams {
-  double speed = 0.1;      ///< [m/s] pushing speed v_c (the table's)
-  double max_angle = 0.45; ///< [rad] |phi| clamp: the friction cone, atan(mu_c) (Eq. 3.9)
+  /// The push the laws run: task.speed is the contact's speed v_c, task.max_angle the |phi| clamp
+  /// (the friction cone, atan(mu_c), Eq. 3.9). With a table, its own (table.info().task).
+  PushTask task;
   double goal_position_tolerance = 0.02;  ///< [m] stop within this of the goal position ...
   double goal_angle_tolerance = 0.05;     ///< [rad] ... and this of its heading
   /// [m] the centre of the robot's round pushing tip in the robot frame (x forward, y left;

@@ -27,11 +27,12 @@ enum class PushPhase {
 const char* phaseName(PushPhase phase);
 
 struct SupervisorParams {
-  /// speed, angle clamp, goal tolerances, base limits, and push.pusher_point: the centre of the
+  /// goal tolerances, base limits, and push.pusher_point: the centre of the
   /// robot's round pushing tip in the robot frame (mechanics/pusher.h; the thesis's "pushing
   /// implement", Sec. 3.3.2). The base moves that point with the
   /// law's contact velocity (baseCommand); a tip of small radius rolls only pusher_radius times
   /// the change of relative heading along the face, so the point-contact model holds.
+  /// push.task is not read: the supervisor runs its table's task (speed and angle clamp).
   PushControllerParams push;
   double pusher_radius = kDefaultPusherRadius;  ///< [m] the tip's radius
   /// [s] a box pose older than this stops the robot. The tracker publishes a pose per 10 Hz scan
@@ -91,7 +92,9 @@ struct SupervisorOutput {
 
 class PushSupervisor {
  public:
-  /// Throws ControlError on invalid params or a body whose contact is at a corner.
+  /// Throws ControlError on invalid params or a body whose contact is at a corner. The push runs
+  /// at the table's task (table.info().task); the caller checks the table was built for `body`
+  /// (FeedbackTable::checkBuiltFor).
   PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params);
 
   /// Starts pushing to `goal` (box pose, fixed frame). Returns "" or why it is refused: a non-

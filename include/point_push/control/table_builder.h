@@ -44,18 +44,17 @@ struct TableBuild {
   double wall_seconds = 0.0;
 };
 
-/// Plans from every grid start to the origin with `request`'s speed, segments and max_angle
-/// (start and goal are overwritten), in `threads` worker processes (0: one per core; processes
-/// because the sequential MUMPS under Ipopt is not thread-safe). Each solved plan is
+/// Plans from every grid start to the origin for `task`, in `threads` worker processes (0: one per
+/// core; processes because the sequential MUMPS under Ipopt is not thread-safe). Each solved plan is
 /// sampled every grid.sample_interval seconds: the pose on the predicted path and the angle of
 /// the segment in force (the rest of an optimal plan is near-optimal from where it has got to).
 /// progress(done, total) is called as plans come back. Throws BodyError for a bad grid or a
 /// worker that dies.
-TableBuild buildTable(const Body& body, const PlanRequest& request, const TableGrid& grid,
+TableBuild buildTable(const Body& body, const PushTask& task, const TableGrid& grid,
                       const PlannerOptions& options = {}, int threads = 0,
                       const std::function<void(int, int)>& progress = {});
 
 /// What a table built this way was built for, for its file (FeedbackTable's TableInfo).
-TableInfo tableInfo(const Body& body, const PlanRequest& request, const TableGrid& grid, const TableBuild& build);
+TableInfo tableInfo(const Body& body, const PushTask& task, const TableGrid& grid, const TableBuild& build);
 
 }  // namespace point_push

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "point_push/mechanics/body.h"
+#include "point_push/mechanics/push_task.h"
 #include "point_push/planning/nlp.h"
 
 namespace point_push {
@@ -46,9 +47,11 @@ constexpr long kMaxPlanWork = 1000000;
 struct PlanRequest {
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();
-  double speed = 0.1;      ///< [m/s] constant pushing speed v_c > 0
-  int segments = 6;        ///< N in 1..kMaxPlanSegments piecewise-constant pushing angles
-  double max_angle = 0.45; ///< [rad] phi_max in (0, pi/2): Eq. 3.9's atan(mu_c)
+  /// Speed, angle limit and N, the last in 1..kMaxPlanSegments here (see validate()).
+  PushTask task;
+  /// Warm start (N angles then t_f), e.g. the previous plan of a re-planning law; used first when
+  /// its size matches task.segments + 1. Per query, so one planner serves many callers.
+  std::vector<double> warm_start;
 };
 
 /// Solver settings; defaults in exactly this one place.
@@ -63,7 +66,7 @@ struct PlannerOptions {
   int max_iterations = 300;        ///< per Ipopt solve
   /// Ipopt's KKT solver, "dense" or "mumps": IpoptSettings::linear_solver, whose default this is.
   std::string linear_solver = IpoptSettings().linear_solver;
-  /// The deterministic starts are: the warm start (if any), a quasi-static Dubins guess at 80 % of
+  /// The deterministic starts are: the request's warm start (if any), a quasi-static Dubins guess at 80 % of
   /// the turning limit, a tighter and a gentler one, and pushing straight. By default the first is solved and the
   /// others only if it does not reach the goal; with multi_start all are tried (stopping once two
   /// agree on the final time within 0.1 %) and the fastest plan is kept.
@@ -74,8 +77,6 @@ struct PlannerOptions {
   /// Compare the final heading with the goal's on the circle (any number of extra turns allowed),
   /// or as plain numbers (the object must turn by exactly goal - start).
   bool heading_on_circle = true;
-  /// Warm start (N angles then t_f); used first when its size matches the request.
-  std::vector<double> warm_start;
   /// [s] wall-clock limit of one plan() call (0: none): the solver is stopped after the iteration
   /// that passes it, and the plan is answered with status kDeadline and the closest pose so far.
   double time_limit = 0.0;

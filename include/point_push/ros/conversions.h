@@ -37,7 +37,7 @@ std::string quaternionProblem(const geometry_msgs::Quaternion& q);
 /// The planner's query from a service request: a zero speed, segments or max_angle takes the
 /// value of `defaults` (the node's parameters); everything else is passed on unchanged, so the
 /// planner's own validation refuses negative and non-finite values with its message.
-PlanRequest toPlanRequest(const PlanPush::Request& request, const PlanRequest& defaults);
+PlanRequest toPlanRequest(const PlanPush::Request& request, const PushTask& defaults);
 
 /// A predicted path (t [s], x [m], y [m], theta [rad] per sample) as a nav_msgs/Path in
 /// `frame_id`: one PoseStamped per sample, stamped `stamp` + t, orientation from theta.

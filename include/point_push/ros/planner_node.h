@@ -18,14 +18,13 @@
 
 namespace point_push {
 
-/// The node's private parameters. The planning defaults are PlanRequest's own (push_planner.h),
+/// The node's private parameters. The planning defaults are PushTask's own (mechanics/push_task.h),
 /// so that they are written in exactly one place in the code.
 struct PlannerNodeParams {
   /// ~body_file: the body YAML (config/box.yaml's format); required.
   std::string body_file;
-  /// ~speed [m/s], ~segments [-], ~max_angle [rad]: what a request that leaves the field 0 gets
-  /// (start and goal unused).
-  PlanRequest defaults;
+  /// ~speed [m/s], ~segments [-], ~max_angle [rad]: what a request that leaves the field 0 gets.
+  PushTask defaults;
   /// ~frame_id: frame of the request's poses and of the output (REP 105).
   std::string frame_id = "odom";
   /// ~deadline [s]: wall-clock limit of one request's solve (PlannerOptions::time_limit).
