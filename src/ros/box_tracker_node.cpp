@@ -87,49 +87,39 @@ std::string readParameters(const ros::NodeHandle& private_nh, BoxTrackerNodePara
   BoxTrackerParams& t = params->tracker;
   // Each parameter once: its name (the tracker's are its BoxTrackerParams field names) and where
   // it goes.
-  const std::vector<std::pair<const char*, double*>> doubles = {
-      {"length", &t.length},
-      {"width", &t.width},
-      {"length_tolerance", &t.length_tolerance},
-      {"width_tolerance", &t.width_tolerance},
-      {"corner_radius", &t.corner_radius},
-      {"min_return_fraction", &t.min_return_fraction},
-      {"side_tolerance", &t.side_tolerance},
-      {"corner_angle_tolerance", &t.corner_angle_tolerance},
-      {"outline_tolerance", &t.outline_tolerance},
-      {"max_fit_rms", &t.max_fit_rms},
-      {"breakpoint_lambda", &t.breakpoint_lambda},
-      {"range_sigma", &t.range_sigma},
-      {"split_distance", &t.split_distance},
-      {"search_x_min", &t.search_x_min},
-      {"search_x_max", &t.search_x_max},
-      {"search_y_min", &t.search_y_min},
-      {"search_y_max", &t.search_y_max},
-      {"gate_distance", &t.gate_distance},
-      {"gate_angle", &t.gate_angle},
-      {"lost_timeout", &t.lost_timeout},
-      {"accel_sigma", &t.accel_sigma},
-      {"angular_accel_sigma", &t.angular_accel_sigma},
-      {"measurement_sigma_xy", &t.measurement_sigma_xy},
-      {"measurement_sigma_theta", &t.measurement_sigma_theta},
-      {"initial_speed_sigma", &t.initial_speed_sigma},
-      {"initial_angular_speed_sigma", &t.initial_angular_speed_sigma},
-      {"transform_timeout", &params->transform_timeout},
-      {"frame_velocity_interval", &params->frame_velocity_interval},
-      {"marker_lifetime", &params->marker_lifetime}};
-  const std::vector<std::pair<const char*, int*>> ints = {
-      {"min_segment_points", &t.min_segment_points}, {"confirm_detections", &t.confirm_detections}};
-  std::set<std::string> known = {"fixed_frame"};
-  for (const auto& entry : doubles) known.insert(entry.first);
-  for (const auto& entry : ints) known.insert(entry.first);
-
-  const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
-  std::string error = checkKnown(all, known);
-  for (const auto& [name, value] : doubles)
-    if (error.empty()) error = readDouble(all, name, value);
-  for (const auto& [name, value] : ints)
-    if (error.empty()) error = readInt(all, name, value);
-  if (error.empty()) error = readString(all, "fixed_frame", &params->fixed_frame);
+  const std::string error = readFields(privateParameters(private_nh), {
+      field("length", &t.length),
+      field("width", &t.width),
+      field("length_tolerance", &t.length_tolerance),
+      field("width_tolerance", &t.width_tolerance),
+      field("corner_radius", &t.corner_radius),
+      field("min_return_fraction", &t.min_return_fraction),
+      field("side_tolerance", &t.side_tolerance),
+      field("corner_angle_tolerance", &t.corner_angle_tolerance),
+      field("outline_tolerance", &t.outline_tolerance),
+      field("max_fit_rms", &t.max_fit_rms),
+      field("breakpoint_lambda", &t.breakpoint_lambda),
+      field("range_sigma", &t.range_sigma),
+      field("split_distance", &t.split_distance),
+      field("search_x_min", &t.search_x_min),
+      field("search_x_max", &t.search_x_max),
+      field("search_y_min", &t.search_y_min),
+      field("search_y_max", &t.search_y_max),
+      field("gate_distance", &t.gate_distance),
+      field("gate_angle", &t.gate_angle),
+      field("lost_timeout", &t.lost_timeout),
+      field("accel_sigma", &t.accel_sigma),
+      field("angular_accel_sigma", &t.angular_accel_sigma),
+      field("measurement_sigma_xy", &t.measurement_sigma_xy),
+      field("measurement_sigma_theta", &t.measurement_sigma_theta),
+      field("initial_speed_sigma", &t.initial_speed_sigma),
+      field("initial_angular_speed_sigma", &t.initial_angular_speed_sigma),
+      field("transform_timeout", &params->transform_timeout),
+      field("frame_velocity_interval", &params->frame_velocity_interval),
+      field("marker_lifetime", &params->marker_lifetime),
+      field("min_segment_points", &t.min_segment_points),
+      field("confirm_detections", &t.confirm_detections),
+      field("fixed_frame", &params->fixed_frame)});
   if (!error.empty()) return error;
   return params->validate();
 }

@@ -54,38 +54,37 @@ std::string ControllerNodeParams::validate() const {
 }
 
 std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodeParams* p) {
-  const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
   SupervisorParams& s = p->supervisor;
   PushControllerParams& c = s.push;
   std::vector<double> pusher, margin;
-  const std::string error = firstError(
-      {checkKnown(all, {"table_file", "body_file", "rate", "tick_timeout", "fixed_frame", "base_frame", "goal_position_tolerance",
-                        "goal_angle_tolerance", "final_position_tolerance", "final_angle_tolerance", "pusher_point",
-                        "pusher_radius", "max_linear", "max_angular", "max_linear_accel", "max_angular_accel",
-                        "box_timeout", "contact_loss_distance", "approach_standoff", "approach_speed",
-                        "approach_angular_speed", "approach_position_tolerance", "approach_heading_tolerance",
-                        "contact_speed", "contact_distance", "contact_gain", "domain_margin"}),
-       readString(all, "table_file", &p->table_file), readString(all, "body_file", &p->body_file),
-       readDouble(all, "rate", &p->rate), readDouble(all, "tick_timeout", &p->tick_timeout),
-       readString(all, "fixed_frame", &p->fixed_frame),
-       readString(all, "base_frame", &p->base_frame),
-       readDouble(all, "goal_position_tolerance", &c.goal_position_tolerance),
-       readDouble(all, "goal_angle_tolerance", &c.goal_angle_tolerance),
-       readDouble(all, "final_position_tolerance", &s.final_position_tolerance),
-       readDouble(all, "final_angle_tolerance", &s.final_angle_tolerance),
-       readDoubles(all, "pusher_point", &pusher, 2), readDouble(all, "pusher_radius", &s.pusher_radius),
-       readDouble(all, "max_linear", &c.limits.max_linear), readDouble(all, "max_angular", &c.limits.max_angular),
-       readDouble(all, "max_linear_accel", &c.limits.max_linear_accel),
-       readDouble(all, "max_angular_accel", &c.limits.max_angular_accel),
-       readDouble(all, "box_timeout", &s.box_timeout),
-       readDouble(all, "contact_loss_distance", &s.contact_loss_distance),
-       readDouble(all, "approach_standoff", &s.approach_standoff),
-       readDouble(all, "approach_speed", &s.approach_speed),
-       readDouble(all, "approach_angular_speed", &s.approach_angular_speed),
-       readDouble(all, "approach_position_tolerance", &s.approach_position_tolerance),
-       readDouble(all, "approach_heading_tolerance", &s.approach_heading_tolerance),
-       readDouble(all, "contact_speed", &s.contact_speed), readDouble(all, "contact_distance", &s.contact_distance),
-       readDouble(all, "contact_gain", &s.contact_gain), readDoubles(all, "domain_margin", &margin, 3)});
+  const std::string error = readFields(privateParameters(private_nh),
+                                       {field("table_file", &p->table_file),
+                                        field("body_file", &p->body_file),
+                                        field("rate", &p->rate),
+                                        field("tick_timeout", &p->tick_timeout),
+                                        field("fixed_frame", &p->fixed_frame),
+                                        field("base_frame", &p->base_frame),
+                                        field("goal_position_tolerance", &c.goal_position_tolerance),
+                                        field("goal_angle_tolerance", &c.goal_angle_tolerance),
+                                        field("final_position_tolerance", &s.final_position_tolerance),
+                                        field("final_angle_tolerance", &s.final_angle_tolerance),
+                                        field("pusher_point", &pusher, 2),
+                                        field("pusher_radius", &s.pusher_radius),
+                                        field("max_linear", &c.limits.max_linear),
+                                        field("max_angular", &c.limits.max_angular),
+                                        field("max_linear_accel", &c.limits.max_linear_accel),
+                                        field("max_angular_accel", &c.limits.max_angular_accel),
+                                        field("box_timeout", &s.box_timeout),
+                                        field("contact_loss_distance", &s.contact_loss_distance),
+                                        field("approach_standoff", &s.approach_standoff),
+                                        field("approach_speed", &s.approach_speed),
+                                        field("approach_angular_speed", &s.approach_angular_speed),
+                                        field("approach_position_tolerance", &s.approach_position_tolerance),
+                                        field("approach_heading_tolerance", &s.approach_heading_tolerance),
+                                        field("contact_speed", &s.contact_speed),
+                                        field("contact_distance", &s.contact_distance),
+                                        field("contact_gain", &s.contact_gain),
+                                        field("domain_margin", &margin, 3)});
   if (!error.empty()) return error;
   if (!pusher.empty()) c.pusher_point = {pusher[0], pusher[1]};
   if (!margin.empty()) s.domain_margin = {margin[0], margin[1], margin[2]};

@@ -121,6 +121,32 @@ std::string firstError(std::initializer_list<std::string> errors) {
   return "";
 }
 
+ParameterField field(const std::string& name, double* value) {
+  return {name, [name, value](const XmlRpc::XmlRpcValue& all) { return readDouble(all, name, value); }};
+}
+ParameterField field(const std::string& name, int* value) {
+  return {name, [name, value](const XmlRpc::XmlRpcValue& all) { return readInt(all, name, value); }};
+}
+ParameterField field(const std::string& name, bool* value) {
+  return {name, [name, value](const XmlRpc::XmlRpcValue& all) { return readBool(all, name, value); }};
+}
+ParameterField field(const std::string& name, std::string* value) {
+  return {name, [name, value](const XmlRpc::XmlRpcValue& all) { return readString(all, name, value); }};
+}
+ParameterField field(const std::string& name, std::vector<double>* value, int size) {
+  return {name, [name, value, size](const XmlRpc::XmlRpcValue& all) { return readDoubles(all, name, value, size); }};
+}
+
+std::string readFields(const XmlRpc::XmlRpcValue& all, const ParameterFields& fields) {
+  std::set<std::string> known;
+  for (const ParameterField& f : fields) known.insert(f.name);
+  if (const std::string e = checkKnown(all, known); !e.empty()) return e;
+  for (const ParameterField& f : fields) {
+    if (const std::string e = f.read(all); !e.empty()) return e;
+  }
+  return "";
+}
+
 std::optional<Body> loadBodyParameter(const ros::NodeHandle& private_nh, const std::string& file) {
   try {
     return Body::fromYamlFile(file);

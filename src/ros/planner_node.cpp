@@ -54,16 +54,13 @@ std::string PlannerNodeParams::validate() const {
 }
 
 std::string readParameters(const ros::NodeHandle& private_nh, PlannerNodeParams* params) {
-  const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
-  const std::string error = firstError(
-      {checkKnown(all,
-                  {"body_file", "speed", "segments", "max_angle", "frame_id", "deadline", "threads"}),
-       readString(all, "body_file", &params->body_file),
-       readDouble(all, "speed", &params->defaults.speed),
-       readInt(all, "segments", &params->defaults.segments),
-       readDouble(all, "max_angle", &params->defaults.max_angle),
-       readString(all, "frame_id", &params->frame_id),
-       readDouble(all, "deadline", &params->deadline), readInt(all, "threads", &params->threads)});
+  const std::string error = readFields(privateParameters(private_nh), {field("body_file", &params->body_file),
+                                                                       field("speed", &params->defaults.speed),
+                                                                       field("segments", &params->defaults.segments),
+                                                                       field("max_angle", &params->defaults.max_angle),
+                                                                       field("frame_id", &params->frame_id),
+                                                                       field("deadline", &params->deadline),
+                                                                       field("threads", &params->threads)});
   if (!error.empty()) return error;
   return params->validate();
 }

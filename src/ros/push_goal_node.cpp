@@ -47,13 +47,11 @@ std::string PushGoalParams::validate() const {
 }
 
 std::string readParameters(const ros::NodeHandle& private_nh, PushGoalParams* p, bool* have_goal) {
-  const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
   std::vector<double> goal;
-  const std::string e = firstError({checkKnown(all, {"goal", "frame_id", "base_frame", "retry_period", "timeout", "out_dir"}),
-                                    readDoubles(all, "goal", &goal, 3), readString(all, "frame_id", &p->frame_id),
-                                    readString(all, "base_frame", &p->base_frame),
-                                    readDouble(all, "retry_period", &p->retry_period),
-                                    readDouble(all, "timeout", &p->timeout), readString(all, "out_dir", &p->out_dir)});
+  const std::string e = readFields(privateParameters(private_nh),
+                                   {field("goal", &goal, 3), field("frame_id", &p->frame_id),
+                                    field("base_frame", &p->base_frame), field("retry_period", &p->retry_period),
+                                    field("timeout", &p->timeout), field("out_dir", &p->out_dir)});
   if (!e.empty()) return e;
   *have_goal = !goal.empty();
   if (!*have_goal) return "goal: required [x, y, theta]";

@@ -76,27 +76,27 @@ std::string SimNodeParams::validate() const {
 
 std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) {
   const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
-  std::string error = firstError(
-      {checkKnown(all, {"world_file", "body_file", "rate_factor", "odom_rate", "clock_rate", "cmd_vel_timeout",
-                        "duration", "wait_for_subscribers", "script", "friction_disturbance", "robot_start", "box_start",
-                        "odom_frame", "base_frame", "laser_frame"}),
-       readString(all, "world_file", &p->world_file), readString(all, "body_file", &p->body_file),
-       readDouble(all, "rate_factor", &p->rate_factor), readDouble(all, "odom_rate", &p->odom_rate),
-       readDouble(all, "clock_rate", &p->clock_rate), readDouble(all, "cmd_vel_timeout", &p->cmd_vel_timeout),
-       readDouble(all, "duration", &p->duration),
-       readBool(all, "wait_for_subscribers", &p->wait_for_subscribers), readString(all, "odom_frame", &p->odom_frame),
-       readString(all, "base_frame", &p->base_frame), readString(all, "laser_frame", &p->laser_frame)});
-  if (!error.empty()) return error;
-  for (const auto& [name, field] : {std::pair<std::string, std::optional<Eigen::Vector3d>*>{"robot_start", &p->robot_start},
-                                    {"box_start", &p->box_start}}) {
-    std::vector<double> v;
-    if (const std::string e = readDoubles(all, name, &v, 3); !e.empty()) return e;
-    if (!v.empty()) *field = Eigen::Vector3d(v[0], v[1], v[2]);
-  }
+  std::vector<double> robot_start, box_start;
   std::vector<std::vector<double>> disturbances, script;
-  error = firstError({readDoubleRows(all, "friction_disturbance", 4, "[support, scale, t_start, t_end]", &disturbances),
-                      readDoubleRows(all, "script", 3, "[duration, v, omega]", &script)});
+  const auto rows = [](const std::string& name, int width, const std::string& shape,
+                       std::vector<std::vector<double>>* value) {
+    return ParameterField{name, [=](const XmlRpc::XmlRpcValue& all) {
+                            return readDoubleRows(all, name, width, shape, value);
+                          }};
+  };
+  const std::string error = readFields(
+      all, {field("world_file", &p->world_file), field("body_file", &p->body_file),
+            field("rate_factor", &p->rate_factor), field("odom_rate", &p->odom_rate),
+            field("clock_rate", &p->clock_rate), field("cmd_vel_timeout", &p->cmd_vel_timeout),
+            field("duration", &p->duration), field("wait_for_subscribers", &p->wait_for_subscribers),
+            field("odom_frame", &p->odom_frame), field("base_frame", &p->base_frame),
+            field("laser_frame", &p->laser_frame), field("robot_start", &robot_start, 3),
+            field("box_start", &box_start, 3),
+            rows("friction_disturbance", 4, "[support, scale, t_start, t_end]", &disturbances),
+            rows("script", 3, "[duration, v, omega]", &script)});
   if (!error.empty()) return error;
+  if (!robot_start.empty()) p->robot_start = Eigen::Vector3d(robot_start[0], robot_start[1], robot_start[2]);
+  if (!box_start.empty()) p->box_start = Eigen::Vector3d(box_start[0], box_start[1], box_start[2]);
   if (all.hasMember("friction_disturbance")) {
     p->disturbances.clear();
     for (size_t i = 0; i < disturbances.size(); ++i) {

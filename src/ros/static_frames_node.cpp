@@ -63,14 +63,12 @@ std::string readParameters(const ros::NodeHandle& private_nh, StaticFramesParams
     const XmlRpc::XmlRpcValue entry = list[i];
     if (entry.getType() != XmlRpc::XmlRpcValue::TypeStruct)
       return "transforms[" + std::to_string(i) + "]: must be {parent, child, pose: [x, y, z, yaw, pitch, roll]}";
-    for (const char* name : {"parent", "child", "pose"})
-      if (!entry.hasMember(name)) return at + name + ": required";
     StaticFrame f;
     std::vector<double> pose;
-    if (const std::string e = firstError({checkKnown(entry, {"parent", "child", "pose"}),
-                                          readString(entry, "parent", &f.parent), readString(entry, "child", &f.child),
-                                          readDoubles(entry, "pose", &pose, 6)});
-        !e.empty())
+    const ParameterFields fields{field("parent", &f.parent), field("child", &f.child), field("pose", &pose, 6)};
+    for (const ParameterField& required : fields)
+      if (!entry.hasMember(required.name)) return at + required.name + ": required";
+    if (const std::string e = readFields(entry, fields); !e.empty())
       return at + e + (e.rfind("pose:", 0) == 0 ? " [x, y, z, yaw, pitch, roll]" : "");
     f.x = pose[0], f.y = pose[1], f.z = pose[2];
     f.yaw = pose[3], f.pitch = pose[4], f.roll = pose[5];

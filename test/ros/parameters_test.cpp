@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "point_push/ros/box_tracker_node.h"
+#include "point_push/ros/parameters.h"
 #include "point_push/ros/planner_node.h"
 
 namespace {
@@ -107,6 +108,39 @@ TEST_F(ReadParameters, ReadsEveryParameter) {
   EXPECT_EQ(p.defaults.segments, 4);
   EXPECT_EQ(p.defaults.max_angle, 0.3);
   EXPECT_EQ(p.frame_id, "map");
+}
+
+// A node's parameters are one table (issue 14): every name in it is known and read into its field,
+// in table order (the first wrong one is the message); a name not in it is refused, listing the
+// table's names.
+TEST_F(ReadParameters, OneFieldTableDrivesTheCheckAndTheReaders) {
+  ros::NodeHandle nh = caseNamespace();
+  nh.setParam("rate", 2);
+  nh.setParam("name", "x");
+  nh.setParam("point", std::vector<double>{1.0, 2.0});
+  double rate = 0.0;
+  int count = 7;  // not set: left alone
+  bool on = false;
+  std::string name;
+  std::vector<double> point;
+  const point_push::ParameterFields fields{point_push::field("rate", &rate), point_push::field("count", &count),
+                                           point_push::field("on", &on), point_push::field("name", &name),
+                                           point_push::field("point", &point, 2)};
+  const XmlRpc::XmlRpcValue all = point_push::privateParameters(nh);
+  EXPECT_EQ(point_push::readFields(all, fields), "");
+  EXPECT_EQ(rate, 2.0);
+  EXPECT_EQ(count, 7);
+  EXPECT_EQ(name, "x");
+  EXPECT_EQ(point, (std::vector<double>{1.0, 2.0}));
+  nh.setParam("on", 1);
+  nh.setParam("count", 1.5);
+  EXPECT_EQ(point_push::readFields(point_push::privateParameters(nh), fields), "count: must be an integer");
+  nh.setParam("count", 3);
+  EXPECT_EQ(point_push::readFields(point_push::privateParameters(nh), fields), "on: must be true or false");
+  nh.setParam("on", true);
+  nh.setParam("typo", 1);
+  EXPECT_EQ(point_push::readFields(point_push::privateParameters(nh), fields),
+            "typo: unknown parameter (known: count, name, on, point, rate)");
 }
 
 TEST_F(ReadParameters, UnsetParametersKeepTheirDefaults) {

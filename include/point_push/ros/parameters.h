@@ -10,6 +10,7 @@
 #include <ros/node_handle.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 
+#include <functional>
 #include <optional>
 #include <set>
 #include <string>
@@ -44,6 +45,28 @@ std::string readDoubleRows(const XmlRpc::XmlRpcValue& all, const std::string& na
 
 /// The first non-empty message of `errors`, or "".
 std::string firstError(std::initializer_list<std::string> errors);
+
+/// One private parameter of a node: its name and how it is read (one of the readers above, into
+/// the field it sets). A node lists its parameters once, as a table of these: readFields() drives
+/// the unknown-name check and the readers from it, so a parameter cannot be known but not read,
+/// or read but refused as unknown.
+struct ParameterField {
+  std::string name;
+  /// Reads parameter `name` of `all`: "" or "<name>: <what is wrong>".
+  std::function<std::string(const XmlRpc::XmlRpcValue& all)> read;
+};
+using ParameterFields = std::vector<ParameterField>;
+
+ParameterField field(const std::string& name, double* value);
+ParameterField field(const std::string& name, int* value);
+ParameterField field(const std::string& name, bool* value);
+ParameterField field(const std::string& name, std::string* value);
+/// A list of numbers (readDoubles; exactly `size` of them with size > 0).
+ParameterField field(const std::string& name, std::vector<double>* value, int size);
+
+/// checkKnown() against the fields' names, then each field's reader in table order: the first
+/// message, or "" (every parameter given has been read).
+std::string readFields(const XmlRpc::XmlRpcValue& all, const ParameterFields& fields);
 
 /// The body file named by the node's `body_file` parameter (`file`), or nullopt after a
 /// ROS_FATAL "bad parameter <ns>/body_file: <what is wrong with the file>".
