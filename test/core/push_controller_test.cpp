@@ -81,6 +81,27 @@ TEST(PushController, BaseCommandMovesThePusherPoint) {
     }
 }
 
+// The push task's own check names the field; the controller's parameters check their task with it.
+TEST(PushTask, ValidateNamesTheField) {
+  EXPECT_EQ(PushTask().validate(), "");
+  PushTask t;
+  for (double speed : {0.0, -0.1, std::nan(""), HUGE_VAL}) {
+    t.speed = speed;
+    EXPECT_EQ(t.validate(), "speed: must be > 0 [m/s]") << speed;
+  }
+  t = PushTask();
+  for (double max_angle : {0.0, -0.1, M_PI / 2, std::nan("")}) {
+    t.max_angle = max_angle;
+    EXPECT_EQ(t.validate(), "max_angle: must be in (0, pi/2) [rad]") << max_angle;
+  }
+  t = PushTask();
+  t.segments = 0;
+  EXPECT_EQ(t.validate(), "segments: must be >= 1");
+  PushControllerParams p;
+  p.task.max_angle = 2.0;
+  EXPECT_EQ(p.validate(), "max_angle: must be in (0, pi/2) [rad]");
+}
+
 // Limits: a command beyond the velocity limits is scaled down with its direction kept; the
 // acceleration limit bounds the change from the previous command over dt.
 TEST(PushController, BaseCommandRespectsTheLimits) {

@@ -522,6 +522,30 @@ TEST_F(PushSupervisorTest, DoneAtTheGoalAndAtTheGoalLine) {
   }
 }
 
+// Issue 14, item 1: the push runs at its table's task (speed, angle clamp); the params' copy of
+// it is not read (the controller node used to copy the table's values into it, twice). A
+// supervisor given another speed and an invalid angle limit commands exactly what one with the
+// defaults does.
+TEST_F(PushSupervisorTest, PushesAtItsTablesTask) {
+  SupervisorParams other = params_;
+  other.push.task.speed = 0.3;
+  other.push.task.max_angle = -1.0;
+  PushSupervisor a(body_, *table_, params_), b(body_, *table_, other);
+  SupervisorInput in_a = reachPush(a), in_b = reachPush(b);
+  for (int k = 0; k < 20; ++k) {  // 1 s of pushing
+    for (auto [s, in] : {std::pair<PushSupervisor*, SupervisorInput*>{&a, &in_a}, {&b, &in_b}}) {
+      in->time += kDt;
+      in->box_stamp = in->time;
+      in->robot = touching(*s, in->box);
+    }
+    const SupervisorOutput out_a = a.update(in_a), out_b = b.update(in_b);
+    ASSERT_EQ(out_a.phase, PushPhase::PUSH) << out_a.reason;
+    EXPECT_EQ(out_b.phase, out_a.phase);
+    EXPECT_EQ(out_b.command.v, out_a.command.v) << k;
+    EXPECT_EQ(out_b.command.omega, out_a.command.omega) << k;
+  }
+}
+
 // Issue 13, item 10: a new goal while pushing (a preemption) continues from the command on the
 // wire within the acceleration limits; before, the first command of the new goal stepped from
 // zero (3.8 m/s^2 against 0.3 m/s^2 in the controller node).
