@@ -163,7 +163,7 @@ PushDecision AsyncPlanFollower::step(const Body& body, const PlannerOptions& opt
       takeFinished();
     }
   }
-  d.phi = followedAngle(angles_, final_time_, t - plan_t0_, p_.max_angle);
+  d.phi = followedAngle(angles_, final_time_, t - plan_t0_, p_.task.max_angle);
   return d;
 }
 

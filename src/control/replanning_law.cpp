@@ -12,11 +12,10 @@ PlanResult solveReplan(const ReplanQuery& q, const std::atomic<bool>* cancel) {
   PlanRequest r;
   r.start = q.start;
   r.goal = q.goal;
-  r.speed = q.p.speed;
-  r.segments = q.segments;
-  r.max_angle = q.p.max_angle;
+  r.task = q.p.task;
+  r.task.segments = q.segments;
+  r.warm_start = q.warm_start;
   PlannerOptions o = q.options;
-  o.warm_start = q.warm_start;
   PlannerOptions loops = o;
   loops.max_final_time = 0.0;  // the planner's automatic limit, 20 (d + 1 m) / v: room for loops
   // The budget left for the next planner call (its time_limit); false when none is left.
@@ -105,7 +104,7 @@ PushDecision PlanFollower::step(const Body& body, const PlannerOptions& options,
   }
   // Between solves the plan itself is followed (its segments may be shorter than the period near
   // the goal); past its end, its last angle.
-  d.phi = followedAngle(angles_, final_time_, t - solved_at_, p_.max_angle);
+  d.phi = followedAngle(angles_, final_time_, t - solved_at_, p_.task.max_angle);
   return d;
 }
 

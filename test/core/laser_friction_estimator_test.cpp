@@ -66,7 +66,7 @@ WorldRun runWorld(const Eigen::Vector3d& start, double excess, double max_push, 
   config.robot_start = pre - 0.3 * Eigen::Vector3d(std::cos(pre.z()), std::sin(pre.z()), 0.0);
   World world(body, config);
   BoxTracker tracker{BoxTrackerParams{}};
-  LaserFrictionEstimator estimator(body, sp.push.speed);
+  LaserFrictionEstimator estimator(body, sp.push.task.speed);
   FrictionGate gate;
   const FrictionGateParams gp;
 
@@ -444,7 +444,7 @@ TEST_F(TrackedModelRuns, TheModelPoseEstimatorIsFooledByTrackerNoise) {
   std::mt19937_64 rng(1);
   std::normal_distribution<double> normal;
   const PointContactModel model(box);
-  SideFrictionEstimator e(box);
+  SideFrictionEstimator e(box, PushTask());
   PushState s(-0.9, 0.3, 0.0, 0.0);
   double worst = 0.0, noise = 0.0;
   for (int k = 0; k <= 100; ++k) {  // 10 s at 10 Hz, the angle held over each scan interval
