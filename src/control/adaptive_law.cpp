@@ -17,10 +17,9 @@ namespace {
 
 AdaptiveLawParams checked(const AdaptiveLawParams& a, const PushControllerParams& p, int segments) {
   if (segments < 1) throw ControlError("adaptive law: needs segments >= 1");
-  AdaptiveLawParams out = a;
-  out.estimator.speed = p.speed;
-  if (const std::string bad = out.validate(); !bad.empty()) throw ControlError("adaptive law: " + bad);
-  return out;
+  if (const std::string bad = a.validate(); !bad.empty()) throw ControlError("adaptive law: " + bad);
+  if (const std::string bad = p.task.validate(); !bad.empty()) throw ControlError("adaptive law: " + bad);
+  return a;
 }
 
 AsyncReplanParams asyncParams(const AdaptiveLawParams& a) {
@@ -40,9 +39,10 @@ AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams&
       table_law_(table ? std::make_unique<TableLaw>(*table, p, goal) : nullptr),
       follower_(p, goal, segments, params_.replan_period, params_.allow_loops),
       async_(params_.asynchronous ? std::make_unique<AsyncPlanFollower>(p, goal, segments, asyncParams(params_)) : nullptr),
-      estimator_(planner.body(), params_.estimator),
-      laser_(params_.laser_poses ? std::make_unique<LaserFrictionEstimator>(planner.body(), p.speed, params_.laser_estimator)
-                                 : nullptr),
+      estimator_(planner.body(), p.task, params_.estimator),
+      laser_(params_.laser_poses
+                 ? std::make_unique<LaserFrictionEstimator>(planner.body(), p.task.speed, params_.laser_estimator)
+                 : nullptr),
       gate_(params_.gate),
       replanning_(table == nullptr),
       body_(planner.body()) {}
@@ -51,7 +51,7 @@ void AdaptiveLaw::reset() {
   if (table_law_) table_law_->reset();
   follower_.reset();
   if (async_) async_->reset();
-  estimator_ = SideFrictionEstimator(planner_.body(), params_.estimator);
+  estimator_.reset();
   if (laser_) laser_->reset();  // keeps its rate table: it depends on the body and speed only
   gate_.reset();
   replanning_ = table_law_ == nullptr;

@@ -68,41 +68,43 @@ std::string ControllerNodeParams::validate() const {
 }
 
 std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodeParams* p) {
-  const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
   SupervisorParams& s = p->supervisor;
   PushControllerParams& c = s.push;
   std::vector<double> pusher, margin;
-  const std::string error = firstError(
-      {checkKnown(all, {"table_file", "body_file", "rate", "tick_timeout", "transform_timeout", "goal_topic", "law", "replan_period", "replan_deadline", "allow_loops", "fixed_frame", "base_frame", "goal_position_tolerance",
-                        "goal_angle_tolerance", "final_position_tolerance", "final_angle_tolerance", "pusher_point",
-                        "pusher_radius", "max_linear", "max_angular", "max_linear_accel", "max_angular_accel",
-                        "box_timeout", "contact_loss_distance", "approach_standoff", "approach_speed",
-                        "approach_angular_speed", "approach_position_tolerance", "approach_heading_tolerance",
-                        "contact_speed", "contact_distance", "contact_gain", "domain_margin"}),
-       readString(all, "table_file", &p->table_file), readString(all, "body_file", &p->body_file),
-       readDouble(all, "rate", &p->rate), readDouble(all, "tick_timeout", &p->tick_timeout),
-       readDouble(all, "transform_timeout", &p->transform_timeout), readString(all, "goal_topic", &p->goal_topic),
-       readString(all, "law", &p->law), readDouble(all, "replan_period", &p->replan_period),
-       readDouble(all, "replan_deadline", &p->replan_deadline), readBool(all, "allow_loops", &p->allow_loops),
-       readString(all, "fixed_frame", &p->fixed_frame),
-       readString(all, "base_frame", &p->base_frame),
-       readDouble(all, "goal_position_tolerance", &c.goal_position_tolerance),
-       readDouble(all, "goal_angle_tolerance", &c.goal_angle_tolerance),
-       readDouble(all, "final_position_tolerance", &s.final_position_tolerance),
-       readDouble(all, "final_angle_tolerance", &s.final_angle_tolerance),
-       readDoubles(all, "pusher_point", &pusher, 2), readDouble(all, "pusher_radius", &s.pusher_radius),
-       readDouble(all, "max_linear", &c.limits.max_linear), readDouble(all, "max_angular", &c.limits.max_angular),
-       readDouble(all, "max_linear_accel", &c.limits.max_linear_accel),
-       readDouble(all, "max_angular_accel", &c.limits.max_angular_accel),
-       readDouble(all, "box_timeout", &s.box_timeout),
-       readDouble(all, "contact_loss_distance", &s.contact_loss_distance),
-       readDouble(all, "approach_standoff", &s.approach_standoff),
-       readDouble(all, "approach_speed", &s.approach_speed),
-       readDouble(all, "approach_angular_speed", &s.approach_angular_speed),
-       readDouble(all, "approach_position_tolerance", &s.approach_position_tolerance),
-       readDouble(all, "approach_heading_tolerance", &s.approach_heading_tolerance),
-       readDouble(all, "contact_speed", &s.contact_speed), readDouble(all, "contact_distance", &s.contact_distance),
-       readDouble(all, "contact_gain", &s.contact_gain), readDoubles(all, "domain_margin", &margin, 3)});
+  const std::string error = readFields(privateParameters(private_nh),
+                                       {field("table_file", &p->table_file),
+                                        field("body_file", &p->body_file),
+                                        field("rate", &p->rate),
+                                        field("tick_timeout", &p->tick_timeout),
+                                        field("transform_timeout", &p->transform_timeout),
+                                        field("goal_topic", &p->goal_topic),
+                                        field("law", &p->law),
+                                        field("replan_period", &p->replan_period),
+                                        field("replan_deadline", &p->replan_deadline),
+                                        field("allow_loops", &p->allow_loops),
+                                        field("fixed_frame", &p->fixed_frame),
+                                        field("base_frame", &p->base_frame),
+                                        field("goal_position_tolerance", &c.goal_position_tolerance),
+                                        field("goal_angle_tolerance", &c.goal_angle_tolerance),
+                                        field("final_position_tolerance", &s.final_position_tolerance),
+                                        field("final_angle_tolerance", &s.final_angle_tolerance),
+                                        field("pusher_point", &pusher, 2),
+                                        field("pusher_radius", &s.pusher_radius),
+                                        field("max_linear", &c.limits.max_linear),
+                                        field("max_angular", &c.limits.max_angular),
+                                        field("max_linear_accel", &c.limits.max_linear_accel),
+                                        field("max_angular_accel", &c.limits.max_angular_accel),
+                                        field("box_timeout", &s.box_timeout),
+                                        field("contact_loss_distance", &s.contact_loss_distance),
+                                        field("approach_standoff", &s.approach_standoff),
+                                        field("approach_speed", &s.approach_speed),
+                                        field("approach_angular_speed", &s.approach_angular_speed),
+                                        field("approach_position_tolerance", &s.approach_position_tolerance),
+                                        field("approach_heading_tolerance", &s.approach_heading_tolerance),
+                                        field("contact_speed", &s.contact_speed),
+                                        field("contact_distance", &s.contact_distance),
+                                        field("contact_gain", &s.contact_gain),
+                                        field("domain_margin", &margin, 3)});
   if (!error.empty()) return error;
   if (!pusher.empty()) c.pusher_point = {pusher[0], pusher[1]};
   if (!margin.empty()) s.domain_margin = {margin[0], margin[1], margin[2]};
@@ -127,11 +129,7 @@ ControllerNode::~ControllerNode() {
 std::string ControllerNode::openTable(const std::string& path, std::unique_ptr<FeedbackTable>* table) const {
   try {
     auto t = std::make_unique<FeedbackTable>(FeedbackTable::load(path));
-    TableInfo expected;
-    expected.body_description = body_->canonicalDescription();
-    expected.speed = t->info().speed;        // the table's own speed and angle limit are
-    expected.max_angle = t->info().max_angle;  // the controller's: only the body can disagree
-    t->checkCompatible(expected);
+    t->checkBuiltFor(*body_);  // its task (speed, angle limit) is the push's: the supervisor runs it
     *table = std::move(t);
     return "";
   } catch (const TableError& e) {
@@ -139,9 +137,11 @@ std::string ControllerNode::openTable(const std::string& path, std::unique_ptr<F
   }
 }
 
-PushLawFactory ControllerNode::lawFactory(const FeedbackTable& table, const PushControllerParams& push) const {
+PushLawFactory ControllerNode::lawFactory(const FeedbackTable& table) const {
   if (params_.law == "table") return nullptr;
-  const int segments = table.info().segments;
+  PushControllerParams push = params_.supervisor.push;
+  push.task = table.info().task;  // as the supervisor: the table's task
+  const int segments = table.info().task.segments;
   AsyncReplanParams a;
   a.replan_period = params_.replan_period;
   a.deadline = params_.replan_deadline;
@@ -177,15 +177,13 @@ bool ControllerNode::initialize() {
     ROS_FATAL_STREAM("bad parameter " << ns << "/table_file: " << e);
     return false;
   }
-  params_.supervisor.push.speed = table_->info().speed;
-  params_.supervisor.push.max_angle = table_->info().max_angle;
   {
     PlannerOptions options;
     options.max_final_time = 30.0;  // as the table's plans; a loop gets the automatic limit
     replanner_ = std::make_unique<PushPlanner>(*body_, options);
   }
   try {
-    supervisor_ = std::make_unique<PushSupervisor>(*body_, *table_, params_.supervisor, lawFactory(*table_, params_.supervisor.push));
+    supervisor_ = std::make_unique<PushSupervisor>(*body_, *table_, params_.supervisor, lawFactory(*table_));
   } catch (const ControlError& e) {
     ROS_FATAL_STREAM("bad parameter " << ns << ": " << e.what());
     return false;
@@ -228,7 +226,7 @@ bool ControllerNode::initialize() {
     watchdog_spinner_->start();
   }
   ROS_INFO_STREAM("controller: table " << params_.table_file << " (" << table_->info().plans_solved << " plans, speed "
-                                       << table_->info().speed << " m/s), body " << params_.body_file << ", "
+                                       << table_->info().task.speed << " m/s), body " << params_.body_file << ", "
                                        << params_.rate << " Hz, frames " << params_.fixed_frame << " -> "
                                        << params_.base_frame << ", law " << params_.law);
   return true;
@@ -601,19 +599,16 @@ bool ControllerNode::loadTable(LoadTable::Request& request, LoadTable::Response&
     ROS_WARN_STREAM("load_table refused: " << why);
     return true;
   };
-  SupervisorParams sp;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (running()) return refuse("a push is running: cancel it first");
-    sp = params_.supervisor;
   }
   std::unique_ptr<FeedbackTable> table;
   if (const std::string e = openTable(request.path, &table); !e.empty()) return refuse(e);
-  sp.push.speed = table->info().speed;
-  sp.push.max_angle = table->info().max_angle;
   std::unique_ptr<PushSupervisor> supervisor;
   try {
-    supervisor = std::make_unique<PushSupervisor>(*body_, *table, sp, lawFactory(*table, sp.push));
+    // params_ is only written by initialize(), before the services exist: no lock needed.
+    supervisor = std::make_unique<PushSupervisor>(*body_, *table, params_.supervisor, lawFactory(*table));
   } catch (const ControlError& e) {
     return refuse(e.what());
   }
@@ -622,7 +617,6 @@ bool ControllerNode::loadTable(LoadTable::Request& request, LoadTable::Response&
   if (running()) return refuse("a push started while the table was read: cancel it first");
   supervisor_ = std::move(supervisor);  // before the table it refers to is replaced
   table_ = std::move(table);
-  params_.supervisor = sp;
   response.success = true;
   response.message = "loaded " + request.path + " (" + std::to_string(table_->info().plans_solved) + " plans)";
   ROS_INFO_STREAM("load_table: " << response.message);

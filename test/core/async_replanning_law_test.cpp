@@ -132,8 +132,8 @@ TEST(AsyncReplanningLaw, TheStepNeverWaitsForASolve) {
   const PushDecision d = law.decide(1.0, poseAt(plan, 1.0));
   EXPECT_EQ(law.follower().stats().used, 1);
   EXPECT_TRUE(law.follower().following());
-  EXPECT_EQ(d.phi, std::clamp(plan.angles[static_cast<size_t>(1.0 / (plan.final_time / 6))], -f.p.max_angle,
-                              f.p.max_angle));
+  EXPECT_EQ(d.phi, std::clamp(plan.angles[static_cast<size_t>(1.0 / (plan.final_time / 6))], -f.p.task.max_angle,
+                              f.p.task.max_angle));
 }
 
 // A late answer is checked against the pose measured when it is used, not the pose it was
@@ -240,7 +240,7 @@ TEST(AsyncReplanningLaw, AnswersForAnotherGoalBodyOrPushAreNeverUsed) {
 TEST(AsyncReplanningLaw, TheDeadlineStopsASolveAndItsAnswerIsNotUsed) {
   Fixture f;
   PushControllerParams slow = f.p;
-  slow.speed = 0.02;
+  slow.task.speed = 0.02;
   ReplanQuery q{f.box, std::nullopt, PlannerOptions(), slow, Eigen::Vector3d(-1.0, 0.3, 0.3), f.goal, 6, false, {}};
   q.deadline = 0.05;
   const PlanResult stopped = solveReplan(q);

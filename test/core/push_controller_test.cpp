@@ -25,8 +25,8 @@ FeedbackTable linearTable() {
       for (double th = -1.0; th <= 1.01; th += 0.5) s.push_back({Eigen::Vector3d(x, y, th), 0.5 * x - 2 * y + 0.3 * th});
   TableInfo info;
   info.body_description = "test";
-  info.speed = 0.1;
-  info.max_angle = 0.45;
+  info.task.speed = 0.1;
+  info.task.max_angle = 0.45;
   return FeedbackTable(s, info);
 }
 
@@ -79,6 +79,27 @@ TEST(PushController, BaseCommandMovesThePusherPoint) {
       const Eigen::Vector2d after = point(c.v * std::cos(heading) * dt, c.v * std::sin(heading) * dt, heading + c.omega * dt);
       EXPECT_LT(((after - before) / dt - V).norm(), 1e-6 * (1 + V.norm()));
     }
+}
+
+// The push task's own check names the field; the controller's parameters check their task with it.
+TEST(PushTask, ValidateNamesTheField) {
+  EXPECT_EQ(PushTask().validate(), "");
+  PushTask t;
+  for (double speed : {0.0, -0.1, std::nan(""), HUGE_VAL}) {
+    t.speed = speed;
+    EXPECT_EQ(t.validate(), "speed: must be > 0 [m/s]") << speed;
+  }
+  t = PushTask();
+  for (double max_angle : {0.0, -0.1, M_PI / 2, std::nan("")}) {
+    t.max_angle = max_angle;
+    EXPECT_EQ(t.validate(), "max_angle: must be in (0, pi/2) [rad]") << max_angle;
+  }
+  t = PushTask();
+  t.segments = 0;
+  EXPECT_EQ(t.validate(), "segments: must be >= 1");
+  PushControllerParams p;
+  p.task.max_angle = 2.0;
+  EXPECT_EQ(p.validate(), "max_angle: must be in (0, pi/2) [rad]");
 }
 
 // Limits: a command beyond the velocity limits is scaled down with its direction kept; the

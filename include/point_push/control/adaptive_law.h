@@ -33,7 +33,7 @@ struct AdaptiveLawParams {
   /// Estimates |c| below this are taken as none (friction_estimator.h; c = 0.05 is 5 % more friction
   /// on one side): the table law stays in charge, and no body is rebuilt for noise.
   double dead_band = 0.05;
-  SideFrictionEstimatorParams estimator;  ///< its speed is set from the law's
+  SideFrictionEstimatorParams estimator;  ///< run at the law's task speed
   /// Estimate from the poses given to observe() (the laser tracker's) instead of decide()'s:
   /// LaserFrictionEstimator, and the table phase ends when `gate` opens.
   bool laser_poses = false;

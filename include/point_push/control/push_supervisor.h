@@ -36,11 +36,12 @@ const char* phaseName(PushPhase phase);
 using PushLawFactory = std::function<std::unique_ptr<PushLaw>(const Eigen::Vector3d& goal, bool in_table_domain)>;
 
 struct SupervisorParams {
-  /// speed, angle clamp, goal tolerances, base limits, and push.pusher_point: the centre of the
+  /// goal tolerances, base limits, and push.pusher_point: the centre of the
   /// robot's round pushing tip in the robot frame (mechanics/pusher.h; the thesis's "pushing
   /// implement", Sec. 3.3.2). The base moves that point with the
   /// law's contact velocity (baseCommand); a tip of small radius rolls only pusher_radius times
   /// the change of relative heading along the face, so the point-contact model holds.
+  /// push.task is not read: the supervisor runs its table's task (speed and angle clamp).
   PushControllerParams push;
   double pusher_radius = kDefaultPusherRadius;  ///< [m] the tip's radius
   /// [s] a box pose older than this stops the robot. The tracker publishes a pose per 10 Hz scan
@@ -100,10 +101,12 @@ struct SupervisorOutput {
 
 class PushSupervisor {
  public:
-  /// Throws ControlError on invalid params or a body whose contact is at a corner. Without a
-  /// `law_factory` the supervisor pushes with the table law and only within the table's domain
-  /// (the thesis's controller); with one, the factory's law decides, and the table's domain bounds
-  /// neither the goals nor the push (a re-planning law delivers from beyond it).
+  /// Throws ControlError on invalid params or a body whose contact is at a corner. The push runs
+  /// at the table's task (table.info().task); the caller checks the table was built for `body`
+  /// (FeedbackTable::checkBuiltFor). Without a `law_factory` the supervisor pushes with the table
+  /// law and only within the table's domain (the thesis's controller); with one, the factory's law
+  /// decides, and the table's domain bounds neither the goals nor the push (a re-planning law
+  /// delivers from beyond it).
   PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params,
                  PushLawFactory law_factory = nullptr);
 

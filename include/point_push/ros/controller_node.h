@@ -115,7 +115,7 @@ class ControllerNode {
   /// (only the body, which never changes), so it runs without the mutex.
   std::string openTable(const std::string& path, std::unique_ptr<FeedbackTable>* table) const;
   /// The supervisor's law factory for ~law over `table` (null for "table": the thesis's controller).
-  PushLawFactory lawFactory(const FeedbackTable& table, const PushControllerParams& push) const;
+  PushLawFactory lawFactory(const FeedbackTable& table) const;
   /// Logs the control timer's period over the push that just ended (p50, p99, max): a solve on
   /// the worker thread must not stretch it.
   void logTickPeriods();
