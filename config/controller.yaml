@@ -14,7 +14,7 @@ fixed_frame: odom           # frame of box_pose, of goals (push_box transforms i
 base_frame: base_link       # the robot (tf2: fixed_frame -> base_frame)
 
 # --- the pushing law (doc/control.md, "The pushing laws")
-law: adaptive               # table: the thesis's feedback table (Sec. 4.2), goals only within its
+law: table                  # table: the thesis's feedback table (Sec. 4.2), goals only within its
                             #   domain; replan: Ipopt re-plans from every measured pose (beyond the
                             #   thesis), on a worker thread, the table deciding until the first plan;
                             # adaptive: the table law until the friction estimate from the tracked

@@ -151,7 +151,7 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
   std::unique_ptr<PushLaw> law;
   if (law_factory_) {
     try {
-      law = law_factory_(goal, in_domain);
+      law = law_factory_(goal, now.box, in_domain);
     } catch (const ControlError& e) {
       return e.what();
     }

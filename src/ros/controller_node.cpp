@@ -154,7 +154,15 @@ PushLawFactory ControllerNode::lawFactory(const FeedbackTable& table) const {
   adaptive.deadline = params_.replan_deadline;
   const PushPlanner* planner = replanner_.get();
   const bool is_adaptive = params_.law == "adaptive";
-  return [=, &table](const Eigen::Vector3d& goal, bool in_domain) -> std::unique_ptr<PushLaw> {
+  return [=, &table](const Eigen::Vector3d& goal, const Eigen::Vector3d& box, bool in_domain) -> std::unique_ptr<PushLaw> {
+    // Beyond the table the planner bounds the goals (distance, coordinates): a goal it would
+    // refuse is refused now, before the robot moves, not by every re-plan while it pushes.
+    PlanRequest request;
+    request.start = box;
+    request.goal = goal;
+    request.task = push.task;
+    if (const auto problem = PushPlanner::validate(request))
+      throw ControlError("goal: the re-planning law cannot plan from the box to it: " + *problem);
     // Inside the table's domain the table decides (until the first plan arrives, or until a
     // disturbance is seen); beyond it the table's hull fallback is no law at all: the re-planning
     // law from the start (phi = 0 for the few ticks of the first solve).

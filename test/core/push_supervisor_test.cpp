@@ -15,7 +15,9 @@
 #include <vector>
 
 #include "point_push/control/feedback_table.h"
+#include "point_push/control/push_law.h"
 #include "point_push/control/push_supervisor.h"
+#include "point_push/util/error.h"
 #include "point_push/mechanics/body.h"
 
 namespace point_push {
@@ -609,6 +611,90 @@ TEST_F(PushSupervisorTest, AbsurdGoalsAreRefusedBeforeTheTableIsLookedUp) {
 // contact point with contact_gain 20 (a 6 m/s pull), the heading up to 1 rad off the normal, and
 // uneven ticks. Every command within the velocity limits (1e-12: rounding of the clamp) and
 // within the acceleration limits of the previous one over that tick (1e-9: rounding).
+
+// ---------------------------------------------------------------------------------------------
+// The law factory (the controller's ~law other than table): the factory's law decides, sees the
+// measured poses while pushing, may refuse a goal, and the table's domain bounds neither.
+
+// A law with a fixed angle that records what it is given.
+class RecordingLaw : public PushLaw {
+ public:
+  explicit RecordingLaw(double phi) : phi_(phi) {}
+  PushDecision decide(double t, const Eigen::Vector3d&) override {
+    decided.push_back(t);
+    PushDecision d;
+    d.phi = phi_;
+    return d;
+  }
+  void observe(double t, const Eigen::Vector3d&) override { observed.push_back(t); }
+  void reset() override {}
+  std::string name() const override { return "recording"; }
+  std::vector<double> decided, observed;
+
+ private:
+  double phi_;
+};
+
+TEST_F(PushSupervisorTest, AFactorysLawDecidesAndSeesTheMeasuredPoses) {
+  RecordingLaw* law = nullptr;
+  bool in_domain = false;
+  PushSupervisor s(body_, *table_, params_,
+                   [&](const Eigen::Vector3d&, const Eigen::Vector3d&, bool inside) -> std::unique_ptr<PushLaw> {
+                     in_domain = inside;
+                     auto l = std::make_unique<RecordingLaw>(0.123);
+                     law = l.get();
+                     return l;
+                   });
+  s.observe(1.0, box());  // no push yet: ignored
+  SupervisorInput in = reachPush(s);
+  ASSERT_NE(law, nullptr);
+  EXPECT_TRUE(in_domain);
+  EXPECT_EQ(s.law(), law);
+  ASSERT_EQ(law->decided.size(), 1u);  // the first PUSH tick
+  EXPECT_EQ(law->decided[0], 0.0);     // the law's clock starts with its first decision
+  in.time += kDt;
+  in.box_stamp = in.time;
+  const SupervisorOutput out = s.update(in);
+  EXPECT_EQ(out.phi, 0.123);
+  ASSERT_EQ(law->decided.size(), 2u);
+  EXPECT_NEAR(law->decided[1], kDt, 1e-12);
+  // Poses at the scan stamps, on the law's clock; repeated and older stamps are dropped.
+  s.observe(in.time - 0.01, in.box);
+  s.observe(in.time - 0.01, in.box);
+  s.observe(in.time - 0.02, in.box);
+  s.observe(in.time - 10.0, in.box);  // before the push began
+  ASSERT_EQ(law->observed.size(), 1u);
+  EXPECT_NEAR(law->observed[0], kDt - 0.01, 1e-12);
+}
+
+TEST_F(PushSupervisorTest, AFactoryCanRefuseAGoalAndTheDomainDoesNotBoundIt) {
+  PushSupervisor refusing(body_, *table_, params_,
+                          [](const Eigen::Vector3d&, const Eigen::Vector3d&, bool) -> std::unique_ptr<PushLaw> {
+                            throw ControlError("goal: too far for the planner");
+                          });
+  const Eigen::Vector3d robot = behind(refusing, box());
+  EXPECT_EQ(refusing.start(goal_, input(10.0, robot, box())), "goal: too far for the planner");
+  EXPECT_EQ(refusing.phase(), PushPhase::IDLE);
+  // 3 m behind the goal: outside the table's domain (x >= -1.12 m), refused without a factory ...
+  const Eigen::Vector3d far = fromGoal({-3.0, 0.0, 0.0});
+  PushSupervisor table_only(body_, *table_, params_);
+  EXPECT_NE(table_only.start(goal_, input(10.0, behind(table_only, far), far)).find("outside the feedback table"),
+            std::string::npos);
+  // ... accepted with one, which is told the box is outside; pushing there does not stop.
+  bool in_domain = true;
+  PushSupervisor s(body_, *table_, params_,
+                   [&](const Eigen::Vector3d&, const Eigen::Vector3d&, bool inside) -> std::unique_ptr<PushLaw> {
+                     in_domain = inside;
+                     return std::make_unique<RecordingLaw>(0.0);
+                   });
+  const Run r = drive(s, behind(s, far), far, PushPhase::PUSH);
+  EXPECT_FALSE(in_domain);
+  ASSERT_EQ(r.outputs.back().phase, PushPhase::PUSH) << r.outputs.back().reason;
+  SupervisorInput in = r.last;
+  in.time += kDt;
+  in.box_stamp = in.time;
+  EXPECT_EQ(s.update(in).phase, PushPhase::PUSH);
+}
 
 TEST_F(PushSupervisorTest, LimitsHoldUnderExtremeInputs) {
   params_.contact_gain = 20.0;  // the largest validate() allows

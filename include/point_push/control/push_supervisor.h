@@ -30,10 +30,11 @@ enum class PushPhase {
 };
 const char* phaseName(PushPhase phase);
 
-/// Makes the pushing law of one push (the controller's ~law): called by start() with the goal
-/// (fixed frame) and whether the box is inside the feedback table's domain for it. Throws
-/// ControlError to refuse the goal (the message says why).
-using PushLawFactory = std::function<std::unique_ptr<PushLaw>(const Eigen::Vector3d& goal, bool in_table_domain)>;
+/// Makes the pushing law of one push (the controller's ~law): called by start() with the goal and
+/// the box pose (fixed frame) and whether the box is inside the feedback table's domain for the
+/// goal. Throws ControlError to refuse the goal (the message says why).
+using PushLawFactory = std::function<std::unique_ptr<PushLaw>(const Eigen::Vector3d& goal, const Eigen::Vector3d& box,
+                                                              bool in_table_domain)>;
 
 struct SupervisorParams {
   /// goal tolerances, base limits, and push.pusher_point: the centre of the
