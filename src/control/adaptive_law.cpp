@@ -5,10 +5,13 @@
 namespace point_push {
 
 std::string AdaptiveLawParams::validate() const {
-  if (!(replan_period > 0.0) || !std::isfinite(replan_period)) return "replan_period: must be > 0 [s]";
+  if (!(replan_period > 0.0) || !std::isfinite(replan_period))
+    return "replan_period: must be > 0 [s]";
   if (!(dead_band >= 0.0) || !std::isfinite(dead_band)) return "dead_band: must be >= 0";
-  if (asynchronous && !(deadline > 0.0 && deadline <= 60.0)) return "deadline: must be in (0, 60] s";
-  if (const std::string bad = laser_estimator.validate(); laser_poses && !bad.empty()) return "laser_estimator." + bad;
+  if (asynchronous && !(deadline > 0.0 && deadline <= 60.0))
+    return "deadline: must be in (0, 60] s";
+  if (const std::string bad = laser_estimator.validate(); laser_poses && !bad.empty())
+    return "laser_estimator." + bad;
   if (const std::string bad = gate.validate(); laser_poses && !bad.empty()) return "gate." + bad;
   return estimator.validate();
 }
@@ -17,8 +20,10 @@ namespace {
 
 AdaptiveLawParams checked(const AdaptiveLawParams& a, const PushControllerParams& p, int segments) {
   if (segments < 1) throw ControlError("adaptive law: needs segments >= 1");
-  if (const std::string bad = a.validate(); !bad.empty()) throw ControlError("adaptive law: " + bad);
-  if (const std::string bad = p.task.validate(); !bad.empty()) throw ControlError("adaptive law: " + bad);
+  if (const std::string bad = a.validate(); !bad.empty())
+    throw ControlError("adaptive law: " + bad);
+  if (const std::string bad = p.task.validate(); !bad.empty())
+    throw ControlError("adaptive law: " + bad);
   return a;
 }
 
@@ -32,17 +37,20 @@ AsyncReplanParams asyncParams(const AdaptiveLawParams& a) {
 
 }  // namespace
 
-AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
-                         int segments, const AdaptiveLawParams& params, const FeedbackTable* table)
+AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams& p,
+                         const Eigen::Vector3d& goal, int segments, const AdaptiveLawParams& params,
+                         const FeedbackTable* table)
     : planner_(planner),
       params_(checked(params, p, segments)),
       table_law_(table ? std::make_unique<TableLaw>(*table, p, goal) : nullptr),
       follower_(p, goal, segments, params_.replan_period, params_.allow_loops),
-      async_(params_.asynchronous ? std::make_unique<AsyncPlanFollower>(p, goal, segments, asyncParams(params_)) : nullptr),
-      estimator_(planner.body(), p.task, params_.estimator),
-      laser_(params_.laser_poses
-                 ? std::make_unique<LaserFrictionEstimator>(planner.body(), p.task.speed, params_.laser_estimator)
+      async_(params_.asynchronous
+                 ? std::make_unique<AsyncPlanFollower>(p, goal, segments, asyncParams(params_))
                  : nullptr),
+      estimator_(planner.body(), p.task, params_.estimator),
+      laser_(params_.laser_poses ? std::make_unique<LaserFrictionEstimator>(
+                                       planner.body(), p.task.speed, params_.laser_estimator)
+                                 : nullptr),
       gate_(params_.gate),
       replanning_(table == nullptr),
       body_(planner.body()) {}

@@ -6,7 +6,8 @@
 namespace point_push {
 
 std::string AsyncReplanParams::validate() const {
-  if (!(replan_period > 0.0) || !std::isfinite(replan_period)) return "replan_period: must be > 0 [s]";
+  if (!(replan_period > 0.0) || !std::isfinite(replan_period))
+    return "replan_period: must be > 0 [s]";
   if (!(deadline >= 0.0) || !std::isfinite(deadline)) return "deadline: must be >= 0 [s] (0: none)";
   if (!(stale_position_tolerance > 0.0) || !std::isfinite(stale_position_tolerance))
     return "stale_position_tolerance: must be > 0 [m]";
@@ -19,13 +20,15 @@ namespace {
 
 AsyncReplanParams checked(const AsyncReplanParams& a, int segments) {
   if (segments < 1) throw ControlError("async replanning law: needs segments >= 1");
-  if (const std::string bad = a.validate(); !bad.empty()) throw ControlError("async replanning law: " + bad);
+  if (const std::string bad = a.validate(); !bad.empty())
+    throw ControlError("async replanning law: " + bad);
   return a;
 }
 
 // The plan's predicted pose `since` [s] after its start, linear between its RK4 samples; past its
 // end its last pose. Nullopt without a path to read it from.
-std::optional<Eigen::Vector3d> predictedPose(const std::vector<Eigen::Vector4d>& path, double since) {
+std::optional<Eigen::Vector3d> predictedPose(const std::vector<Eigen::Vector4d>& path,
+                                             double since) {
   if (path.empty()) return std::nullopt;
   if (since <= path.front()(0)) return path.front().tail<3>();
   for (size_t k = 1; k < path.size(); ++k) {
@@ -33,7 +36,8 @@ std::optional<Eigen::Vector3d> predictedPose(const std::vector<Eigen::Vector4d>&
       const double span = path[k](0) - path[k - 1](0);
       const double w = span > 0.0 ? (since - path[k - 1](0)) / span : 1.0;
       Eigen::Vector3d a = path[k - 1].tail<3>(), b = path[k].tail<3>();
-      b(2) = a(2) + std::remainder(b(2) - a(2), 2 * M_PI);  // headings may be wrapped between samples
+      b(2) =
+          a(2) + std::remainder(b(2) - a(2), 2 * M_PI);  // headings may be wrapped between samples
       return Eigen::Vector3d(a + w * (b - a));
     }
   }
@@ -41,14 +45,20 @@ std::optional<Eigen::Vector3d> predictedPose(const std::vector<Eigen::Vector4d>&
 }
 
 bool stopped(PlanStatus s) {
-  return s == PlanStatus::kDeadline || s == PlanStatus::kCancelled || s == PlanStatus::kInvalidRequest;
+  return s == PlanStatus::kDeadline || s == PlanStatus::kCancelled ||
+         s == PlanStatus::kInvalidRequest;
 }
 
 }  // namespace
 
-AsyncPlanFollower::AsyncPlanFollower(const PushControllerParams& p, const Eigen::Vector3d& goal, int segments,
-                                     const AsyncReplanParams& params, ReplanSolver solver)
-    : p_(p), goal_(goal), segments_(segments), params_(checked(params, segments)), solver_(std::move(solver)) {
+AsyncPlanFollower::AsyncPlanFollower(const PushControllerParams& p, const Eigen::Vector3d& goal,
+                                     int segments, const AsyncReplanParams& params,
+                                     ReplanSolver solver)
+    : p_(p),
+      goal_(goal),
+      segments_(segments),
+      params_(checked(params, segments)),
+      solver_(std::move(solver)) {
   if (!solver_) throw ControlError("async replanning law: no solver");
   worker_ = std::thread([this] { run(); });
 }
@@ -102,7 +112,8 @@ void AsyncPlanFollower::waitForSolve() {
   cv_.wait(l, [&] { return done_.has_value(); });
 }
 
-void AsyncPlanFollower::consider(Finished f, const Tag& now, double t, const Eigen::Vector3d& pose) {
+void AsyncPlanFollower::consider(Finished f, const Tag& now, double t,
+                                 const Eigen::Vector3d& pose) {
   if (!(f.job.tag == now)) {
     ++stats_.foreign;
     resolve_now_ = true;
@@ -115,8 +126,10 @@ void AsyncPlanFollower::consider(Finished f, const Tag& now, double t, const Eig
   // The plan runs from the pose and time the solve started from; where it puts the box now is
   // compared with where the box is now.
   const std::optional<Eigen::Vector3d> predicted = predictedPose(f.plan.path, t - f.job.t0);
-  if (!predicted || ((*predicted).head<2>() - pose.head<2>()).norm() > params_.stale_position_tolerance ||
-      std::abs(std::remainder((*predicted)(2) - pose(2), 2 * M_PI)) > params_.stale_angle_tolerance) {
+  if (!predicted ||
+      ((*predicted).head<2>() - pose.head<2>()).norm() > params_.stale_position_tolerance ||
+      std::abs(std::remainder((*predicted)(2) - pose(2), 2 * M_PI)) >
+          params_.stale_angle_tolerance) {
     ++stats_.stale;
     resolve_now_ = true;
     return;
@@ -128,8 +141,9 @@ void AsyncPlanFollower::consider(Finished f, const Tag& now, double t, const Eig
   ++stats_.used;
 }
 
-PushDecision AsyncPlanFollower::step(const Body& body, const PlannerOptions& options, const Body* optimistic,
-                                     double t, const Eigen::Vector3d& pose) {
+PushDecision AsyncPlanFollower::step(const Body& body, const PlannerOptions& options,
+                                     const Body* optimistic, double t,
+                                     const Eigen::Vector3d& pose) {
   PushDecision d;
   d.at_goal = atGoal(pose, goal_, p_);
   d.inside_table = true;
@@ -153,9 +167,10 @@ PushDecision AsyncPlanFollower::step(const Body& body, const PlannerOptions& opt
     // Warm start: the plan being followed, from now on.
     std::vector<double> warm;
     if (plan_reached_) warm = shiftedWarmStart(angles_, final_time_, t - plan_t0_);
-    submit(ReplanQuery{body, optimistic ? std::optional<Body>(*optimistic) : std::nullopt, options, p_, pose, goal_,
-                       segments_, params_.allow_loops, std::move(warm), params_.deadline},
-           now, t);
+    submit(
+        ReplanQuery{body, optimistic ? std::optional<Body>(*optimistic) : std::nullopt, options, p_,
+                    pose, goal_, segments_, params_.allow_loops, std::move(warm), params_.deadline},
+        now, t);
     requested_at_ = t;
     resolve_now_ = false;
     if (params_.wait_for_solve) {
@@ -186,8 +201,9 @@ void AsyncPlanFollower::setGoal(const Eigen::Vector3d& goal) {
 void AsyncPlanFollower::reset() { newPush(); }
 
 AsyncReplanningLaw::AsyncReplanningLaw(const PushPlanner& planner, const PushControllerParams& p,
-                                       const Eigen::Vector3d& goal, int segments, const AsyncReplanParams& params,
-                                       const FeedbackTable* table, ReplanSolver solver)
+                                       const Eigen::Vector3d& goal, int segments,
+                                       const AsyncReplanParams& params, const FeedbackTable* table,
+                                       ReplanSolver solver)
     : planner_(planner),
       p_(p),
       table_(table),

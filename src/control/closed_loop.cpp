@@ -10,12 +10,14 @@
 
 namespace point_push {
 
-ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
-                            const PushControllerParams& p, const std::vector<FrictionDisturbance>& disturbances,
-                            PushLaw& law, double max_time, double control_period, double pass_limit) {
+ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start,
+                            const Eigen::Vector3d& goal, const PushControllerParams& p,
+                            const std::vector<FrictionDisturbance>& disturbances, PushLaw& law,
+                            double max_time, double control_period, double pass_limit) {
   if (const std::string bad = p.validate(); !bad.empty()) throw ControlError("controller: " + bad);
   for (const FrictionDisturbance& d : disturbances)
-    if (const std::string e = d.validate(body.supports().size()); !e.empty()) throw ControlError("disturbance: " + e);
+    if (const std::string e = d.validate(body.supports().size()); !e.empty())
+      throw ControlError("disturbance: " + e);
   // The model in force at time t: the body with every active disturbance's friction scaled. It only
   // changes when a disturbance starts or ends, so it is rebuilt (loads solved again) only then.
   std::vector<bool> active(disturbances.size(), false);

@@ -3,9 +3,6 @@
 // file. The only file that includes CGAL.
 #include "point_push/control/feedback_table.h"
 
-#include "point_push/util/files.h"
-#include "point_push/mechanics/pusher.h"
-
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
@@ -29,6 +26,9 @@
 #include <sstream>
 #include <utility>
 
+#include "point_push/mechanics/pusher.h"
+#include "point_push/util/files.h"
+
 namespace point_push {
 namespace {
 
@@ -38,7 +38,8 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<double, K>;  // info: phi [rad]
 using DelaunayCellBase = CGAL::Delaunay_triangulation_cell_base_3<K>;
-using Cb = CGAL::Triangulation_cell_base_with_info_3<long, K, DelaunayCellBase>;  // info: index in cells
+using Cb =
+    CGAL::Triangulation_cell_base_with_info_3<long, K, DelaunayCellBase>;  // info: index in cells
 using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
 using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
 using Point = K::Point_3;
@@ -76,10 +77,18 @@ std::string escape(const std::string& s) {
   std::string out;
   for (unsigned char c : s) {
     switch (c) {
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (c < 0x20 || c == 0x7f) {
           char buf[8];
@@ -102,10 +111,18 @@ bool unescape(const std::string& s, std::string* out) {
     }
     if (++i >= s.size()) return false;
     switch (s[i]) {
-      case '\\': *out += '\\'; break;
-      case 'n': *out += '\n'; break;
-      case 'r': *out += '\r'; break;
-      case 't': *out += '\t'; break;
+      case '\\':
+        *out += '\\';
+        break;
+      case 'n':
+        *out += '\n';
+        break;
+      case 'r':
+        *out += '\r';
+        break;
+      case 't':
+        *out += '\t';
+        break;
       case 'x': {
         if (i + 2 >= s.size()) return false;
         const std::string hex = s.substr(i + 1, 2);
@@ -116,7 +133,8 @@ bool unescape(const std::string& s, std::string* out) {
         i += 2;
         break;
       }
-      default: return false;
+      default:
+        return false;
     }
   }
   return true;
@@ -124,7 +142,8 @@ bool unescape(const std::string& s, std::string* out) {
 
 // Barycentric coordinates of p in the tetrahedron v[0..3] from signed volumes (triple products
 // relative to v[0]); false when the cell is too flat for double precision to resolve.
-bool tetraBarycentric(const std::array<Eigen::Vector3d, 4>& v, const Eigen::Vector3d& p, Eigen::Vector4d* l) {
+bool tetraBarycentric(const std::array<Eigen::Vector3d, 4>& v, const Eigen::Vector3d& p,
+                      Eigen::Vector4d* l) {
   const Eigen::Vector3d a = v[1] - v[0], b = v[2] - v[0], c = v[3] - v[0], d = p - v[0];
   const Eigen::Vector3d bc = b.cross(c);
   const double volume = a.dot(bc);
@@ -147,10 +166,11 @@ Eigen::Vector4d clampWeights(Eigen::Vector4d l) {
 // Barycentric coordinates of a point q (on or next to) the triangle a, b, c, clamped into it
 // (Ericson, Real-Time Collision Detection, 3.4); a triangle too thin to resolve gives its
 // nearest vertex.
-Eigen::Vector3d triangleBarycentric(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
-                                    const Eigen::Vector3d& q) {
+Eigen::Vector3d triangleBarycentric(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const Eigen::Vector3d& c, const Eigen::Vector3d& q) {
   const Eigen::Vector3d v0 = b - a, v1 = c - a, v2 = q - a;
-  const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
+  const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0),
+               d21 = v2.dot(v1);
   const double denom = d00 * d11 - d01 * d01;
   Eigen::Vector3d l;
   if (denom > 0.0) {
@@ -181,24 +201,29 @@ struct FeedbackTable::Impl {
   std::string source;
 
   Delaunay dt;
-  std::vector<Delaunay::Cell_handle> cells;  // all cells (finite and infinite), cell->info() = index
+  std::vector<Delaunay::Cell_handle>
+      cells;  // all cells (finite and infinite), cell->info() = index
   // The hull's boundary: one triangle per infinite cell (its finite facet), with the phi of its
   // corners, and an AABB tree over them for the exact nearest hull point.
   std::vector<Triangle> hull;
   std::vector<Eigen::Vector3d> hull_phi;
   HullTree hull_tree;
 
-  Point scaled(const Eigen::Vector3d& pose) const { return Point(pose.x(), pose.y(), theta_scale * pose.z()); }
+  Point scaled(const Eigen::Vector3d& pose) const {
+    return Point(pose.x(), pose.y(), theta_scale * pose.z());
+  }
 
   void build();
-  bool interpolateInCell(Delaunay::Cell_handle c, const Eigen::Vector3d& p, bool require_inside, double* phi) const;
+  bool interpolateInCell(Delaunay::Cell_handle c, const Eigen::Vector3d& p, bool require_inside,
+                         double* phi) const;
   double hullFallback(const Point& p) const;
 };
 
 void FeedbackTable::Impl::build() {
   const std::string what = source.empty() ? std::string("feedback table") : describeFile(source);
   if (samples.empty()) throw TableError(what + ": no samples");
-  if (!(std::isfinite(theta_scale) && theta_scale >= kMinThetaScale && theta_scale <= kMaxThetaScale))
+  if (!(std::isfinite(theta_scale) && theta_scale >= kMinThetaScale &&
+        theta_scale <= kMaxThetaScale))
     throw TableError(what + ": theta_scale must be in [" + formatDouble(kMinThetaScale) + ", " +
                      formatDouble(kMaxThetaScale) + "] m/rad, got " + formatDouble(theta_scale));
   if (!std::isfinite(info.task.speed)) throw TableError(what + ": speed is not finite");
@@ -209,9 +234,11 @@ void FeedbackTable::Impl::build() {
     if (!samples[i].pose.allFinite() || !std::isfinite(samples[i].phi))
       throw TableError(what + ": sample " + std::to_string(i) + " has a non-finite value");
     // Far beyond any table, and what keeps the hull's squared distances far from overflow.
-    if (std::abs(samples[i].pose.x()) > kMaxTableCoordinate || std::abs(samples[i].pose.y()) > kMaxTableCoordinate)
+    if (std::abs(samples[i].pose.x()) > kMaxTableCoordinate ||
+        std::abs(samples[i].pose.y()) > kMaxTableCoordinate)
       throw TableError(what + ": sample " + std::to_string(i) + ": x and y must be within +-" +
-                       formatDouble(kMaxTableCoordinate) + " m, got (" + formatDouble(samples[i].pose.x()) + ", " +
+                       formatDouble(kMaxTableCoordinate) + " m, got (" +
+                       formatDouble(samples[i].pose.x()) + ", " +
                        formatDouble(samples[i].pose.y()) + ")");
   }
 
@@ -240,7 +267,8 @@ void FeedbackTable::Impl::build() {
   dt.insert(points.begin(), points.end());  // spatially sorted range insertion
   if (dt.dimension() < 3) {
     throw TableError(what + ": degenerate samples: the " + std::to_string(points.size()) +
-                     " distinct poses (x, y, s*theta) span only " + std::to_string(std::max(dt.dimension(), 0)) +
+                     " distinct poses (x, y, s*theta) span only " +
+                     std::to_string(std::max(dt.dimension(), 0)) +
                      " dimension(s); a table needs at least four poses not in one plane");
   }
 
@@ -255,7 +283,8 @@ void FeedbackTable::Impl::build() {
   for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
     if (!dt.is_infinite(c)) continue;
     const int inf = c->index(dt.infinite_vertex());
-    const auto v0 = c->vertex((inf + 1) & 3), v1 = c->vertex((inf + 2) & 3), v2 = c->vertex((inf + 3) & 3);
+    const auto v0 = c->vertex((inf + 1) & 3), v1 = c->vertex((inf + 2) & 3),
+               v2 = c->vertex((inf + 3) & 3);
     hull.emplace_back(v0->point(), v1->point(), v2->point());
     hull_phi.emplace_back(v0->info(), v1->info(), v2->info());
   }
@@ -264,8 +293,8 @@ void FeedbackTable::Impl::build() {
   hull_tree.accelerate_distance_queries();
 }
 
-bool FeedbackTable::Impl::interpolateInCell(Delaunay::Cell_handle c, const Eigen::Vector3d& p, bool require_inside,
-                                            double* phi) const {
+bool FeedbackTable::Impl::interpolateInCell(Delaunay::Cell_handle c, const Eigen::Vector3d& p,
+                                            bool require_inside, double* phi) const {
   std::array<Eigen::Vector3d, 4> v;
   for (int i = 0; i < 4; ++i) v[i] = toEigen(c->vertex(i)->point());
   Eigen::Vector4d l;
@@ -290,8 +319,8 @@ double FeedbackTable::Impl::hullFallback(const Point& p) const {
   const auto closest = hull_tree.closest_point_and_primitive(p);
   const size_t t = static_cast<size_t>(closest.second - hull.begin());
   const Triangle& tri = hull[t];
-  const Eigen::Vector3d l =
-      triangleBarycentric(toEigen(tri.vertex(0)), toEigen(tri.vertex(1)), toEigen(tri.vertex(2)), toEigen(closest.first));
+  const Eigen::Vector3d l = triangleBarycentric(toEigen(tri.vertex(0)), toEigen(tri.vertex(1)),
+                                                toEigen(tri.vertex(2)), toEigen(closest.first));
   return l.dot(hull_phi[t]);
 }
 
@@ -335,7 +364,8 @@ FeedbackTable::Lookup FeedbackTable::lookup(const Eigen::Vector3d& pose, Cursor*
   int li, lj;
   const Delaunay::Cell_handle c = m.dt.locate(p, lt, li, lj, hint);
   if (cursor) cursor->cell_ = c->info();
-  if (lt == Delaunay::OUTSIDE_CONVEX_HULL || lt == Delaunay::OUTSIDE_AFFINE_HULL || m.dt.is_infinite(c)) {
+  if (lt == Delaunay::OUTSIDE_CONVEX_HULL || lt == Delaunay::OUTSIDE_AFFINE_HULL ||
+      m.dt.is_infinite(c)) {
     out.phi = m.hullFallback(p);
     out.inside = false;
     return out;
@@ -360,8 +390,8 @@ void FeedbackTable::save(const std::string& path) const {
   body += "theta_scale " + formatDouble(m.theta_scale) + "\n";
   body += "samples " + std::to_string(m.samples.size()) + "\n";
   for (const TableSample& s : m.samples) {
-    body += formatDouble(s.pose.x()) + " " + formatDouble(s.pose.y()) + " " + formatDouble(s.pose.z()) + " " +
-            formatDouble(s.phi) + "\n";
+    body += formatDouble(s.pose.x()) + " " + formatDouble(s.pose.y()) + " " +
+            formatDouble(s.pose.z()) + " " + formatDouble(s.phi) + "\n";
   }
   char sum[40];
   std::snprintf(sum, sizeof sum, "%016" PRIx64, fnv1a64(body));
@@ -391,7 +421,8 @@ namespace {
 // The lines of a table file after the checks of the whole file; each parse step names its line.
 class TableReader {
  public:
-  TableReader(std::string path, std::string text) : path_(std::move(path)), text_(std::move(text)) {}
+  TableReader(std::string path, std::string text)
+      : path_(std::move(path)), text_(std::move(text)) {}
 
   bool next(std::string* line) {
     if (pos_ >= end_) return false;
@@ -434,13 +465,14 @@ class TableReader {
     char* end = nullptr;
     const long n = std::strtol(v.c_str(), &end, 10);
     if (v.empty() || *end != '\0' || errno != 0 || n < lo || n > hi)
-      malformed("'" + key + "' is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]: '" +
-                v + "'");
+      malformed("'" + key + "' is not an integer in [" + std::to_string(lo) + ", " +
+                std::to_string(hi) + "]: '" + v + "'");
     return n;
   }
   TableSample sample(long index) {
     std::string line;
-    if (!next(&line)) malformed("expected sample " + std::to_string(index) + ", found the end of the data");
+    if (!next(&line))
+      malformed("expected sample " + std::to_string(index) + ", found the end of the data");
     std::istringstream in(line);
     std::string tok[4], extra;
     double v[4];
@@ -473,18 +505,21 @@ class TableReader {
 
 // A valid checksum only says the file is as written; what was written is checked here, each range
 // of the header's documentation (FeedbackTable::load), naming the field.
-std::string checkContent(const TableInfo& info, double theta_scale, const std::vector<TableSample>& samples) {
+std::string checkContent(const TableInfo& info, double theta_scale,
+                         const std::vector<TableSample>& samples) {
   const auto range = [](const char* field, double v, double lo, double hi, const char* unit) {
-    return std::string(field) + " must be in [" + formatDouble(lo) + ", " + formatDouble(hi) + "] " + unit + ", got " +
-           formatDouble(v);
+    return std::string(field) + " must be in [" + formatDouble(lo) + ", " + formatDouble(hi) +
+           "] " + unit + ", got " + formatDouble(v);
   };
   if (!(info.task.speed >= kMinTableSpeed && info.task.speed <= kMaxTableSpeed))
     return range("speed", info.task.speed, kMinTableSpeed, kMaxTableSpeed, "m/s");
   if (!isValidMaxAngle(info.task.max_angle))
     return "max_angle must be in (0, pi/2) rad, got " + formatDouble(info.task.max_angle);
   if (info.task.segments < 1 || info.task.segments > kMaxTableSegments)
-    return "segments must be in 1.." + std::to_string(kMaxTableSegments) + ", got " + std::to_string(info.task.segments);
-  if (info.plans_solved < 1) return "plans_solved must be >= 1 (the samples come from solved plans), got 0";
+    return "segments must be in 1.." + std::to_string(kMaxTableSegments) + ", got " +
+           std::to_string(info.task.segments);
+  if (info.plans_solved < 1)
+    return "plans_solved must be >= 1 (the samples come from solved plans), got 0";
   if (!(theta_scale >= kMinThetaScale && theta_scale <= kMaxThetaScale))
     return range("theta_scale", theta_scale, kMinThetaScale, kMaxThetaScale, "m/rad");
   for (size_t i = 0; i < samples.size(); ++i) {
@@ -511,23 +546,26 @@ FeedbackTable FeedbackTable::load(const std::string& path) {
   } catch (const FileError& e) {
     // FileError's text starts with the path, describeFile names it already.
     const std::string why = e.what();
-    fail(path, why.compare(0, path.size() + 2, path + ": ") == 0 ? why.substr(path.size() + 2) : why);
+    fail(path,
+         why.compare(0, path.size() + 2, path + ": ") == 0 ? why.substr(path.size() + 2) : why);
   }
   if (text.empty()) fail(path, "empty file");
 
   // Magic and version first: a file of another kind or version deserves that message, not
   // "checksum mismatch".
   const size_t first_nl = text.find('\n');
-  const std::string first = text.substr(0, first_nl == std::string::npos ? std::min<size_t>(text.size(), 64) : first_nl);
+  const std::string first =
+      text.substr(0, first_nl == std::string::npos ? std::min<size_t>(text.size(), 64) : first_nl);
   {
     std::istringstream in(first);
     std::string magic, version, extra;
     in >> magic >> version;
     if (magic != kMagic)
-      fail(path, "not a feedback table (wrong magic: expected '" + std::string(kMagic) + "', found '" +
-                     first.substr(0, 40) + "')");
+      fail(path, "not a feedback table (wrong magic: expected '" + std::string(kMagic) +
+                     "', found '" + first.substr(0, 40) + "')");
     if (version != std::to_string(kVersion) || (in >> extra))
-      fail(path, "unsupported version '" + version + "' (this build reads version " + std::to_string(kVersion) + ")");
+      fail(path, "unsupported version '" + version + "' (this build reads version " +
+                     std::to_string(kVersion) + ")");
   }
 
   // The checksum line closes the file; without it the file was cut short.
@@ -560,8 +598,10 @@ FeedbackTable FeedbackTable::load(const std::string& path) {
   std::vector<TableSample> samples;
   samples.reserve(static_cast<size_t>(std::min<long>(count, 10000000)));
   for (long i = 0; i < count; ++i) samples.push_back(r.sample(i));
-  if (r.next(&line)) r.malformed("more lines than the " + std::to_string(count) + " samples announced");
-  if (const std::string bad = checkContent(info, theta_scale, samples); !bad.empty()) fail(path, bad);
+  if (r.next(&line))
+    r.malformed("more lines than the " + std::to_string(count) + " samples announced");
+  if (const std::string bad = checkContent(info, theta_scale, samples); !bad.empty())
+    fail(path, bad);
 
   // Built completely before a table exists: one that fails to build (degenerate samples) is
   // never returned.
@@ -576,11 +616,13 @@ FeedbackTable FeedbackTable::load(const std::string& path) {
 
 void FeedbackTable::checkBuiltFor(const Body& body) const {
   const Impl& m = *impl_;
-  const std::string what = m.source.empty() ? std::string("feedback table") : describeFile(m.source);
+  const std::string what =
+      m.source.empty() ? std::string("feedback table") : describeFile(m.source);
   const std::string expected = body.canonicalDescription();
   if (m.info.body_description != expected) {
     throw TableError(what + " was built for another body (field body_description): table '" +
-                     m.info.body_description.substr(0, 200) + "', expected '" + expected.substr(0, 200) + "'");
+                     m.info.body_description.substr(0, 200) + "', expected '" +
+                     expected.substr(0, 200) + "'");
   }
 }
 

@@ -27,8 +27,10 @@ std::string SideFrictionEstimatorParams::validate() const {
 SideFrictionEstimator::SideFrictionEstimator(const Body& body, const PushTask& task,
                                              const SideFrictionEstimatorParams& params)
     : body_(body), speed_(task.speed), params_(params) {
-  if (!(speed_ > 0.0) || !std::isfinite(speed_)) throw ControlError("friction estimator: speed: must be > 0 [m/s]");
-  if (const std::string bad = params.validate(); !bad.empty()) throw ControlError("friction estimator: " + bad);
+  if (!(speed_ > 0.0) || !std::isfinite(speed_))
+    throw ControlError("friction estimator: speed: must be > 0 [m/s]");
+  if (const std::string bad = params.validate(); !bad.empty())
+    throw ControlError("friction estimator: " + bad);
 }
 
 void SideFrictionEstimator::reset() {
@@ -39,7 +41,8 @@ void SideFrictionEstimator::reset() {
 
 namespace {
 constexpr double kLever = 0.15;  // [m/rad] heading weight: the default box's contact lever arm
-constexpr double kMaxStep = 0.01;  // [s] RK4 step of the fit's runs (the omega transient takes ~0.02 s)
+constexpr double kMaxStep =
+    0.01;  // [s] RK4 step of the fit's runs (the omega transient takes ~0.02 s)
 }  // namespace
 
 // Sum of squared pose errors of the model with excess c, run from sample 1 (its rate: the
@@ -58,7 +61,8 @@ double SideFrictionEstimator::cost(double c) const {
     auto f = [&](double, const PushState& y) { return model.derivative(y, speed_, phi); };
     for (int i = 0; i < steps; ++i) s = rk4Step(f, samples_[k].t + i * h, s, h);
     const Eigen::Vector3d& m = samples_[k + 1].pose;
-    sum += (s.head<2>() - m.head<2>()).squaredNorm() + std::pow(kLever * std::remainder(s(2) - m(2), 2 * M_PI), 2);
+    sum += (s.head<2>() - m.head<2>()).squaredNorm() +
+           std::pow(kLever * std::remainder(s(2) - m(2), 2 * M_PI), 2);
   }
   return sum;
 }
@@ -66,7 +70,8 @@ double SideFrictionEstimator::cost(double c) const {
 bool SideFrictionEstimator::add(double t, const Eigen::Vector3d& pose, double phi) {
   if (!std::isfinite(t) || !pose.allFinite() || !std::isfinite(phi))
     throw ControlError("friction estimator: a measurement is not finite");
-  if (!samples_.empty() && !(t > samples_.back().t)) throw ControlError("friction estimator: times must increase");
+  if (!samples_.empty() && !(t > samples_.back().t))
+    throw ControlError("friction estimator: times must increase");
   samples_.push_back({t, pose, phi});
   // Keep the window and the one sample before it that the first rate needs.
   while (samples_.size() > 3 && samples_[1].t < t - params_.window - 1e-9) samples_.pop_front();
@@ -80,7 +85,8 @@ bool SideFrictionEstimator::add(double t, const Eigen::Vector3d& pose, double ph
     const double v = cost(c);
     if (v < best) best = v, best_c = c;
   }
-  double lo = std::max(-params_.max_excess, best_c - step), hi = std::min(params_.max_excess, best_c + step);
+  double lo = std::max(-params_.max_excess, best_c - step),
+         hi = std::min(params_.max_excess, best_c + step);
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
   double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
   double f1 = cost(x1), f2 = cost(x2);

@@ -11,7 +11,7 @@
 namespace point_push {
 
 namespace {
-constexpr double kHuber = 1.5;      // Huber's k in robust sigmas (95 % efficiency under Gaussian noise)
+constexpr double kHuber = 1.5;  // Huber's k in robust sigmas (95 % efficiency under Gaussian noise)
 constexpr double kMadToSigma = 1.4826;  // MAD of a Gaussian to its sigma
 
 double median(std::vector<double> v) {
@@ -54,10 +54,12 @@ std::string LaserFrictionEstimatorParams::validate() const {
   if (!(window >= 0.2) || !std::isfinite(window)) return "window: must be >= 0.2 s";
   if (min_poses < 4) return "min_poses: must be >= 4";
   if (!(max_excess > 0.0) || !std::isfinite(max_excess)) return "max_excess: must be > 0";
-  if (!(excess_step > 0.0) || !(excess_step <= max_excess)) return "excess_step: must be in (0, max_excess]";
+  if (!(excess_step > 0.0) || !(excess_step <= max_excess))
+    return "excess_step: must be in (0, max_excess]";
   if (!(max_angle > 0.0) || !(max_angle < 1.5)) return "max_angle: must be in (0, 1.5) rad";
   if (angle_points < 3) return "angle_points: must be >= 3";
-  if (!(heading_sigma > 0.0) || !std::isfinite(heading_sigma)) return "heading_sigma: must be > 0 [rad]";
+  if (!(heading_sigma > 0.0) || !std::isfinite(heading_sigma))
+    return "heading_sigma: must be > 0 [rad]";
   if (!(correlation >= 1.0) || !std::isfinite(correlation)) return "correlation: must be >= 1";
   return "";
 }
@@ -65,8 +67,10 @@ std::string LaserFrictionEstimatorParams::validate() const {
 LaserFrictionEstimator::LaserFrictionEstimator(const Body& body, double speed,
                                                const LaserFrictionEstimatorParams& params)
     : params_(params) {
-  if (const std::string bad = params.validate(); !bad.empty()) throw ControlError("laser friction estimator: " + bad);
-  if (!(speed > 0.0) || !std::isfinite(speed)) throw ControlError("laser friction estimator: speed must be > 0 [m/s]");
+  if (const std::string bad = params.validate(); !bad.empty())
+    throw ControlError("laser friction estimator: " + bad);
+  if (!(speed > 0.0) || !std::isfinite(speed))
+    throw ControlError("laser friction estimator: speed must be > 0 [m/s]");
   // Evenly spaced nodes from -max_excess to max_excess, no further apart than excess_step.
   const int half = static_cast<int>(std::ceil(params.max_excess / params.excess_step - 1e-9));
   step_ = params.max_excess / half;
@@ -94,7 +98,8 @@ void LaserFrictionEstimator::reset() {
 
 double LaserFrictionEstimator::rate(double phi, int j) const {
   const int n = params_.angle_points;
-  const double u = std::clamp((phi + params_.max_angle) / (2.0 * params_.max_angle) * (n - 1), 0.0, n - 1.0);
+  const double u =
+      std::clamp((phi + params_.max_angle) / (2.0 * params_.max_angle) * (n - 1), 0.0, n - 1.0);
   const int i = std::min(static_cast<int>(u), n - 2);
   const double w = u - i;
   const size_t nc = excess_nodes_.size();
@@ -102,7 +107,8 @@ double LaserFrictionEstimator::rate(double phi, int j) const {
 }
 
 void LaserFrictionEstimator::command(double t, double phi) {
-  if (!std::isfinite(t) || !std::isfinite(phi)) throw ControlError("laser friction estimator: a command is not finite");
+  if (!std::isfinite(t) || !std::isfinite(phi))
+    throw ControlError("laser friction estimator: a command is not finite");
   if (!commands_.empty() && t < commands_.back().first)
     throw ControlError("laser friction estimator: command times must not decrease");
   if (!commands_.empty() && t == commands_.back().first)
@@ -116,8 +122,10 @@ void LaserFrictionEstimator::command(double t, double phi) {
 }
 
 bool LaserFrictionEstimator::measure(double t, const Eigen::Vector3d& pose) {
-  if (!std::isfinite(t) || !pose.allFinite()) throw ControlError("laser friction estimator: a pose is not finite");
-  if (!poses_.empty() && !(t > poses_.back().t)) throw ControlError("laser friction estimator: pose times must increase");
+  if (!std::isfinite(t) || !pose.allFinite())
+    throw ControlError("laser friction estimator: a pose is not finite");
+  if (!poses_.empty() && !(t > poses_.back().t))
+    throw ControlError("laser friction estimator: pose times must increase");
   if (commands_.empty() || t < commands_.front().first) return false;  // before the push
   const size_t nc = excess_nodes_.size();
   Pose p{t, pose(2), std::vector<double>(nc, 0.0)};
@@ -134,7 +142,8 @@ bool LaserFrictionEstimator::measure(double t, const Eigen::Vector3d& pose) {
       const double a = std::max(t0, commands_[i].first);
       const double b = std::min(t, i + 1 < commands_.size() ? commands_[i + 1].first : t);
       if (b <= a) continue;
-      for (size_t j = 0; j < nc; ++j) p.turn[j] += (b - a) * rate(commands_[i].second, static_cast<int>(j));
+      for (size_t j = 0; j < nc; ++j)
+        p.turn[j] += (b - a) * rate(commands_[i].second, static_cast<int>(j));
     }
   }
   poses_.push_back(std::move(p));
@@ -184,7 +193,8 @@ void LaserFrictionEstimator::fit() {
     if (costs[j] < costs[best]) best = j;
   }
   double c = excess_nodes_[best];
-  if (best > 0 && best + 1 < nc) {  // the parabola's vertex through the best node and its neighbours
+  if (best > 0 &&
+      best + 1 < nc) {  // the parabola's vertex through the best node and its neighbours
     const double f0 = costs[best - 1], f1 = costs[best], f2 = costs[best + 1];
     const double den = f0 - 2.0 * f1 + f2;
     if (den > 0.0) c += std::clamp(0.5 * (f0 - f2) / den, -0.5, 0.5) * step_;
@@ -197,14 +207,16 @@ void LaserFrictionEstimator::fit() {
   const size_t j = std::min(static_cast<size_t>(u), nc - 2);
   double mean = 0.0, ss = 0.0;
   std::vector<double> sens(n);
-  for (size_t k = 0; k < n; ++k) mean += (sens[k] = (cum[k * nc + j + 1] - cum[k * nc + j]) / step_);
+  for (size_t k = 0; k < n; ++k)
+    mean += (sens[k] = (cum[k * nc + j + 1] - cum[k * nc + j]) / step_);
   mean /= static_cast<double>(n);
   for (double x : sens) ss += (x - mean) * (x - mean);
   FrictionEstimate e;
   e.valid = true;
   e.excess = c;
   e.residual = s;
-  e.sigma = ss > 0.0 ? s * std::sqrt(params_.correlation / ss) : std::numeric_limits<double>::infinity();
+  e.sigma =
+      ss > 0.0 ? s * std::sqrt(params_.correlation / ss) : std::numeric_limits<double>::infinity();
   e.confidence = std::isfinite(e.sigma) && e.sigma > 0.0 ? std::abs(c) / e.sigma : 0.0;
   e.poses = static_cast<int>(n);
   e.time = poses_.back().t;
@@ -213,13 +225,16 @@ void LaserFrictionEstimator::fit() {
 
 std::string FrictionGateParams::validate() const {
   if (!(dead_band >= 0.0) || !std::isfinite(dead_band)) return "dead_band: must be >= 0";
-  if (!(min_confidence >= 0.0) || !std::isfinite(min_confidence)) return "min_confidence: must be >= 0";
+  if (!(min_confidence >= 0.0) || !std::isfinite(min_confidence))
+    return "min_confidence: must be >= 0";
   if (confirmations < 1) return "confirmations: must be >= 1";
   return "";
 }
 
-FrictionGate::FrictionGate(const FrictionGateParams& params) : params_(params), opened_at_(std::nan("")) {
-  if (const std::string bad = params.validate(); !bad.empty()) throw ControlError("friction gate: " + bad);
+FrictionGate::FrictionGate(const FrictionGateParams& params)
+    : params_(params), opened_at_(std::nan("")) {
+  if (const std::string bad = params.validate(); !bad.empty())
+    throw ControlError("friction gate: " + bad);
 }
 
 void FrictionGate::reset() {

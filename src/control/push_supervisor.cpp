@@ -25,12 +25,18 @@ double clampAbs(double x, double limit) { return std::max(-limit, std::min(limit
 
 const char* phaseName(PushPhase phase) {
   switch (phase) {
-    case PushPhase::IDLE: return "idle";
-    case PushPhase::APPROACH: return "approach";
-    case PushPhase::CONTACT: return "contact";
-    case PushPhase::PUSH: return "push";
-    case PushPhase::DONE: return "done";
-    case PushPhase::STOPPED: return "stopped";
+    case PushPhase::IDLE:
+      return "idle";
+    case PushPhase::APPROACH:
+      return "approach";
+    case PushPhase::CONTACT:
+      return "contact";
+    case PushPhase::PUSH:
+      return "push";
+    case PushPhase::DONE:
+      return "done";
+    case PushPhase::STOPPED:
+      return "stopped";
   }
   return "?";
 }
@@ -57,11 +63,14 @@ std::string SupervisorParams::validate() const {
     }
   }
   if (!(pusher_radius >= 0.0 && pusher_radius < 0.1)) return "pusher_radius: must be in [0, 0.1) m";
-  if (!domain_margin.allFinite() || (domain_margin.array() < 0.0).any()) return "domain_margin: must be finite and >= 0";
+  if (!domain_margin.allFinite() || (domain_margin.array() < 0.0).any())
+    return "domain_margin: must be finite and >= 0";
   if (!(contact_gain >= 0.0 && contact_gain <= 20.0)) return "contact_gain: must be in [0, 20] 1/s";
-  if (approach_speed > push.limits.max_linear) return "approach_speed: must not exceed the base's max_linear";
+  if (approach_speed > push.limits.max_linear)
+    return "approach_speed: must not exceed the base's max_linear";
   if (contact_speed > approach_speed) return "contact_speed: must not exceed approach_speed";
-  if (contact_distance >= contact_loss_distance) return "contact_distance: must be < contact_loss_distance";
+  if (contact_distance >= contact_loss_distance)
+    return "contact_distance: must be < contact_loss_distance";
   return "";
 }
 
@@ -72,9 +81,12 @@ SupervisorParams runningTask(SupervisorParams p, const FeedbackTable& table) {
 }
 }  // namespace
 
-PushSupervisor::PushSupervisor(const Body& body, const FeedbackTable& table, const SupervisorParams& params,
-                               PushLawFactory law_factory)
-    : body_(body), table_(table), p_(runningTask(params, table)), law_factory_(std::move(law_factory)) {
+PushSupervisor::PushSupervisor(const Body& body, const FeedbackTable& table,
+                               const SupervisorParams& params, PushLawFactory law_factory)
+    : body_(body),
+      table_(table),
+      p_(runningTask(params, table)),
+      law_factory_(std::move(law_factory)) {
   if (const std::string e = p_.validate(); !e.empty()) throw ControlError(e);
   const auto n = body.contactFaceNormal();
   if (!n) throw ControlError("body: the contact is at a corner; the supervisor pushes on a face");
@@ -95,8 +107,8 @@ bool PushSupervisor::inDomain(const Eigen::Vector3d& box, const Eigen::Vector3d&
   return (rel.array() >= domain_min_.array()).all() && (rel.array() <= domain_max_.array()).all();
 }
 
-
-Eigen::Vector2d PushSupervisor::pusherPoint(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const {
+Eigen::Vector2d PushSupervisor::pusherPoint(const Eigen::Vector3d& robot,
+                                            const Eigen::Vector3d& box) const {
   // The tip's centre, then its surface point facing the face (-n is the face's outward normal).
   const Eigen::Vector2d tip = robot.head<2>() + rotation(robot.z()) * p_.push.pusher_point;
   return tip + p_.pusher_radius * (rotation(box.z()) * normal_);
@@ -121,8 +133,9 @@ double PushSupervisor::gap(const Eigen::Vector3d& robot, const Eigen::Vector3d& 
   return (contactPoint(box) - pusherPoint(robot, box)).dot(n);
 }
 
-BaseCommand PushSupervisor::movePusher(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot,
-                                       const Eigen::Vector3d&, double dt) const {
+BaseCommand PushSupervisor::movePusher(const Eigen::Vector2d& velocity,
+                                       const Eigen::Vector3d& robot, const Eigen::Vector3d&,
+                                       double dt) const {
   // The tip's centre is a robot-fixed point off the wheel axis: a unicycle moves it with any
   // velocity (baseCommand).
   return baseCommand(velocity, robot.z(), p_.push, previous_, dt);
@@ -135,7 +148,8 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
   if (!now.box.allFinite()) return "the box pose is not finite";
   if (now.time - now.box_stamp > p_.box_timeout) {
     std::ostringstream s;
-    s << "the box pose is " << now.time - now.box_stamp << " s old (box_timeout " << p_.box_timeout << " s)";
+    s << "the box pose is " << now.time - now.box_stamp << " s old (box_timeout " << p_.box_timeout
+      << " s)";
     return s.str();
   }
   // The domain is checked before the table is looked up: a goal far outside it (1e300 m) would
@@ -162,8 +176,8 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
   if (in_domain) decide(table_, p_.push, now.box, goal, &cursor);
   // A goal given while the robot moves (a preemption) keeps the last command and its time: the
   // new goal's first commands ramp from it within the acceleration limits, as the rest do.
-  const bool moving = phase_ == PushPhase::APPROACH || phase_ == PushPhase::CONTACT || phase_ == PushPhase::PUSH ||
-                      previous_.v != 0.0 || previous_.omega != 0.0;
+  const bool moving = phase_ == PushPhase::APPROACH || phase_ == PushPhase::CONTACT ||
+                      phase_ == PushPhase::PUSH || previous_.v != 0.0 || previous_.omega != 0.0;
   goal_ = goal;
   phase_ = PushPhase::APPROACH;
   reason_.clear();
@@ -179,7 +193,9 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
 }
 
 void PushSupervisor::observe(double stamp, const Eigen::Vector3d& box) {
-  if (!law_ || !law_started_ || phase_ != PushPhase::PUSH || !box.allFinite() || !std::isfinite(stamp)) return;
+  if (!law_ || !law_started_ || phase_ != PushPhase::PUSH || !box.allFinite() ||
+      !std::isfinite(stamp))
+    return;
   const double t = stamp - law_t0_;
   if (t < 0.0 || t <= last_observed_) return;  // before the push began, or seen already
   last_observed_ = t;
@@ -188,12 +204,14 @@ void PushSupervisor::observe(double stamp, const Eigen::Vector3d& box) {
 
 void PushSupervisor::cancel(const std::string& reason) {
   previous_ = BaseCommand{};  // immediate, even while braking at the goal
-  if (phase_ == PushPhase::IDLE || phase_ == PushPhase::DONE || phase_ == PushPhase::STOPPED) return;
+  if (phase_ == PushPhase::IDLE || phase_ == PushPhase::DONE || phase_ == PushPhase::STOPPED)
+    return;
   phase_ = PushPhase::STOPPED;
   reason_ = reason;
 }
 
-SupervisorOutput PushSupervisor::stop(SupervisorOutput out, PushPhase phase, const std::string& reason) {
+SupervisorOutput PushSupervisor::stop(SupervisorOutput out, PushPhase phase,
+                                      const std::string& reason) {
   phase_ = phase;
   reason_ = reason;
   previous_ = BaseCommand{};
@@ -207,7 +225,8 @@ BaseCommand PushSupervisor::rampToZero(const BaseLimits& lim, double dt) const {
   // One common scale for both axes (as baseCommand's), so the tip keeps its direction while
   // it slows down.
   double a = 1.0;
-  if (std::abs(previous_.v) > lim.max_linear_accel * dt) a = std::min(a, lim.max_linear_accel * dt / std::abs(previous_.v));
+  if (std::abs(previous_.v) > lim.max_linear_accel * dt)
+    a = std::min(a, lim.max_linear_accel * dt / std::abs(previous_.v));
   if (std::abs(previous_.omega) > lim.max_angular_accel * dt)
     a = std::min(a, lim.max_angular_accel * dt / std::abs(previous_.omega));
   BaseCommand cmd;
@@ -216,8 +235,9 @@ BaseCommand PushSupervisor::rampToZero(const BaseLimits& lim, double dt) const {
   return cmd;
 }
 
-SupervisorOutput PushSupervisor::brake(SupervisorOutput out, PushPhase phase, const std::string& reason,
-                                       const BaseLimits& lim, double dt) {
+SupervisorOutput PushSupervisor::brake(SupervisorOutput out, PushPhase phase,
+                                       const std::string& reason, const BaseLimits& lim,
+                                       double dt) {
   phase_ = phase;
   reason_ = reason;
   out.command = rampToZero(lim, dt);
@@ -250,7 +270,8 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
     return out;
   }
   // Safety first, in every moving phase.
-  if (!std::isfinite(in.time) || !in.robot.allFinite()) return stop(out, PushPhase::STOPPED, "robot pose not finite");
+  if (!std::isfinite(in.time) || !in.robot.allFinite())
+    return stop(out, PushPhase::STOPPED, "robot pose not finite");
   if (!in.have_box) return stop(out, PushPhase::STOPPED, "no box pose");
   if (in.box_lost) return stop(out, PushPhase::STOPPED, "box lost by the tracker");
   if (!in.box.allFinite()) return stop(out, PushPhase::STOPPED, "box pose not finite");
@@ -271,7 +292,8 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
   if (phase_ == PushPhase::CONTACT && contactStep(in, out, dt, &cmd)) return out;
   if (phase_ == PushPhase::PUSH && pushStep(in, out, dt, &cmd)) return out;
   // Never a non-finite or over-limit command.
-  if (!std::isfinite(cmd.v) || !std::isfinite(cmd.omega)) return stop(out, PushPhase::STOPPED, "non-finite command");
+  if (!std::isfinite(cmd.v) || !std::isfinite(cmd.omega))
+    return stop(out, PushPhase::STOPPED, "non-finite command");
   const BaseLimits& lim = p_.push.limits;
   cmd.v = clampAbs(cmd.v, lim.max_linear);
   cmd.omega = clampAbs(cmd.omega, lim.max_angular);
@@ -282,11 +304,13 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
   return out;
 }
 
-bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd) {
+bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& out, double dt,
+                                  BaseCommand* cmd) {
   // Already lined up between the pre-contact pose and the face (heading along the normal, the
   // tip on the normal through the contact point): creep on from here instead of backing up.
   const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
-  const Eigen::Vector2d off = contactPoint(in.box) - pusherPoint(in.robot, in.box) - out.contact_gap * n;
+  const Eigen::Vector2d off =
+      contactPoint(in.box) - pusherPoint(in.robot, in.box) - out.contact_gap * n;
   if (std::abs(wrap(std::atan2(n.y(), n.x()) - in.robot.z())) <= p_.approach_heading_tolerance &&
       off.norm() <= p_.approach_position_tolerance && out.contact_gap >= -p_.contact_distance &&
       out.contact_gap <= p_.approach_standoff + p_.approach_position_tolerance) {
@@ -301,7 +325,9 @@ bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& o
     // Turn towards the pre-contact point, then drive to it steering (a unicycle go-to-point).
     const double bearing = wrap(std::atan2(to.y(), to.x()) - in.robot.z());
     go.omega = clampAbs(2.0 * bearing, p_.approach_angular_speed);
-    go.v = std::abs(bearing) > 0.3 ? 0.0 : std::min(p_.approach_speed, 1.0 * distance) * std::cos(bearing);
+    go.v = std::abs(bearing) > 0.3
+               ? 0.0
+               : std::min(p_.approach_speed, 1.0 * distance) * std::cos(bearing);
   } else {
     const double error = wrap(target.z() - in.robot.z());
     if (std::abs(error) <= p_.approach_heading_tolerance) {
@@ -313,12 +339,14 @@ bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& o
   // Within the acceleration limits as well: the go-to-point's (v, omega) as the tip centre's
   // velocity, which baseCommand maps back to (v, omega) and ramps from the previous command.
   const Eigen::Vector2d& b = p_.push.pusher_point;
-  const Eigen::Vector2d tip_velocity = rotation(in.robot.z()) * Eigen::Vector2d(go.v - go.omega * b.y(), go.omega * b.x());
+  const Eigen::Vector2d tip_velocity =
+      rotation(in.robot.z()) * Eigen::Vector2d(go.v - go.omega * b.y(), go.omega * b.x());
   *cmd = movePusher(tip_velocity, in.robot, in.box, dt);
   return false;
 }
 
-bool PushSupervisor::contactStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd) {
+bool PushSupervisor::contactStep(const SupervisorInput& in, SupervisorOutput& out, double dt,
+                                 BaseCommand* cmd) {
   if (out.contact_gap <= p_.contact_distance) {
     phase_ = PushPhase::PUSH;
     return false;
@@ -329,13 +357,15 @@ bool PushSupervisor::contactStep(const SupervisorInput& in, SupervisorOutput& ou
   }
   // Creep along the face normal, steering the pusher point onto the contact point.
   const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
-  const Eigen::Vector2d lateral = contactPoint(in.box) - pusherPoint(in.robot, in.box) - out.contact_gap * n;
+  const Eigen::Vector2d lateral =
+      contactPoint(in.box) - pusherPoint(in.robot, in.box) - out.contact_gap * n;
   const Eigen::Vector2d v = p_.contact_speed * n + 1.0 * lateral;
   *cmd = movePusher(v, in.robot, in.box, dt);
   return false;
 }
 
-bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd) {
+bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, double dt,
+                              BaseCommand* cmd) {
   if (out.contact_gap > p_.contact_loss_distance) {
     std::ostringstream s;
     s << "contact lost (the tip " << out.contact_gap << " m short of the face)";
@@ -350,9 +380,12 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
   const Eigen::Vector3d rel = poseInGoalFrame(in.box, goal_);
   if (rel.x() >= 0.0) {
     std::ostringstream s;
-    s << "crossed the goal line " << std::abs(rel.y()) << " m and " << std::abs(rel.z()) << " rad off the goal";
-    if (std::abs(rel.y()) <= p_.final_position_tolerance && std::abs(rel.z()) <= p_.final_angle_tolerance)
-      out = brake(out, PushPhase::DONE, s.str() + " (within the final tolerances)", p_.push.limits, dt);
+    s << "crossed the goal line " << std::abs(rel.y()) << " m and " << std::abs(rel.z())
+      << " rad off the goal";
+    if (std::abs(rel.y()) <= p_.final_position_tolerance &&
+        std::abs(rel.z()) <= p_.final_angle_tolerance)
+      out = brake(out, PushPhase::DONE, s.str() + " (within the final tolerances)", p_.push.limits,
+                  dt);
     else
       out = stop(out, PushPhase::STOPPED, "passed the goal: " + s.str());
     return true;
@@ -366,7 +399,8 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
     if (!law_started_) law_t0_ = in.time, law_started_ = true;
     d = law_->decide(in.time - law_t0_, in.box);
     if (!std::isfinite(d.phi)) {
-      out = stop(out, PushPhase::STOPPED, "the pushing law (" + law_->name() + ") gave no finite angle");
+      out = stop(out, PushPhase::STOPPED,
+                 "the pushing law (" + law_->name() + ") gave no finite angle");
       return true;
     }
   } else {
@@ -375,8 +409,9 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
   out.phi = d.phi;
   out.inside_table = d.inside_table;
   // The law's contact velocity, plus a pull of the pusher point onto the contact point.
-  const Eigen::Vector2d v = contactVelocity(p_.push.task.speed, in.box.z(), d.phi) +
-                            p_.contact_gain * (contactPoint(in.box) - pusherPoint(in.robot, in.box));
+  const Eigen::Vector2d v =
+      contactVelocity(p_.push.task.speed, in.box.z(), d.phi) +
+      p_.contact_gain * (contactPoint(in.box) - pusherPoint(in.robot, in.box));
   *cmd = movePusher(v, in.robot, in.box, dt);
   return false;
 }

@@ -30,14 +30,16 @@ PlanResult solveReplan(const ReplanQuery& q, const std::atomic<bool>* cancel) {
   auto solve = [&](const Body& body, PlannerOptions opt) {
     PlanResult none;
     none.status = PlanStatus::kDeadline;
-    none.message = "deadline: the re-plan's budget of " + std::to_string(q.deadline) + " s is spent";
+    none.message =
+        "deadline: the re-plan's budget of " + std::to_string(q.deadline) + " s is spent";
     return budget(&opt) ? PushPlanner(body, opt).plan(r, cancel) : none;
   };
   // Inside a loop (the plan followed is longer than the direct limit) the loop is re-planned
   // first, one solve instead of three; a faster direct approach that has appeared near it would
   // be its optimum too (a local solver: not guaranteed), and the direct solves follow if it fails.
   const bool in_loop = q.allow_loops && q.options.max_final_time > 0.0 &&
-                       q.warm_start.size() == size_t(q.segments) + 1 && q.warm_start.back() > q.options.max_final_time;
+                       q.warm_start.size() == size_t(q.segments) + 1 &&
+                       q.warm_start.back() > q.options.max_final_time;
   PlanResult plan = solve(q.body, in_loop ? loops : o);
   // A stopped solve is the answer: the caller decides what to do without a plan.
   auto stopped = [](const PlanResult& x) {
@@ -52,7 +54,8 @@ PlanResult solveReplan(const ReplanQuery& q, const std::atomic<bool>* cancel) {
            std::abs(x.terminal_error(2)) <= q.p.goal_angle_tolerance;
   };
   if (in_loop && !plan.success && !stopped(plan)) plan = solve(q.body, o);
-  if (!plan.success && !stopped(plan) && !nearMiss(plan) && q.allow_loops && o.max_final_time > 0.0) {
+  if (!plan.success && !stopped(plan) && !nearMiss(plan) && q.allow_loops &&
+      o.max_final_time > 0.0) {
     bool direct = false;
     if (q.optimistic) {
       const PlanResult x = solve(*q.optimistic, o);
@@ -67,7 +70,8 @@ PlanResult solveReplan(const ReplanQuery& q, const std::atomic<bool>* cancel) {
   return plan;
 }
 
-std::vector<double> shiftedWarmStart(const std::vector<double>& angles, double final_time, double elapsed) {
+std::vector<double> shiftedWarmStart(const std::vector<double>& angles, double final_time,
+                                     double elapsed) {
   std::vector<double> warm = angles;
   warm.push_back(std::max(final_time - elapsed, 0.5 * final_time));
   return warm;
@@ -75,8 +79,13 @@ std::vector<double> shiftedWarmStart(const std::vector<double>& angles, double f
 
 PlanFollower::PlanFollower(const PushControllerParams& p, const Eigen::Vector3d& goal, int segments,
                            double replan_period, bool allow_loops)
-    : p_(p), goal_(goal), segments_(segments), replan_period_(replan_period), allow_loops_(allow_loops) {
-  if (segments < 1 || !(replan_period > 0.0)) throw ControlError("replanning law: needs segments >= 1 and a period > 0");
+    : p_(p),
+      goal_(goal),
+      segments_(segments),
+      replan_period_(replan_period),
+      allow_loops_(allow_loops) {
+  if (segments < 1 || !(replan_period > 0.0))
+    throw ControlError("replanning law: needs segments >= 1 and a period > 0");
 }
 
 void PlanFollower::reset() {
@@ -86,14 +95,17 @@ void PlanFollower::reset() {
   warm_.clear();
 }
 
-PushDecision PlanFollower::step(const Body& body, const PlannerOptions& options, const Body* optimistic, double t,
-                                const Eigen::Vector3d& pose) {
+PushDecision PlanFollower::step(const Body& body, const PlannerOptions& options,
+                                const Body* optimistic, double t, const Eigen::Vector3d& pose) {
   PushDecision d;
   d.at_goal = atGoal(pose, goal_, p_);
   d.inside_table = true;
   if (t - solved_at_ >= replan_period_ - 1e-9) {
-    ReplanQuery q{body, optimistic ? std::optional<Body>(*optimistic) : std::nullopt, options, p_, pose, goal_,
-                  segments_, allow_loops_, warm_};
+    ReplanQuery q{body,      optimistic ? std::optional<Body>(*optimistic) : std::nullopt,
+                  options,   p_,
+                  pose,      goal_,
+                  segments_, allow_loops_,
+                  warm_};
     const PlanResult plan = solveReplan(q);
     solved_at_ = t;
     angles_ = plan.angles;
@@ -108,7 +120,8 @@ PushDecision PlanFollower::step(const Body& body, const PlannerOptions& options,
   return d;
 }
 
-double followedAngle(const std::vector<double>& angles, double final_time, double since, double max_angle) {
+double followedAngle(const std::vector<double>& angles, double final_time, double since,
+                     double max_angle) {
   double phi = 0.0;
   if (!angles.empty() && final_time > 0.0) {
     const double segment = final_time / angles.size();
@@ -117,8 +130,9 @@ double followedAngle(const std::vector<double>& angles, double final_time, doubl
   return std::clamp(phi, -max_angle, max_angle);
 }
 
-ReplanningLaw::ReplanningLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
-                             int segments, double replan_period, bool allow_loops)
+ReplanningLaw::ReplanningLaw(const PushPlanner& planner, const PushControllerParams& p,
+                             const Eigen::Vector3d& goal, int segments, double replan_period,
+                             bool allow_loops)
     : planner_(planner), follower_(p, goal, segments, replan_period, allow_loops) {}
 
 PushDecision ReplanningLaw::decide(double t, const Eigen::Vector3d& box) {

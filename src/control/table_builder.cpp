@@ -13,7 +13,8 @@
 namespace point_push {
 
 // The table file refuses more segments than a plan can have (FeedbackTable::load).
-static_assert(kMaxTableSegments == kMaxPlanSegments, "feedback_table.h's kMaxTableSegments must follow the planner");
+static_assert(kMaxTableSegments == kMaxPlanSegments,
+              "feedback_table.h's kMaxTableSegments must follow the planner");
 
 std::vector<Eigen::Vector3d> TableGrid::starts() const {
   std::vector<Eigen::Vector3d> out;
@@ -36,7 +37,8 @@ std::string TableGrid::describe() const {
   os << "x " << x;
   for (double line : more_x) os << ", " << line;
   os << " m, " << positions << " x " << spacing << " m, " << orientations << " orientations to "
-     << max_orientation << " rad" << (mirror ? ", mirrored" : "") << ", samples every " << sample_interval << " s";
+     << max_orientation << " rad" << (mirror ? ", mirrored" : "") << ", samples every "
+     << sample_interval << " s";
   return os.str();
 }
 
@@ -54,7 +56,8 @@ std::string TableGrid::validate() const {
     return "grid spacing: the starts must lie within +-1000 m (positions * spacing too large)";
   if (orientations < 1 || orientations > 10000) return "grid orientations: must be 1..10000";
   if (!(std::abs(max_orientation) <= M_PI)) return "grid max orientation: must be within [-pi, pi]";
-  if (!(sample_interval > 0.0) || !std::isfinite(sample_interval)) return "grid sample interval: must be > 0";
+  if (!(sample_interval > 0.0) || !std::isfinite(sample_interval))
+    return "grid sample interval: must be > 0";
   return "";
 }
 
@@ -97,7 +100,8 @@ bool readAll(int fd, void* data, size_t n) {
 }  // namespace
 
 TableBuild buildTable(const Body& body, const PushTask& task, const TableGrid& grid,
-                      const PlannerOptions& options, int threads, const std::function<void(int, int)>& progress) {
+                      const PlannerOptions& options, int threads,
+                      const std::function<void(int, int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   if (const std::string bad = grid.validate(); !bad.empty()) throw ControlError(bad);
   const std::vector<Eigen::Vector3d> starts = grid.starts();
@@ -121,9 +125,10 @@ TableBuild buildTable(const Body& body, const PushTask& task, const TableGrid& g
         r.start = starts[i];
         r.task = task;
         const PlanResult p = planner.plan(r);
-        const std::vector<TableSample> samples = p.success ? samplePlan(p, grid.sample_interval)
-                                                             : std::vector<TableSample>();
-        const int32_t head[2] = {static_cast<int32_t>(i), p.success ? static_cast<int32_t>(samples.size()) : -1};
+        const std::vector<TableSample> samples =
+            p.success ? samplePlan(p, grid.sample_interval) : std::vector<TableSample>();
+        const int32_t head[2] = {static_cast<int32_t>(i),
+                                 p.success ? static_cast<int32_t>(samples.size()) : -1};
         writeAll(fd[1], head, sizeof head);
         for (const auto& c : samples) {
           const double v[4] = {c.pose(0), c.pose(1), c.pose(2), c.phi};
@@ -177,7 +182,7 @@ TableBuild buildTable(const Body& body, const PushTask& task, const TableGrid& g
   }
   if (broken || done != starts.size())
     throw ControlError("table build: a worker process failed (" + std::to_string(done) + " of " +
-                    std::to_string(starts.size()) + " plans came back)");
+                       std::to_string(starts.size()) + " plans came back)");
 
   TableBuild out;
   for (size_t i = 0; i < starts.size(); ++i) {
@@ -192,7 +197,8 @@ TableBuild buildTable(const Body& body, const PushTask& task, const TableGrid& g
   return out;
 }
 
-TableInfo tableInfo(const Body& body, const PushTask& task, const TableGrid& grid, const TableBuild& build) {
+TableInfo tableInfo(const Body& body, const PushTask& task, const TableGrid& grid,
+                    const TableBuild& build) {
   TableInfo info;
   info.body_description = body.canonicalDescription();
   info.task = task;

@@ -2,7 +2,8 @@
 
 namespace point_push {
 
-TableLaw::TableLaw(const FeedbackTable& table, const PushControllerParams& p, const Eigen::Vector3d& goal)
+TableLaw::TableLaw(const FeedbackTable& table, const PushControllerParams& p,
+                   const Eigen::Vector3d& goal)
     : table_(table), p_(p), goal_(goal) {}
 
 PushDecision TableLaw::decide(double, const Eigen::Vector3d& box) {

@@ -1,7 +1,5 @@
 #include "point_push/mechanics/body.h"
 
-#include "point_push/util/yaml_fields.h"
-
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Dense>
@@ -9,6 +7,8 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+
+#include "point_push/util/yaml_fields.h"
 
 namespace point_push {
 namespace {
@@ -31,10 +31,12 @@ void requirePositive(double v, const std::string& field) {
   if (v <= 0.0) throw BodyError(field + ": must be > 0 (got " + fmt(v) + ")");
 }
 
-void requireRange(double v, double lo, double hi, const std::string& field, const std::string& unit) {
+void requireRange(double v, double lo, double hi, const std::string& field,
+                  const std::string& unit) {
   requirePositive(v, field);
   if (v < lo || v > hi)
-    throw BodyError(field + ": must be in [" + fmt(lo) + ", " + fmt(hi) + "] " + unit + " (got " + fmt(v) + ")");
+    throw BodyError(field + ": must be in [" + fmt(lo) + ", " + fmt(hi) + "] " + unit + " (got " +
+                    fmt(v) + ")");
 }
 
 // A coordinate in the body frame [m]: finite and within kMaxBodySize of the centre of mass.
@@ -98,7 +100,8 @@ Body::Body(double mass, double inertia, const Eigen::Vector2d& footprint,
   requireRange(footprint.x(), kMinBodySize, kMaxBodySize, "footprint[0]", "m");
   requireRange(footprint.y(), kMinBodySize, kMaxBodySize, "footprint[1]", "m");
   if (inertia > mass * footprint.squaredNorm())
-    throw BodyError("inertia: " + fmt(inertia) + " kg m^2 is more than mass * (length^2 + width^2) = " +
+    throw BodyError("inertia: " + fmt(inertia) +
+                    " kg m^2 is more than mass * (length^2 + width^2) = " +
                     fmt(mass * footprint.squaredNorm()) +
                     " kg m^2: the radius of gyration must not exceed the footprint's diagonal");
   requireCoordinate(footprint_centre.x(), "footprint_center[0]");
@@ -109,12 +112,15 @@ Body::Body(double mass, double inertia, const Eigen::Vector2d& footprint,
   const Eigen::Vector2d c = contact - footprint_centre;  // relative to the rectangle's centre
   const double dx = std::abs(std::abs(c.x()) - half.x());
   const double dy = std::abs(std::abs(c.y()) - half.y());
-  const bool inside = std::abs(c.x()) <= half.x() + kGeomTol && std::abs(c.y()) <= half.y() + kGeomTol;
+  const bool inside =
+      std::abs(c.x()) <= half.x() + kGeomTol && std::abs(c.y()) <= half.y() + kGeomTol;
   if (!inside || (dx > kGeomTol && dy > kGeomTol))
     throw BodyError("contact: (" + fmt(contact.x()) + ", " + fmt(contact.y()) +
-                    ") is not on the footprint boundary (centre " + fmt(footprint_centre.x()) + ", " +
-                    fmt(footprint_centre.y()) + ", half sizes " + fmt(half.x()) + ", " + fmt(half.y()) + ")");
-  if (supports.empty()) throw BodyError("supports: at least 3 support points are needed (got none)");
+                    ") is not on the footprint boundary (centre " + fmt(footprint_centre.x()) +
+                    ", " + fmt(footprint_centre.y()) + ", half sizes " + fmt(half.x()) + ", " +
+                    fmt(half.y()) + ")");
+  if (supports.empty())
+    throw BodyError("supports: at least 3 support points are needed (got none)");
   if (supports.size() < 3)
     throw BodyError("supports: at least 3 support points are needed (got " +
                     std::to_string(supports.size()) + ")");
@@ -125,9 +131,11 @@ Body::Body(double mass, double inertia, const Eigen::Vector2d& footprint,
     requireCoordinate(supports[i].position.x(), f + ".x");
     requireCoordinate(supports[i].position.y(), f + ".y");
     requireFinite(supports[i].mu, f + ".mu");
-    if (supports[i].mu < 0.0) throw BodyError(f + ".mu: must be >= 0 (got " + fmt(supports[i].mu) + ")");
+    if (supports[i].mu < 0.0)
+      throw BodyError(f + ".mu: must be >= 0 (got " + fmt(supports[i].mu) + ")");
     if (supports[i].mu > kMaxFriction)
-      throw BodyError(f + ".mu: must be <= " + fmt(kMaxFriction) + " (got " + fmt(supports[i].mu) + ")");
+      throw BodyError(f + ".mu: must be <= " + fmt(kMaxFriction) + " (got " + fmt(supports[i].mu) +
+                      ")");
     mu_sum += supports[i].mu;
     if (supports[i].weight) {
       ++with_weight;
@@ -137,10 +145,12 @@ Body::Body(double mass, double inertia, const Eigen::Vector2d& footprint,
       // Shares only (normalised to sum 1): a ratio of 1e12 between two is already absurd, and it
       // keeps the weights' sum and moment far from overflow.
       if (*supports[i].weight > 1e12)
-        throw BodyError(f + ".weight: must be <= 1e12 (a share; got " + fmt(*supports[i].weight) + ")");
+        throw BodyError(f + ".weight: must be <= 1e12 (a share; got " + fmt(*supports[i].weight) +
+                        ")");
     }
   }
-  if (mu_sum <= 0.0) throw BodyError("supports: every mu is zero; the body would slide without friction");
+  if (mu_sum <= 0.0)
+    throw BodyError("supports: every mu is zero; the body would slide without friction");
   if (with_weight != 0 && with_weight != static_cast<int>(supports.size()))
     throw BodyError("supports: weight given for " + std::to_string(with_weight) + " of " +
                     std::to_string(supports.size()) + " supports; give it for all or none");
@@ -190,7 +200,8 @@ Body Body::thesisBox(const Eigen::Vector2d& centre_of_mass) {
   for (const auto& p : {Eigen::Vector2d(0.15, 0.15), Eigen::Vector2d(-0.15, 0.15),
                         Eigen::Vector2d(-0.15, -0.15), Eigen::Vector2d(0.15, -0.15)})
     s.push_back(SupportSpec{p - centre_of_mass, 0.3, std::nullopt});
-  return Body(2.0, 0.03, {0.3, 0.3}, Eigen::Vector2d(-0.15, 0.0) - centre_of_mass, s, -centre_of_mass);
+  return Body(2.0, 0.03, {0.3, 0.3}, Eigen::Vector2d(-0.15, 0.0) - centre_of_mass, s,
+              -centre_of_mass);
 }
 
 Body Body::withContact(const Eigen::Vector2d& contact) const {
@@ -221,11 +232,13 @@ std::string Body::canonicalDescription() const {
   os.precision(17);
   // + 0.0 turns -0 into 0: equal bodies must give equal text.
   auto n = [](double v) { return v + 0.0; };
-  os << "mass " << n(mass_) << " inertia " << n(inertia_) << " footprint " << n(footprint_.x()) << ' '
-     << n(footprint_.y()) << " centre " << n(footprint_centre_.x()) << ' ' << n(footprint_centre_.y()) << " contact "
-     << n(contact_.x()) << ' ' << n(contact_.y()) << " supports";
+  os << "mass " << n(mass_) << " inertia " << n(inertia_) << " footprint " << n(footprint_.x())
+     << ' ' << n(footprint_.y()) << " centre " << n(footprint_centre_.x()) << ' '
+     << n(footprint_centre_.y()) << " contact " << n(contact_.x()) << ' ' << n(contact_.y())
+     << " supports";
   for (const auto& s : supports_)
-    os << " (" << n(s.position.x()) << ' ' << n(s.position.y()) << ' ' << n(s.mu) << ' ' << n(s.normal_force) << ')';
+    os << " (" << n(s.position.x()) << ' ' << n(s.position.y()) << ' ' << n(s.mu) << ' '
+       << n(s.normal_force) << ')';
   return os.str();
 }
 
@@ -256,17 +269,23 @@ namespace {
 
 // The field readers are util/yaml_fields.h's (FieldError); fromYamlString turns their errors into
 // BodyError with the origin in front.
-Eigen::Vector2d readPair(const YAML::Node& n, const std::string& field) { return yamlNumbers(n, field, 2); }
+Eigen::Vector2d readPair(const YAML::Node& n, const std::string& field) {
+  return yamlNumbers(n, field, 2);
+}
 
 Body bodyFromNode(const YAML::Node& root) {
-  if (!root.IsMap()) throw BodyError("the document must be a mapping of fields (mass, inertia, ...)");
-  yamlRejectUnknown(root,
-                    {"mass", "inertia", "footprint", "footprint_center", "contact", "supports", "support_grid"}, "");
+  if (!root.IsMap())
+    throw BodyError("the document must be a mapping of fields (mass, inertia, ...)");
+  yamlRejectUnknown(
+      root,
+      {"mass", "inertia", "footprint", "footprint_center", "contact", "supports", "support_grid"},
+      "");
   const double mass = yamlNumber(root["mass"], "mass");
   const double inertia = yamlNumber(root["inertia"], "inertia");
   const Eigen::Vector2d footprint = readPair(root["footprint"], "footprint");
-  const Eigen::Vector2d centre =
-      root["footprint_center"] ? readPair(root["footprint_center"], "footprint_center") : Eigen::Vector2d::Zero();
+  const Eigen::Vector2d centre = root["footprint_center"]
+                                     ? readPair(root["footprint_center"], "footprint_center")
+                                     : Eigen::Vector2d::Zero();
   const Eigen::Vector2d contact = readPair(root["contact"], "contact");
   std::vector<SupportSpec> specs;
   const YAML::Node sup = root["supports"];
@@ -278,7 +297,8 @@ Body bodyFromNode(const YAML::Node& root) {
     const double nx = yamlNumber(grid["nx"], "support_grid.nx");
     const double ny = yamlNumber(grid["ny"], "support_grid.ny");
     if (nx != std::floor(nx) || ny != std::floor(ny) || nx < 1 || ny < 1 || nx * ny > 10000)
-      throw BodyError("support_grid: nx and ny must be whole numbers >= 1 (at most 10000 supports)");
+      throw BodyError(
+          "support_grid: nx and ny must be whole numbers >= 1 (at most 10000 supports)");
     requireRange(footprint.x(), kMinBodySize, kMaxBodySize, "footprint[0]", "m");
     requireRange(footprint.y(), kMinBodySize, kMaxBodySize, "footprint[1]", "m");
     specs = Body::gridSupports(footprint, static_cast<int>(nx), static_cast<int>(ny),

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "point_push/mechanics/integrators.h"
 #include "contact_equations.h"
+#include "point_push/mechanics/integrators.h"
 
 namespace point_push {
 namespace {
@@ -100,12 +100,14 @@ ContactDynamics::ContactDynamics(const Body& body, const ContactParams& params)
     throw BodyError("pusher radius: must be >= 0 and finite");
   if (!(params.contact_friction >= 0.0))
     throw BodyError("contact friction: must be >= 0 (infinity for a perfectly rough contact)");
-  if (!(params.friction_regularisation > 0.0)) throw BodyError("friction regularisation: must be > 0");
+  if (!(params.friction_regularisation > 0.0))
+    throw BodyError("friction regularisation: must be > 0");
   if (!(params.max_step > 0.0)) throw BodyError("max step: must be > 0");
   const auto inward = body.contactFaceNormal();
   if (!inward)
-    throw BodyError("contact: at a corner of the footprint the contact normal is undefined; the "
-                    "sliding-contact model needs the contact on a face");
+    throw BodyError(
+        "contact: at a corner of the footprint the contact normal is undefined; the "
+        "sliding-contact model needs the contact on a face");
   selectFace(-*inward);
 }
 
@@ -133,10 +135,11 @@ ContactDynamics::Geometry ContactDynamics::geometry(const ContactState& s) const
 ContactDynamics::Solution ContactDynamics::solve(const ContactState& s, const PusherCommand& cmd,
                                                  ContactMode mode, double slip_sign) const {
   namespace ce = contact_equations;
-  const ce::Command<double> c{cmd.velocity, cmd.acceleration, cmd.angular_velocity, cmd.angular_acceleration};
-  const ce::Solution<double> e = ce::solve<double>(body_, ce::Face{n_b_, t_b_, d_}, p_.pusher_radius,
-                                                   p_.contact_friction, p_.stabilisation,
-                                                   p_.friction_regularisation, s, c, mode, slip_sign);
+  const ce::Command<double> c{cmd.velocity, cmd.acceleration, cmd.angular_velocity,
+                              cmd.angular_acceleration};
+  const ce::Solution<double> e =
+      ce::solve<double>(body_, ce::Face{n_b_, t_b_, d_}, p_.pusher_radius, p_.contact_friction,
+                        p_.stabilisation, p_.friction_regularisation, s, c, mode, slip_sign);
   Solution sol;
   sol.acc = e.acc;
   sol.lambda_n = e.lambda_n;
@@ -167,7 +170,8 @@ ContactState ContactDynamics::derivative(const ContactState& s, const PusherComm
   return d;
 }
 
-ContactMode ContactDynamics::impact(ContactState& s, const PusherCommand& cmd, double& slip_sign) const {
+ContactMode ContactDynamics::impact(ContactState& s, const PusherCommand& cmd,
+                                    double& slip_sign) const {
   const Geometry g = geometry(s);
   const double m = body_.mass(), I = body_.inertia();
   const Eigen::Vector2d nw = g.R * n_b_, tw = g.R * t_b_;
@@ -193,7 +197,8 @@ ContactMode ContactDynamics::impact(ContactState& s, const PusherCommand& cmd, d
   return mode;
 }
 
-ContactState ContactDynamics::initialBodyFixed(const Eigen::Vector3d& pose, double v, double phi) const {
+ContactState ContactDynamics::initialBodyFixed(const Eigen::Vector3d& pose, double v,
+                                               double phi) const {
   ContactState s = ContactState::Zero();
   const Eigen::Matrix2d R = rotation(pose(2));
   s.head<3>() = pose;
@@ -220,8 +225,10 @@ ContactState ContactDynamics::rolledStart(double disturbance, double v) const {
   const double r = p_.pusher_radius;
   const double theta = squareHeading() + disturbance;
   const Eigen::Vector2d contact = rolledContact(disturbance);
-  if (!onFace(contact)) throw BodyError("rolled start: a disturbance this large rolls the contact off the face");
-  const Eigen::Vector2d on_robot = r * Eigen::Vector2d(std::cos(disturbance), std::sin(disturbance));
+  if (!onFace(contact))
+    throw BodyError("rolled start: a disturbance this large rolls the contact off the face");
+  const Eigen::Vector2d on_robot =
+      r * Eigen::Vector2d(std::cos(disturbance), std::sin(disturbance));
   ContactState s = ContactState::Zero();
   s.head<2>() = on_robot - rotation(theta) * contact;
   s(si::kTheta) = theta;
@@ -232,7 +239,8 @@ ContactState ContactDynamics::rolledStart(double disturbance, double v) const {
 ContactState ContactDynamics::initialForPath(const Eigen::Vector3d& pose, const PusherPath& path) {
   Eigen::Vector2d p, v, a;
   path.evaluate(path.startTime(), p, v, a);
-  const Eigen::Vector2d w = rotation(pose(2)).transpose() * (p - pose.head<2>()) - body_.footprintCentre();
+  const Eigen::Vector2d w =
+      rotation(pose(2)).transpose() * (p - pose.head<2>()) - body_.footprintCentre();
   const Eigen::Vector2d half = body_.footprint() / 2.0;
   // The face whose plane the tip is furthest outside of is the one it faces.
   const Eigen::Vector2d normals[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
@@ -264,7 +272,8 @@ ContactResult ContactDynamics::simulate(const PusherMotion& motion, ContactState
   Solution sol{};
 
   // Picks the mode for the coming step from the state at its start (modes are frozen over a step).
-  // `jump`: the pusher's velocity has just jumped (a breakpoint), so a touching tip takes an impulse.
+  // `jump`: the pusher's velocity has just jumped (a breakpoint), so a touching tip takes an
+  // impulse.
   auto decide = [&](double t, bool jump) {
     const PusherCommand cmd = motion(t, s);
     const Geometry g = geometry(s);
@@ -329,21 +338,27 @@ ContactResult ContactDynamics::simulate(const PusherMotion& motion, ContactState
   for (long k = 1; k <= n; ++k) {
     const double t_next = t0 + k * dt;
     while (t < t_next - 1e-12) {
-      const double limit = next_break < breaks.size() ? std::min(t_next, breaks[next_break]) : t_next;
-      auto f = [&](double tt, const ContactState& y) { return derivative(y, motion(tt, y), mode, slip_sign); };
+      const double limit =
+          next_break < breaks.size() ? std::min(t_next, breaks[next_break]) : t_next;
+      auto f = [&](double tt, const ContactState& y) {
+        return derivative(y, motion(tt, y), mode, slip_sign);
+      };
       t = integ.step(f, t, s, limit);
       const bool at_break = next_break < breaks.size() && t >= breaks[next_break] - 1e-12;
       if (at_break) ++next_break;
       const Geometry g = geometry(s);
       if (mode != ContactMode::Separated && std::abs(g.along - mid_) > half_) {
         record(t);
-        out.end_reason = "the contact reached the end of the face (a corner) at t = " + std::to_string(t) + " s";
+        out.end_reason =
+            "the contact reached the end of the face (a corner) at t = " + std::to_string(t) + " s";
         return out;
       }
       decide(t, at_break && mode != ContactMode::Separated);
       if (end_on_separation && mode == ContactMode::Separated) {
         record(t);
-        out.end_reason = "contact lost (the normal force would become negative) at t = " + std::to_string(t) + " s";
+        out.end_reason =
+            "contact lost (the normal force would become negative) at t = " + std::to_string(t) +
+            " s";
         return out;
       }
     }

@@ -104,18 +104,21 @@ Solution<T> solve(const Body& body, const Face& face, double r, double mu_c, dou
     sol.lambda_n = sol.lambda_t = T(0.0);
     return sol;
   }
-  const Vec2<T> known = R.transpose() * cmd.acceleration - omega * perp<T>(rel) - omega * perp<T>(w_dot);
+  const Vec2<T> known =
+      R.transpose() * cmd.acceleration - omega * perp<T>(rel) - omega * perp<T>(w_dot);
   const T gap_dot = n_b.dot(w_dot);
   const Vec2<T> nw = R * n_b, tw = R * t_b;
   const Vec2<T> Dw = perp<T>(w);
 
-  // Unknowns z = (ax, ay, alpha, lambda_n, lambda_t); contact force on the body -lambda_n nw + lambda_t tw.
+  // Unknowns z = (ax, ay, alpha, lambda_n, lambda_t); contact force on the body -lambda_n nw +
+  // lambda_t tw.
   Eigen::Matrix<T, 5, 5> A = Eigen::Matrix<T, 5, 5>::Zero();
   Eigen::Matrix<T, 5, 1> b;
   A(0, 0) = T(m), A(0, 3) = nw.x(), A(0, 4) = -tw.x(), b(0) = F.x();  // Newton
   A(1, 1) = T(m), A(1, 3) = nw.y(), A(1, 4) = -tw.y(), b(1) = F.y();
   A(2, 2) = T(I), A(2, 3) = cross<T>(lever, nw), A(2, 4) = -cross<T>(lever, tw), b(2) = M;  // Euler
-  // Gap: g_ddot = n_b . w_ddot = -2 k g_dot - k^2 g (critically damped drift); n_b^T R^T a = nw . a.
+  // Gap: g_ddot = n_b . w_ddot = -2 k g_dot - k^2 g (critically damped drift); n_b^T R^T a = nw .
+  // a.
   A(3, 0) = -nw.x(), A(3, 1) = -nw.y(), A(3, 2) = -n_b.dot(Dw);
   b(3) = -2.0 * k * gap_dot - k * k * gap - n_b.dot(known);
   if (mode == ContactMode::Stick) {

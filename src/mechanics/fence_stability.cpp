@@ -14,10 +14,10 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 // Search resolution, in units of FenceGeometry::scale() (see findFenceEquilibria()).
-constexpr double kRootTolerance = 1e-12;      // bisection stops below this bracket width
-constexpr double kSmallestInterval = 1e-10;   // below, an undecided interval holds a multiple zero
-constexpr double kMergeDistance = 1e-9;       // closer zeros are one numerically multiple zero
-constexpr double kMarginalSlope = 1e-9;       // |dd_y/ds| <= this * L: marginal
+constexpr double kRootTolerance = 1e-12;     // bisection stops below this bracket width
+constexpr double kSmallestInterval = 1e-10;  // below, an undecided interval holds a multiple zero
+constexpr double kMergeDistance = 1e-9;      // closer zeros are one numerically multiple zero
+constexpr double kMarginalSlope = 1e-9;      // |dd_y/ds| <= this * L: marginal
 // Rounding of the closed forms: a few ulps of their largest term. The exclusion tests only
 // exclude what still holds with this margin, so rounding can never hide a zero.
 constexpr double kRoundingUlps = 32.0;
@@ -42,14 +42,17 @@ void requireFinite(const char* name, double v) {
 // support area, and n . d = r_sc + r_fc cos(.) > 0 (hence d_x > 0 at every zero of d_y) needs it.
 void requireInsideObject(double object_radius, double fc_radius) {
   if (!(fc_radius < object_radius))
-    throw BodyError("fc_radius: must be < object_radius, the friction centre lies inside the "
-                                "object (got " + str(fc_radius) + " >= " + str(object_radius) + ")");
+    throw BodyError(
+        "fc_radius: must be < object_radius, the friction centre lies inside the "
+        "object (got " +
+        str(fc_radius) + " >= " + str(object_radius) + ")");
 }
 
 double rollingLimitFor(double contact_friction) {
   if (!(contact_friction >= 0.0))
     throw BodyError("contact_friction: must be >= 0 or +inf (got " + str(contact_friction) + ")");
-  return std::atan(contact_friction);  // atan(+inf) = pi/2: rolls wherever the push is not tangential
+  return std::atan(
+      contact_friction);  // atan(+inf) = pi/2: rolls wherever the push is not tangential
 }
 
 // sin x - x cos x without the cancellation near x = 0 (it is x^3 / 3 + O(x^5)): the flat face's
@@ -100,8 +103,9 @@ struct Zero {
 
 }  // namespace
 
-FenceGeometry FenceGeometry::roundObject(double pusher_radius, double object_radius, double fc_radius,
-                                         double fc_angle, double contact_friction) {
+FenceGeometry FenceGeometry::roundObject(double pusher_radius, double object_radius,
+                                         double fc_radius, double fc_angle,
+                                         double contact_friction) {
   requirePositive("pusher_radius", pusher_radius);
   requirePositive("object_radius", object_radius);
   requirePositive("fc_radius", fc_radius);
@@ -147,7 +151,8 @@ Eigen::Vector2d FenceGeometry::d(double s) const {
     case FenceKind::kRoundObject: {
       // Eq. 2.22 with eps = (r_pc / r_sc) rho (Eq. 2.23).
       const double phi = s * (1.0 + r_pc_ / r_sc_) + beta_;
-      return {r_sc_ * std::cos(s) + r_fc_ * std::cos(phi), r_sc_ * std::sin(s) + r_fc_ * std::sin(phi)};
+      return {r_sc_ * std::cos(s) + r_fc_ * std::cos(phi),
+              r_sc_ * std::sin(s) + r_fc_ * std::sin(phi)};
     }
     case FenceKind::kFlatFence: {
       // Eq. 2.26 corrected (see the header), eps = d_pc / r_sc (Eq. 2.27).
@@ -222,7 +227,8 @@ void FenceGeometry::checkRange(double a, double b) const {
   if (a > b) throw BodyError("range: needs a <= b (got [" + str(a) + ", " + str(b) + "])");
   if (kind_ != FenceKind::kFlatFence && !(a > -kPi / 2 && b < kPi / 2))
     throw BodyError(
-        "range: must lie inside (-pi/2, pi/2) rad, beyond the push is tangential to the contact (got [" +
+        "range: must lie inside (-pi/2, pi/2) rad, beyond the push is tangential to the contact "
+        "(got [" +
         str(a) + ", " + str(b) + "])");
 }
 
@@ -248,11 +254,13 @@ std::vector<FenceEquilibrium> findFenceEquilibria(const FenceGeometry& g, double
       const FenceGeometry::Bounds bd = g.bounds(l.s, h.s);
       // |d_y(x)| >= |d_y(u)| - L (x - u) and >= |d_y(w)| - L (w - x): if the two cones cannot
       // meet at zero, d_y has no zero inside.
-      if (std::abs(l.f) + std::abs(h.f) > bd.slope * width + kRoundingUlps * kEps * bd.value) continue;
+      if (std::abs(l.f) + std::abs(h.f) > bd.slope * width + kRoundingUlps * kEps * bd.value)
+        continue;
       const bool sign_change = (l.f < 0.0) != (h.f < 0.0) && l.f != 0.0 && h.f != 0.0;
       // d_y' cannot vanish inside: d_y is strictly monotone, so its only possible zero is a sign
       // change (a zero at an end was recorded when that end was sampled).
-      if (std::abs(l.df) + std::abs(h.df) > bd.curvature * width + kRoundingUlps * kEps * bd.slope) {
+      if (std::abs(l.df) + std::abs(h.df) >
+          bd.curvature * width + kRoundingUlps * kEps * bd.slope) {
         if (sign_change) zeros.push_back({bisect(g, l.s, l.f, h.s, kRootTolerance * unit), false});
         continue;
       }
@@ -263,7 +271,8 @@ std::vector<FenceEquilibrium> findFenceEquilibria(const FenceGeometry& g, double
         const double least = std::min(std::abs(l.f), std::abs(h.f));
         if (sign_change)
           zeros.push_back({bisect(g, l.s, l.f, h.s, kRootTolerance * unit), false});
-        else if (least > 0.0 && least <= kRoundingUlps * kEps * bd.value + 2.0 * bd.curvature * width * width)
+        else if (least > 0.0 &&
+                 least <= kRoundingUlps * kEps * bd.value + 2.0 * bd.curvature * width * width)
           zeros.push_back({std::abs(l.f) <= std::abs(h.f) ? l.s : h.s, true});
         continue;
       }

@@ -18,10 +18,12 @@ std::string FrictionDisturbance::validate(size_t supports) const {
 }
 
 std::vector<SupportSpec> disturbedSupports(const std::vector<SupportSpec>& supports,
-                                           const std::vector<FrictionDisturbance>& disturbances, double t) {
+                                           const std::vector<FrictionDisturbance>& disturbances,
+                                           double t) {
   std::vector<SupportSpec> out = supports;
   for (const FrictionDisturbance& d : disturbances) {
-    if (const std::string e = d.validate(supports.size()); !e.empty()) throw BodyError("disturbance: " + e);
+    if (const std::string e = d.validate(supports.size()); !e.empty())
+      throw BodyError("disturbance: " + e);
     if (d.activeAt(t)) out[static_cast<size_t>(d.support)].mu *= d.scale;
   }
   return out;

@@ -59,8 +59,8 @@ PushState PointContactModel::derivative(const PushState& s, double v, double phi
   return d;
 }
 
-PushState PointContactModel::derivative(const PushState& s, double v, double phi, Eigen::Matrix4d& A,
-                                        Eigen::Vector4d& b) const {
+PushState PointContactModel::derivative(const PushState& s, double v, double phi,
+                                        Eigen::Matrix4d& A, Eigen::Vector4d& b) const {
   const double th = s(2), w = s(3);
   const double ct = std::cos(th), st = std::sin(th);
   const double ca = std::cos(th + phi), sa = std::sin(th + phi);

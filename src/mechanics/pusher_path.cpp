@@ -36,14 +36,17 @@ PusherPath::PusherPath(std::vector<double> t, std::vector<Eigen::Vector2d> p)
   }
 }
 
-void PusherPath::evaluate(double t, Eigen::Vector2d& p, Eigen::Vector2d& v, Eigen::Vector2d& a) const {
+void PusherPath::evaluate(double t, Eigen::Vector2d& p, Eigen::Vector2d& v,
+                          Eigen::Vector2d& a) const {
   t = std::clamp(t, t_.front(), t_.back());
   size_t i = std::upper_bound(t_.begin(), t_.end(), t) - t_.begin();
   i = std::clamp<size_t>(i, 1, t_.size() - 1) - 1;
   const double h = t_[i + 1] - t_[i];
   const double A = (t_[i + 1] - t) / h, B = (t - t_[i]) / h;
-  p = A * p_[i] + B * p_[i + 1] + ((A * A * A - A) * m_[i] + (B * B * B - B) * m_[i + 1]) * h * h / 6.0;
-  v = (p_[i + 1] - p_[i]) / h + ((1.0 - 3.0 * A * A) * m_[i] + (3.0 * B * B - 1.0) * m_[i + 1]) * h / 6.0;
+  p = A * p_[i] + B * p_[i + 1] +
+      ((A * A * A - A) * m_[i] + (B * B * B - B) * m_[i + 1]) * h * h / 6.0;
+  v = (p_[i + 1] - p_[i]) / h +
+      ((1.0 - 3.0 * A * A) * m_[i] + (3.0 * B * B - 1.0) * m_[i + 1]) * h / 6.0;
   a = A * m_[i] + B * m_[i + 1];
 }
 
@@ -52,8 +55,9 @@ PusherPath PusherPath::fromCsv(const std::string& path) {
   if (!in) throw PathError(path + ": cannot be read");
   std::string line;
   if (!std::getline(in, line)) throw PathError(path + ": empty file (expected header t,x,y)");
-  line.erase(std::remove_if(line.begin(), line.end(), [](char ch) { return ch == ' ' || ch == '\r'; }),
-             line.end());
+  line.erase(
+      std::remove_if(line.begin(), line.end(), [](char ch) { return ch == ' ' || ch == '\r'; }),
+      line.end());
   if (line != "t,x,y") throw PathError(path + ":1: header must be 't,x,y' (got '" + line + "')");
   std::vector<double> t;
   std::vector<Eigen::Vector2d> p;
@@ -70,7 +74,8 @@ PusherPath PusherPath::fromCsv(const std::string& path) {
       try {
         size_t used = 0;
         vals[k] = std::stod(cell, &used);
-        if (cell.find_first_not_of(" \t\r", used) != std::string::npos) throw std::invalid_argument(cell);
+        if (cell.find_first_not_of(" \t\r", used) != std::string::npos)
+          throw std::invalid_argument(cell);
       } catch (const std::exception&) {
         throw PathError(path + ":" + std::to_string(lineno) + ": '" + cell + "' is not a number");
       }

@@ -18,7 +18,8 @@ double QuasiStaticModel::psi(double phi) const {
   while (m(hi) * dir > 0.0) {
     lo = hi;
     hi *= 2.0;
-    if (std::abs(hi) > 1e9) throw std::runtime_error("quasi-static model: no root of the friction moment");
+    if (std::abs(hi) > 1e9)
+      throw std::runtime_error("quasi-static model: no root of the friction moment");
   }
   for (int i = 0; i < 200 && std::abs(hi - lo) > 1e-14 * std::max(1.0, std::abs(hi)); ++i) {
     const double mid = 0.5 * (lo + hi);
@@ -27,7 +28,8 @@ double QuasiStaticModel::psi(double phi) const {
   return 0.5 * (lo + hi);
 }
 
-Eigen::Vector3d QuasiStaticModel::derivative(const Eigen::Vector3d& pose, double v, double phi) const {
+Eigen::Vector3d QuasiStaticModel::derivative(const Eigen::Vector3d& pose, double v,
+                                             double phi) const {
   const double w = v * psi(phi);
   const PushState d = exact_.derivative(PushState(pose(0), pose(1), pose(2), w), v, phi);
   return d.head<3>();

@@ -24,7 +24,8 @@ PushTrial straightPushTrial(const Body& body, const PushTrialParams& params, dou
   trial.end_reason = r.end_reason;
   const double square = dyn.squareHeading();
   for (const auto& s : r.samples)
-    trial.rho.emplace_back(params.speed * s.t, std::remainder(s.state(state_index::kTheta) - square, 2 * M_PI));
+    trial.rho.emplace_back(params.speed * s.t,
+                           std::remainder(s.state(state_index::kTheta) - square, 2 * M_PI));
   if (!r.end_reason.empty() || trial.rho.size() < 10) return trial;
   // Change of the rolling angle over the first and the last 10 % of the push: settled when the
   // last is below the tolerance, or has shrunk to under half the first (still converging at the
@@ -60,7 +61,8 @@ std::vector<PerimeterPoint> stableRegionMap(const Body& body, const StableMapPar
       // equilibrium pushed exactly would otherwise look stable); tolerance: the largest disturbance
       // before the first that loses it.
       auto survives = [&](double d) {
-        return straightPushTrial(b, params.trial, d).settled && straightPushTrial(b, params.trial, -d).settled;
+        return straightPushTrial(b, params.trial, d).settled &&
+               straightPushTrial(b, params.trial, -d).settled;
       };
       p.stable = straightPushTrial(b, params.trial, 0.0).settled &&
                  (params.disturbances.empty() || survives(params.disturbances.front()));

@@ -27,7 +27,8 @@ double dynamicSteadyOmega(const PointContactModel& model, double v, double phi) 
   const double dir = f0 > 0.0 ? 1.0 : -1.0;
   const double lever = largestLever(model.body());
   const double step = 0.01 * std::max(std::abs(v), 1e-6) / lever;
-  // Beyond 1000 revolutions per metre pushed (or 1e4 rad/s) the object is spinning up, not settling.
+  // Beyond 1000 revolutions per metre pushed (or 1e4 rad/s) the object is spinning up, not
+  // settling.
   const double limit = std::max(1e4, 2.0 * M_PI * 1000.0 * std::abs(v));
   double lo = 0.0;
   double hi = dir * step;
@@ -36,8 +37,8 @@ double dynamicSteadyOmega(const PointContactModel& model, double v, double phi) 
     hi += dir * step;
     if (std::abs(hi) > limit)
       throw NoSteadyStateError("no steady state: omega grows past " + std::to_string(limit) +
-                               " rad/s for v = " + std::to_string(v) + " m/s, phi = " +
-                               std::to_string(phi) + " rad");
+                               " rad/s for v = " + std::to_string(v) +
+                               " m/s, phi = " + std::to_string(phi) + " rad");
   }
   for (int i = 0; i < 200 && std::abs(hi - lo) > 1e-15 * std::max(1.0, std::abs(hi)); ++i) {
     const double mid = 0.5 * (lo + hi);

@@ -3,7 +3,6 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -81,7 +80,8 @@ std::string validate(const Scan& scan) {
   // Breakpoints, free ends and corner convexity assume counter-clockwise beams; a scanner
   // mounted upside down is flipped before it gets here.
   if (scan.angle_increment <= 0.0)
-    return describe("angle_increment", scan.angle_increment, "must be > 0 (counter-clockwise beams)");
+    return describe("angle_increment", scan.angle_increment,
+                    "must be > 0 (counter-clockwise beams)");
   if (!std::isfinite(scan.range_min) || scan.range_min < 0.0)
     return describe("range_min", scan.range_min, "must be finite and >= 0");
   if (!std::isfinite(scan.range_max) || scan.range_max <= scan.range_min)
@@ -108,8 +108,9 @@ std::string validate(const Scan& scan) {
   if (std::abs(last_error) >= 0.5 * scan.angle_increment) {
     std::ostringstream s;
     s << "angle_max = " << scan.angle_max << ": not the angle of the last of the "
-      << scan.ranges.size() << " ranges (angle_min + angle_increment (n - 1) = "
-      << scan.angle_min + span << " rad; angles and ranges disagree)";
+      << scan.ranges.size()
+      << " ranges (angle_min + angle_increment (n - 1) = " << scan.angle_min + span
+      << " rad; angles and ranges disagree)";
     return s.str();
   }
   if (scan.intensities != 0 && scan.intensities != scan.ranges.size()) {
@@ -125,7 +126,8 @@ std::string BoxTrackerParams::validate() const {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!positive(length)) return describe("length", length, "must be finite and > 0 [m]");
   if (!positive(width)) return describe("width", width, "must be finite and > 0 [m]");
-  if (!std::isfinite(length_tolerance) || length_tolerance < 0.0 || length_tolerance >= 0.5 * length)
+  if (!std::isfinite(length_tolerance) || length_tolerance < 0.0 ||
+      length_tolerance >= 0.5 * length)
     return describe("length_tolerance", length_tolerance, "must be >= 0 and < half the length [m]");
   if (!std::isfinite(width_tolerance) || width_tolerance < 0.0 || width_tolerance >= 0.5 * width)
     return describe("width_tolerance", width_tolerance, "must be >= 0 and < half the width [m]");
@@ -134,10 +136,12 @@ std::string BoxTrackerParams::validate() const {
     return describe("corner_radius", corner_radius,
                     "must be >= 0 and < half the shorter side (less its tolerance) [m]");
   if (!positive(side_tolerance) || side_tolerance >= 0.5 * std::min(length, width))
-    return describe("side_tolerance", side_tolerance, "must be > 0 and < half the shorter side [m]");
+    return describe("side_tolerance", side_tolerance,
+                    "must be > 0 and < half the shorter side [m]");
   if (!positive(corner_angle_tolerance) || corner_angle_tolerance >= kPi / 4)
     return describe("corner_angle_tolerance", corner_angle_tolerance, "must be in (0, pi/4) [rad]");
-  if (!positive(outline_tolerance)) return describe("outline_tolerance", outline_tolerance, "must be > 0 [m]");
+  if (!positive(outline_tolerance))
+    return describe("outline_tolerance", outline_tolerance, "must be > 0 [m]");
   if (!positive(max_fit_rms)) return describe("max_fit_rms", max_fit_rms, "must be > 0 [m]");
   if (!std::isfinite(min_return_fraction) || min_return_fraction < 0.0 || min_return_fraction > 1.0)
     return describe("min_return_fraction", min_return_fraction, "must be in [0, 1]");
@@ -145,7 +149,8 @@ std::string BoxTrackerParams::validate() const {
     return describe("breakpoint_lambda", breakpoint_lambda, "must be in (0, pi/2) [rad]");
   if (!std::isfinite(range_sigma) || range_sigma < 0.0)
     return describe("range_sigma", range_sigma, "must be finite and >= 0 [m]");
-  if (!positive(split_distance)) return describe("split_distance", split_distance, "must be > 0 [m]");
+  if (!positive(split_distance))
+    return describe("split_distance", split_distance, "must be > 0 [m]");
   if (min_segment_points < 2)
     return describe("min_segment_points", min_segment_points, "must be >= 2");
   if (!std::isfinite(search_x_min) || !std::isfinite(search_x_max) || search_x_min >= search_x_max)
@@ -155,7 +160,8 @@ std::string BoxTrackerParams::validate() const {
   if (!positive(gate_distance)) return describe("gate_distance", gate_distance, "must be > 0 [m]");
   if (!positive(gate_angle)) return describe("gate_angle", gate_angle, "must be > 0 [rad]");
   if (!positive(lost_timeout)) return describe("lost_timeout", lost_timeout, "must be > 0 [s]");
-  if (confirm_detections < 1) return describe("confirm_detections", confirm_detections, "must be >= 1");
+  if (confirm_detections < 1)
+    return describe("confirm_detections", confirm_detections, "must be >= 1");
   if (!positive(accel_sigma)) return describe("accel_sigma", accel_sigma, "must be > 0 [m/s^2]");
   if (!positive(angular_accel_sigma))
     return describe("angular_accel_sigma", angular_accel_sigma, "must be > 0 [rad/s^2]");
@@ -166,15 +172,19 @@ std::string BoxTrackerParams::validate() const {
   if (!positive(initial_speed_sigma))
     return describe("initial_speed_sigma", initial_speed_sigma, "must be > 0 [m/s]");
   if (!positive(initial_angular_speed_sigma))
-    return describe("initial_angular_speed_sigma", initial_angular_speed_sigma, "must be > 0 [rad/s]");
+    return describe("initial_angular_speed_sigma", initial_angular_speed_sigma,
+                    "must be > 0 [rad/s]");
   return {};
 }
 
 const char* toString(TrackStatus status) {
   switch (status) {
-    case TrackStatus::SEARCHING: return "SEARCHING";
-    case TrackStatus::TRACKING: return "TRACKING";
-    case TrackStatus::LOST: return "LOST";
+    case TrackStatus::SEARCHING:
+      return "SEARCHING";
+    case TrackStatus::TRACKING:
+      return "TRACKING";
+    case TrackStatus::LOST:
+      return "LOST";
   }
   return "?";
 }
@@ -216,7 +226,8 @@ void scanPoints(const Scan& scan, Segmentation& out) {
       const double tau = i * scan.time_increment, turn = scan.sensor_velocity.z() * tau;
       const double ct = std::cos(turn), st = std::sin(turn);
       Eigen::Vector2d& q = out.points.back();
-      q = Eigen::Vector2d(ct * q.x() - st * q.y(), st * q.x() + ct * q.y()) + scan.sensor_velocity.head<2>() * tau;
+      q = Eigen::Vector2d(ct * q.x() - st * q.y(), st * q.x() + ct * q.y()) +
+          scan.sensor_velocity.head<2>() * tau;
     }
   }
 }
@@ -255,7 +266,8 @@ void clusterAtBreakpoints(const Scan& scan, const BoxTrackerParams& params, Segm
   for (int j = 1; j <= m; ++j) {
     bool brk = (j == m);
     if (!brk) {
-      const int steps = (out.beams[j] - out.beams[j - 1] + n) % n;  // (across the seam of a full turn)
+      const int steps =
+          (out.beams[j] - out.beams[j - 1] + n) % n;  // (across the seam of a full turn)
       const double dphi = steps * scan.angle_increment;
       if (dphi >= params.breakpoint_lambda) {
         brk = true;
@@ -292,7 +304,8 @@ std::vector<int> splitAtFurthest(const std::vector<Eigen::Vector2d>& pts, int cb
       const double len = chord.norm();
       for (int i = b + 1; i < e; ++i) {
         const Eigen::Vector2d d = pts[i] - pts[b];
-        const double dist = len > 0 ? std::abs(chord.x() * d.y() - chord.y() * d.x()) / len : d.norm();
+        const double dist =
+            len > 0 ? std::abs(chord.x() * d.y() - chord.y() * d.x()) / len : d.norm();
         if (dist > best) {
           best = dist;
           k = i;
@@ -465,17 +478,19 @@ Eigen::Vector2d toBox(const Eigen::Vector2d& p, const Eigen::Vector3d& pose) {
 // obliquely is not followed); more when beams without a return follow the end (the face may go
 // on through them, dark or shiny), but at most what min_return_fraction leaves of the side: the
 // scan test then refuses a box that would have to hide more of itself in them.
-double endAllowance(const Context& cx, int point, int step, const Eigen::Vector2d& direction, double side) {
+double endAllowance(const Context& cx, int point, int step, const Eigen::Vector2d& direction,
+                    double side) {
   const auto& scan = cx.scan;
   const int beam = cx.seg.beams[point];
   const double r0 = scan.ranges[beam];
   const Eigen::Vector2d ray = cx.seg.points[point].normalized();
-  const double sin_incidence =
-      std::max(std::abs(ray.x() * direction.y() - ray.y() * direction.x()), std::sin(cx.p.breakpoint_lambda));
+  const double sin_incidence = std::max(std::abs(ray.x() * direction.y() - ray.y() * direction.x()),
+                                        std::sin(cx.p.breakpoint_lambda));
   const double spacing = r0 * scan.angle_increment / sin_incidence;
   const double hidden_max = (1.0 - cx.p.min_return_fraction) * side;
   int k = 0;
-  for (int j = stepBeam(cx, beam, step); j >= 0 && k * spacing < hidden_max && !validRange(scan, scan.ranges[j]);
+  for (int j = stepBeam(cx, beam, step);
+       j >= 0 && k * spacing < hidden_max && !validRange(scan, scan.ranges[j]);
        j = stepBeam(cx, j, step))
     ++k;
   return std::min(spacing + std::min(k * spacing, hidden_max), 0.5 * side + hidden_max);
@@ -484,7 +499,8 @@ double endAllowance(const Context& cx, int point, int step, const Eigen::Vector2
 bool lengthMatches(const Context& cx, const LineSegment& s, double side, double side_tolerance) {
   const double allowance = endAllowance(cx, s.begin, -1, s.direction, side) +
                            endAllowance(cx, s.end - 1, +1, s.direction, side);
-  const double shortfall = cx.p.side_tolerance + side_tolerance + 2.0 * cx.p.corner_radius + allowance;
+  const double shortfall =
+      cx.p.side_tolerance + side_tolerance + 2.0 * cx.p.corner_radius + allowance;
   return s.length >= side - shortfall && s.length <= side + cx.p.side_tolerance + side_tolerance;
 }
 
@@ -495,7 +511,8 @@ bool lengthMatches(const Context& cx, const LineSegment& s, double side, double 
 // face's end is then known as well as the length test needs it. The scan's edge is not free (the
 // box may go on outside the view). *limit: the direction of the free return (its ray passes the
 // box), zero for +inf.
-bool freeEnd(const Context& cx, int point, int step, const std::vector<LineFit>& faces, Eigen::Vector2d* limit) {
+bool freeEnd(const Context& cx, int point, int step, const std::vector<LineFit>& faces,
+             Eigen::Vector2d* limit) {
   const auto& scan = cx.scan;
   limit->setZero();
   const int beam = cx.seg.beams[point];
@@ -505,8 +522,9 @@ bool freeEnd(const Context& cx, int point, int step, const std::vector<LineFit>&
   for (const auto& f : faces)
     if (f.distance(cx.seg.points[point]) < face->distance(cx.seg.points[point])) face = &f;
   const Eigen::Vector2d ray = cx.seg.points[point].normalized();
-  const double sin_incidence = std::max(std::abs(ray.x() * face->direction.y() - ray.y() * face->direction.x()),
-                                        std::sin(cx.p.breakpoint_lambda));
+  const double sin_incidence =
+      std::max(std::abs(ray.x() * face->direction.y() - ray.y() * face->direction.x()),
+               std::sin(cx.p.breakpoint_lambda));
   const double spacing = r0 * scan.angle_increment / sin_incidence;
   const int skip = static_cast<int>(std::floor(cx.p.side_tolerance / spacing));
   int j = beam;
@@ -514,7 +532,8 @@ bool freeEnd(const Context& cx, int point, int step, const std::vector<LineFit>&
     j = stepBeam(cx, j, step);
     if (j < 0) return false;
     const float v = scan.ranges[j];
-    if (v == std::numeric_limits<float>::infinity() || (std::isfinite(v) && v > scan.range_max)) return true;
+    if (v == std::numeric_limits<float>::infinity() || (std::isfinite(v) && v > scan.range_max))
+      return true;
     if (!validRange(scan, v)) continue;
     if (v <= r0) return false;  // occluded by something nearer
     const Eigen::Vector2d u = beamDirection(scan, j);
@@ -556,8 +575,10 @@ double castBox(const Eigen::Vector2d& o, const Eigen::Vector2d& v, double a, dou
       const double bq = w.dot(v), disc = bq * bq - (w.squaredNorm() - r * r);
       if (disc < 0.0) continue;
       const double t_in = -bq - std::sqrt(disc);
-      if (t_in >= 0.0) t = std::min(t, t_in);
-      else if (-bq + std::sqrt(disc) >= 0.0) t = 0.0;
+      if (t_in >= 0.0)
+        t = std::min(t, t_in);
+      else if (-bq + std::sqrt(disc) >= 0.0)
+        t = 0.0;
     }
   return t;
 }
@@ -580,16 +601,20 @@ bool scanAgrees(const Context& cx, BoxCandidate& cand) {
   const double radius = std::hypot(a, b);
   if (dist <= radius) return false;
   const double half_span = std::asin(radius / dist);
-  const int first = static_cast<int>(std::floor((bearing - half_span - scan.angle_min) / scan.angle_increment));
-  const int last = static_cast<int>(std::ceil((bearing + half_span - scan.angle_min) / scan.angle_increment));
+  const int first =
+      static_cast<int>(std::floor((bearing - half_span - scan.angle_min) / scan.angle_increment));
+  const int last =
+      static_cast<int>(std::ceil((bearing + half_span - scan.angle_min) / scan.angle_increment));
   int hits = 0, seen = 0, unknown = 0;
   // In the box frame: the sensor, and the first beam's direction, turned by the increment per beam.
   const double c = std::cos(cand.pose.z()), s = std::sin(cand.pose.z());
-  const Eigen::Vector2d o(-(c * cand.pose.x() + s * cand.pose.y()), -(-s * cand.pose.x() + c * cand.pose.y()));
+  const Eigen::Vector2d o(-(c * cand.pose.x() + s * cand.pose.y()),
+                          -(-s * cand.pose.x() + c * cand.pose.y()));
   const double a0 = scan.angle_min + first * scan.angle_increment - cand.pose.z();
   Eigen::Vector2d v(std::cos(a0), std::sin(a0));
   const double cd = std::cos(scan.angle_increment), sd = std::sin(scan.angle_increment);
-  for (int k = first; k <= last; ++k, v = Eigen::Vector2d(v.x() * cd - v.y() * sd, v.y() * cd + v.x() * sd)) {
+  for (int k = first; k <= last;
+       ++k, v = Eigen::Vector2d(v.x() * cd - v.y() * sd, v.y() * cd + v.x() * sd)) {
     int i = k;
     if (i < 0 || i >= cx.n) {
       if (!cx.full_turn) continue;
@@ -606,7 +631,9 @@ bool scanAgrees(const Context& cx, BoxCandidate& cand) {
     if (range > pred + tol) return false;  // through the box
     // On the box, not something in front of it: against the whole box (where the shrunk one is
     // entered far behind a grazing face, its return is still on the box).
-    if (range >= pred - 4.0 * tol || range >= castBox(o, v, a + tol, b + tol, cx.p.corner_radius) - 4.0 * tol) ++seen;
+    if (range >= pred - 4.0 * tol ||
+        range >= castBox(o, v, a + tol, b + tol, cx.p.corner_radius) - 4.0 * tol)
+      ++seen;
   }
   // Most of the beams that return must return from the box (else something stands in front), and
   // the box must return at least min_return_fraction of the beams that would hit it: a short
@@ -636,8 +663,10 @@ OutlineFit fitOutline(const Context& cx, int cb, int ce, const Eigen::Vector3d& 
   const double huber = 2.0 * sigma;
   // Prior information of the size (relative to the points' 1 / sigma^2).
   const double known = 1e12;
-  const double info_l = p.length_tolerance > 0.0 ? 4.0 / (p.length_tolerance * p.length_tolerance) : known;
-  const double info_w = p.width_tolerance > 0.0 ? 4.0 / (p.width_tolerance * p.width_tolerance) : known;
+  const double info_l =
+      p.length_tolerance > 0.0 ? 4.0 / (p.length_tolerance * p.length_tolerance) : known;
+  const double info_w =
+      p.width_tolerance > 0.0 ? 4.0 / (p.width_tolerance * p.width_tolerance) : known;
   const double min_side = 2.0 * p.corner_radius + 1e-3;
   Vector5d x;
   x << start, p.length, p.width;
@@ -645,7 +674,8 @@ OutlineFit fitOutline(const Context& cx, int cb, int ce, const Eigen::Vector3d& 
   Vector5d g;
   // Normal equations (h, g) and the robust cost at x.
   auto linearise = [&](const Vector5d& at, bool with_jacobian) {
-    double cost = 0.5 * (info_l * (at(3) - p.length) * (at(3) - p.length) + info_w * (at(4) - p.width) * (at(4) - p.width));
+    double cost = 0.5 * (info_l * (at(3) - p.length) * (at(3) - p.length) +
+                         info_w * (at(4) - p.width) * (at(4) - p.width));
     if (with_jacobian) {
       h.setZero();
       g.setZero();
@@ -658,7 +688,8 @@ OutlineFit fitOutline(const Context& cx, int cb, int ce, const Eigen::Vector3d& 
     const Eigen::Vector3d pose = at.head<3>();
     const double c = std::cos(pose.z()), s = std::sin(pose.z());
     const double a = 0.5 * at(3), b = 0.5 * at(4);
-    auto add = [&](const Sdf& f, const Eigen::Vector2d& u, const Eigen::Vector2d& grad_c, double weight) {
+    auto add = [&](const Sdf& f, const Eigen::Vector2d& u, const Eigen::Vector2d& grad_c,
+                   double weight) {
       Vector5d j;
       j << grad_c, f.g.x() * u.y() - f.g.y() * u.x(), 0.5 * f.da, 0.5 * f.db;
       j /= sigma;
@@ -671,7 +702,8 @@ OutlineFit fitOutline(const Context& cx, int cb, int ce, const Eigen::Vector3d& 
       const Sdf f = roundedSdf(u, a, b, p.corner_radius);
       const double ad = std::abs(f.d);
       // Huber: quadratic within `huber`, linear beyond.
-      cost += ad <= huber ? 0.5 * f.d * f.d / (sigma * sigma) : (huber * ad - 0.5 * huber * huber) / (sigma * sigma);
+      cost += ad <= huber ? 0.5 * f.d * f.d / (sigma * sigma)
+                          : (huber * ad - 0.5 * huber * huber) / (sigma * sigma);
       if (!with_jacobian) continue;
       const double w = ad <= huber ? 1.0 : huber / ad;
       // d/dc of u = R^T (p - c) is -R^T: the gradient in the world frame, negated.
@@ -704,7 +736,8 @@ OutlineFit fitOutline(const Context& cx, int cb, int ce, const Eigen::Vector3d& 
     Vector5d step = -damped.ldlt().solve(g);
     if (!step.allFinite()) break;
     // Converged: a step this small changes nothing that matters (0.01 mm, 1e-5 rad).
-    if (step.head<2>().norm() < 1e-5 && std::abs(step(2)) < 1e-5 && step.tail<2>().norm() < 1e-5) break;
+    if (step.head<2>().norm() < 1e-5 && std::abs(step(2)) < 1e-5 && step.tail<2>().norm() < 1e-5)
+      break;
     Vector5d next = x + step;
     next(3) = std::max(next(3), min_side);
     next(4) = std::max(next(4), min_side);
@@ -726,7 +759,8 @@ OutlineFit fitOutline(const Context& cx, int cb, int ce, const Eigen::Vector3d& 
   out.width = x(4);
   double sum = 0.0;
   for (int i = cb; i < ce; ++i) {
-    const double d = roundedSdf(toBox(pts[i], out.pose), 0.5 * out.length, 0.5 * out.width, p.corner_radius).d;
+    const double d =
+        roundedSdf(toBox(pts[i], out.pose), 0.5 * out.length, 0.5 * out.width, p.corner_radius).d;
     sum += d * d;
   }
   out.rms = std::sqrt(sum / std::max(ce - cb, 1));
@@ -744,23 +778,30 @@ OutlineFit fitOutline(const Context& cx, int cb, int ce, const Eigen::Vector3d& 
 bool accept(const Context& cx, int cluster, const std::vector<LineFit>& faces, BoxCandidate* cand) {
   const auto [cb, ce] = cx.seg.clusters[cluster];
   std::array<Eigen::Vector2d, 2> limits;
-  if (!freeEnd(cx, cb, -1, faces, &limits[0]) || !freeEnd(cx, ce - 1, +1, faces, &limits[1])) return false;
+  if (!freeEnd(cx, cb, -1, faces, &limits[0]) || !freeEnd(cx, ce - 1, +1, faces, &limits[1]))
+    return false;
   // The outline fit where the faces' line fits are biased or incomplete: a rounded outline (the
   // arcs' points pull the lines inwards) or a size to estimate. For a sharp box of known size the
   // faces' (joint) total least squares is the pose already, and its residual the test; a fit of
   // the whole cluster would also turn the box to take in stray points near its outline.
-  const bool refine = cx.p.corner_radius > 0.0 || cx.p.length_tolerance > 0.0 || cx.p.width_tolerance > 0.0;
+  const bool refine =
+      cx.p.corner_radius > 0.0 || cx.p.length_tolerance > 0.0 || cx.p.width_tolerance > 0.0;
   OutlineFit fit;
   if (refine) {
     // Cheap refusals first: a cluster longer than the largest box's diagonal, or with a point
     // far off the hypothesis' outline (a wall, a cluster going on into other structure), is no
     // box whatever the fit does.
-    const double diagonal = std::hypot(cx.p.length + cx.p.length_tolerance, cx.p.width + cx.p.width_tolerance);
-    if ((cx.seg.points[ce - 1] - cx.seg.points[cb]).norm() > diagonal + 2.0 * cx.p.outline_tolerance) return false;
+    const double diagonal =
+        std::hypot(cx.p.length + cx.p.length_tolerance, cx.p.width + cx.p.width_tolerance);
+    if ((cx.seg.points[ce - 1] - cx.seg.points[cb]).norm() >
+        diagonal + 2.0 * cx.p.outline_tolerance)
+      return false;
     const double a0 = 0.5 * cx.p.length, b0 = 0.5 * cx.p.width;
     for (int i = cb; i < ce; ++i) {
       const Sdf f = roundedSdf(toBox(cx.seg.points[i], cand->pose), a0, b0, cx.p.corner_radius);
-      if (std::abs(f.d) > 3.0 * cx.p.outline_tolerance + cx.p.length_tolerance + cx.p.width_tolerance) return false;
+      if (std::abs(f.d) >
+          3.0 * cx.p.outline_tolerance + cx.p.length_tolerance + cx.p.width_tolerance)
+        return false;
     }
     fit = fitOutline(cx, cb, ce, cand->pose, limits);
   } else {
@@ -790,7 +831,8 @@ bool accept(const Context& cx, int cluster, const std::vector<LineFit>& faces, B
 
 }  // namespace
 
-std::vector<BoxCandidate> findBoxes(const Scan& scan, const Segmentation& seg, const BoxTrackerParams& p) {
+std::vector<BoxCandidate> findBoxes(const Scan& scan, const Segmentation& seg,
+                                    const BoxTrackerParams& p) {
   std::vector<BoxCandidate> out;
   Context cx{scan, seg, p};
   cx.n = static_cast<int>(scan.ranges.size());
@@ -820,8 +862,10 @@ std::vector<BoxCandidate> findBoxes(const Scan& scan, const Segmentation& seg, c
         tmin = std::min(tmin, t);
         tmax = std::max(tmax, t);
       }
-      const Eigen::Vector2d c = nrm * (nrm.dot(f.mean) + 0.5 * depth) + f.direction * (0.5 * (tmin + tmax));
-      const double dir = std::atan2(f.direction.y(), f.direction.x()) + (option == 0 ? 0.0 : kPi / 2);
+      const Eigen::Vector2d c =
+          nrm * (nrm.dot(f.mean) + 0.5 * depth) + f.direction * (0.5 * (tmin + tmax));
+      const double dir =
+          std::atan2(f.direction.y(), f.direction.x()) + (option == 0 ? 0.0 : kPi / 2);
       BoxCandidate cand;
       cand.pose = Eigen::Vector3d(c.x(), c.y(), dir);
       cand.faces = 1;
@@ -842,7 +886,8 @@ std::vector<BoxCandidate> findBoxes(const Scan& scan, const Segmentation& seg, c
     const double major = 0.5 * std::atan2(2.0 * m(0, 1), m(0, 0) - m(1, 1));
     const Eigen::Vector2d n_s(-std::sin(major), std::cos(major)), n_t = rot * n_s;
     const double cs = n_s.dot(fs.mean), ct = n_t.dot(ft.mean);
-    const double residual = std::sqrt(std::max(n_s.dot(m * n_s), 0.0) / static_cast<double>(s.end - s.begin + t.end - t.begin));
+    const double residual = std::sqrt(std::max(n_s.dot(m * n_s), 0.0) /
+                                      static_cast<double>(s.end - s.begin + t.end - t.begin));
     // The corner of the two face lines (of a rounded box: where its arc's tangents meet):
     // n_s . x = cs, n_t . x = ct, with n_t = rot n_s (orthonormal rows: x = N' c).
     const Eigen::Vector2d corner = cs * n_s + ct * n_t;
@@ -880,7 +925,8 @@ std::vector<BoxCandidate> findBoxes(const Scan& scan, const Segmentation& seg, c
   // it unseen), then the smaller residual.
   std::vector<BoxCandidate> best;
   for (const auto& c : out) {
-    const auto it = std::find_if(best.begin(), best.end(), [&](const BoxCandidate& b) { return b.cluster == c.cluster; });
+    const auto it = std::find_if(best.begin(), best.end(),
+                                 [&](const BoxCandidate& b) { return b.cluster == c.cluster; });
     if (it == best.end()) {
       best.push_back(c);
     } else if (c.faces != it->faces ? c.faces > it->faces
@@ -958,7 +1004,8 @@ void BoxTracker::start(Track& t, const BoxCandidate& c, double stamp) const {
   const double fitted[2] = {c.length, c.width};
   for (int i = 0; i < 2; ++i) {
     t.size[i] = tol[i] > 0.0 ? fitted[i] : nominal[i];
-    t.size_var[i] = tol[i] > 0.0 ? std::clamp(c.covariance(3 + i, 3 + i), 1e-6, 0.25 * tol[i] * tol[i]) : 0.0;
+    t.size_var[i] =
+        tol[i] > 0.0 ? std::clamp(c.covariance(3 + i, 3 + i), 1e-6, 0.25 * tol[i] * tol[i]) : 0.0;
   }
   t.last_match = stamp;
   t.confirmations = 1;
@@ -982,8 +1029,10 @@ TrackEstimate BoxTracker::update(const Scan& scan) {
   std::vector<BoxCandidate> cands = findBoxes(scan, seg, params_);
   cands.erase(std::remove_if(cands.begin(), cands.end(),
                              [&](const BoxCandidate& c) {
-                               return c.pose.x() < params_.search_x_min || c.pose.x() > params_.search_x_max ||
-                                      c.pose.y() < params_.search_y_min || c.pose.y() > params_.search_y_max;
+                               return c.pose.x() < params_.search_x_min ||
+                                      c.pose.x() > params_.search_x_max ||
+                                      c.pose.y() < params_.search_y_min ||
+                                      c.pose.y() > params_.search_y_max;
                              }),
               cands.end());
 
@@ -1063,7 +1112,8 @@ TrackEstimate BoxTracker::update(const Scan& scan) {
   tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
                                [&](const Track& t) {
                                  return t.matched < 0 &&
-                                        (!t.confirmed || scan.stamp - t.last_match >= params_.lost_timeout - 1e-9);
+                                        (!t.confirmed ||
+                                         scan.stamp - t.last_match >= params_.lost_timeout - 1e-9);
                                }),
                 tracks_.end());
   // Candidates no track took start tentative tracks, the best supported first.

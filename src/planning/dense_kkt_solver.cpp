@@ -9,9 +9,10 @@
 // LAPACK (reference LAPACK 3.11 on Debian). The trailing size_t is gfortran's hidden length of
 // the CHARACTER argument UPLO.
 extern "C" {
-void dsytf2_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, int* info, std::size_t uplo_len);
-void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda, const int* ipiv,
-             double* b, const int* ldb, int* info, std::size_t uplo_len);
+void dsytf2_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, int* info,
+             std::size_t uplo_len);
+void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
+             const int* ipiv, double* b, const int* ldb, int* info, std::size_t uplo_len);
 }
 
 namespace point_push {
@@ -48,7 +49,9 @@ int sign(double lambda, double tol) { return std::abs(lambda) <= tol ? 0 : (lamb
 
 }  // namespace
 
-double zeroPivotThreshold(int n, double norm1) { return n * std::numeric_limits<double>::epsilon() * norm1; }
+double zeroPivotThreshold(int n, double norm1) {
+  return n * std::numeric_limits<double>::epsilon() * norm1;
+}
 
 void ma27id(int* icntl, double* cntl) {
   std::fill(icntl, icntl + kIcntlLength, 0);
@@ -58,8 +61,8 @@ void ma27id(int* icntl, double* cntl) {
   cntl[1] = 1.0;
 }
 
-void ma27ad(int* n, int* nz, const int* irn, const int* icn, int*, int*, int* ikeep, int*, int* nsteps, int*, int*,
-            double*, int* info, double* ops) {
+void ma27ad(int* n, int* nz, const int* irn, const int* icn, int*, int*, int* ikeep, int*,
+            int* nsteps, int*, int*, double*, int* info, double* ops) {
   clearInfo(info);
   if (!argumentsValid(*n, *nz, info)) return;
   int out_of_range = 0;
@@ -72,14 +75,14 @@ void ma27ad(int* n, int* nz, const int* irn, const int* icn, int*, int*, int* ik
   *nsteps = 1;
   const long la = realsNeeded(*n, *nz);
   info[2] = info[4] = static_cast<int>(la);  // NRLTOT, NRLNEC
-  info[3] = info[5] = integersNeeded(*n);   // NIRTOT, NIRNEC
-  info[6] = *n * *n;                        // NRLADU: reals in the factor
-  info[7] = integersNeeded(*n);             // NIRADU
+  info[3] = info[5] = integersNeeded(*n);    // NIRTOT, NIRNEC
+  info[6] = *n * *n;                         // NRLADU: reals in the factor
+  info[7] = integersNeeded(*n);              // NIRADU
   *ops = static_cast<double>(*n) * *n * *n / 3.0;
 }
 
-void ma27bd(int* n, int* nz, const int* irn, const int* icn, double* a, int* la, int* iw, int* liw, int*, int*,
-            int* maxfrt, int*, int*, double*, int* info) {
+void ma27bd(int* n, int* nz, const int* irn, const int* icn, double* a, int* la, int* iw, int* liw,
+            int*, int*, int* maxfrt, int*, int*, double*, int* info) {
   clearInfo(info);
   const int N = *n, NZ = *nz;
   if (!argumentsValid(N, NZ, info)) return;
@@ -108,13 +111,15 @@ void ma27bd(int* n, int* nz, const int* irn, const int* icn, double* a, int* la,
   double norm1 = 0.0;
   for (int j = 0; j < N; ++j) {
     double col = 0.0;
-    for (int i = 0; i < j; ++i) col += std::abs(f[j + static_cast<long>(i) * N]);  // row j left of the diagonal
+    for (int i = 0; i < j; ++i)
+      col += std::abs(f[j + static_cast<long>(i) * N]);  // row j left of the diagonal
     for (int i = j; i < N; ++i) col += std::abs(f[i + static_cast<long>(j) * N]);
     norm1 = std::max(norm1, col);
   }
   int* ipiv = iw + kHeader;
   int lapack_info = 0;
-  dsytf2_("L", &N, f, &N, ipiv, &lapack_info, 1);  // lapack_info > 0: an exactly zero pivot, handled below
+  dsytf2_("L", &N, f, &N, ipiv, &lapack_info,
+          1);  // lapack_info > 0: an exactly zero pivot, handled below
   // Sylvester's law of inertia: A = (P L) D (P L)^T has D's inertia. dsytf2's D: 1 x 1 blocks
   // where IPIV(k) > 0, 2 x 2 blocks D(k:k+1, k:k+1) where IPIV(k) = IPIV(k+1) < 0.
   const double tol = zeroPivotThreshold(N, norm1);
@@ -132,7 +137,8 @@ void ma27bd(int* n, int* nz, const int* irn, const int* icn, double* a, int* la,
     } else {
       // The block's eigenvalues. Bunch-Kaufman takes a 2 x 2 block only when |a c| < alpha^2 b^2
       // (alpha = 0.64), so det < 0: one positive, one negative, unless one is negligible.
-      const double p = d, q = f[k + 1 + static_cast<long>(k) * N], r = f[k + 1 + static_cast<long>(k + 1) * N];
+      const double p = d, q = f[k + 1 + static_cast<long>(k) * N],
+                   r = f[k + 1 + static_cast<long>(k + 1) * N];
       const double mid = 0.5 * (p + r), rad = std::hypot(0.5 * (p - r), q);
       for (const double lambda : {mid + rad, mid - rad}) {
         const int s = sign(lambda, tol);
@@ -143,17 +149,18 @@ void ma27bd(int* n, int* nz, const int* irn, const int* icn, double* a, int* la,
     }
   }
   iw[0] = kTag, iw[1] = N, iw[2] = rank, iw[3] = two_by_two;
-  *maxfrt = N;  // one front: the whole matrix
-  info[8] = N * N;                // NRLBDU: reals holding the factor
-  info[9] = integersNeeded(N);    // NIRBDU
-  info[13] = two_by_two;          // NTWO
-  info[14] = negative;            // NEIG
+  *maxfrt = N;                  // one front: the whole matrix
+  info[8] = N * N;              // NRLBDU: reals holding the factor
+  info[9] = integersNeeded(N);  // NIRBDU
+  info[13] = two_by_two;        // NTWO
+  info[14] = negative;          // NEIG
   if (rank < N) info[0] = 3, info[1] = rank;
   factorisations.fetch_add(1, std::memory_order_relaxed);
   if (rank < N) rank_deficient.fetch_add(1, std::memory_order_relaxed);
 }
 
-void ma27cd(int* n, double* a, int* la, int* iw, int* liw, double*, int*, double* rhs, int*, int*, int*, double*) {
+void ma27cd(int* n, double* a, int* la, int* iw, int* liw, double*, int*, double* rhs, int*, int*,
+            int*, double*) {
   const int N = *n;
   if (N < 1 || N > kMaxOrder || *liw < integersNeeded(N) || iw[0] != kTag || iw[1] != N ||
       *la < static_cast<long>(N) * N) {

@@ -49,15 +49,15 @@ constexpr int kInfoLength = 20;
 /// = 0.1, the pivot threshold; the rest 0 here), which the routines below ignore.
 void ma27id(int* icntl, double* cntl);
 /// MA27AD (analysis): checks the indices and reports the workspace MA27BD needs.
-void ma27ad(int* n, int* nz, const int* irn, const int* icn, int* iw, int* liw, int* ikeep, int* iw1, int* nsteps,
-            int* iflag, int* icntl, double* cntl, int* info, double* ops);
+void ma27ad(int* n, int* nz, const int* irn, const int* icn, int* iw, int* liw, int* ikeep,
+            int* iw1, int* nsteps, int* iflag, int* icntl, double* cntl, int* info, double* ops);
 /// MA27BD (factorisation): assembles A(1..NZ) at (IRN, ICN) and factorises it, see above.
-void ma27bd(int* n, int* nz, const int* irn, const int* icn, double* a, int* la, int* iw, int* liw, int* ikeep,
-            int* nsteps, int* maxfrt, int* iw1, int* icntl, double* cntl, int* info);
+void ma27bd(int* n, int* nz, const int* irn, const int* icn, double* a, int* la, int* iw, int* liw,
+            int* ikeep, int* nsteps, int* maxfrt, int* iw1, int* icntl, double* cntl, int* info);
 /// MA27CD (solve): rhs := A^-1 rhs with the factor from ma27bd. Without a factor of order N in
 /// (A, IW) it has no way to report an error (MA27CD has no INFO) and returns NaNs.
-void ma27cd(int* n, double* a, int* la, int* iw, int* liw, double* w, int* maxfrt, double* rhs, int* iw1,
-            int* nsteps, int* icntl, double* cntl);
+void ma27cd(int* n, double* a, int* la, int* iw, int* liw, double* w, int* maxfrt, double* rhs,
+            int* iw1, int* nsteps, int* icntl, double* cntl);
 
 /// Pivots of magnitude <= N * eps * ||A||_1 (eps = 2.2e-16, ||A||_1 the largest column sum of
 /// |A|) count as zero: the matrix is then singular to working precision, and MA27BD reports

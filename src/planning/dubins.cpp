@@ -25,15 +25,20 @@ double mod2pi(double x) {
 // Signed curvature of a piece for a unit radius.
 double unitCurvature(char c) {
   switch (c) {
-    case 'L': return 1.0;
-    case 'R': return -1.0;
-    case 'S': return 0.0;
-    default: throw PlanningError(std::string("DubinsPath: piece '") + c + "' is not L, R or S");
+    case 'L':
+      return 1.0;
+    case 'R':
+      return -1.0;
+    case 'S':
+      return 0.0;
+    default:
+      throw PlanningError(std::string("DubinsPath: piece '") + c + "' is not L, R or S");
   }
 }
 
 void checkWord(const std::string& word) {
-  if (word.size() != 3) throw PlanningError("DubinsPath: word '" + word + "' does not have 3 pieces");
+  if (word.size() != 3)
+    throw PlanningError("DubinsPath: word '" + word + "' does not have 3 pieces");
   for (char c : word) unitCurvature(c);
 }
 
@@ -114,13 +119,16 @@ Pieces lrl(const Scaled& s) {
 void checkInputs(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double min_radius) {
   if (!(std::isfinite(min_radius) && min_radius > 0.0))
     throw PlanningError("Dubins: the minimum radius must be positive and finite, got " +
-                                std::to_string(min_radius));
-  if (!start.allFinite() || !goal.allFinite()) throw PlanningError("Dubins: start or goal pose is not finite");
+                        std::to_string(min_radius));
+  if (!start.allFinite() || !goal.allFinite())
+    throw PlanningError("Dubins: start or goal pose is not finite");
 }
 
 }  // namespace
 
-double DubinsPath::length() const { return segment_lengths[0] + segment_lengths[1] + segment_lengths[2]; }
+double DubinsPath::length() const {
+  return segment_lengths[0] + segment_lengths[1] + segment_lengths[2];
+}
 
 double DubinsPath::curvature(double s) const {
   checkWord(word);
@@ -154,7 +162,8 @@ Eigen::Vector3d DubinsPath::poseAt(double s) const {
   return pose;
 }
 
-std::vector<DubinsPath> allDubinsPaths(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double min_radius) {
+std::vector<DubinsPath> allDubinsPaths(const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                                       double min_radius) {
   checkInputs(start, goal, min_radius);
   const double dx = goal(0) - start(0), dy = goal(1) - start(1);
   const double bearing = std::atan2(dy, dx);  // 0 for coincident positions: any direction will do
@@ -171,7 +180,8 @@ std::vector<DubinsPath> allDubinsPaths(const Eigen::Vector3d& start, const Eigen
     const char* name;
     Pieces (*solve)(const Scaled&);
   };
-  static const Word kWords[] = {{"LSL", lsl}, {"RSR", rsr}, {"LSR", lsr}, {"RSL", rsl}, {"RLR", rlr}, {"LRL", lrl}};
+  static const Word kWords[] = {{"LSL", lsl}, {"RSR", rsr}, {"LSR", lsr},
+                                {"RSL", rsl}, {"RLR", rlr}, {"LRL", lrl}};
   std::vector<DubinsPath> paths;
   for (const Word& w : kWords) {
     const Pieces pieces = w.solve(s);
@@ -188,7 +198,8 @@ std::vector<DubinsPath> allDubinsPaths(const Eigen::Vector3d& start, const Eigen
   return paths;
 }
 
-DubinsPath shortestDubinsPath(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double min_radius) {
+DubinsPath shortestDubinsPath(const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                              double min_radius) {
   const std::vector<DubinsPath> paths = allDubinsPaths(start, goal, min_radius);
   // LSL and RSR always exist (two circles always have outer tangents), so paths is never empty.
   const DubinsPath* best = &paths.front();

@@ -1,9 +1,9 @@
 // The one place that includes Ipopt: a TNLP that forwards to an NlpProblem, adding no behaviour,
 // and the registration of our dense KKT solver behind Ipopt's MA27 hook.
 #include <HSLLoader.h>
+
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
-
 #include <cstring>
 #include <mutex>
 #include <type_traits>
@@ -19,10 +19,12 @@ using Ipopt::Number;
 
 class TnlpAdapter : public Ipopt::TNLP {
  public:
-  TnlpAdapter(const NlpProblem& p, const Eigen::VectorXd& x0, const IpoptSettings& s, NlpSolution& out)
+  TnlpAdapter(const NlpProblem& p, const Eigen::VectorXd& x0, const IpoptSettings& s,
+              NlpSolution& out)
       : p_(p), x0_(x0), deadline_(s.deadline), cancel_(s.cancel), out_(out) {}
 
-  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& style) override {
     n = p_.numVariables();
     m = p_.numConstraints();
     nnz_jac_g = n * m;  // dense
@@ -31,7 +33,8 @@ class TnlpAdapter : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) override {
+  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
+                       Number* g_u) override {
     Eigen::VectorXd xl, xu, gl, gu;
     p_.bounds(xl, xu, gl, gu);
     Eigen::Map<Eigen::VectorXd>(x_l, n) = xl;
@@ -41,8 +44,8 @@ class TnlpAdapter : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index, bool init_lambda,
-                          Number*) override {
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index,
+                          bool init_lambda, Number*) override {
     if (init_z || init_lambda || !init_x) return false;
     Eigen::Map<Eigen::VectorXd>(x, n) = x0_;
     return true;
@@ -56,7 +59,8 @@ class TnlpAdapter : public Ipopt::TNLP {
 
   bool eval_grad_f(Index n, const Number* x, bool, Number* grad) override {
     if (expired()) return false;
-    Eigen::Map<Eigen::VectorXd>(grad, n) = p_.objectiveGradient(Eigen::Map<const Eigen::VectorXd>(x, n));
+    Eigen::Map<Eigen::VectorXd>(grad, n) =
+        p_.objectiveGradient(Eigen::Map<const Eigen::VectorXd>(x, n));
     return true;
   }
 
@@ -68,7 +72,8 @@ class TnlpAdapter : public Ipopt::TNLP {
     return v.allFinite();
   }
 
-  bool eval_jac_g(Index n, const Number* x, bool, Index m, Index, Index* rows, Index* cols, Number* values) override {
+  bool eval_jac_g(Index n, const Number* x, bool, Index m, Index, Index* rows, Index* cols,
+                  Number* values) override {
     if (values == nullptr) {
       for (Index i = 0, k = 0; i < m; ++i)
         for (Index j = 0; j < n; ++j, ++k) rows[k] = i, cols[k] = j;
@@ -82,16 +87,16 @@ class TnlpAdapter : public Ipopt::TNLP {
     return true;
   }
 
-  bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number, Number, Number,
-                             Number, Number, Index, const Ipopt::IpoptData*,
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number,
+                             Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     out_.iterations = iter;
     return !expired();  // false: Ipopt stops with User_Requested_Stop
   }
 
-  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index,
-                         const Number*, const Number*, Number obj, const Ipopt::IpoptData*,
-                         Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*,
+                         const Number*, Index, const Number*, const Number*, Number obj,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     out_.x = Eigen::Map<const Eigen::VectorXd>(x, n);
     out_.objective = obj;
     out_.converged = status == Ipopt::SUCCESS || status == Ipopt::STOP_AT_ACCEPTABLE_POINT;
@@ -102,7 +107,8 @@ class TnlpAdapter : public Ipopt::TNLP {
   // iteration's line search or restoration phase may evaluate many trial points, before every
   // evaluation too (a failed evaluation makes Ipopt back off, and then stop at the callback).
   bool expired() {
-    out_.stopped = out_.stopped || (cancel_ != nullptr && cancel_->load(std::memory_order_relaxed)) ||
+    out_.stopped = out_.stopped ||
+                   (cancel_ != nullptr && cancel_->load(std::memory_order_relaxed)) ||
                    std::chrono::steady_clock::now() >= deadline_;
     return out_.stopped;
   }
@@ -116,17 +122,28 @@ class TnlpAdapter : public Ipopt::TNLP {
 
 const char* statusText(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::Solve_Succeeded: return "solve succeeded";
-    case Ipopt::Solved_To_Acceptable_Level: return "solved to acceptable level";
-    case Ipopt::Infeasible_Problem_Detected: return "infeasible problem detected";
-    case Ipopt::Search_Direction_Becomes_Too_Small: return "search direction became too small";
-    case Ipopt::Diverging_Iterates: return "diverging iterates";
-    case Ipopt::Maximum_Iterations_Exceeded: return "maximum iterations exceeded";
-    case Ipopt::Restoration_Failed: return "restoration failed";
-    case Ipopt::Error_In_Step_Computation: return "error in step computation";
-    case Ipopt::Invalid_Number_Detected: return "invalid number detected";
-    case Ipopt::User_Requested_Stop: return "stopped (deadline or cancel)";
-    default: return "solver error";
+    case Ipopt::Solve_Succeeded:
+      return "solve succeeded";
+    case Ipopt::Solved_To_Acceptable_Level:
+      return "solved to acceptable level";
+    case Ipopt::Infeasible_Problem_Detected:
+      return "infeasible problem detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      return "search direction became too small";
+    case Ipopt::Diverging_Iterates:
+      return "diverging iterates";
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return "maximum iterations exceeded";
+    case Ipopt::Restoration_Failed:
+      return "restoration failed";
+    case Ipopt::Error_In_Step_Computation:
+      return "error in step computation";
+    case Ipopt::Invalid_Number_Detected:
+      return "invalid number detected";
+    case Ipopt::User_Requested_Stop:
+      return "stopped (deadline or cancel)";
+    default:
+      return "solver error";
   }
 }
 
@@ -134,7 +151,8 @@ const char* statusText(Ipopt::ApplicationReturnStatus s) {
 // libipopt (built without HSL) forwards to the function pointers that LSL_setMA27 sets; once they
 // are set, AlgorithmBuilder's LSL_isMA27available() holds and it never tries to load libhsl.so.
 // The pointers are process-wide, so set once.
-static_assert(std::is_same<ipfint, int>::value, "dense_kkt's MA27 routines take int for Fortran INTEGER");
+static_assert(std::is_same<ipfint, int>::value,
+              "dense_kkt's MA27 routines take int for Fortran INTEGER");
 void registerDenseKktSolver() {
   static std::once_flag once;
   std::call_once(once, [] {
@@ -160,7 +178,8 @@ int kktOrderBound(const NlpProblem& p, const IpoptSettings& s) {
 
 }  // namespace
 
-NlpSolution solveWithIpopt(const NlpProblem& problem, const Eigen::VectorXd& x0, const IpoptSettings& s) {
+NlpSolution solveWithIpopt(const NlpProblem& problem, const Eigen::VectorXd& x0,
+                           const IpoptSettings& s) {
   NlpSolution out;
   out.x = x0;
   // One application per thread, reused: creating one registers Ipopt's several hundred options,
@@ -170,7 +189,8 @@ NlpSolution solveWithIpopt(const NlpProblem& problem, const Eigen::VectorXd& x0,
     out.status = "unknown linear_solver \"" + s.linear_solver + "\" (dense or mumps)";
     return out;
   }
-  const bool dense = s.linear_solver == "dense" && kktOrderBound(problem, s) <= dense_kkt::kMaxOrder;
+  const bool dense =
+      s.linear_solver == "dense" && kktOrderBound(problem, s) <= dense_kkt::kMaxOrder;
   if (dense) registerDenseKktSolver();
   app->Options()->SetStringValue("linear_solver", dense ? "ma27" : "mumps");
   // No scaling of the KKT system, MUMPS's default. With ma27 Ipopt uses the registered default,
@@ -204,7 +224,8 @@ NlpSolution solveWithIpopt(const NlpProblem& problem, const Eigen::VectorXd& x0,
   holds_mumps = !dense;
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
   out.status = statusText(status);
-  out.converged = out.converged && (status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level);
+  out.converged = out.converged &&
+                  (status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level);
   return out;
 }
 

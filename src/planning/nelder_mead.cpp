@@ -35,18 +35,22 @@ Eigen::VectorXd fminsearchInitialSteps(const Eigen::VectorXd& x0) {
   return steps;
 }
 
-NelderMeadResult nelderMead(const std::function<double(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x0,
-                            const NelderMeadOptions& o, const Eigen::VectorXd* lower, const Eigen::VectorXd* upper) {
+NelderMeadResult nelderMead(const std::function<double(const Eigen::VectorXd&)>& f,
+                            const Eigen::VectorXd& x0, const NelderMeadOptions& o,
+                            const Eigen::VectorXd* lower, const Eigen::VectorXd* upper) {
   const Eigen::Index n = x0.size();
   require(n > 0, "x0 is empty");
   require(x0.allFinite(), "x0 is not finite");
-  require(o.initial_steps.size() == 0 || o.initial_steps.size() == n, "initial_steps has the wrong size");
+  require(o.initial_steps.size() == 0 || o.initial_steps.size() == n,
+          "initial_steps has the wrong size");
   const Eigen::VectorXd steps =
       o.initial_steps.size() == n ? o.initial_steps : Eigen::VectorXd::Constant(n, o.initial_step);
-  require(steps.allFinite() && (steps.array() != 0.0).all(), "initial steps must be finite and nonzero");
+  require(steps.allFinite() && (steps.array() != 0.0).all(),
+          "initial steps must be finite and nonzero");
   require(o.x_tolerance >= 0.0 && o.f_tolerance >= 0.0, "tolerances must be >= 0");
   require(o.max_evaluations >= 1, "max_evaluations must be >= 1");
-  // Infinite bounds are allowed (an unbounded side); NaN is not: it would silently disable clamping.
+  // Infinite bounds are allowed (an unbounded side); NaN is not: it would silently disable
+  // clamping.
   Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, -std::numeric_limits<double>::infinity());
   Eigen::VectorXd hi = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
   if (lower) {
@@ -60,7 +64,9 @@ NelderMeadResult nelderMead(const std::function<double(const Eigen::VectorXd&)>&
     hi = *upper;
   }
   require((lo.array() <= hi.array()).all(), "lower bound exceeds upper bound");
-  auto project = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd { return x.cwiseMax(lo).cwiseMin(hi); };
+  auto project = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
+    return x.cwiseMax(lo).cwiseMin(hi);
+  };
 
   NelderMeadResult result;
   result.f = std::numeric_limits<double>::infinity();
@@ -145,7 +151,8 @@ NelderMeadResult nelderMead(const std::function<double(const Eigen::VectorXd&)>&
     if (fr < fv[0]) {
       accepted = xr, f_accepted = fr;
       if (canAfford(1)) {
-        const Eigen::VectorXd xe = project((1.0 + kReflect * kExpand) * xbar - kReflect * kExpand * worst);
+        const Eigen::VectorXd xe =
+            project((1.0 + kReflect * kExpand) * xbar - kReflect * kExpand * worst);
         const double fe = evaluate(xe);
         if (fe < fr) accepted = xe, f_accepted = fe;
       }
@@ -156,16 +163,21 @@ NelderMeadResult nelderMead(const std::function<double(const Eigen::VectorXd&)>&
       if (fr < fv[n]) {
         // Outside contraction, from the unprojected reflection (a convex combination of xbar and
         // that point is not necessarily inside the box, hence the projection).
-        const Eigen::VectorXd xc = project((1.0 + kContract * kReflect) * xbar - kContract * kReflect * worst);
+        const Eigen::VectorXd xc =
+            project((1.0 + kContract * kReflect) * xbar - kContract * kReflect * worst);
         const double fc = evaluate(xc);
-        if (fc <= fr) accepted = xc, f_accepted = fc;
-        else shrink = true;
+        if (fc <= fr)
+          accepted = xc, f_accepted = fc;
+        else
+          shrink = true;
       } else {
         // Inside contraction: between xbar and the worst vertex, so inside the box already.
         const Eigen::VectorXd xcc = (1.0 - kContract) * xbar + kContract * worst;
         const double fcc = evaluate(xcc);
-        if (fcc < fv[n]) accepted = xcc, f_accepted = fcc;
-        else shrink = true;
+        if (fcc < fv[n])
+          accepted = xcc, f_accepted = fcc;
+        else
+          shrink = true;
       }
     }
     if (shrink) {

@@ -7,12 +7,12 @@
 #include <sstream>
 
 #include "point_push/mechanics/point_contact_model.h"
+#include "point_push/mechanics/pusher.h"
 #include "point_push/mechanics/quasi_static_model.h"
 #include "point_push/mechanics/steady_state.h"
 #include "point_push/planning/dubins.h"
 #include "point_push/planning/nelder_mead.h"
 #include "point_push/planning/push_problem.h"
-#include "point_push/mechanics/pusher.h"
 
 namespace point_push {
 namespace {
@@ -26,12 +26,12 @@ double distance(const PlanRequest& r) { return (r.goal.head<2>() - r.start.head<
 std::pair<double, double> timeBounds(const PlanRequest& r, const PlannerOptions& o) {
   const double straight = distance(r) / r.task.speed;
   const double lo = std::max(1e-3, 0.2 * straight);
-  return {lo,
-          o.max_final_time > 0.0 ? std::max(o.max_final_time, 2 * lo) : 20.0 * (distance(r) + 1.0) / r.task.speed};
+  return {lo, o.max_final_time > 0.0 ? std::max(o.max_final_time, 2 * lo)
+                                     : 20.0 * (distance(r) + 1.0) / r.task.speed};
 }
 
-// The quasi-static curvature psi(phi) [rad/m] (Eq. 2.18) tabulated over [-phi_max, phi_max], and its
-// inverse by interpolation: the object turns like a car whose steering is phi (Sec. 2.7).
+// The quasi-static curvature psi(phi) [rad/m] (Eq. 2.18) tabulated over [-phi_max, phi_max], and
+// its inverse by interpolation: the object turns like a car whose steering is phi (Sec. 2.7).
 class CurvatureTable {
  public:
   CurvatureTable(const Body& body, double max_angle) {
@@ -121,28 +121,30 @@ std::string poseText(const Eigen::Vector3d& p) {
 }  // namespace
 
 std::optional<std::string> PushPlanner::validate(const PlanRequest& r) {
-  const char* const fields[2][3] = {{"start.x", "start.y", "start.theta"}, {"goal.x", "goal.y", "goal.theta"}};
+  const char* const fields[2][3] = {{"start.x", "start.y", "start.theta"},
+                                    {"goal.x", "goal.y", "goal.theta"}};
   const Eigen::Vector3d* poses[2] = {&r.start, &r.goal};
   for (int p = 0; p < 2; ++p) {
     for (int i = 0; i < 3; ++i) {
       const double v = (*poses[p])(i), limit = i < 2 ? kMaxPlanCoordinate : kMaxPlanHeading;
       if (!(std::abs(v) <= limit))  // also NaN
-        return std::string(fields[p][i]) + " must be finite and within +-" + number(limit) + (i < 2 ? " m" : " rad") +
-               " (got " + number(v) + ")";
+        return std::string(fields[p][i]) + " must be finite and within +-" + number(limit) +
+               (i < 2 ? " m" : " rad") + " (got " + number(v) + ")";
     }
   }
   if (!(r.task.speed >= kMinPlanSpeed && r.task.speed <= kMaxPlanSpeed))
-    return "speed must be in [" + number(kMinPlanSpeed) + ", " + number(kMaxPlanSpeed) + "] m/s (got " +
-           number(r.task.speed) + "; below the minimum the integration steps grow as 1/v^2)";
+    return "speed must be in [" + number(kMinPlanSpeed) + ", " + number(kMaxPlanSpeed) +
+           "] m/s (got " + number(r.task.speed) +
+           "; below the minimum the integration steps grow as 1/v^2)";
   if (r.task.segments < 1 || r.task.segments > kMaxPlanSegments)
     return "segments must be between 1 and " + std::to_string(kMaxPlanSegments) + " (got " +
            std::to_string(r.task.segments) + ")";
   if (!isValidMaxAngle(r.task.max_angle))
-    return "max_angle must be in (0, pi/2) rad (Eq. 3.9: atan of the contact friction; got " + number(r.task.max_angle) +
-           ")";
+    return "max_angle must be in (0, pi/2) rad (Eq. 3.9: atan of the contact friction; got " +
+           number(r.task.max_angle) + ")";
   if (distance(r) > kMaxPlanDistance)
-    return "goal must be within " + number(kMaxPlanDistance) + " m of start (got " + number(distance(r)) +
-           " m): plan a push as a local manoeuvre";
+    return "goal must be within " + number(kMaxPlanDistance) + " m of start (got " +
+           number(distance(r)) + " m): plan a push as a local manoeuvre";
   return std::nullopt;
 }
 
@@ -162,15 +164,19 @@ const char* toString(PlanStatus s) {
   return "?";
 }
 
-PushPlanner::PushPlanner(const Body& body, const PlannerOptions& options) : body_(body), options_(options) {
-  if (!(options.rk4_step > 0.0) || !(options.position_tolerance > 0.0) || !(options.angle_tolerance > 0.0) ||
-      options.max_iterations < 1 || !(options.max_final_time >= 0.0) ||
+PushPlanner::PushPlanner(const Body& body, const PlannerOptions& options)
+    : body_(body), options_(options) {
+  if (!(options.rk4_step > 0.0) || !(options.position_tolerance > 0.0) ||
+      !(options.angle_tolerance > 0.0) || options.max_iterations < 1 ||
+      !(options.max_final_time >= 0.0) ||
       !(options.time_limit >= 0.0 && std::isfinite(options.time_limit)))
     throw PlanningError(
-        "planner options: rk4_step, tolerances and max_iterations must be > 0, max_final_time >= 0, time_limit "
+        "planner options: rk4_step, tolerances and max_iterations must be > 0, max_final_time >= "
+        "0, time_limit "
         "finite and >= 0");
   if (options.linear_solver != "dense" && options.linear_solver != "mumps")
-    throw PlanningError("planner options: linear_solver must be dense or mumps, not \"" + options.linear_solver + "\"");
+    throw PlanningError("planner options: linear_solver must be dense or mumps, not \"" +
+                        options.linear_solver + "\"");
 }
 
 namespace {
@@ -181,9 +187,11 @@ struct Setup {
       : model(body), table(body, r.task.max_angle) {
     // Deterministic starts: a warm start, the Dubins guess at 80 % of the quasi-static turning
     // limit, a tighter one (half the radius: transients let the dynamic object turn tighter than
-    // the steady state does), a gentler one (1.5 x), and pushing straight for 1.1 x the straight time.
+    // the steady state does), a gentler one (1.5 x), and pushing straight for 1.1 x the straight
+    // time.
     warm = static_cast<int>(r.warm_start.size()) == r.task.segments + 1;
-    if (warm) starts.push_back(Eigen::Map<const Eigen::VectorXd>(r.warm_start.data(), r.task.segments + 1));
+    if (warm)
+      starts.push_back(Eigen::Map<const Eigen::VectorXd>(r.warm_start.data(), r.task.segments + 1));
     const double radius = 1.0 / std::max(table.maxCurvature() * 0.8, 1e-6);
     starts.push_back(dubinsGuess(r, table, radius));
     starts.push_back(dubinsGuess(r, table, 0.5 * radius));  // tighter than quasi-static allows
@@ -193,12 +201,14 @@ struct Setup {
     starts.push_back(straight);
     const auto [lo, hi] = timeBounds(r, o);
     for (auto& z : starts) {
-      z.head(r.task.segments) = z.head(r.task.segments).cwiseMax(-r.task.max_angle).cwiseMin(r.task.max_angle);
+      z.head(r.task.segments) =
+          z.head(r.task.segments).cwiseMax(-r.task.max_angle).cwiseMin(r.task.max_angle);
       z(r.task.segments) = std::clamp(z(r.task.segments), lo, hi);
     }
     // Steps per segment fixed once from the first start, so every start sees the same map.
     const double h = std::min(o.rk4_step, 1.0 / stiffestRate(model, r));
-    const int m = std::max(1, static_cast<int>(std::ceil(starts.front()(r.task.segments) / (r.task.segments * h))));
+    const int m = std::max(
+        1, static_cast<int>(std::ceil(starts.front()(r.task.segments) / (r.task.segments * h))));
     shooting.emplace(model, r, m, o.heading_on_circle);
   }
   PointContactModel model;
@@ -232,7 +242,8 @@ PlanRequest normalised(PlanRequest r, const PlannerOptions& o) {
 // the goal, build the starts and the shooting map, refuse a map too costly to evaluate, time the
 // whole call.
 template <class Solve>
-PlanResult timedPlan(const Body& body, const PlannerOptions& o, const PlanRequest& request, const Solve& solve) {
+PlanResult timedPlan(const Body& body, const PlannerOptions& o, const PlanRequest& request,
+                     const Solve& solve) {
   const auto t0 = Clock::now();
   PlanResult out;
   if (const auto bad = PushPlanner::validate(request)) {
@@ -259,8 +270,9 @@ PlanResult timedPlan(const Body& body, const PlannerOptions& o, const PlanReques
   const long steps = static_cast<long>(setup.shooting->steps()) * r.task.segments;
   if (steps * (r.task.segments + 1) > kMaxPlanWork) {
     std::ostringstream os;
-    os << "speed " << r.task.speed << " m/s, goal distance " << distance(r) << " m and segments " << r.task.segments
-       << " need " << steps << " RK4 steps x " << r.task.segments + 1 << " sensitivities per evaluation, beyond the "
+    os << "speed " << r.task.speed << " m/s, goal distance " << distance(r) << " m and segments "
+       << r.task.segments << " need " << steps << " RK4 steps x " << r.task.segments + 1
+       << " sensitivities per evaluation, beyond the "
        << "planner's limit of " << kMaxPlanWork << ": push faster, nearer or with fewer segments";
     out.message = os.str();
     return out;
@@ -277,8 +289,8 @@ PlanResult PushPlanner::plan(const PlanRequest& request, const std::atomic<bool>
   const auto t0 = Clock::now();
   return timedPlan(
       body_, options_, request,
-      [&](const PlanRequest& r, Setup& setup, const PushShooting& shooting, double t_lo, double t_hi,
-          PlanResult& out) {
+      [&](const PlanRequest& r, Setup& setup, const PushShooting& shooting, double t_lo,
+          double t_hi, PlanResult& out) {
         const TimeOptimalPushProblem problem(shooting, t_lo, t_hi);
         IpoptSettings settings;
         settings.max_iter = options_.max_iterations;
@@ -291,10 +303,10 @@ PlanResult PushPlanner::plan(const PlanRequest& request, const std::atomic<bool>
         Eigen::VectorXd closest = setup.starts.front();
         double closest_error = weightedError(shooting.terminalError(closest));
         bool stopped = false;  // by the deadline or the cancel flag
-        // The first start (the warm start, else the quasi-static Dubins guess) alone, unless it fails to
-        // reach the goal or reaches it only by an extra full turn (a Dubins guess loops when the goal is
-        // too close for the quasi-static turning radius, where the dynamic model may still turn directly):
-        // then the others are tried. multi_start tries them all.
+        // The first start (the warm start, else the quasi-static Dubins guess) alone, unless it
+        // fails to reach the goal or reaches it only by an extra full turn (a Dubins guess loops
+        // when the goal is too close for the quasi-static turning radius, where the dynamic model
+        // may still turn directly): then the others are tried. multi_start tries them all.
         int agreeing = 0;  // solved starts whose final time is within 0.1 % of the best
         auto loops = [&](const Eigen::VectorXd& z) {
           return std::abs(shooting.finalState(z)(2) - r.goal(2)) > M_PI;
@@ -320,11 +332,11 @@ PlanResult PushPlanner::plan(const PlanRequest& request, const std::atomic<bool>
           }
         }
         if (!best && !stopped) {
-          // No start converged to the goal: look for the closest pose the pushes can reach. Far goals
-          // (e.g. 14 m away at 0.1 m/s, N = 6) end here although reachable: the time-optimal solves
-          // run out of iterations far from the goal, while the unconstrained closest approach lands
-          // on it. Reached is judged by the terminal error alone, whichever problem found it; a
-          // time-optimal solve warm-started there then shortens t_f when it can.
+          // No start converged to the goal: look for the closest pose the pushes can reach. Far
+          // goals (e.g. 14 m away at 0.1 m/s, N = 6) end here although reachable: the time-optimal
+          // solves run out of iterations far from the goal, while the unconstrained closest
+          // approach lands on it. Reached is judged by the terminal error alone, whichever problem
+          // found it; a time-optimal solve warm-started there then shortens t_f when it can.
           const ClosestApproachProblem nearest(shooting, t_lo, t_hi);
           const NlpSolution sol = solveWithIpopt(nearest, closest, settings);
           out.iterations += sol.iterations;
@@ -336,7 +348,8 @@ PlanResult PushPlanner::plan(const PlanRequest& request, const std::atomic<bool>
             if (!stopped) {
               const NlpSolution faster = solveWithIpopt(problem, closest, settings.warmStart());
               out.iterations += faster.iterations;
-              if (reached(shooting.terminalError(faster.x), options_) && faster.x(r.task.segments) < (*best)(r.task.segments))
+              if (reached(shooting.terminalError(faster.x), options_) &&
+                  faster.x(r.task.segments) < (*best)(r.task.segments))
                 best = faster.x;
             }
           }
@@ -355,17 +368,19 @@ PlanResult PushPlanner::plan(const PlanRequest& request, const std::atomic<bool>
           if (cancelled)
             os << "cancelled after " << elapsed << " s";
           else
-            os << "deadline: stopped at the planner's time limit of " << options_.time_limit << " s";
+            os << "deadline: stopped at the planner's time limit of " << options_.time_limit
+               << " s";
           os << " without reaching goal " << poseText(r.goal) << "; the closest pose so far is "
              << poseText(out.final_pose) << ", error " << poseText(out.terminal_error);
           out.message = os.str();
         } else {
           fill(out, shooting, closest, r);
           out.status = PlanStatus::kUnreachable;
-          os << "goal " << poseText(r.goal) << " not reached with |phi| <= " << r.task.max_angle << " rad over "
-             << r.task.segments << " segments at " << r.task.speed << " m/s; the closest pose reached is "
-             << poseText(out.final_pose) << ", error " << poseText(out.terminal_error) << " (tolerances "
-             << options_.position_tolerance << " m, " << options_.angle_tolerance << " rad)";
+          os << "goal " << poseText(r.goal) << " not reached with |phi| <= " << r.task.max_angle
+             << " rad over " << r.task.segments << " segments at " << r.task.speed
+             << " m/s; the closest pose reached is " << poseText(out.final_pose) << ", error "
+             << poseText(out.terminal_error) << " (tolerances " << options_.position_tolerance
+             << " m, " << options_.angle_tolerance << " rad)";
           out.message = os.str();
         }
       });
@@ -374,10 +389,11 @@ PlanResult PushPlanner::plan(const PlanRequest& request, const std::atomic<bool>
 PlanResult PushPlanner::planNelderMead(const PlanRequest& request) const {
   return timedPlan(
       body_, options_, request,
-      [&](const PlanRequest& r, Setup& setup, const PushShooting& shooting, double t_lo, double t_hi, PlanResult& out) {
-        // Sec. 3.2: the terminal constraint as a penalty. An exact (L1) penalty: its weight, 100 s/m,
-        // exceeds the constraint's multiplier (about 1/v = 10 s/m here), so the penalised minimum is
-        // the constrained one.
+      [&](const PlanRequest& r, Setup& setup, const PushShooting& shooting, double t_lo,
+          double t_hi, PlanResult& out) {
+        // Sec. 3.2: the terminal constraint as a penalty. An exact (L1) penalty: its weight, 100
+        // s/m, exceeds the constraint's multiplier (about 1/v = 10 s/m here), so the penalised
+        // minimum is the constrained one.
         constexpr double kPenalty = 100.0;
         auto cost = [&](const Eigen::VectorXd& z) {
           const Eigen::Vector3d e = shooting.terminalError(z, nullptr, false);
@@ -402,13 +418,15 @@ PlanResult PushPlanner::planNelderMead(const PlanRequest& request) const {
       });
 }
 
-std::vector<Eigen::Vector4d> PushPlanner::predict(const PlanRequest& r, const std::vector<double>& angles,
+std::vector<Eigen::Vector4d> PushPlanner::predict(const PlanRequest& r,
+                                                  const std::vector<double>& angles,
                                                   double final_time) const {
   if (const auto bad = validate(r)) throw PlanningError("predict: " + *bad);
   if (static_cast<int>(angles.size()) != r.task.segments || !(final_time > 0.0))
     throw PlanningError("predict: need one angle per segment and a final time > 0");
   const PointContactModel model(body_);
-  const int m = std::max(1, static_cast<int>(std::ceil(final_time / (r.task.segments * options_.rk4_step))));
+  const int m =
+      std::max(1, static_cast<int>(std::ceil(final_time / (r.task.segments * options_.rk4_step))));
   const PushShooting shooting(model, r, m);
   Eigen::VectorXd z(r.task.segments + 1);
   for (int k = 0; k < r.task.segments; ++k) z(k) = angles[k];

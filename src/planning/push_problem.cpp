@@ -5,9 +5,13 @@
 
 namespace point_push {
 
-PushShooting::PushShooting(const PointContactModel& model, const PlanRequest& request, int steps_per_segment,
-                           bool heading_on_circle)
-    : model_(model), req_(request), n_(request.task.segments), m_(steps_per_segment), on_circle_(heading_on_circle) {
+PushShooting::PushShooting(const PointContactModel& model, const PlanRequest& request,
+                           int steps_per_segment, bool heading_on_circle)
+    : model_(model),
+      req_(request),
+      n_(request.task.segments),
+      m_(steps_per_segment),
+      on_circle_(heading_on_circle) {
   if (n_ < 1 || m_ < 1) throw PlanningError("PushShooting: segments and steps must be >= 1");
 }
 
@@ -34,7 +38,8 @@ Sens timesStateJacobian(const Eigen::Matrix4d& A, const Sens& M) {
 
 }  // namespace
 
-void PushShooting::simulate(const Eigen::VectorXd& z, bool with_jac, std::vector<Eigen::Vector4d>* path) const {
+void PushShooting::simulate(const Eigen::VectorXd& z, bool with_jac,
+                            std::vector<Eigen::Vector4d>* path) const {
   const double v = req_.task.speed, tf = z(n_);
   const double h = tf / (n_ * m_), dh = 1.0 / (n_ * m_);  // dh = d h / d t_f
   PushState s(req_.start(0), req_.start(1), req_.start(2), 0.0);
@@ -105,7 +110,8 @@ void PushShooting::simulate(const Eigen::VectorXd& z, bool with_jac, std::vector
   }
 }
 
-const PushState& PushShooting::finalState(const Eigen::VectorXd& z, const Eigen::MatrixXd** jac) const {
+const PushState& PushShooting::finalState(const Eigen::VectorXd& z,
+                                          const Eigen::MatrixXd** jac) const {
   const bool same = cached_z_.size() == z.size() && cached_z_ == z;
   if (!same || (jac && !cached_jac_)) {
     simulate(z, jac != nullptr, nullptr);
@@ -116,13 +122,15 @@ const PushState& PushShooting::finalState(const Eigen::VectorXd& z, const Eigen:
   return state_;
 }
 
-Eigen::Vector3d PushShooting::terminalError(const Eigen::VectorXd& z, Eigen::MatrixXd* jac, bool derivatives) const {
+Eigen::Vector3d PushShooting::terminalError(const Eigen::VectorXd& z, Eigen::MatrixXd* jac,
+                                            bool derivatives) const {
   const Eigen::MatrixXd* J = nullptr;
   const PushState& s = finalState(z, (jac || derivatives) ? &J : nullptr);
   if (jac) *jac = J->topRows<3>();
   // Headings compared on the circle (d wrap / d theta = 1 away from the cut at pi).
   const double dtheta = s(2) - req_.goal(2);
-  return {s(0) - req_.goal(0), s(1) - req_.goal(1), on_circle_ ? std::remainder(dtheta, 2.0 * M_PI) : dtheta};
+  return {s(0) - req_.goal(0), s(1) - req_.goal(1),
+          on_circle_ ? std::remainder(dtheta, 2.0 * M_PI) : dtheta};
 }
 
 std::vector<Eigen::Vector4d> PushShooting::path(const Eigen::VectorXd& z) const {
@@ -133,7 +141,8 @@ std::vector<Eigen::Vector4d> PushShooting::path(const Eigen::VectorXd& z) const 
 }
 
 namespace {
-void planBounds(const PlanRequest& r, double t_lo, double t_hi, Eigen::VectorXd& x_lo, Eigen::VectorXd& x_hi) {
+void planBounds(const PlanRequest& r, double t_lo, double t_hi, Eigen::VectorXd& x_lo,
+                Eigen::VectorXd& x_hi) {
   const int n = r.task.segments;
   x_lo.resize(n + 1);
   x_hi.resize(n + 1);
@@ -144,11 +153,12 @@ void planBounds(const PlanRequest& r, double t_lo, double t_hi, Eigen::VectorXd&
 }
 }  // namespace
 
-TimeOptimalPushProblem::TimeOptimalPushProblem(const PushShooting& shooting, double t_lo, double t_hi)
+TimeOptimalPushProblem::TimeOptimalPushProblem(const PushShooting& shooting, double t_lo,
+                                               double t_hi)
     : s_(shooting), t_lo_(t_lo), t_hi_(t_hi) {}
 
-void TimeOptimalPushProblem::bounds(Eigen::VectorXd& x_lo, Eigen::VectorXd& x_hi, Eigen::VectorXd& g_lo,
-                                    Eigen::VectorXd& g_hi) const {
+void TimeOptimalPushProblem::bounds(Eigen::VectorXd& x_lo, Eigen::VectorXd& x_hi,
+                                    Eigen::VectorXd& g_lo, Eigen::VectorXd& g_hi) const {
   planBounds(s_.request(), t_lo_, t_hi_, x_lo, x_hi);
   g_lo = g_hi = Eigen::Vector3d::Zero();
 }
@@ -165,11 +175,12 @@ Eigen::MatrixXd TimeOptimalPushProblem::constraintJacobian(const Eigen::VectorXd
   return J;
 }
 
-ClosestApproachProblem::ClosestApproachProblem(const PushShooting& shooting, double t_lo, double t_hi)
+ClosestApproachProblem::ClosestApproachProblem(const PushShooting& shooting, double t_lo,
+                                               double t_hi)
     : s_(shooting), t_lo_(t_lo), t_hi_(t_hi) {}
 
-void ClosestApproachProblem::bounds(Eigen::VectorXd& x_lo, Eigen::VectorXd& x_hi, Eigen::VectorXd& g_lo,
-                                    Eigen::VectorXd& g_hi) const {
+void ClosestApproachProblem::bounds(Eigen::VectorXd& x_lo, Eigen::VectorXd& x_hi,
+                                    Eigen::VectorXd& g_lo, Eigen::VectorXd& g_hi) const {
   planBounds(s_.request(), t_lo_, t_hi_, x_lo, x_hi);
   g_lo.resize(0);
   g_hi.resize(0);

@@ -1,10 +1,9 @@
 #include "point_push/planning/rolling_problem.h"
 
-#include <unsupported/Eigen/AutoDiff>
-
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <unsupported/Eigen/AutoDiff>
 
 #include "../mechanics/contact_equations.h"
 #include "point_push/planning/push_planner.h"
@@ -41,13 +40,15 @@ std::pair<double, double> faceExtent(const Body& body, const ce::Face& face) {
 
 // d/dt of the first 9 state entries for the robot's (v, omega) in sticking contact.
 template <class T>
-State<T> rate(const Body& body, const ce::Face& face, double r, double k, const State<T>& s, double v, const T& omega) {
+State<T> rate(const Body& body, const ce::Face& face, double r, double k, const State<T>& s,
+              double v, const T& omega) {
   using std::cos;
   using std::sin;
   const ce::Vec2<T> heading(cos(s(si::kGamma)), sin(s(si::kGamma)));
   const ce::Command<T> cmd{v * heading, v * omega * ce::perp<T>(heading), omega, T(0.0)};
-  const ce::Solution<T> sol = ce::solve<T>(body, face, r, std::numeric_limits<double>::infinity(), k,
-                                           kDefaultFrictionRegularisation, s, cmd, ContactMode::Stick, 1.0);
+  const ce::Solution<T> sol =
+      ce::solve<T>(body, face, r, std::numeric_limits<double>::infinity(), k,
+                   kDefaultFrictionRegularisation, s, cmd, ContactMode::Stick, 1.0);
   State<T> d;
   d(si::kX) = s(si::kVx), d(si::kY) = s(si::kVy), d(si::kTheta) = s(si::kOmega);
   d.template segment<3>(si::kVx) = sol.acc;
@@ -62,31 +63,36 @@ std::string RollingPlanRequest::validate() const {
   if (!start.allFinite() || !goal.allFinite()) return "start and goal must be finite";
   // The push planner's limits (push_planner.h), for the same reasons.
   for (const Eigen::Vector3d* p : {&start, &goal}) {
-    if (p->head<2>().cwiseAbs().maxCoeff() > kMaxPlanCoordinate || std::abs((*p)(2)) > kMaxPlanHeading) {
+    if (p->head<2>().cwiseAbs().maxCoeff() > kMaxPlanCoordinate ||
+        std::abs((*p)(2)) > kMaxPlanHeading) {
       std::ostringstream os;
-      os << (p == &start ? "start" : "goal") << ": |x|, |y| must be <= " << kMaxPlanCoordinate << " m and |theta| <= "
-         << kMaxPlanHeading << " rad";
+      os << (p == &start ? "start" : "goal") << ": |x|, |y| must be <= " << kMaxPlanCoordinate
+         << " m and |theta| <= " << kMaxPlanHeading << " rad";
       return os.str();
     }
   }
   if ((goal.head<2>() - start.head<2>()).norm() > kMaxPlanDistance)
-    return "goal: must be within " + std::to_string(static_cast<int>(kMaxPlanDistance)) + " m of start";
+    return "goal: must be within " + std::to_string(static_cast<int>(kMaxPlanDistance)) +
+           " m of start";
   if (!(speed >= kMinPlanSpeed && speed <= kMaxPlanSpeed)) {
     std::ostringstream os;
     os << "speed: must be in [" << kMinPlanSpeed << ", " << kMaxPlanSpeed << "] m/s";
     return os.str();
   }
-  if (segments < 1 || segments > kMaxSegments) return "segments: must be in 1.." + std::to_string(kMaxSegments);
+  if (segments < 1 || segments > kMaxSegments)
+    return "segments: must be in 1.." + std::to_string(kMaxSegments);
   if (!(robot_radius > 0.0 && robot_radius <= 2.0)) return "robot_radius: must be in (0, 2] m";
   if (!(max_omega > 0.0 && std::isfinite(max_omega))) return "max_omega: must be > 0 rad/s";
-  if (!(max_final_time > 0.0 && std::isfinite(max_final_time))) return "max_final_time: must be > 0 s";
+  if (!(max_final_time > 0.0 && std::isfinite(max_final_time)))
+    return "max_final_time: must be > 0 s";
   return "";
 }
 
 RollingPushProblem::RollingPushProblem(const Body& body, const RollingPlanRequest& request,
                                        const RollingPlannerOptions& options, int steps_per_segment)
     : body_(body), req_(request), opt_(options), steps_(steps_per_segment) {
-  if (!body.contactFaceNormal()) throw PlanningError("rolling planner: the contact must be on a face");
+  if (!body.contactFaceNormal())
+    throw PlanningError("rolling planner: the contact must be on a face");
 }
 
 int RollingPushProblem::numVariables() const { return req_.segments + 1; }
@@ -137,9 +143,9 @@ Eigen::Matrix<double, 9, 1> RollingPushProblem::initialState() const {
 namespace {
 
 template <int D>
-void simulateWith(const Body& body, const RollingPlanRequest& req, const RollingPlannerOptions& opt, int steps,
-                  const Eigen::Matrix<double, 9, 1>& s0, const Eigen::VectorXd& x, Eigen::VectorXd* g,
-                  Eigen::MatrixXd* jacobian, std::vector<Eigen::Vector4d>* path,
+void simulateWith(const Body& body, const RollingPlanRequest& req, const RollingPlannerOptions& opt,
+                  int steps, const Eigen::Matrix<double, 9, 1>& s0, const Eigen::VectorXd& x,
+                  Eigen::VectorXd* g, Eigen::MatrixXd* jacobian, std::vector<Eigen::Vector4d>* path,
                   std::vector<Eigen::Vector4d>* robot_path) {
   using AD = ADn<D>;
   using Der = Eigen::Matrix<double, D, 1>;
@@ -153,7 +159,8 @@ void simulateWith(const Body& body, const RollingPlanRequest& req, const Rolling
   for (int i = 0; i < 9; ++i) s(i) = AD(s0(i), Der::Zero());
   auto record = [&](double t) {
     if (path) path->emplace_back(t, s(si::kX).value(), s(si::kY).value(), s(si::kTheta).value());
-    if (robot_path) robot_path->emplace_back(t, s(si::kPx).value(), s(si::kPy).value(), s(si::kGamma).value());
+    if (robot_path)
+      robot_path->emplace_back(t, s(si::kPx).value(), s(si::kPy).value(), s(si::kGamma).value());
   };
   record(0.0);
   // The contact's place along the face, relative to its middle, at the middle and the end of
@@ -193,8 +200,8 @@ void simulateWith(const Body& body, const RollingPlanRequest& req, const Rolling
 
 }  // namespace
 
-void RollingPushProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* g, Eigen::MatrixXd* jacobian,
-                                  std::vector<Eigen::Vector4d>* path,
+void RollingPushProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* g,
+                                  Eigen::MatrixXd* jacobian, std::vector<Eigen::Vector4d>* path,
                                   std::vector<Eigen::Vector4d>* robot_path) const {
   const int nv = req_.segments + 1;
   const Eigen::Matrix<double, 9, 1> s0 = initialState();
@@ -207,7 +214,8 @@ void RollingPushProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* g, 
   }
 }
 
-void RollingPushProblem::simulate(const Eigen::VectorXd& x, Eigen::Vector3d* pose, std::vector<Eigen::Vector4d>* path,
+void RollingPushProblem::simulate(const Eigen::VectorXd& x, Eigen::Vector3d* pose,
+                                  std::vector<Eigen::Vector4d>* path,
                                   std::vector<Eigen::Vector4d>* robot_path) const {
   Eigen::VectorXd g;
   evaluate(x, &g, nullptr, path, robot_path);
@@ -252,8 +260,10 @@ RollingPlanResult planRolling(const Body& body, const RollingPlanRequest& reques
   }
   const auto t0 = std::chrono::steady_clock::now();
   const double distance = (request.goal.head<2>() - request.start.head<2>()).norm();
-  const double tf0 = std::min(request.max_final_time, std::max(1.0, 1.2 * distance / request.speed));
-  const int steps = std::max(1, static_cast<int>(std::ceil(tf0 / request.segments / options.rk4_step)));
+  const double tf0 =
+      std::min(request.max_final_time, std::max(1.0, 1.2 * distance / request.speed));
+  const int steps =
+      std::max(1, static_cast<int>(std::ceil(tf0 / request.segments / options.rk4_step)));
   const RollingPushProblem problem(body, request, options, steps);
   const int n = request.segments;
   std::string last = "no start converged";
@@ -289,7 +299,8 @@ RollingPlanResult planRolling(const Body& body, const RollingPlanRequest& reques
   } else {
     best.message = "goal not reached: " + last;
   }
-  best.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  best.solve_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return best;
 }
 

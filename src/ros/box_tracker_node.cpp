@@ -87,39 +87,40 @@ std::string readParameters(const ros::NodeHandle& private_nh, BoxTrackerNodePara
   BoxTrackerParams& t = params->tracker;
   // Each parameter once: its name (the tracker's are its BoxTrackerParams field names) and where
   // it goes.
-  const std::string error = readFields(privateParameters(private_nh), {
-      field("length", &t.length),
-      field("width", &t.width),
-      field("length_tolerance", &t.length_tolerance),
-      field("width_tolerance", &t.width_tolerance),
-      field("corner_radius", &t.corner_radius),
-      field("min_return_fraction", &t.min_return_fraction),
-      field("side_tolerance", &t.side_tolerance),
-      field("corner_angle_tolerance", &t.corner_angle_tolerance),
-      field("outline_tolerance", &t.outline_tolerance),
-      field("max_fit_rms", &t.max_fit_rms),
-      field("breakpoint_lambda", &t.breakpoint_lambda),
-      field("range_sigma", &t.range_sigma),
-      field("split_distance", &t.split_distance),
-      field("search_x_min", &t.search_x_min),
-      field("search_x_max", &t.search_x_max),
-      field("search_y_min", &t.search_y_min),
-      field("search_y_max", &t.search_y_max),
-      field("gate_distance", &t.gate_distance),
-      field("gate_angle", &t.gate_angle),
-      field("lost_timeout", &t.lost_timeout),
-      field("accel_sigma", &t.accel_sigma),
-      field("angular_accel_sigma", &t.angular_accel_sigma),
-      field("measurement_sigma_xy", &t.measurement_sigma_xy),
-      field("measurement_sigma_theta", &t.measurement_sigma_theta),
-      field("initial_speed_sigma", &t.initial_speed_sigma),
-      field("initial_angular_speed_sigma", &t.initial_angular_speed_sigma),
-      field("transform_timeout", &params->transform_timeout),
-      field("frame_velocity_interval", &params->frame_velocity_interval),
-      field("marker_lifetime", &params->marker_lifetime),
-      field("min_segment_points", &t.min_segment_points),
-      field("confirm_detections", &t.confirm_detections),
-      field("fixed_frame", &params->fixed_frame)});
+  const std::string error =
+      readFields(privateParameters(private_nh),
+                 {field("length", &t.length),
+                  field("width", &t.width),
+                  field("length_tolerance", &t.length_tolerance),
+                  field("width_tolerance", &t.width_tolerance),
+                  field("corner_radius", &t.corner_radius),
+                  field("min_return_fraction", &t.min_return_fraction),
+                  field("side_tolerance", &t.side_tolerance),
+                  field("corner_angle_tolerance", &t.corner_angle_tolerance),
+                  field("outline_tolerance", &t.outline_tolerance),
+                  field("max_fit_rms", &t.max_fit_rms),
+                  field("breakpoint_lambda", &t.breakpoint_lambda),
+                  field("range_sigma", &t.range_sigma),
+                  field("split_distance", &t.split_distance),
+                  field("search_x_min", &t.search_x_min),
+                  field("search_x_max", &t.search_x_max),
+                  field("search_y_min", &t.search_y_min),
+                  field("search_y_max", &t.search_y_max),
+                  field("gate_distance", &t.gate_distance),
+                  field("gate_angle", &t.gate_angle),
+                  field("lost_timeout", &t.lost_timeout),
+                  field("accel_sigma", &t.accel_sigma),
+                  field("angular_accel_sigma", &t.angular_accel_sigma),
+                  field("measurement_sigma_xy", &t.measurement_sigma_xy),
+                  field("measurement_sigma_theta", &t.measurement_sigma_theta),
+                  field("initial_speed_sigma", &t.initial_speed_sigma),
+                  field("initial_angular_speed_sigma", &t.initial_angular_speed_sigma),
+                  field("transform_timeout", &params->transform_timeout),
+                  field("frame_velocity_interval", &params->frame_velocity_interval),
+                  field("marker_lifetime", &params->marker_lifetime),
+                  field("min_segment_points", &t.min_segment_points),
+                  field("confirm_detections", &t.confirm_detections),
+                  field("fixed_frame", &params->fixed_frame)});
   if (!error.empty()) return error;
   return params->validate();
 }
@@ -303,9 +304,9 @@ bool BoxTrackerNode::lookUp(const std::string& frame, const ros::Time& stamp, tf
   } catch (const std::runtime_error& e) {
     // ros::Time arithmetic on a stamp that is no time (unnormalised nanoseconds at the end of
     // its range: "Time is out of dual 32-bit range"): the scan cannot be placed, the node goes on.
-    ROS_WARN_STREAM_THROTTLE(1.0, "scan stamp " << stamp.sec << " s " << stamp.nsec
-                                                << " ns cannot be looked up in tf, no pose published: "
-                                                << e.what());
+    ROS_WARN_STREAM_THROTTLE(
+        1.0, "scan stamp " << stamp.sec << " s " << stamp.nsec
+                           << " ns cannot be looked up in tf, no pose published: " << e.what());
     return false;
   }
   return true;
@@ -314,9 +315,9 @@ bool BoxTrackerNode::lookUp(const std::string& frame, const ros::Time& stamp, tf
 std::string BoxTrackerNode::summary() const {
   std::ostringstream s;
   s << "box_tracker: " << counts_.scans << " scans, " << counts_.refused << " refused; a pose in "
-    << params_.fixed_frame << " for " << counts_.poses << ", "
-    << counts_.untransformed << " tracked without a transform to " << params_.fixed_frame << ", "
-    << counts_.searching << " SEARCHING, " << counts_.lost << " LOST";
+    << params_.fixed_frame << " for " << counts_.poses << ", " << counts_.untransformed
+    << " tracked without a transform to " << params_.fixed_frame << ", " << counts_.searching
+    << " SEARCHING, " << counts_.lost << " LOST";
   return s.str();
 }
 

@@ -30,15 +30,20 @@ std::string got(double value) {
   return s.str();
 }
 
-
 uint8_t phaseCode(PushPhase p) {
   switch (p) {
-    case PushPhase::IDLE: return PushStatus::IDLE;
-    case PushPhase::APPROACH: return PushStatus::APPROACH;
-    case PushPhase::CONTACT: return PushStatus::CONTACT;
-    case PushPhase::PUSH: return PushStatus::PUSH;
-    case PushPhase::DONE: return PushStatus::DONE;
-    case PushPhase::STOPPED: return PushStatus::STOPPED;
+    case PushPhase::IDLE:
+      return PushStatus::IDLE;
+    case PushPhase::APPROACH:
+      return PushStatus::APPROACH;
+    case PushPhase::CONTACT:
+      return PushStatus::CONTACT;
+    case PushPhase::PUSH:
+      return PushStatus::PUSH;
+    case PushPhase::DONE:
+      return PushStatus::DONE;
+    case PushPhase::STOPPED:
+      return PushStatus::STOPPED;
   }
   return PushStatus::STOPPED;
 }
@@ -46,7 +51,8 @@ uint8_t phaseCode(PushPhase p) {
 }  // namespace
 
 std::string ControllerNodeParams::validate() const {
-  if (table_file.empty()) return "table_file: required (a feedback table, e.g. config/default.table)";
+  if (table_file.empty())
+    return "table_file: required (a feedback table, e.g. config/default.table)";
   if (body_file.empty()) return "body_file: required (the body YAML the table was built for)";
   if (!(rate >= 1.0 && rate <= 200.0)) return "rate: must be in [1, 200] Hz" + got(rate);
   if (!(tick_timeout >= 2.0 / rate && tick_timeout <= 5.0))
@@ -56,11 +62,12 @@ std::string ControllerNodeParams::validate() const {
   if (goal_topic.empty()) return "goal_topic: must not be empty";
   if (law != "table" && law != "replan" && law != "adaptive")
     return "law: must be table, replan or adaptive (got '" + law + "')";
-  if (!(replan_period >= 0.025 && replan_period <= 60.0)) return "replan_period: must be in [0.025, 60] s" + got(replan_period);
+  if (!(replan_period >= 0.025 && replan_period <= 60.0))
+    return "replan_period: must be in [0.025, 60] s" + got(replan_period);
   if (!(replan_deadline > 0.0 && replan_deadline <= 10.0))
     return "replan_deadline: must be in (0, 10] s" + got(replan_deadline);
-  for (const auto& [name, f] :
-       {std::pair<std::string, std::string>{"fixed_frame", fixed_frame}, {"base_frame", base_frame}}) {
+  for (const auto& [name, f] : {std::pair<std::string, std::string>{"fixed_frame", fixed_frame},
+                                {"base_frame", base_frame}}) {
     if (f.empty()) return name + ": must not be empty";
     if (f.front() == '/') return name + ": must not start with '/' (tf2 frame ids do not)";
   }
@@ -71,40 +78,41 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
   SupervisorParams& s = p->supervisor;
   PushControllerParams& c = s.push;
   std::vector<double> pusher, margin;
-  const std::string error = readFields(privateParameters(private_nh),
-                                       {field("table_file", &p->table_file),
-                                        field("body_file", &p->body_file),
-                                        field("rate", &p->rate),
-                                        field("tick_timeout", &p->tick_timeout),
-                                        field("transform_timeout", &p->transform_timeout),
-                                        field("goal_topic", &p->goal_topic),
-                                        field("law", &p->law),
-                                        field("replan_period", &p->replan_period),
-                                        field("replan_deadline", &p->replan_deadline),
-                                        field("allow_loops", &p->allow_loops),
-                                        field("fixed_frame", &p->fixed_frame),
-                                        field("base_frame", &p->base_frame),
-                                        field("goal_position_tolerance", &c.goal_position_tolerance),
-                                        field("goal_angle_tolerance", &c.goal_angle_tolerance),
-                                        field("final_position_tolerance", &s.final_position_tolerance),
-                                        field("final_angle_tolerance", &s.final_angle_tolerance),
-                                        field("pusher_point", &pusher, 2),
-                                        field("pusher_radius", &s.pusher_radius),
-                                        field("max_linear", &c.limits.max_linear),
-                                        field("max_angular", &c.limits.max_angular),
-                                        field("max_linear_accel", &c.limits.max_linear_accel),
-                                        field("max_angular_accel", &c.limits.max_angular_accel),
-                                        field("box_timeout", &s.box_timeout),
-                                        field("contact_loss_distance", &s.contact_loss_distance),
-                                        field("approach_standoff", &s.approach_standoff),
-                                        field("approach_speed", &s.approach_speed),
-                                        field("approach_angular_speed", &s.approach_angular_speed),
-                                        field("approach_position_tolerance", &s.approach_position_tolerance),
-                                        field("approach_heading_tolerance", &s.approach_heading_tolerance),
-                                        field("contact_speed", &s.contact_speed),
-                                        field("contact_distance", &s.contact_distance),
-                                        field("contact_gain", &s.contact_gain),
-                                        field("domain_margin", &margin, 3)});
+  const std::string error =
+      readFields(privateParameters(private_nh),
+                 {field("table_file", &p->table_file),
+                  field("body_file", &p->body_file),
+                  field("rate", &p->rate),
+                  field("tick_timeout", &p->tick_timeout),
+                  field("transform_timeout", &p->transform_timeout),
+                  field("goal_topic", &p->goal_topic),
+                  field("law", &p->law),
+                  field("replan_period", &p->replan_period),
+                  field("replan_deadline", &p->replan_deadline),
+                  field("allow_loops", &p->allow_loops),
+                  field("fixed_frame", &p->fixed_frame),
+                  field("base_frame", &p->base_frame),
+                  field("goal_position_tolerance", &c.goal_position_tolerance),
+                  field("goal_angle_tolerance", &c.goal_angle_tolerance),
+                  field("final_position_tolerance", &s.final_position_tolerance),
+                  field("final_angle_tolerance", &s.final_angle_tolerance),
+                  field("pusher_point", &pusher, 2),
+                  field("pusher_radius", &s.pusher_radius),
+                  field("max_linear", &c.limits.max_linear),
+                  field("max_angular", &c.limits.max_angular),
+                  field("max_linear_accel", &c.limits.max_linear_accel),
+                  field("max_angular_accel", &c.limits.max_angular_accel),
+                  field("box_timeout", &s.box_timeout),
+                  field("contact_loss_distance", &s.contact_loss_distance),
+                  field("approach_standoff", &s.approach_standoff),
+                  field("approach_speed", &s.approach_speed),
+                  field("approach_angular_speed", &s.approach_angular_speed),
+                  field("approach_position_tolerance", &s.approach_position_tolerance),
+                  field("approach_heading_tolerance", &s.approach_heading_tolerance),
+                  field("contact_speed", &s.contact_speed),
+                  field("contact_distance", &s.contact_distance),
+                  field("contact_gain", &s.contact_gain),
+                  field("domain_margin", &margin, 3)});
   if (!error.empty()) return error;
   if (!pusher.empty()) c.pusher_point = {pusher[0], pusher[1]};
   if (!margin.empty()) s.domain_margin = {margin[0], margin[1], margin[2]};
@@ -126,10 +134,12 @@ ControllerNode::~ControllerNode() {
   if (cmd_pub_) publishZero();  // leave the base standing
 }
 
-std::string ControllerNode::openTable(const std::string& path, std::unique_ptr<FeedbackTable>* table) const {
+std::string ControllerNode::openTable(const std::string& path,
+                                      std::unique_ptr<FeedbackTable>* table) const {
   try {
     auto t = std::make_unique<FeedbackTable>(FeedbackTable::load(path));
-    t->checkBuiltFor(*body_);  // its task (speed, angle limit) is the push's: the supervisor runs it
+    t->checkBuiltFor(
+        *body_);  // its task (speed, angle limit) is the push's: the supervisor runs it
     *table = std::move(t);
     return "";
   } catch (const TableError& e) {
@@ -154,7 +164,8 @@ PushLawFactory ControllerNode::lawFactory(const FeedbackTable& table) const {
   adaptive.deadline = params_.replan_deadline;
   const PushPlanner* planner = replanner_.get();
   const bool is_adaptive = params_.law == "adaptive";
-  return [=, &table](const Eigen::Vector3d& goal, const Eigen::Vector3d& box, bool in_domain) -> std::unique_ptr<PushLaw> {
+  return [=, &table](const Eigen::Vector3d& goal, const Eigen::Vector3d& box,
+                     bool in_domain) -> std::unique_ptr<PushLaw> {
     // Beyond the table the planner bounds the goals (distance, coordinates): a goal it would
     // refuse is refused now, before the robot moves, not by every re-plan while it pushes.
     PlanRequest request;
@@ -167,7 +178,8 @@ PushLawFactory ControllerNode::lawFactory(const FeedbackTable& table) const {
     // disturbance is seen); beyond it the table's hull fallback is no law at all: the re-planning
     // law from the start (phi = 0 for the few ticks of the first solve).
     const FeedbackTable* t = in_domain ? &table : nullptr;
-    if (is_adaptive) return std::make_unique<AdaptiveLaw>(*planner, push, goal, segments, adaptive, t);
+    if (is_adaptive)
+      return std::make_unique<AdaptiveLaw>(*planner, push, goal, segments, adaptive, t);
     return std::make_unique<AsyncReplanningLaw>(*planner, push, goal, segments, a, t);
   };
 }
@@ -191,7 +203,8 @@ bool ControllerNode::initialize() {
     replanner_ = std::make_unique<PushPlanner>(*body_, options);
   }
   try {
-    supervisor_ = std::make_unique<PushSupervisor>(*body_, *table_, params_.supervisor, lawFactory(*table_));
+    supervisor_ =
+        std::make_unique<PushSupervisor>(*body_, *table_, params_.supervisor, lawFactory(*table_));
   } catch (const ControlError& e) {
     ROS_FATAL_STREAM("bad parameter " << ns << ": " << e.what());
     return false;
@@ -216,11 +229,14 @@ bool ControllerNode::initialize() {
     action_nh.setCallbackQueue(&action_queue_);
     action_server_ = std::make_unique<PushBoxServer>(action_nh, "push_box", false);
     action_server_->registerGoalCallback([this](PushBoxServer::GoalHandle g) { actionGoal(g); });
-    action_server_->registerCancelCallback([this](PushBoxServer::GoalHandle g) { actionCancel(g); });
+    action_server_->registerCancelCallback(
+        [this](PushBoxServer::GoalHandle g) { actionCancel(g); });
     action_server_->start();
     // rviz's 2D Nav Goal: through an action client of our own, as move_base does.
-    simple_goal_client_ = std::make_unique<actionlib::SimpleActionClient<PushBoxAction>>(action_nh, "push_box", false);
-    simple_goal_sub_ = action_nh.subscribe(params_.goal_topic, 1, &ControllerNode::simpleGoal, this);
+    simple_goal_client_ = std::make_unique<actionlib::SimpleActionClient<PushBoxAction>>(
+        action_nh, "push_box", false);
+    simple_goal_sub_ =
+        action_nh.subscribe(params_.goal_topic, 1, &ControllerNode::simpleGoal, this);
     action_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &action_queue_);
     action_spinner_->start();
   }
@@ -229,25 +245,29 @@ bool ControllerNode::initialize() {
   {
     ros::NodeHandle watchdog_nh(nh_);
     watchdog_nh.setCallbackQueue(&watchdog_queue_);
-    watchdog_timer_ = watchdog_nh.createWallTimer(ros::WallDuration(0.5 / params_.rate), &ControllerNode::watchdog, this);
+    watchdog_timer_ = watchdog_nh.createWallTimer(ros::WallDuration(0.5 / params_.rate),
+                                                  &ControllerNode::watchdog, this);
     watchdog_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &watchdog_queue_);
     watchdog_spinner_->start();
   }
-  ROS_INFO_STREAM("controller: table " << params_.table_file << " (" << table_->info().plans_solved << " plans, speed "
-                                       << table_->info().task.speed << " m/s), body " << params_.body_file << ", "
-                                       << params_.rate << " Hz, frames " << params_.fixed_frame << " -> "
-                                       << params_.base_frame << ", law " << params_.law);
+  ROS_INFO_STREAM("controller: table "
+                  << params_.table_file << " (" << table_->info().plans_solved << " plans, speed "
+                  << table_->info().task.speed << " m/s), body " << params_.body_file << ", "
+                  << params_.rate << " Hz, frames " << params_.fixed_frame << " -> "
+                  << params_.base_frame << ", law " << params_.law);
   return true;
 }
 
 void ControllerNode::boxPoseCallback(const geometry_msgs::PoseWithCovarianceStamped& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (msg.header.frame_id != params_.fixed_frame) {
-    ROS_WARN_STREAM_THROTTLE(1.0, "box_pose in frame '" << msg.header.frame_id << "', not ~fixed_frame '"
+    ROS_WARN_STREAM_THROTTLE(1.0, "box_pose in frame '" << msg.header.frame_id
+                                                        << "', not ~fixed_frame '"
                                                         << params_.fixed_frame << "': ignored");
     return;
   }
-  const Eigen::Vector3d pose(msg.pose.pose.position.x, msg.pose.pose.position.y, quaternionToYaw(msg.pose.pose.orientation));
+  const Eigen::Vector3d pose(msg.pose.pose.position.x, msg.pose.pose.position.y,
+                             quaternionToYaw(msg.pose.pose.orientation));
   if (!pose.allFinite()) {
     ROS_WARN_THROTTLE(1.0, "box_pose: not finite, ignored");
     return;
@@ -263,7 +283,8 @@ void ControllerNode::boxStateCallback(const BoxState& msg) {
   // The laws that estimate (adaptive) take the poses the tracker matched in a scan, at the scan's
   // stamp: not the ones it coasted through an occlusion with.
   if (msg.status == BoxState::TRACKING && msg.matched && msg.header.frame_id == params_.fixed_frame)
-    supervisor_->observe(msg.header.stamp.toSec(), Eigen::Vector3d(msg.pose.x, msg.pose.y, msg.pose.theta));
+    supervisor_->observe(msg.header.stamp.toSec(),
+                         Eigen::Vector3d(msg.pose.x, msg.pose.y, msg.pose.theta));
 }
 
 bool ControllerNode::inputs(SupervisorInput* in, std::string* error) {
@@ -273,8 +294,10 @@ bool ControllerNode::inputs(SupervisorInput* in, std::string* error) {
   in->box_stamp = box_stamp_.toSec();
   in->box_lost = box_lost_;
   try {
-    const auto t = tf_buffer_.lookupTransform(params_.fixed_frame, params_.base_frame, ros::Time(0));
-    in->robot = {t.transform.translation.x, t.transform.translation.y, quaternionToYaw(t.transform.rotation)};
+    const auto t =
+        tf_buffer_.lookupTransform(params_.fixed_frame, params_.base_frame, ros::Time(0));
+    in->robot = {t.transform.translation.x, t.transform.translation.y,
+                 quaternionToYaw(t.transform.rotation)};
     // A robot pose older than the box timeout is as bad as a stale box pose.
     if (in->time - t.header.stamp.toSec() > params_.supervisor.box_timeout) {
       *error = "robot pose (tf " + params_.fixed_frame + " -> " + params_.base_frame + ") is stale";
@@ -301,7 +324,8 @@ void ControllerNode::watchdog(const ros::WallTimerEvent&) {
   supervisor_->cancel(reason.str());
   publishZero();
   last_command_zero_ = true;
-  logged_phase_ = supervisor_->phase();  // logged here: the tick's phase log would name another cause
+  logged_phase_ =
+      supervisor_->phase();  // logged here: the tick's phase log would name another cause
   endActionGoal(GoalEnd::ABORTED, reason.str());
 }
 
@@ -309,9 +333,13 @@ void ControllerNode::logTickPeriods() {
   if (tick_periods_.size() < 10) return tick_periods_.clear();
   std::vector<double> p = tick_periods_;
   std::sort(p.begin(), p.end());
-  const auto at = [&p](double q) { return 1e3 * p[std::min(p.size() - 1, static_cast<size_t>(q * p.size()))]; };
-  ROS_INFO("control tick period over the push: p50 %.1f ms, p99 %.1f ms, max %.1f ms (%zu ticks, law %s)", at(0.5),
-           at(0.99), 1e3 * p.back(), p.size(), params_.law.c_str());
+  const auto at = [&p](double q) {
+    return 1e3 * p[std::min(p.size() - 1, static_cast<size_t>(q * p.size()))];
+  };
+  ROS_INFO(
+      "control tick period over the push: p50 %.1f ms, p99 %.1f ms, max %.1f ms (%zu ticks, law "
+      "%s)",
+      at(0.5), at(0.99), 1e3 * p.back(), p.size(), params_.law.c_str());
   tick_periods_.clear();
 }
 
@@ -330,7 +358,8 @@ void ControllerNode::tick(const ros::TimerEvent&) {
         supervisor_->phase() != PushPhase::STOPPED) {
       ROS_WARN_STREAM("stopping: " << tf_error);
     }
-    in.robot = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());  // the supervisor stops
+    in.robot = Eigen::Vector3d::Constant(
+        std::numeric_limits<double>::quiet_NaN());  // the supervisor stops
   }
   const SupervisorOutput out = supervisor_->update(in);
   geometry_msgs::Twist cmd;
@@ -349,8 +378,8 @@ void ControllerNode::tick(const ros::TimerEvent&) {
   s.angle_to_goal = out.angle_to_goal;
   s.phi = out.phi;
   s.table_status = out.phase != PushPhase::PUSH ? PushStatus::TABLE_UNUSED
-                   : out.inside_table          ? PushStatus::TABLE_INTERPOLATED
-                                               : PushStatus::TABLE_FALLBACK;
+                   : out.inside_table           ? PushStatus::TABLE_INTERPOLATED
+                                                : PushStatus::TABLE_FALLBACK;
   s.contact_gap = out.contact_gap;
   s.reason = (!have_robot && out.phase == PushPhase::STOPPED) ? tf_error : out.reason;
   s.command = cmd;
@@ -363,7 +392,8 @@ void ControllerNode::tick(const ros::TimerEvent&) {
   }
   status_pub_.publish(s);
   serveActionGoal(out, s);
-  if ((out.phase == PushPhase::DONE || out.phase == PushPhase::STOPPED) && !tick_periods_.empty()) logTickPeriods();
+  if ((out.phase == PushPhase::DONE || out.phase == PushPhase::STOPPED) && !tick_periods_.empty())
+    logTickPeriods();
   if (out.phase != logged_phase_) {
     ROS_INFO_STREAM("phase " << phaseName(out.phase) << (s.reason.empty() ? "" : ": " + s.reason));
     logged_phase_ = out.phase;
@@ -398,21 +428,23 @@ void ControllerNode::tick(const ros::TimerEvent&) {
     std::ostringstream text;
     text << s.law;
     if (s.friction_confidence > 0.0)
-      text << std::fixed << std::setprecision(2) << "  c " << s.friction_excess << " (" << std::setprecision(1)
-           << s.friction_confidence << " sigma)";
+      text << std::fixed << std::setprecision(2) << "  c " << s.friction_excess << " ("
+           << std::setprecision(1) << s.friction_confidence << " sigma)";
     m.text = text.str();
     markers.markers.push_back(m);
     marker_pub_.publish(markers);
   }
 }
 
-bool ControllerNode::goalInFixedFrame(const geometry_msgs::PoseStamped& g, ros::Duration wait, Eigen::Vector3d* fixed,
-                                      double* frame_yaw, std::string* error) {
+bool ControllerNode::goalInFixedFrame(const geometry_msgs::PoseStamped& g, ros::Duration wait,
+                                      Eigen::Vector3d* fixed, double* frame_yaw,
+                                      std::string* error) {
   if (const std::string e = quaternionProblem(g.pose.orientation); !e.empty()) {
     *error = "goal: " + e;
     return false;
   }
-  const Eigen::Vector3d raw(g.pose.position.x, g.pose.position.y, quaternionToYaw(g.pose.orientation));
+  const Eigen::Vector3d raw(g.pose.position.x, g.pose.position.y,
+                            quaternionToYaw(g.pose.orientation));
   if (!raw.allFinite()) {
     *error = "goal: position not finite";
     return false;
@@ -423,16 +455,18 @@ bool ControllerNode::goalInFixedFrame(const geometry_msgs::PoseStamped& g, ros::
   if (frame == params_.fixed_frame) return true;
   try {
     std::string why;
-    if (wait > ros::Duration(0) && !tf_buffer_.canTransform(params_.fixed_frame, frame, g.header.stamp, wait, &why))
+    if (wait > ros::Duration(0) &&
+        !tf_buffer_.canTransform(params_.fixed_frame, frame, g.header.stamp, wait, &why))
       throw tf2::TransformException(why.empty() ? "no transform within ~transform_timeout" : why);
     const auto t = tf_buffer_.lookupTransform(params_.fixed_frame, frame, g.header.stamp);
     const double yaw = quaternionToYaw(t.transform.rotation), c = std::cos(yaw), s = std::sin(yaw);
-    *fixed = {t.transform.translation.x + c * raw.x() - s * raw.y(), t.transform.translation.y + s * raw.x() + c * raw.y(),
-              raw.z() + yaw};
+    *fixed = {t.transform.translation.x + c * raw.x() - s * raw.y(),
+              t.transform.translation.y + s * raw.x() + c * raw.y(), raw.z() + yaw};
     *frame_yaw = yaw;
     return true;
   } catch (const tf2::TransformException& e) {
-    *error = "goal: cannot transform from '" + frame + "' to '" + params_.fixed_frame + "': " + e.what();
+    *error =
+        "goal: cannot transform from '" + frame + "' to '" + params_.fixed_frame + "': " + e.what();
     return false;
   }
 }
@@ -459,8 +493,9 @@ bool ControllerNode::pushTo(PushTo::Request& request, PushTo::Response& response
   std::lock_guard<std::mutex> lock(mutex_);
   const std::string refused = startPush(goal);
   response.success = refused.empty();
-  response.message = refused.empty() ? "pushing to (" + std::to_string(goal.x()) + ", " + std::to_string(goal.y()) +
-                                           ", " + std::to_string(goal.z()) + ") in " + params_.fixed_frame
+  response.message = refused.empty() ? "pushing to (" + std::to_string(goal.x()) + ", " +
+                                           std::to_string(goal.y()) + ", " +
+                                           std::to_string(goal.z()) + ") in " + params_.fixed_frame
                                      : refused;
   if (refused.empty()) {
     endActionGoal(GoalEnd::PREEMPTED, "preempted by a push_to goal");
@@ -478,8 +513,8 @@ void ControllerNode::actionGoal(PushBoxServer::GoalHandle handle) {
   double frame_yaw = 0.0;
   std::string problem;
   PushBoxResult rejected;
-  if (!goalInFixedFrame(goal_msg->target_pose, ros::Duration(params_.transform_timeout), &goal, &frame_yaw,
-                        &problem)) {
+  if (!goalInFixedFrame(goal_msg->target_pose, ros::Duration(params_.transform_timeout), &goal,
+                        &frame_yaw, &problem)) {
     rejected.message = problem;
     handle.setRejected(rejected, problem);
     ROS_WARN_STREAM("push_box goal rejected: " << problem);
@@ -495,7 +530,8 @@ void ControllerNode::actionGoal(PushBoxServer::GoalHandle handle) {
   // The supervisor now pushes to the new goal (from the command on the wire): the old one ends.
   endActionGoal(GoalEnd::PREEMPTED, "preempted by a new goal");
   std::ostringstream accepted;
-  accepted << "pushing to (" << goal.x() << ", " << goal.y() << ", " << goal.z() << ") in " << params_.fixed_frame;
+  accepted << "pushing to (" << goal.x() << ", " << goal.y() << ", " << goal.z() << ") in "
+           << params_.fixed_frame;
   handle.setAccepted(accepted.str());
   ActionGoal a;
   a.handle = handle;
@@ -542,10 +578,16 @@ void ControllerNode::endActionGoal(GoalEnd how, const std::string& message) {
   if (!action_goal_) return;
   const PushBoxResult r = actionResult(how == GoalEnd::SUCCEEDED, message);
   switch (how) {
-    case GoalEnd::SUCCEEDED: action_goal_->handle.setSucceeded(r, message); break;
-    case GoalEnd::ABORTED: action_goal_->handle.setAborted(r, message); break;
+    case GoalEnd::SUCCEEDED:
+      action_goal_->handle.setSucceeded(r, message);
+      break;
+    case GoalEnd::ABORTED:
+      action_goal_->handle.setAborted(r, message);
+      break;
     // actionlib: cancelling an active goal ends it PREEMPTED.
-    case GoalEnd::PREEMPTED: action_goal_->handle.setCanceled(r, message); break;
+    case GoalEnd::PREEMPTED:
+      action_goal_->handle.setCanceled(r, message);
+      break;
   }
   action_goal_.reset();
 }
@@ -562,7 +604,8 @@ void ControllerNode::serveActionGoal(const SupervisorOutput& out, const PushStat
     // reports the box at rest, from the first pose measured after the base has stopped.
     if (!last_command_zero_) return;
     if (a.stopped_at.isZero()) a.stopped_at = ros::Time::now();
-    if (box_stamp_ <= a.stopped_at && (ros::Time::now() - a.stopped_at).toSec() < params_.supervisor.box_timeout)
+    if (box_stamp_ <= a.stopped_at &&
+        (ros::Time::now() - a.stopped_at).toSec() < params_.supervisor.box_timeout)
       return;
     return endActionGoal(GoalEnd::SUCCEEDED, out.reason);
   }
@@ -616,7 +659,8 @@ bool ControllerNode::loadTable(LoadTable::Request& request, LoadTable::Response&
   std::unique_ptr<PushSupervisor> supervisor;
   try {
     // params_ is only written by initialize(), before the services exist: no lock needed.
-    supervisor = std::make_unique<PushSupervisor>(*body_, *table, params_.supervisor, lawFactory(*table));
+    supervisor =
+        std::make_unique<PushSupervisor>(*body_, *table, params_.supervisor, lawFactory(*table));
   } catch (const ControlError& e) {
     return refuse(e.what());
   }
@@ -626,7 +670,8 @@ bool ControllerNode::loadTable(LoadTable::Request& request, LoadTable::Response&
   supervisor_ = std::move(supervisor);  // before the table it refers to is replaced
   table_ = std::move(table);
   response.success = true;
-  response.message = "loaded " + request.path + " (" + std::to_string(table_->info().plans_solved) + " plans)";
+  response.message =
+      "loaded " + request.path + " (" + std::to_string(table_->info().plans_solved) + " plans)";
   ROS_INFO_STREAM("load_table: " << response.message);
   return true;
 }

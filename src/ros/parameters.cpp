@@ -100,14 +100,16 @@ std::string readDoubleRows(const XmlRpc::XmlRpcValue& all, const std::string& na
                            const std::string& shape, std::vector<std::vector<double>>* rows) {
   if (!has(all, name)) return "";
   const XmlRpc::XmlRpcValue list = member(all, name);
-  if (list.getType() != XmlRpc::XmlRpcValue::TypeArray) return name + ": must be a list of " + shape;
+  if (list.getType() != XmlRpc::XmlRpcValue::TypeArray)
+    return name + ": must be a list of " + shape;
   std::vector<std::vector<double>> out;
   for (int i = 0; i < list.size(); ++i) {
     XmlRpc::XmlRpcValue row;
     row.begin();  // a struct holding the row, for readDoubles
     row["row"] = XmlRpc::XmlRpcValue(list)[i];
     std::vector<double> v;
-    if (!readDoubles(row, "row", &v, width).empty()) return name + "[" + std::to_string(i) + "]: must be " + shape;
+    if (!readDoubles(row, "row", &v, width).empty())
+      return name + "[" + std::to_string(i) + "]: must be " + shape;
     out.push_back(v);
   }
   *rows = out;
@@ -122,19 +124,25 @@ std::string firstError(std::initializer_list<std::string> errors) {
 }
 
 ParameterField field(const std::string& name, double* value) {
-  return {name, [name, value](const XmlRpc::XmlRpcValue& all) { return readDouble(all, name, value); }};
+  return {name,
+          [name, value](const XmlRpc::XmlRpcValue& all) { return readDouble(all, name, value); }};
 }
 ParameterField field(const std::string& name, int* value) {
-  return {name, [name, value](const XmlRpc::XmlRpcValue& all) { return readInt(all, name, value); }};
+  return {name,
+          [name, value](const XmlRpc::XmlRpcValue& all) { return readInt(all, name, value); }};
 }
 ParameterField field(const std::string& name, bool* value) {
-  return {name, [name, value](const XmlRpc::XmlRpcValue& all) { return readBool(all, name, value); }};
+  return {name,
+          [name, value](const XmlRpc::XmlRpcValue& all) { return readBool(all, name, value); }};
 }
 ParameterField field(const std::string& name, std::string* value) {
-  return {name, [name, value](const XmlRpc::XmlRpcValue& all) { return readString(all, name, value); }};
+  return {name,
+          [name, value](const XmlRpc::XmlRpcValue& all) { return readString(all, name, value); }};
 }
 ParameterField field(const std::string& name, std::vector<double>* value, int size) {
-  return {name, [name, value, size](const XmlRpc::XmlRpcValue& all) { return readDoubles(all, name, value, size); }};
+  return {name, [name, value, size](const XmlRpc::XmlRpcValue& all) {
+            return readDoubles(all, name, value, size);
+          }};
 }
 
 std::string readFields(const XmlRpc::XmlRpcValue& all, const ParameterFields& fields) {

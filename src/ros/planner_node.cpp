@@ -10,9 +10,9 @@
 #include <sstream>
 
 #include "point_push/mechanics/body.h"
+#include "point_push/mechanics/pusher.h"
 #include "point_push/ros/conversions.h"
 #include "point_push/ros/parameters.h"
-#include "point_push/mechanics/pusher.h"
 
 namespace point_push {
 
@@ -35,7 +35,8 @@ std::string PlannerNodeParams::validate() const {
   if (body_file.empty()) return "body_file: required (the body YAML, e.g. config/box.yaml)";
   if (!(defaults.speed >= kMinPlanSpeed && defaults.speed <= kMaxPlanSpeed)) {
     std::ostringstream s;
-    s << "speed: must be in [" << kMinPlanSpeed << ", " << kMaxPlanSpeed << "] [m/s]" << got(defaults.speed);
+    s << "speed: must be in [" << kMinPlanSpeed << ", " << kMaxPlanSpeed << "] [m/s]"
+      << got(defaults.speed);
     return s.str();
   }
   if (defaults.segments < 1 || defaults.segments > kMaxPlanSegments)
@@ -46,7 +47,8 @@ std::string PlannerNodeParams::validate() const {
   if (frame_id.empty()) return "frame_id: must not be empty";
   if (frame_id.front() == '/') return "frame_id: must not start with '/' (tf2 frame ids do not)";
   if (!(deadline > 0.0 && deadline <= kMaxDeadline)) {
-    return "deadline: must be in (0, " + std::to_string(static_cast<int>(kMaxDeadline)) + "] [s]" + got(deadline);
+    return "deadline: must be in (0, " + std::to_string(static_cast<int>(kMaxDeadline)) + "] [s]" +
+           got(deadline);
   }
   if (threads < 1 || threads > kMaxThreads)
     return "threads: must be in 1.." + std::to_string(kMaxThreads) + got(threads);
@@ -54,13 +56,12 @@ std::string PlannerNodeParams::validate() const {
 }
 
 std::string readParameters(const ros::NodeHandle& private_nh, PlannerNodeParams* params) {
-  const std::string error = readFields(privateParameters(private_nh), {field("body_file", &params->body_file),
-                                                                       field("speed", &params->defaults.speed),
-                                                                       field("segments", &params->defaults.segments),
-                                                                       field("max_angle", &params->defaults.max_angle),
-                                                                       field("frame_id", &params->frame_id),
-                                                                       field("deadline", &params->deadline),
-                                                                       field("threads", &params->threads)});
+  const std::string error = readFields(
+      privateParameters(private_nh),
+      {field("body_file", &params->body_file), field("speed", &params->defaults.speed),
+       field("segments", &params->defaults.segments),
+       field("max_angle", &params->defaults.max_angle), field("frame_id", &params->frame_id),
+       field("deadline", &params->deadline), field("threads", &params->threads)});
   if (!error.empty()) return error;
   return params->validate();
 }

@@ -20,7 +20,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-
 std::string number(double v) {
   if (!std::isfinite(v)) return "null";
   std::ostringstream s;
@@ -50,10 +49,11 @@ std::string PushGoalParams::validate() const {
 
 std::string readParameters(const ros::NodeHandle& private_nh, PushGoalParams* p, bool* have_goal) {
   std::vector<double> goal;
-  const std::string e = readFields(privateParameters(private_nh),
-                                   {field("goal", &goal, 3), field("frame_id", &p->frame_id),
-                                    field("base_frame", &p->base_frame), field("retry_period", &p->retry_period),
-                                    field("timeout", &p->timeout), field("out_dir", &p->out_dir)});
+  const std::string e =
+      readFields(privateParameters(private_nh),
+                 {field("goal", &goal, 3), field("frame_id", &p->frame_id),
+                  field("base_frame", &p->base_frame), field("retry_period", &p->retry_period),
+                  field("timeout", &p->timeout), field("out_dir", &p->out_dir)});
   if (!e.empty()) return e;
   *have_goal = !goal.empty();
   if (!*have_goal) return "goal: required [x, y, theta]";
@@ -88,7 +88,8 @@ int PushGoalNode::run() {
   ros::Subscriber c = nh_.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
       "box_pose", 10, [&](const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
-        tracked = {m->pose.pose.position.x, m->pose.pose.position.y, quaternionToYaw(m->pose.pose.orientation)};
+        tracked = {m->pose.pose.position.x, m->pose.pose.position.y,
+                   quaternionToYaw(m->pose.pose.orientation)};
       });
   tf2_ros::Buffer buffer;
   tf2_ros::TransformListener listener(buffer);
@@ -114,7 +115,8 @@ int PushGoalNode::run() {
         Eigen::Vector3d robot = Eigen::Vector3d::Constant(NAN);
         try {
           const auto t = buffer.lookupTransform(params_.frame_id, params_.base_frame, ros::Time(0));
-          robot = {t.transform.translation.x, t.transform.translation.y, quaternionToYaw(t.transform.rotation)};
+          robot = {t.transform.translation.x, t.transform.translation.y,
+                   quaternionToYaw(t.transform.rotation)};
         } catch (const tf2::TransformException&) {
         }
         std::lock_guard<std::mutex> lock(mutex);
@@ -128,13 +130,12 @@ int PushGoalNode::run() {
   // The tracker needs a few scans before the controller can accept a goal: a rejected goal is
   // sent again every ~retry_period until ~timeout.
   while (ros::ok()) {
-    client.sendGoal(
-        goal, actionlib::SimpleActionClient<PushBoxAction>::SimpleDoneCallback(),
-        [&]() {
-          std::lock_guard<std::mutex> lock(mutex);
-          start = ros::Time::now();
-          sampler.start();
-        });
+    client.sendGoal(goal, actionlib::SimpleActionClient<PushBoxAction>::SimpleDoneCallback(),
+                    [&]() {
+                      std::lock_guard<std::mutex> lock(mutex);
+                      start = ros::Time::now();
+                      sampler.start();
+                    });
     const ros::Duration left = ros::Duration(params_.timeout) - (ros::Time::now() - begin);
     if (!client.waitForResult(left > ros::Duration(0) ? left : ros::Duration(1e-3))) {
       client.cancelGoal();
@@ -156,8 +157,9 @@ int PushGoalNode::run() {
     ros::Duration(params_.retry_period).sleep();
   }
   sampler.stop();
-  ROS_INFO_STREAM("push_goal: " << (accepted ? "ended " + std::string(state.toString()) + ": " + last
-                                             : "refused: " + last));
+  ROS_INFO_STREAM("push_goal: " << (accepted
+                                        ? "ended " + std::string(state.toString()) + ": " + last
+                                        : "refused: " + last));
   // Let the box come to rest, then measure.
   ros::Duration(1.0).sleep();
   std::lock_guard<std::mutex> lock(mutex);
@@ -172,20 +174,25 @@ int PushGoalNode::run() {
     if (p.allFinite() && q.allFinite()) path += (p - q).head<2>().norm();
   }
   const PushBoxResultConstPtr result = client.getResult();
-  const bool reached = accepted && state == actionlib::SimpleClientGoalState::SUCCEEDED && result && result->reached;
+  const bool reached =
+      accepted && state == actionlib::SimpleClientGoalState::SUCCEEDED && result && result->reached;
   // outcome.json keeps the phase names of push_status: DONE (succeeded), STOPPED (aborted or
   // preempted), none (never accepted).
-  const std::string phase = !accepted ? "none" : state == actionlib::SimpleClientGoalState::SUCCEEDED ? "DONE"
-                                                                                                     : "STOPPED";
+  const std::string phase = !accepted                                              ? "none"
+                            : state == actionlib::SimpleClientGoalState::SUCCEEDED ? "DONE"
+                                                                                   : "STOPPED";
   std::ostringstream json;
-  json << "{\"reached\": " << (reached ? "true" : "false") << ", \"final_error\": [" << number(error.x()) << ", "
-       << number(error.y()) << ", " << number(error.z()) << "], \"time\": " << number((ros::Time::now() - start).toSec())
-       << ", \"path_length\": " << number(path) << ", \"phase\": "
-       << quoted(phase) << ", \"reason\": " << quoted(!accepted ? "push_box rejected: " + last : last)
-       << ", \"measured_from\": " << quoted(have_truth ? "ground_truth/box_pose" : "box_pose") << "}";
+  json << "{\"reached\": " << (reached ? "true" : "false") << ", \"final_error\": ["
+       << number(error.x()) << ", " << number(error.y()) << ", " << number(error.z())
+       << "], \"time\": " << number((ros::Time::now() - start).toSec())
+       << ", \"path_length\": " << number(path) << ", \"phase\": " << quoted(phase)
+       << ", \"reason\": " << quoted(!accepted ? "push_box rejected: " + last : last)
+       << ", \"measured_from\": " << quoted(have_truth ? "ground_truth/box_pose" : "box_pose")
+       << "}";
   if (!params_.out_dir.empty()) {
     std::ofstream csv(params_.out_dir + "/paths.csv");
-    csv << "t,robot_x,robot_y,robot_theta,box_x,box_y,box_theta,tracked_x,tracked_y,tracked_theta\n";
+    csv << "t,robot_x,robot_y,robot_theta,box_x,box_y,box_theta,tracked_x,tracked_y,tracked_"
+           "theta\n";
     for (const Sample& s : samples) {
       csv << s.t;
       for (const Eigen::Vector3d* v : {&s.robot, &s.truth, &s.tracked})
@@ -193,9 +200,9 @@ int PushGoalNode::run() {
       csv << '\n';
     }
     std::ofstream(params_.out_dir + "/outcome.json") << json.str() << '\n';
-    std::ofstream(params_.out_dir + "/goal.csv") << "x,y,theta\n"
-                                                 << params_.goal.x() << ',' << params_.goal.y() << ','
-                                                 << params_.goal.z() << '\n';
+    std::ofstream(params_.out_dir + "/goal.csv")
+        << "x,y,theta\n"
+        << params_.goal.x() << ',' << params_.goal.y() << ',' << params_.goal.z() << '\n';
   }
   std::cout << json.str() << std::endl;
   return reached ? 0 : 3;

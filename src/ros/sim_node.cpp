@@ -31,8 +31,9 @@ std::string checkFrame(const std::string& name, const std::string& frame) {
   return "";
 }
 
-geometry_msgs::TransformStamped transform(const std::string& parent, const std::string& child, const ros::Time& stamp,
-                                          double x, double y, double z, double yaw) {
+geometry_msgs::TransformStamped transform(const std::string& parent, const std::string& child,
+                                          const ros::Time& stamp, double x, double y, double z,
+                                          double yaw) {
   geometry_msgs::TransformStamped t;
   t.header.stamp = stamp;
   t.header.frame_id = parent;
@@ -49,21 +50,26 @@ geometry_msgs::TransformStamped transform(const std::string& parent, const std::
 std::string SimNodeParams::validate() const {
   if (world_file.empty()) return "world_file: required (the world YAML, e.g. config/world.yaml)";
   if (body_file.empty()) return "body_file: required (the body YAML, e.g. config/box.yaml)";
-  if (!(rate_factor >= 0.0 && std::isfinite(rate_factor))) return "rate_factor: must be >= 0 (0: unpaced)" + got(rate_factor);
-  if (!(odom_rate > 0.0 && odom_rate <= 1000.0)) return "odom_rate: must be in (0, 1000] Hz" + got(odom_rate);
-  if (!(clock_rate > 0.0 && clock_rate <= 1000.0)) return "clock_rate: must be in (0, 1000] Hz" + got(clock_rate);
+  if (!(rate_factor >= 0.0 && std::isfinite(rate_factor)))
+    return "rate_factor: must be >= 0 (0: unpaced)" + got(rate_factor);
+  if (!(odom_rate > 0.0 && odom_rate <= 1000.0))
+    return "odom_rate: must be in (0, 1000] Hz" + got(odom_rate);
+  if (!(clock_rate > 0.0 && clock_rate <= 1000.0))
+    return "clock_rate: must be in (0, 1000] Hz" + got(clock_rate);
   if (!(cmd_vel_timeout > 0.0 && std::isfinite(cmd_vel_timeout)))
     return "cmd_vel_timeout: must be finite and > 0 s" + got(cmd_vel_timeout);
   for (size_t i = 0; i < disturbances.size(); ++i) {
     const FrictionDisturbance& d = disturbances[i];
     // The support index against the body is checked once the body is loaded (initialize()).
-    if (d.support < 0 || !(d.scale >= 0.0) || !std::isfinite(d.scale) || !std::isfinite(d.t_start) ||
-        !std::isfinite(d.t_end) || d.t_end < d.t_start)
-      return "friction_disturbance[" + std::to_string(i) + "]: needs a support index >= 0, scale >= 0, t_end >= t_start";
+    if (d.support < 0 || !(d.scale >= 0.0) || !std::isfinite(d.scale) ||
+        !std::isfinite(d.t_start) || !std::isfinite(d.t_end) || d.t_end < d.t_start)
+      return "friction_disturbance[" + std::to_string(i) +
+             "]: needs a support index >= 0, scale >= 0, t_end >= t_start";
   }
   if ((robot_start && !robot_start->allFinite()) || (box_start && !box_start->allFinite()))
     return "robot_start, box_start: must be finite [x, y, theta]";
-  if (!(duration >= 0.0 && std::isfinite(duration))) return "duration: must be >= 0 s (0: forever)" + got(duration);
+  if (!(duration >= 0.0 && std::isfinite(duration)))
+    return "duration: must be >= 0 s (0: forever)" + got(duration);
   for (size_t i = 0; i < script.size(); ++i)
     if (!script[i].allFinite() || script[i](0) <= 0.0)
       return "script[" + std::to_string(i) + "]: must be [duration > 0, v, omega], finite";
@@ -85,24 +91,27 @@ std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) 
                           }};
   };
   const std::string error = readFields(
-      all, {field("world_file", &p->world_file), field("body_file", &p->body_file),
-            field("rate_factor", &p->rate_factor), field("odom_rate", &p->odom_rate),
-            field("clock_rate", &p->clock_rate), field("cmd_vel_timeout", &p->cmd_vel_timeout),
-            field("duration", &p->duration), field("wait_for_subscribers", &p->wait_for_subscribers),
-            field("odom_frame", &p->odom_frame), field("base_frame", &p->base_frame),
-            field("laser_frame", &p->laser_frame), field("robot_start", &robot_start, 3),
-            field("box_start", &box_start, 3),
-            rows("friction_disturbance", 4, "[support, scale, t_start, t_end]", &disturbances),
-            rows("script", 3, "[duration, v, omega]", &script)});
+      all,
+      {field("world_file", &p->world_file), field("body_file", &p->body_file),
+       field("rate_factor", &p->rate_factor), field("odom_rate", &p->odom_rate),
+       field("clock_rate", &p->clock_rate), field("cmd_vel_timeout", &p->cmd_vel_timeout),
+       field("duration", &p->duration), field("wait_for_subscribers", &p->wait_for_subscribers),
+       field("odom_frame", &p->odom_frame), field("base_frame", &p->base_frame),
+       field("laser_frame", &p->laser_frame), field("robot_start", &robot_start, 3),
+       field("box_start", &box_start, 3),
+       rows("friction_disturbance", 4, "[support, scale, t_start, t_end]", &disturbances),
+       rows("script", 3, "[duration, v, omega]", &script)});
   if (!error.empty()) return error;
-  if (!robot_start.empty()) p->robot_start = Eigen::Vector3d(robot_start[0], robot_start[1], robot_start[2]);
+  if (!robot_start.empty())
+    p->robot_start = Eigen::Vector3d(robot_start[0], robot_start[1], robot_start[2]);
   if (!box_start.empty()) p->box_start = Eigen::Vector3d(box_start[0], box_start[1], box_start[2]);
   if (all.hasMember("friction_disturbance")) {
     p->disturbances.clear();
     for (size_t i = 0; i < disturbances.size(); ++i) {
       const std::vector<double>& d = disturbances[i];
       if (!std::isfinite(d[0]) || d[0] != std::floor(d[0]) || d[0] < 0.0 || d[0] > 1e6)
-        return "friction_disturbance[" + std::to_string(i) + "]: needs a support index >= 0, scale >= 0, t_end >= t_start";
+        return "friction_disturbance[" + std::to_string(i) +
+               "]: needs a support index >= 0, scale >= 0, t_end >= t_start";
       p->disturbances.push_back({static_cast<int>(d[0]), d[1], d[2], d[3]});
     }
   }
@@ -113,7 +122,8 @@ std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) 
   return p->validate();
 }
 
-SimNode::SimNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh) : nh_(nh), private_nh_(private_nh) {}
+SimNode::SimNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
+    : nh_(nh), private_nh_(private_nh) {}
 
 bool SimNode::initialize() {
   const std::string ns = private_nh_.getNamespace();
@@ -130,7 +140,8 @@ bool SimNode::initialize() {
     if (params_.box_start) config.box_start = *params_.box_start;
     world_ = std::make_unique<World>(*body_, config);
     for (size_t i = 0; i < params_.disturbances.size(); ++i)
-      if (const std::string e = params_.disturbances[i].validate(body_->supports().size()); !e.empty())
+      if (const std::string e = params_.disturbances[i].validate(body_->supports().size());
+          !e.empty())
         throw SimError("friction_disturbance[" + std::to_string(i) + "]: " + e);
   } catch (const FieldError& e) {
     ROS_FATAL_STREAM("bad parameter " << ns << "/world_file: " << e.what());
@@ -146,11 +157,12 @@ bool SimNode::initialize() {
   marker_pub_ = private_nh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
   cmd_sub_ = nh_.subscribe("cmd_vel", 10, &SimNode::commandCallback, this);
   const LaserMount& l = world_->config().laser;
-  static_tf_.sendTransform(transform(params_.base_frame, params_.laser_frame, ros::Time(0), l.position.x(),
-                                     l.position.y(), l.position.z(), l.yaw));
-  ROS_INFO_STREAM("simulated world: body " << params_.body_file << ", world " << params_.world_file << ", laser "
-                                           << l.spec.model << " at " << l.spec.rate << " Hz, rate factor "
-                                           << params_.rate_factor << (params_.script.empty() ? "" : ", scripted"));
+  static_tf_.sendTransform(transform(params_.base_frame, params_.laser_frame, ros::Time(0),
+                                     l.position.x(), l.position.y(), l.position.z(), l.yaw));
+  ROS_INFO_STREAM("simulated world: body " << params_.body_file << ", world " << params_.world_file
+                                           << ", laser " << l.spec.model << " at " << l.spec.rate
+                                           << " Hz, rate factor " << params_.rate_factor
+                                           << (params_.script.empty() ? "" : ", scripted"));
   return true;
 }
 
@@ -158,7 +170,8 @@ void SimNode::commandCallback(const geometry_msgs::Twist& msg) {
   last_command_ = world_->time();
   have_command_ = true;
   if (!world_->command(msg.linear.x, msg.angular.z)) {
-    ROS_WARN_STREAM_THROTTLE(1.0, "cmd_vel: non-finite command (" << msg.linear.x << ", " << msg.angular.z
+    ROS_WARN_STREAM_THROTTLE(1.0, "cmd_vel: non-finite command (" << msg.linear.x << ", "
+                                                                  << msg.angular.z
                                                                   << ") refused: the robot stops");
   }
 }
@@ -166,7 +179,8 @@ void SimNode::commandCallback(const geometry_msgs::Twist& msg) {
 void SimNode::publishState(const ros::Time& stamp) {
   const Eigen::Vector3d r = world_->robotPose();
   const Eigen::Vector2d v = world_->robotVelocity();
-  tf_.sendTransform(transform(params_.odom_frame, params_.base_frame, stamp, r.x(), r.y(), 0.0, r.z()));
+  tf_.sendTransform(
+      transform(params_.odom_frame, params_.base_frame, stamp, r.x(), r.y(), 0.0, r.z()));
   nav_msgs::Odometry odom;
   odom.header.stamp = stamp;
   odom.header.frame_id = params_.odom_frame;
@@ -249,13 +263,15 @@ void SimNode::run() {
   // The script's segments as end steps.
   std::vector<long> script_end;
   long end = 0;
-  for (const Eigen::Vector3d& s : params_.script) script_end.push_back(end += std::lround(s(0) / dt));
+  for (const Eigen::Vector3d& s : params_.script)
+    script_end.push_back(end += std::lround(s(0) / dt));
   size_t segment = 0;
   if (params_.wait_for_subscribers) {
     const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30.0);
     while (ros::ok() && scan_pub_.getNumSubscribers() == 0 && ros::WallTime::now() < give_up)
       ros::WallDuration(0.05).sleep();
-    if (scan_pub_.getNumSubscribers() == 0) ROS_WARN("wait_for_subscribers: nobody subscribed to scan in 30 s: starting");
+    if (scan_pub_.getNumSubscribers() == 0)
+      ROS_WARN("wait_for_subscribers: nobody subscribed to scan in 30 s: starting");
     ros::WallDuration(0.5).sleep();  // the other topics' subscriptions connect too
   }
   rosgraph_msgs::Clock clock;

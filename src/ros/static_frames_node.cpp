@@ -27,7 +27,8 @@ std::string StaticFramesParams::validate() const {
   for (size_t i = 0; i < transforms.size(); ++i) {
     const StaticFrame& f = transforms[i];
     const std::string at = "transforms[" + std::to_string(i) + "].";
-    if (const std::string e = firstError({checkFrame(at + "parent", f.parent), checkFrame(at + "child", f.child)});
+    if (const std::string e =
+            firstError({checkFrame(at + "parent", f.parent), checkFrame(at + "child", f.child)});
         !e.empty())
       return e;
     if (f.child == f.parent) return at + "child: must differ from the parent ('" + f.parent + "')";
@@ -43,7 +44,8 @@ std::string StaticFramesParams::validate() const {
   for (const auto& entry : parent_of) {
     std::string frame = entry.second;
     for (size_t step = 0; step < parent_of.size() && parent_of.count(frame) != 0; ++step) {
-      if (frame == entry.first) return "transforms: the frames form a cycle through '" + frame + "'";
+      if (frame == entry.first)
+        return "transforms: the frames form a cycle through '" + frame + "'";
       frame = parent_of[frame];
     }
   }
@@ -62,10 +64,12 @@ std::string readParameters(const ros::NodeHandle& private_nh, StaticFramesParams
     const std::string at = "transforms[" + std::to_string(i) + "].";
     const XmlRpc::XmlRpcValue entry = list[i];
     if (entry.getType() != XmlRpc::XmlRpcValue::TypeStruct)
-      return "transforms[" + std::to_string(i) + "]: must be {parent, child, pose: [x, y, z, yaw, pitch, roll]}";
+      return "transforms[" + std::to_string(i) +
+             "]: must be {parent, child, pose: [x, y, z, yaw, pitch, roll]}";
     StaticFrame f;
     std::vector<double> pose;
-    const ParameterFields fields{field("parent", &f.parent), field("child", &f.child), field("pose", &pose, 6)};
+    const ParameterFields fields{field("parent", &f.parent), field("child", &f.child),
+                                 field("pose", &pose, 6)};
     for (const ParameterField& required : fields)
       if (!entry.hasMember(required.name)) return at + required.name + ": required";
     if (const std::string e = readFields(entry, fields); !e.empty())
@@ -107,9 +111,9 @@ bool StaticFramesNode::initialize() {
   const ros::Time now = ros::Time::now();
   for (const StaticFrame& f : params_.transforms) {
     messages.push_back(toTransformMsg(f, now));
-    ROS_INFO_STREAM("static transform " << f.parent << " -> " << f.child << ": [" << f.x << ", " << f.y << ", "
-                                        << f.z << "] m, yaw " << f.yaw << ", pitch " << f.pitch << ", roll "
-                                        << f.roll << " rad");
+    ROS_INFO_STREAM("static transform " << f.parent << " -> " << f.child << ": [" << f.x << ", "
+                                        << f.y << ", " << f.z << "] m, yaw " << f.yaw << ", pitch "
+                                        << f.pitch << ", roll " << f.roll << " rad");
   }
   // One message with every transform: /tf_static is latched per publisher, so the last message
   // must hold them all.

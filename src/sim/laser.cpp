@@ -47,10 +47,12 @@ std::string LaserSpec::validate() const {
   if (!(range_min >= 0.0)) return bad("range_min", "must be >= 0 m", range_min);
   if (!(range_max > range_min && std::isfinite(range_max)))
     return bad("range_max", "must be finite and > range_min", range_max);
-  if (!(noise_sigma >= 0.0 && noise_sigma < 1.0)) return bad("noise_sigma", "must be in [0, 1) m", noise_sigma);
+  if (!(noise_sigma >= 0.0 && noise_sigma < 1.0))
+    return bad("noise_sigma", "must be in [0, 1) m", noise_sigma);
   if (!(noise_sigma_per_m >= 0.0 && noise_sigma_per_m < 1.0))
     return bad("noise_sigma_per_m", "must be in [0, 1)", noise_sigma_per_m);
-  if (!(bias_sigma >= 0.0 && bias_sigma < 1.0)) return bad("bias_sigma", "must be in [0, 1) m", bias_sigma);
+  if (!(bias_sigma >= 0.0 && bias_sigma < 1.0))
+    return bad("bias_sigma", "must be in [0, 1) m", bias_sigma);
   if (!(quantization >= 0.0 && quantization < 1.0))
     return bad("quantization", "must be in [0, 1) m", quantization);
   if (!(dropout_probability >= 0.0 && dropout_probability <= 1.0))
@@ -62,7 +64,8 @@ std::string LaserSpec::validate() const {
   return "";
 }
 
-LaserNoise::LaserNoise(const LaserSpec& spec, std::uint64_t seed) : spec_(spec), rng_(seed), seed_(seed) {
+LaserNoise::LaserNoise(const LaserSpec& spec, std::uint64_t seed)
+    : spec_(spec), rng_(seed), seed_(seed) {
   if (const std::string bad = spec.validate(); !bad.empty()) throw SimError(bad);
 }
 
@@ -80,7 +83,8 @@ double LaserNoise::bias(int id) {
   return biases_[i];
 }
 
-std::vector<float> LaserNoise::measure(const std::vector<double>& true_ranges, const std::vector<int>& surfaces) {
+std::vector<float> LaserNoise::measure(const std::vector<double>& true_ranges,
+                                       const std::vector<int>& surfaces) {
   if (true_ranges.size() != surfaces.size())
     throw SimError("LaserNoise::measure: ranges and surfaces differ in length");
   const size_t n = true_ranges.size();
@@ -92,7 +96,8 @@ std::vector<float> LaserNoise::measure(const std::vector<double>& true_ranges, c
   // range in between.
   for (size_t i = 0; i + 1 < n; ++i) {
     const double a = true_ranges[i], b = true_ranges[i + 1];
-    if (!std::isfinite(a) || !std::isfinite(b) || std::abs(a - b) < spec_.mixed_pixel_jump) continue;
+    if (!std::isfinite(a) || !std::isfinite(b) || std::abs(a - b) < spec_.mixed_pixel_jump)
+      continue;
     if (uniform(rng_) >= spec_.mixed_pixel_probability) continue;
     const size_t k = uniform(rng_) < 0.5 ? i : i + 1;
     r[k] = a + uniform(rng_) * (b - a);

@@ -1,11 +1,11 @@
 #include "point_push/sim/pin_push_harness.h"
 
-#include "mujoco_model.h"
-
 #include <mujoco/mujoco.h>
 
 #include <cmath>
 #include <sstream>
+
+#include "mujoco_model.h"
 
 namespace point_push {
 
@@ -32,24 +32,27 @@ struct PinPushHarness::Impl {
 
 PinPushHarness::PinPushHarness(const Body& body, const PinHarnessParams& params)
     : impl_(std::make_unique<Impl>(body, params)) {
-  if (const std::string bad = params.validate(); !bad.empty()) throw SimError("pin harness: " + bad);
+  if (const std::string bad = params.validate(); !bad.empty())
+    throw SimError("pin harness: " + bad);
   std::ostringstream x;
   x.precision(17);
   const double h = params.com_height, r = params.support_radius;
   // Elliptic friction cones with impratio 10 make MuJoCo's soft contacts hold friction nearly as
   // hard as Coulomb's law; solref 4 ms (> 2 steps) keeps them stable.
-  x << "<mujoco model='pin_push'><option timestep='" << params.timestep << "' cone='elliptic' impratio='10'/>"
+  x << "<mujoco model='pin_push'><option timestep='" << params.timestep
+    << "' cone='elliptic' impratio='10'/>"
     << "<worldbody><geom name='floor' type='plane' size='50 50 0.1' friction='1 0 0'/>"
     << "<body name='box' pos='0 0 " << h + r << "'><freejoint/>"
-    << "<inertial pos='0 0 0' mass='" << body.mass() << "' diaginertia='" << body.inertia() / 2 << ' '
-    << body.inertia() / 2 << ' ' << body.inertia() << "'/>";
+    << "<inertial pos='0 0 0' mass='" << body.mass() << "' diaginertia='" << body.inertia() / 2
+    << ' ' << body.inertia() / 2 << ' ' << body.inertia() << "'/>";
   for (const auto& s : body.supports())
     // priority 1: the sphere's friction, not the floor's, is the contact's (mu_i per support).
-    x << "<geom type='sphere' size='" << r << "' pos='" << s.position.x() << ' ' << s.position.y() << ' ' << -h
-      << "' friction='" << s.mu << " 0 0' condim='3' solref='0.004 1' priority='1' mass='0'/>";
+    x << "<geom type='sphere' size='" << r << "' pos='" << s.position.x() << ' ' << s.position.y()
+      << ' ' << -h << "' friction='" << s.mu
+      << " 0 0' condim='3' solref='0.004 1' priority='1' mass='0'/>";
   const Eigen::Vector2d half = body.footprint() / 2, c = body.footprintCentre();
-  x << "<geom type='box' size='" << half.x() << ' ' << half.y() << ' ' << h << "' pos='" << c.x() << ' ' << c.y()
-    << " 0' contype='0' conaffinity='0' mass='0'/></body></worldbody></mujoco>";
+  x << "<geom type='box' size='" << half.x() << ' ' << half.y() << ' ' << h << "' pos='" << c.x()
+    << ' ' << c.y() << " 0' contype='0' conaffinity='0' mass='0'/></body></worldbody></mujoco>";
   impl_->xml = x.str();
 
   impl_->model = mujoco_model::load(impl_->xml, "pin harness");
@@ -69,7 +72,8 @@ double PinPushHarness::steadyOmega(double v, double phi, double duration, double
   const double dt = m->opt.timestep;
   for (double t = 0; t < impl_->p.settle_time; t += dt) mj_step(m, d);
   const double xc = impl_->body.contact().x(), yc = impl_->body.contact().y();
-  d->qvel[0] = v * std::cos(phi), d->qvel[1] = v * std::sin(phi);  // moving with the contact, omega = 0
+  d->qvel[0] = v * std::cos(phi),
+  d->qvel[1] = v * std::sin(phi);  // moving with the contact, omega = 0
   double px = d->xpos[3 * id] + xc, py = d->xpos[3 * id + 1] + yc;  // the pin's anchor
   const double k = impl_->p.pin_stiffness, c = 2.0 * std::sqrt(k * impl_->body.mass());
   double sum = 0.0;
@@ -82,7 +86,8 @@ double PinPushHarness::steadyOmega(double v, double phi, double duration, double
     mjtNum vel[6];  // (angular, linear) at the body's origin, world frame
     mj_objectVelocity(m, d, mjOBJ_BODY, id, vel, 0);
     const double cvx = vel[3] - vel[2] * ry, cvy = vel[4] + vel[2] * rx;
-    const double pvx = v * std::cos(th + phi), pvy = v * std::sin(th + phi);  // body-fixed direction
+    const double pvx = v * std::cos(th + phi),
+                 pvy = v * std::sin(th + phi);  // body-fixed direction
     const double cx = d->xpos[3 * id] + rx, cy = d->xpos[3 * id + 1] + ry;
     mjtNum force[3] = {k * (px - cx) + c * (pvx - cvx), k * (py - cy) + c * (pvy - cvy), 0.0};
     mjtNum torque[3] = {0.0, 0.0, 0.0}, point[3] = {cx, cy, d->xpos[3 * id + 2]};

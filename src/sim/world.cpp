@@ -39,7 +39,8 @@ void rejectUnknown(const YAML::Node& n, const std::string& section, const Number
 
 // Reads each number present; absent ones keep their values.
 void readNumbers(const YAML::Node& n, const std::string& section, const NumberFields& numbers) {
-  for (const auto& [name, value] : numbers) *value = yamlNumber(n[name], section + "." + name, *value);
+  for (const auto& [name, value] : numbers)
+    *value = yamlNumber(n[name], section + "." + name, *value);
 }
 
 Eigen::Vector3d pose3(const YAML::Node& n, const std::string& field) {
@@ -53,39 +54,54 @@ Eigen::Vector3d pose3(const YAML::Node& n, const std::string& field) {
 // Configuration
 
 std::string WorldConfig::validate() const {
-  if (!(timestep > 0.0 && timestep <= 0.005)) return bad("timestep", "must be in (0, 0.005] s", timestep);
+  if (!(timestep > 0.0 && timestep <= 0.005))
+    return bad("timestep", "must be in (0, 0.005] s", timestep);
   const RobotSpec& r = robot;
   const std::pair<const char*, double> positive[] = {
-      {"robot.radius", r.radius},         {"robot.mass", r.mass},
-      {"robot.max_linear", r.max_linear}, {"robot.max_angular", r.max_angular},
-      {"robot.max_linear_accel", r.max_linear_accel}, {"robot.max_angular_accel", r.max_angular_accel},
-      {"robot.max_force", r.max_force},   {"robot.max_lateral_force", r.max_lateral_force},
-      {"robot.max_torque", r.max_torque}, {"robot.pusher_radius", r.pusher_radius}, {"box.height", box_height},
-      {"box.com_height", com_height},     {"box.support_radius", support_radius}};
+      {"robot.radius", r.radius},
+      {"robot.mass", r.mass},
+      {"robot.max_linear", r.max_linear},
+      {"robot.max_angular", r.max_angular},
+      {"robot.max_linear_accel", r.max_linear_accel},
+      {"robot.max_angular_accel", r.max_angular_accel},
+      {"robot.max_force", r.max_force},
+      {"robot.max_lateral_force", r.max_lateral_force},
+      {"robot.max_torque", r.max_torque},
+      {"robot.pusher_radius", r.pusher_radius},
+      {"box.height", box_height},
+      {"box.com_height", com_height},
+      {"box.support_radius", support_radius}};
   for (const auto& [name, value] : positive)
     if (!(value > 0.0 && std::isfinite(value))) return bad(name, "must be finite and > 0", value);
   if (!(r.contact_friction >= 0.0 && std::isfinite(r.contact_friction)))
     return bad("robot.contact_friction", "must be finite and >= 0", r.contact_friction);
   if (!(r.servo_time_constant >= 2.0 * timestep && r.servo_time_constant <= 1.0))
-    return bad("robot.servo_time_constant", "must be in [2 timestep, 1] s (stable servo)", r.servo_time_constant);
-  if (!(r.pusher_x >= r.radius && r.pusher_x - r.pusher_radius < r.radius + 0.2 && std::isfinite(r.pusher_x)))
-    return bad("robot.pusher_x", "must put the tip ahead of the bumper by at most 0.2 m", r.pusher_x);
+    return bad("robot.servo_time_constant", "must be in [2 timestep, 1] s (stable servo)",
+               r.servo_time_constant);
+  if (!(r.pusher_x >= r.radius && r.pusher_x - r.pusher_radius < r.radius + 0.2 &&
+        std::isfinite(r.pusher_x)))
+    return bad("robot.pusher_x", "must put the tip ahead of the bumper by at most 0.2 m",
+               r.pusher_x);
   if (!(wall_friction >= 0.0 && std::isfinite(wall_friction)))
     return bad("box.wall_friction", "must be finite and >= 0", wall_friction);
-  if (!(support_radius < com_height)) return bad("box.support_radius", "must be < box.com_height", support_radius);
+  if (!(support_radius < com_height))
+    return bad("box.support_radius", "must be < box.com_height", support_radius);
   if (!(com_height + 0.005 < box_height))
     return bad("box.com_height", "must be at least 5 mm below box.height", com_height);
-  if (!robot_start.allFinite() || !box_start.allFinite()) return "robot.start, box.start: must be finite";
-  if (!laser.position.allFinite() || !std::isfinite(laser.yaw)) return "laser.mount: must be finite";
+  if (!robot_start.allFinite() || !box_start.allFinite())
+    return "robot.start, box.start: must be finite";
+  if (!laser.position.allFinite() || !std::isfinite(laser.yaw))
+    return "laser.mount: must be finite";
   if (!(laser.position.z() > 0.003 && laser.position.z() < box_height))
-    return bad("laser.mount[2]", "must be above the floor and below box.height (else it cannot see the box)",
+    return bad("laser.mount[2]",
+               "must be above the floor and below box.height (else it cannot see the box)",
                laser.position.z());
   if (const std::string e = laser.spec.validate(); !e.empty()) return e;
   for (size_t i = 0; i < walls.size(); ++i) {
     const Wall& w = walls[i];
     const std::string f = "walls[" + std::to_string(i) + "]";
-    if (!(w.size.x() > 0 && w.size.y() > 0 && w.height > 0) || !w.center.allFinite() || !std::isfinite(w.yaw) ||
-        !w.size.allFinite() || !std::isfinite(w.height))
+    if (!(w.size.x() > 0 && w.size.y() > 0 && w.height > 0) || !w.center.allFinite() ||
+        !std::isfinite(w.yaw) || !w.size.allFinite() || !std::isfinite(w.height))
       return f + ": needs finite center, yaw and size, height > 0";
   }
   return "";
@@ -95,10 +111,12 @@ WorldConfig WorldConfig::fromYamlString(const std::string& text, const std::stri
   const YAML::Node root = yamlLoad(text, origin);
   WorldConfig c;
   try {
-    if (!root.IsMap()) throw FieldError("the document must be a mapping (timestep, robot, laser, box, walls)");
+    if (!root.IsMap())
+      throw FieldError("the document must be a mapping (timestep, robot, laser, box, walls)");
     yamlRejectUnknown(root, {"timestep", "seed", "robot", "laser", "box", "walls"}, "");
     c.timestep = yamlNumber(root["timestep"], "timestep", c.timestep);
-    c.seed = static_cast<std::uint64_t>(std::max(0, yamlInt(root["seed"], "seed", static_cast<int>(c.seed))));
+    c.seed = static_cast<std::uint64_t>(
+        std::max(0, yamlInt(root["seed"], "seed", static_cast<int>(c.seed))));
     if (const YAML::Node r = root["robot"]) {
       if (!r.IsMap()) throw FieldError("robot: must be a mapping");
       RobotSpec& s = c.robot;
@@ -161,7 +179,8 @@ WorldConfig WorldConfig::fromYamlString(const std::string& text, const std::stri
       if (!w.IsSequence()) throw FieldError("walls: must be a list of {center, size, yaw, height}");
       for (size_t i = 0; i < w.size(); ++i) {
         const std::string f = "walls[" + std::to_string(i) + "]";
-        if (!w[i].IsMap()) throw FieldError(f + ": must be a mapping {center: [x, y], size: [lx, ly], ...}");
+        if (!w[i].IsMap())
+          throw FieldError(f + ": must be a mapping {center: [x, y], size: [lx, ly], ...}");
         yamlRejectUnknown(w[i], {"center", "size", "yaw", "height"}, f + ".");
         Wall wall;
         wall.center = yamlNumbers(w[i]["center"], f + ".center", 2);
@@ -197,15 +216,16 @@ struct World::Impl {
   bool touches(int geom) const {
     for (int i = 0; i < d->ncon; ++i) {
       const mjContact& k = d->contact[i];
-      if ((k.geom1 == geom && k.geom2 == shell_geom) || (k.geom2 == geom && k.geom1 == shell_geom)) return true;
+      if ((k.geom1 == geom && k.geom2 == shell_geom) || (k.geom2 == geom && k.geom1 == shell_geom))
+        return true;
     }
     return false;
   }
   std::vector<int> support_geoms;  // in the body's support order
-  int rx = 0, ry = 0, ryaw = 0;  // robot joints' qpos = dof addresses (slides and hinge: 1 each)
-  int box_q = 0, box_v = 0;      // free joint addresses
-  double v_cmd = 0, w_cmd = 0;   // clamped command
-  double v_ref = 0, w_ref = 0;   // ramped reference
+  int rx = 0, ry = 0, ryaw = 0;    // robot joints' qpos = dof addresses (slides and hinge: 1 each)
+  int box_q = 0, box_v = 0;        // free joint addresses
+  double v_cmd = 0, w_cmd = 0;     // clamped command
+  double v_ref = 0, w_ref = 0;     // ramped reference
   double i_fwd = 0, i_lat = 0, i_yaw = 0;  // servo integrals
   LaserNoise noise;
   Impl(const Body& b, const WorldConfig& cfg) : body(b), c(cfg), noise(cfg.laser.spec, cfg.seed) {}
@@ -234,43 +254,49 @@ World::World(const Body& body, const WorldConfig& config) {
        "conaffinity='1' group='3'/>";
   for (size_t i = 0; i < c.walls.size(); ++i) {
     const Wall& w = c.walls[i];
-    x << "<geom name='wall_" << i << "' type='box' pos='" << w.center.x() << ' ' << w.center.y() << ' '
-      << w.height / 2 << "' euler='0 0 " << w.yaw << "' size='" << w.size.x() / 2 << ' ' << w.size.y() / 2 << ' '
-      << w.height / 2 << "' friction='" << c.wall_friction << " 0 0' contype='2' conaffinity='2' group='0'/>";
+    x << "<geom name='wall_" << i << "' type='box' pos='" << w.center.x() << ' ' << w.center.y()
+      << ' ' << w.height / 2 << "' euler='0 0 " << w.yaw << "' size='" << w.size.x() / 2 << ' '
+      << w.size.y() / 2 << ' ' << w.height / 2 << "' friction='" << c.wall_friction
+      << " 0 0' contype='2' conaffinity='2' group='0'/>";
   }
   const RobotSpec& rs = c.robot;
   x << "<body name='robot' pos='0 0 0'>"
     << "<joint name='robot_x' type='slide' axis='1 0 0' damping='0'/>"
     << "<joint name='robot_y' type='slide' axis='0 1 0' damping='0'/>"
     << "<joint name='robot_yaw' type='hinge' axis='0 0 1' damping='0'/>"
-    << "<inertial pos='0 0 0.05' mass='" << rs.mass << "' diaginertia='" << impl_->robotInertia() / 2 << ' '
-    << impl_->robotInertia() / 2 << ' ' << impl_->robotInertia() << "'/>"
+    << "<inertial pos='0 0 0.05' mass='" << rs.mass << "' diaginertia='"
+    << impl_->robotInertia() / 2 << ' ' << impl_->robotInertia() / 2 << ' ' << impl_->robotInertia()
+    << "'/>"
     // The bumper: a sphere of the bumper's radius centred at the box's centre-of-mass height. Its
     // section at that height is the bumper circle and it touches a vertical face only there, so
     // the push tilts no load between the box's supports; sphere-box collision is MuJoCo's analytic
     // one (a cylinder's goes through the general convex solver). It collides with class 2 only,
     // never the floor. priority 2: its friction (mu_c) is the bumper-box contact's.
-    << "<geom name='bumper' type='sphere' size='" << rs.radius << "' pos='0 0 " << zc << "' friction='"
-    << rs.contact_friction << " 0 0' priority='2' condim='3' solref='0.004 1' contype='2' conaffinity='2' "
+    << "<geom name='bumper' type='sphere' size='" << rs.radius << "' pos='0 0 " << zc
+    << "' friction='" << rs.contact_friction
+    << " 0 0' priority='2' condim='3' solref='0.004 1' contype='2' conaffinity='2' "
        "group='1' mass='0'/>"
     // The pushing tip, likewise (its rod is left out: it is above the box's top in a real robot).
-    << "<geom name='pusher' type='sphere' size='" << rs.pusher_radius << "' pos='" << rs.pusher_x << " 0 " << zc
-    << "' friction='" << rs.contact_friction << " 0 0' priority='2' condim='3' solref='0.004 1' contype='2' "
+    << "<geom name='pusher' type='sphere' size='" << rs.pusher_radius << "' pos='" << rs.pusher_x
+    << " 0 " << zc << "' friction='" << rs.contact_friction
+    << " 0 0' priority='2' condim='3' solref='0.004 1' contype='2' "
        "conaffinity='2' group='1' mass='0'/>"
     << "</body>";
   const Eigen::Vector2d half = body.footprint() / 2, fc = body.footprintCentre();
   x << "<body name='box' pos='0 0 " << zc << "'><freejoint name='box_free'/>"
-    << "<inertial pos='0 0 0' mass='" << body.mass() << "' diaginertia='" << body.inertia() / 2 << ' '
-    << body.inertia() / 2 << ' ' << body.inertia() << "'/>";
+    << "<inertial pos='0 0 0' mass='" << body.mass() << "' diaginertia='" << body.inertia() / 2
+    << ' ' << body.inertia() / 2 << ' ' << body.inertia() << "'/>";
   for (const auto& s : body.supports())
     // priority 1: the sphere's friction (mu_i) is the floor contact's, not the floor's.
-    x << "<geom name='support_" << &s - body.supports().data() << "' type='sphere' size='" << r << "' pos='" << s.position.x() << ' ' << s.position.y() << ' ' << r - zc
-      << "' friction='" << s.mu << " 0 0' condim='3' solref='0.004 1' priority='1' contype='1' conaffinity='1' "
+    x << "<geom name='support_" << &s - body.supports().data() << "' type='sphere' size='" << r
+      << "' pos='" << s.position.x() << ' ' << s.position.y() << ' ' << r - zc << "' friction='"
+      << s.mu
+      << " 0 0' condim='3' solref='0.004 1' priority='1' contype='1' conaffinity='1' "
          "group='3' mass='0'/>";
   const double shell_bottom = clearance, shell_top = c.box_height;
-  x << "<geom name='shell' type='box' size='" << half.x() << ' ' << half.y() << ' ' << (shell_top - shell_bottom) / 2
-    << "' pos='" << fc.x() << ' ' << fc.y() << ' ' << (shell_top + shell_bottom) / 2 - zc
-    << "' solref='0.004 1' friction='" << c.wall_friction
+  x << "<geom name='shell' type='box' size='" << half.x() << ' ' << half.y() << ' '
+    << (shell_top - shell_bottom) / 2 << "' pos='" << fc.x() << ' ' << fc.y() << ' '
+    << (shell_top + shell_bottom) / 2 - zc << "' solref='0.004 1' friction='" << c.wall_friction
     << " 0 0' contype='2' conaffinity='2' group='0' mass='0'/></body></worldbody></mujoco>";
   impl_->xml = x.str();
 
@@ -283,7 +309,8 @@ World::World(const Body& body, const WorldConfig& config) {
   impl_->pusher_geom = mj_name2id(m, mjOBJ_GEOM, "pusher");
   impl_->shell_geom = mj_name2id(m, mjOBJ_GEOM, "shell");
   for (size_t i = 0; i < body.supports().size(); ++i)
-    impl_->support_geoms.push_back(mj_name2id(m, mjOBJ_GEOM, ("support_" + std::to_string(i)).c_str()));
+    impl_->support_geoms.push_back(
+        mj_name2id(m, mjOBJ_GEOM, ("support_" + std::to_string(i)).c_str()));
   impl_->rx = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "robot_x")];
   impl_->ry = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "robot_y")];
   impl_->ryaw = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "robot_yaw")];
@@ -326,20 +353,24 @@ void World::setSupportFriction(int i, double mu) {
   if (i < 0 || i >= static_cast<int>(s.support_geoms.size()))
     throw SimError("world: no support " + std::to_string(i) + " (the body has " +
                    std::to_string(s.support_geoms.size()) + ")");
-  if (!(mu >= 0.0 && std::isfinite(mu))) throw SimError("world: support friction must be finite and >= 0");
+  if (!(mu >= 0.0 && std::isfinite(mu)))
+    throw SimError("world: support friction must be finite and >= 0");
   // priority 1 on the spheres: this coefficient is the contact's (MuJoCo reads the model's
   // friction at every collision, so a change takes effect at the next step).
   s.m->geom_friction[3 * s.support_geoms[static_cast<size_t>(i)]] = mu;
 }
 
-void World::applyFrictionDisturbances(const std::vector<FrictionDisturbance>& disturbances, double t) {
-  const std::vector<SupportSpec> now = disturbedSupports(impl_->body.supportSpecs(), disturbances, t);
+void World::applyFrictionDisturbances(const std::vector<FrictionDisturbance>& disturbances,
+                                      double t) {
+  const std::vector<SupportSpec> now =
+      disturbedSupports(impl_->body.supportSpecs(), disturbances, t);
   for (size_t i = 0; i < now.size(); ++i) setSupportFriction(static_cast<int>(i), now[i].mu);
 }
 
 double World::supportFriction(int i) const {
   const Impl& s = *impl_;
-  if (i < 0 || i >= static_cast<int>(s.support_geoms.size())) throw SimError("world: no support " + std::to_string(i));
+  if (i < 0 || i >= static_cast<int>(s.support_geoms.size()))
+    throw SimError("world: no support " + std::to_string(i));
   return s.m->geom_friction[3 * s.support_geoms[static_cast<size_t>(i)]];
 }
 

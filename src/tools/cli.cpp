@@ -80,8 +80,8 @@ std::optional<Eigen::VectorXd> Options::optionalList(const std::string& name, in
   auto vals = optionalNumbers(name);
   if (!vals) return std::nullopt;
   if (static_cast<int>(vals->size()) != n)
-    throw UsageError("--" + name + ": expected " + std::to_string(n) + " comma-separated numbers (got '" +
-                     *optionalText(name) + "')");
+    throw UsageError("--" + name + ": expected " + std::to_string(n) +
+                     " comma-separated numbers (got '" + *optionalText(name) + "')");
   return Eigen::Map<Eigen::VectorXd>(vals->data(), n);
 }
 
@@ -93,11 +93,12 @@ void requireNonNegative(const std::string& name, double value) {
   if (!(value >= 0.0)) throw UsageError("--" + name + ": must be >= 0");
 }
 
-void requireRange(const std::string& name, double value, double lo, double hi, const std::string& unit) {
+void requireRange(const std::string& name, double value, double lo, double hi,
+                  const std::string& unit) {
   if (!(value >= lo && value <= hi)) {
     std::ostringstream os;
-    os << "--" << name << ": must be in [" << lo << ", " << hi << "]" << (unit.empty() ? "" : " ") << unit << " (got "
-       << value << ")";
+    os << "--" << name << ": must be in [" << lo << ", " << hi << "]" << (unit.empty() ? "" : " ")
+       << unit << " (got " << value << ")";
     throw UsageError(os.str());
   }
 }
@@ -139,7 +140,8 @@ void AtomicFile::commit() {
 void makeDirectory(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) throw UsageError(dir + ": cannot create the directory");
+  if (ec || !std::filesystem::is_directory(dir))
+    throw UsageError(dir + ": cannot create the directory");
 }
 
 std::string csvNumber(double v, int precision) {

@@ -51,15 +51,16 @@ double parseNumber(const std::string& name, const std::string& text, bool allow_
 void requirePositive(const std::string& name, double value);
 void requireNonNegative(const std::string& name, double value);
 /// Requires lo <= value <= hi: "--name: must be in [lo, hi] unit (got value)".
-void requireRange(const std::string& name, double value, double lo, double hi, const std::string& unit);
+void requireRange(const std::string& name, double value, double lo, double hi,
+                  const std::string& unit);
 
 /// Ranges of the options the commands share, stated in their --help. Far wider than any push of
 /// the thesis, narrow enough that nothing downstream overflows or runs for hours: a start at
 /// 1e300 m or a speed of 1e300 m/s made the feedback table's geometry overflow (SIGFPE).
-constexpr double kMaxPosition = 1e3;  ///< [m] |x|, |y| of --start and --goal
-constexpr double kMaxHeading = 100.0;  ///< [rad] |theta| of --start and --goal
-constexpr double kMinSpeed = 1e-3;     ///< [m/s] a pushing speed, as a feedback table's
-constexpr double kMaxSpeed = 10.0;     ///< [m/s]
+constexpr double kMaxPosition = 1e3;     ///< [m] |x|, |y| of --start and --goal
+constexpr double kMaxHeading = 100.0;    ///< [rad] |theta| of --start and --goal
+constexpr double kMinSpeed = 1e-3;       ///< [m/s] a pushing speed, as a feedback table's
+constexpr double kMaxSpeed = 10.0;       ///< [m/s]
 constexpr double kMaxDuration = 3600.0;  ///< [s] simulated time of one run
 constexpr double kMaxOutputRows = 1e6;   ///< rows of one output CSV (duration / dt)
 

@@ -19,12 +19,14 @@ int runPlan(const std::vector<std::string>& args);
 /// `reproduce control`: the closed-loop studies of ch. 4 into dir (control_figures.cpp); builds the
 /// default table unless table_file names one; `comparisons`: also the replanned and informed-plan
 /// runs in the disturbance studies.
-int reproduceControl(const std::string& dir, const std::string& table_file, bool comparisons, bool plots);
+int reproduceControl(const std::string& dir, const std::string& table_file, bool comparisons,
+                     bool plots);
 int runBuildTable(const std::vector<std::string>& args);
 int runTableInfo(const std::vector<std::string>& args);
 int runPush(const std::vector<std::string>& args);
 int runTrack(const std::vector<std::string>& args);
-/// `reproduce planning`: Figs. 3.3-3.6, 3.8, 3.12 and Tables 3.1-3.7 into dir (planning_figures.cpp).
+/// `reproduce planning`: Figs. 3.3-3.6, 3.8, 3.12 and Tables 3.1-3.7 into dir
+/// (planning_figures.cpp).
 int reproducePlanning(const std::string& dir, bool plots);
 /// `reproduce curved-fence`: Figs. 2.6-2.17, 2.28-2.29 and a Fig. 2.32-like study into dir.
 int reproduceCurvedFence(const std::string& dir, bool plots);

@@ -16,8 +16,8 @@
 #include "point_push/control/open_loop_law.h"
 #include "point_push/control/push_controller.h"
 #include "point_push/control/replanning_law.h"
-#include "point_push/control/table_law.h"
 #include "point_push/control/table_builder.h"
+#include "point_push/control/table_law.h"
 #include "point_push/planning/nelder_mead.h"
 #include "point_push/planning/push_planner.h"
 
@@ -49,7 +49,8 @@ std::string errorRow(const ClosedLoopRun& r) {
 // minimising the weighted terminal error (heading weighted by the contact's lever arm, 0.15 m/rad)
 // of the run under the disturbance, from the nominal optimal plan. A local search: a miss it
 // reports is the best it found, not a proof that none exists.
-ClosedLoopRun informedPlan(const Body& box, const Eigen::Vector3d& start, const PushControllerParams& p,
+ClosedLoopRun informedPlan(const Body& box, const Eigen::Vector3d& start,
+                           const PushControllerParams& p,
                            const std::vector<FrictionDisturbance>& d) {
   constexpr int kSegments = 12;
   PlanRequest r;
@@ -64,8 +65,9 @@ ClosedLoopRun informedPlan(const Body& box, const Eigen::Vector3d& start, const 
   exact.goal_position_tolerance = exact.goal_angle_tolerance = 1e-12;
   auto cost = [&](const Eigen::VectorXd& x) {
     const std::vector<double> a(x.data(), x.data() + kSegments);
-    const ClosedLoopRun run = runClosedLoop(box, start, Eigen::Vector3d::Zero(), exact, d,
-                                            OpenLoopLaw(a, x(kSegments), exact, Eigen::Vector3d::Zero()), x(kSegments));
+    const ClosedLoopRun run =
+        runClosedLoop(box, start, Eigen::Vector3d::Zero(), exact, d,
+                      OpenLoopLaw(a, x(kSegments), exact, Eigen::Vector3d::Zero()), x(kSegments));
     if (run.trajectory.empty()) return std::numeric_limits<double>::infinity();
     const auto& q = run.trajectory.back();
     return Eigen::Vector3d(q(1), q(2), 0.15 * std::remainder(q(3), 2 * M_PI)).norm();
@@ -79,13 +81,15 @@ ClosedLoopRun informedPlan(const Body& box, const Eigen::Vector3d& start, const 
   o.max_evaluations = 3000;
   for (int restart = 0; restart < 3; ++restart) z = nelderMead(cost, z, o, &lo, &hi).x;
   const std::vector<double> a(z.data(), z.data() + kSegments);
-  return runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, OpenLoopLaw(a, z(kSegments), p, Eigen::Vector3d::Zero()),
+  return runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d,
+                       OpenLoopLaw(a, z(kSegments), p, Eigen::Vector3d::Zero()),
                        z(kSegments) + 5.0);
 }
 
 }  // namespace
 
-int reproduceControl(const std::string& dir, const std::string& table_file, bool comparisons, bool plots) {
+int reproduceControl(const std::string& dir, const std::string& table_file, bool comparisons,
+                     bool plots) {
   const Body box = Body::thesisBox();
   PushControllerParams p;
   FeedbackTable table = [&] {
@@ -118,15 +122,18 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
     r.start = s.start;
     r.task = p.task;
     s.plan = planner.plan(r);
-    if (!s.plan.success) throw UsageError("no open-loop plan from " + s.start_label + ": " + s.plan.message);
+    if (!s.plan.success)
+      throw UsageError("no open-loop plan from " + s.start_label + ": " + s.plan.message);
   }
   const double max_time = 60.0;
   // Beyond the thesis: the adaptive law (push_controller.h), which may loop around the goal; a
   // loop takes about 45 s more, so its runs get 120 s and are not cut off past the goal.
-  auto adaptive = [&](const Body& truth, const Eigen::Vector3d& start, const std::vector<FrictionDisturbance>& d) {
-    return runClosedLoop(truth, start, Eigen::Vector3d::Zero(), p, d,
-                         AdaptiveLaw(replanner, p, Eigen::Vector3d::Zero(), p.task.segments, {}, &table), 120.0,
-                         0.05, std::numeric_limits<double>::infinity());
+  auto adaptive = [&](const Body& truth, const Eigen::Vector3d& start,
+                      const std::vector<FrictionDisturbance>& d) {
+    return runClosedLoop(
+        truth, start, Eigen::Vector3d::Zero(), p, d,
+        AdaptiveLaw(replanner, p, Eigen::Vector3d::Zero(), p.task.segments, {}, &table), 120.0,
+        0.05, std::numeric_limits<double>::infinity());
   };
 
   std::cerr << "[1/4] Figs. 4.1-4.4: optimizer against the feedback law\n";
@@ -134,17 +141,17 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
     AtomicFile f(dir + "/fig4_1_4.csv");
     f.stream() << "start,mode,t,x,y,theta,phi\n";
     for (const auto& s : studies) {
-      const ClosedLoopRun fb =
-          runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, {}, TableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
-      const ClosedLoopRun ol =
-          runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, {},
-                        OpenLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
+      const ClosedLoopRun fb = runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, {},
+                                             TableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
+      const ClosedLoopRun ol = runClosedLoop(
+          box, s.start, Eigen::Vector3d::Zero(), p, {},
+          OpenLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
       for (const auto& [mode, run] :
            {std::pair<const char*, const ClosedLoopRun*>{"feedback", &fb}, {"optimizer", &ol}})
         for (const auto& q : run->trajectory)
           f.stream() << '"' << s.start_label << "\"," << mode << ',' << csvNumber(q(0), 6) << ','
-                     << csvNumber(q(1), 6) << ',' << csvNumber(q(2), 6) << ',' << csvNumber(q(3), 6) << ','
-                     << csvNumber(q(4), 6) << '\n';
+                     << csvNumber(q(1), 6) << ',' << csvNumber(q(2), 6) << ',' << csvNumber(q(3), 6)
+                     << ',' << csvNumber(q(4), 6) << '\n';
     }
     f.commit();
   }
@@ -161,20 +168,22 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
         for (size_t i = 0; i < box.supports().size(); ++i) m.push_back(std::max(0.01, mu(rng)));
         const Body varied = withFriction(box, m);
         for (const auto& s : studies) {
-          const ClosedLoopRun fb = runClosedLoop(varied, s.start, Eigen::Vector3d::Zero(), p, {},
-                                                 TableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
+          const ClosedLoopRun fb =
+              runClosedLoop(varied, s.start, Eigen::Vector3d::Zero(), p, {},
+                            TableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
           const ClosedLoopRun ol = runClosedLoop(
               varied, s.start, Eigen::Vector3d::Zero(), p, {},
               OpenLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
-          f.stream() << '"' << s.start_label << "\"," << sigma << ',' << k << ",feedback," << errorRow(fb)
-                     << '\n';
-          f.stream() << '"' << s.start_label << "\"," << sigma << ',' << k << ",open-loop," << errorRow(ol)
-                     << '\n';
+          f.stream() << '"' << s.start_label << "\"," << sigma << ',' << k << ",feedback,"
+                     << errorRow(fb) << '\n';
+          f.stream() << '"' << s.start_label << "\"," << sigma << ',' << k << ",open-loop,"
+                     << errorRow(ol) << '\n';
           if (comparisons)
             f.stream() << '"' << s.start_label << "\"," << sigma << ',' << k << ",adaptive,"
                        << errorRow(adaptive(varied, s.start, {})) << '\n';
         }
-        if (comparisons) std::cerr << "\r  sigma " << sigma << ": " << k + 1 << "/20 draws" << std::flush;
+        if (comparisons)
+          std::cerr << "\r  sigma " << sigma << ": " << k + 1 << "/20 draws" << std::flush;
       }
     if (comparisons) std::cerr << "\n";
     f.commit();
@@ -192,31 +201,37 @@ int reproduceControl(const std::string& dir, const std::string& table_file, bool
       paths->stream() << "start,level,t,x,y,theta,phi\n";
     }
     for (double level : levels) {
-      const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, t0, t1}, {1, 1.0 + level, t0, t1}};
+      const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, t0, t1},
+                                                  {1, 1.0 + level, t0, t1}};
       for (const auto& s : studies) {
         const ClosedLoopRun fb =
-            runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, d, TableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
+            runClosedLoop(box, s.start, Eigen::Vector3d::Zero(), p, d,
+                          TableLaw(table, p, Eigen::Vector3d::Zero()), max_time);
         const ClosedLoopRun ol = runClosedLoop(
             box, s.start, Eigen::Vector3d::Zero(), p, d,
             OpenLoopLaw(s.plan.angles, s.plan.final_time, p, Eigen::Vector3d::Zero()), max_time);
-        f.stream() << '"' << s.start_label << "\"," << level << ",feedback," << errorRow(fb) << '\n';
-        f.stream() << '"' << s.start_label << "\"," << level << ",open-loop," << errorRow(ol) << '\n';
+        f.stream() << '"' << s.start_label << "\"," << level << ",feedback," << errorRow(fb)
+                   << '\n';
+        f.stream() << '"' << s.start_label << "\"," << level << ",open-loop," << errorRow(ol)
+                   << '\n';
         if (!comparisons) continue;
         const ClosedLoopRun ad = adaptive(box, s.start, d);
-        f.stream() << '"' << s.start_label << "\"," << level << ",adaptive," << errorRow(ad) << '\n';
+        f.stream() << '"' << s.start_label << "\"," << level << ",adaptive," << errorRow(ad)
+                   << '\n';
         for (const auto& q : ad.trajectory)
-          paths->stream() << '"' << s.start_label << "\"," << level << ',' << csvNumber(q(0), 6) << ','
-                          << csvNumber(q(1), 6) << ',' << csvNumber(q(2), 6) << ',' << csvNumber(q(3), 6) << ','
-                          << csvNumber(q(4), 6) << '\n';
+          paths->stream() << '"' << s.start_label << "\"," << level << ',' << csvNumber(q(0), 6)
+                          << ',' << csvNumber(q(1), 6) << ',' << csvNumber(q(2), 6) << ','
+                          << csvNumber(q(3), 6) << ',' << csvNumber(q(4), 6) << '\n';
         // Beyond the thesis: the optimizer itself as the feedback (replanned every 0.25 s, no
         // loops, as the table), to separate what the table's interpolation loses from what no
         // pose feedback on the nominal model can recover.
         const ClosedLoopRun rp = runClosedLoop(
             box, s.start, Eigen::Vector3d::Zero(), p, d,
             ReplanningLaw(replanner, p, Eigen::Vector3d::Zero(), p.task.segments, 0.25), max_time);
-        f.stream() << '"' << s.start_label << "\"," << level << ",replanned," << errorRow(rp) << '\n';
-        f.stream() << '"' << s.start_label << "\"," << level << ",informed-plan," << errorRow(informedPlan(box, s.start, p, d))
+        f.stream() << '"' << s.start_label << "\"," << level << ",replanned," << errorRow(rp)
                    << '\n';
+        f.stream() << '"' << s.start_label << "\"," << level << ",informed-plan,"
+                   << errorRow(informedPlan(box, s.start, p, d)) << '\n';
       }
     }
     f.commit();

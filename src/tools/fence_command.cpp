@@ -29,14 +29,20 @@ const char* kFenceHelp =
     "       point_push fence --flat-face --pusher-radius R --fc-normal N --fc-tangent T\n"
     "                        [--contact-friction MU] --range A,B [--curve FILE.csv]\n"
     "\n"
-    "Quasi-static stability of pushing with a curved fence (thesis Sec. 2.3). The pusher translates\n"
-    "in +x and the object rolls on it without slip. The support friction's moment about the contact\n"
-    "has the sign of alpha, the angle from the pushing direction to the vector contact -> friction\n"
-    "centre; the equilibria are its zeros (alpha = 0), stable where a disturbance makes a restoring\n"
+    "Quasi-static stability of pushing with a curved fence (thesis Sec. 2.3). The pusher "
+    "translates\n"
+    "in +x and the object rolls on it without slip. The support friction's moment about the "
+    "contact\n"
+    "has the sign of alpha, the angle from the pushing direction to the vector contact -> "
+    "friction\n"
+    "centre; the equilibria are its zeros (alpha = 0), stable where a disturbance makes a "
+    "restoring\n"
     "moment. Every equilibrium in the range is found (a derivative bound rules out the rest).\n"
     "First form: a round object on a round pusher (Figs. 2.6-2.8, 2.14), range in rho [rad], the\n"
-    "angle of the contact on the pusher from the pushing direction. Second: a round object along a\n"
-    "flat fence (Fig. 2.9), range in d_pc [m], the contact's travel along the fence. Third: the flat\n"
+    "angle of the contact on the pusher from the pushing direction. Second: a round object along "
+    "a\n"
+    "flat fence (Fig. 2.9), range in d_pc [m], the contact's travel along the fence. Third: the "
+    "flat\n"
     "face of an object on a round pusher (Figs. 2.11-2.13), range in rho [rad].\n"
     "\n"
     "  --pusher-radius R       radius r_pc of the pusher (robot bumper) [m] > 0\n"
@@ -52,17 +58,20 @@ const char* kFenceHelp =
     "  --fc-tangent T          offset t_fc of the friction centre along the face from the initial\n"
     "                          contact [m] (positive towards +y)\n"
     "  --contact-friction MU   pusher-object friction coefficient >= 0 or 'inf' (default inf, a\n"
-    "                          perfectly rough contact); the contact rolls only for |rho| <= atan(MU)\n"
+    "                          perfectly rough contact); the contact rolls only for |rho| <= "
+    "atan(MU)\n"
     "  --range A,B             search range A <= B: rho [rad] inside (-pi/2, pi/2) for the round\n"
     "                          pushers, d_pc [m] for the flat fence (within +-1000 m and at most\n"
     "                          100 turns of the object: B - A <= 200 pi RS)\n"
     "  --curve FILE.csv        also write the curve, columns rho,alpha,d_x,d_y [rad, rad, m, m]\n"
     "                          (d_pc [m] instead of rho for the flat fence), sampled finely\n"
     "\n"
-    "Prints one JSON object, equilibria in increasing order of \"at\" [rad, or m on the flat fence]:\n"
+    "Prints one JSON object, equilibria in increasing order of \"at\" [rad, or m on the flat "
+    "fence]:\n"
     "  {\"equilibria\": [{\"at\": .., \"stable\": true, \"marginal\": false, \"rolling\": true,\n"
     "                   \"region\": [lo, hi], \"tolerance\": ..}, ...]}\n"
-    "\"marginal\": the slope of alpha vanishes there; \"rolling\": inside the rolling range. Stable\n"
+    "\"marginal\": the slope of alpha vanishes there; \"rolling\": inside the rolling range. "
+    "Stable\n"
     "rolling equilibria also give \"region\", the disturbances that return to them (up to the\n"
     "neighbouring unstable or marginal equilibria, the range ends and the rolling range), and\n"
     "\"tolerance\", the smallest disturbance that escapes it.\n";
@@ -73,13 +82,15 @@ struct FenceCase {
   double a, b;
 };
 
-void rejectOptions(const Options& o, std::initializer_list<const char*> names, const std::string& form) {
+void rejectOptions(const Options& o, std::initializer_list<const char*> names,
+                   const std::string& form) {
   for (const char* n : names)
     if (o.has(n)) throw UsageError(std::string("--") + n + " does not go with " + form);
 }
 
 FenceCase parseCase(const Options& o) {
-  if (!o.positional().empty()) throw UsageError("unexpected argument '" + o.positional().front() + "'");
+  if (!o.positional().empty())
+    throw UsageError("unexpected argument '" + o.positional().front() + "'");
   const bool flat_fence = o.has("flat-fence"), flat_face = o.has("flat-face");
   if (flat_fence && flat_face) throw UsageError("--flat-fence and --flat-face exclude each other");
   if (flat_face) rejectOptions(o, {"object-radius", "fc-radius", "fc-angle"}, "--flat-face");
@@ -87,15 +98,18 @@ FenceCase parseCase(const Options& o) {
     rejectOptions(o, {"fc-normal", "fc-tangent"}, flat_fence ? "--flat-fence" : "a round object");
   if (flat_fence) {
     rejectOptions(o, {"pusher-radius"}, "--flat-fence (the fence is straight)");
-    rejectOptions(o, {"contact-friction"}, "--flat-fence (its contact normal never tilts: it always rolls)");
+    rejectOptions(o, {"contact-friction"},
+                  "--flat-fence (its contact normal never tilts: it always rolls)");
   }
   const auto range = o.optionalList("range", 2);
   if (!range) throw UsageError("missing required option --range (see --help)");
   const double a = (*range)(0), b = (*range)(1);
   if (a > b) throw UsageError("--range: needs A <= B (got " + o.text("range") + ")");
   if (!flat_fence && !(a > -kPi / 2 && b < kPi / 2))
-    throw UsageError("--range: rho must lie inside (-pi/2, pi/2) rad, beyond the push is tangential to the "
-                     "contact (got " + o.text("range") + ")");
+    throw UsageError(
+        "--range: rho must lie inside (-pi/2, pi/2) rad, beyond the push is tangential to the "
+        "contact (got " +
+        o.text("range") + ")");
   const auto mu = o.optionalNumber("contact-friction", true);
   if (mu) requireNonNegative("contact-friction", *mu);
   const double mu_c = mu.value_or(FenceGeometry::kPerfectlyRough);
@@ -106,7 +120,8 @@ FenceCase parseCase(const Options& o) {
     r_fc = o.number("fc-radius");
     requirePositive("fc-radius", r_fc);
     if (!(r_fc < r_sc))
-      throw UsageError("--fc-radius: must be < --object-radius, the friction centre lies inside the object");
+      throw UsageError(
+          "--fc-radius: must be < --object-radius, the friction centre lies inside the object");
     beta = o.number("fc-angle");
   };
   try {
@@ -123,11 +138,12 @@ FenceCase parseCase(const Options& o) {
       // The search cost grows with the object's turns over the range (d_pc / r_sc rad): a hundred
       // turns is far more than any fence, and keeps the search to seconds (1e300 never ended).
       if (std::abs(a) > kMaxFenceTravel || std::abs(b) > kMaxFenceTravel)
-        throw UsageError("--range: d_pc must be within +-" + csvNumber(kMaxFenceTravel) + " m (got " +
-                         o.text("range") + ")");
+        throw UsageError("--range: d_pc must be within +-" + csvNumber(kMaxFenceTravel) +
+                         " m (got " + o.text("range") + ")");
       if ((b - a) / r_sc > kMaxFenceTurns * 2 * kPi)
-        throw UsageError("--range: at most " + csvNumber(kMaxFenceTurns) + " turns of the object (B - A <= " +
-                         csvNumber(kMaxFenceTurns) + " * 2 pi * RS; got " + o.text("range") + ")");
+        throw UsageError("--range: at most " + csvNumber(kMaxFenceTurns) +
+                         " turns of the object (B - A <= " + csvNumber(kMaxFenceTurns) +
+                         " * 2 pi * RS; got " + o.text("range") + ")");
       return {FenceGeometry::flatFence(r_sc, r_fc, beta), a, b};
     }
     const double r_pc = o.number("pusher-radius");
@@ -147,7 +163,8 @@ std::vector<double> curveSamples(const FenceCase& c) {
   const double rate = bd.curvature / bd.slope;
   const long n = std::max(2000L, static_cast<long>(std::ceil(32.0 * (c.b - c.a) * rate)));
   std::vector<double> s(n + 1);
-  for (long k = 0; k <= n; ++k) s[k] = c.a + (c.b - c.a) * static_cast<double>(k) / static_cast<double>(n);
+  for (long k = 0; k <= n; ++k)
+    s[k] = c.a + (c.b - c.a) * static_cast<double>(k) / static_cast<double>(n);
   return s;
 }
 
@@ -173,10 +190,18 @@ const char* jsonBool(bool v) { return v ? "true" : "false"; }
 }  // namespace
 
 int runFence(const std::vector<std::string>& args) {
-  const Options o(args, {{"pusher-radius", true}, {"object-radius", true}, {"fc-radius", true},
-                         {"fc-angle", true}, {"contact-friction", true}, {"range", true},
-                         {"flat-fence", false}, {"flat-face", false}, {"fc-normal", true},
-                         {"fc-tangent", true}, {"curve", true}, {"help", false}});
+  const Options o(args, {{"pusher-radius", true},
+                         {"object-radius", true},
+                         {"fc-radius", true},
+                         {"fc-angle", true},
+                         {"contact-friction", true},
+                         {"range", true},
+                         {"flat-fence", false},
+                         {"flat-face", false},
+                         {"fc-normal", true},
+                         {"fc-tangent", true},
+                         {"curve", true},
+                         {"help", false}});
   if (o.has("help")) {
     std::cout << kFenceHelp;
     return 0;
@@ -188,8 +213,9 @@ int runFence(const std::vector<std::string>& args) {
   out << "{\"equilibria\": [";
   for (size_t i = 0; i < eq.size(); ++i) {
     const FenceEquilibrium& e = eq[i];
-    out << (i ? ", " : "") << "{\"at\": " << jsonNumber(e.at) << ", \"stable\": " << jsonBool(e.stable)
-        << ", \"marginal\": " << jsonBool(e.marginal) << ", \"rolling\": " << jsonBool(e.rolling);
+    out << (i ? ", " : "") << "{\"at\": " << jsonNumber(e.at)
+        << ", \"stable\": " << jsonBool(e.stable) << ", \"marginal\": " << jsonBool(e.marginal)
+        << ", \"rolling\": " << jsonBool(e.rolling);
     if (e.region)
       out << ", \"region\": [" << jsonNumber(e.region->lo) << ", " << jsonNumber(e.region->hi)
           << "], \"tolerance\": " << jsonNumber(e.region->tolerance);
@@ -217,7 +243,8 @@ struct FenceFigure {
 };
 
 std::vector<FenceFigure> thesisFigures() {
-  auto round = [](const char* fig, double r_pc, double r_sc, double r_fc, double beta, double mu_c) {
+  auto round = [](const char* fig, double r_pc, double r_sc, double r_fc, double beta,
+                  double mu_c) {
     std::string t = std::string("Fig. ") + fig + ": round object, $r_{pc}$ = " + num(r_pc) +
                     " m, $r_{sc}$ = " + num(r_sc) + " m, $r_{fc}$ = " + num(r_fc) +
                     " m, $\\beta$ = " + num(beta) + " rad";
@@ -225,17 +252,18 @@ std::vector<FenceFigure> thesisFigures() {
     return t;
   };
   auto face = [](const char* fig, double r_pc, double n_fc, double t_fc) {
-    return std::string("Fig. ") + fig + ": flat face, $r_{pc}$ = " + num(r_pc) + " m, $n_{fc}$ = " +
-           num(n_fc) + " m, $t_{fc}$ = " + num(t_fc) + " m";
+    return std::string("Fig. ") + fig + ": flat face, $r_{pc}$ = " + num(r_pc) +
+           " m, $n_{fc}$ = " + num(n_fc) + " m, $t_{fc}$ = " + num(t_fc) + " m";
   };
   auto roundFigure = [&](const char* name, const char* fig, double r_pc, double r_sc, double r_fc,
                          double beta, double mu_c) {
-    return FenceFigure{name, {FenceGeometry::roundObject(r_pc, r_sc, r_fc, beta, mu_c), -1.0, 1.0},
+    return FenceFigure{name,
+                       {FenceGeometry::roundObject(r_pc, r_sc, r_fc, beta, mu_c), -1.0, 1.0},
                        round(fig, r_pc, r_sc, r_fc, beta, mu_c)};
   };
   auto faceFigure = [&](const char* name, const char* fig, double r_pc, double n_fc, double t_fc) {
-    return FenceFigure{name, {FenceGeometry::flatFace(r_pc, n_fc, t_fc), -1.2, 1.2},
-                       face(fig, r_pc, n_fc, t_fc)};
+    return FenceFigure{
+        name, {FenceGeometry::flatFace(r_pc, n_fc, t_fc), -1.2, 1.2}, face(fig, r_pc, n_fc, t_fc)};
   };
   const double rough = FenceGeometry::kPerfectlyRough;
   // Plotted ranges about the thesis's: +-1 rad; +-1.5 m along the fence; +-1.2 rad for the flat
@@ -243,7 +271,8 @@ std::vector<FenceFigure> thesisFigures() {
   return {roundFigure("fig2_6", "2.6", 0.5, 0.2, 0.1, kPi, rough),
           roundFigure("fig2_7", "2.7", 2.0, 0.2, 0.15, kPi, rough),
           roundFigure("fig2_8", "2.8", 0.5, 0.2, 0.1, kPi, 0.5),
-          {"fig2_9", {FenceGeometry::flatFence(0.2, 0.1, kPi), -1.5, 1.5},
+          {"fig2_9",
+           {FenceGeometry::flatFence(0.2, 0.1, kPi), -1.5, 1.5},
            "Fig. 2.9: flat fence, $r_{sc}$ = 0.2 m, $r_{fc}$ = 0.1 m, $\\beta$ = $\\pi$ rad"},
           faceFigure("fig2_11", "2.11", 0.5, 0.3, 0.0),
           faceFigure("fig2_12", "2.12", 0.5, 0.5, 0.0),
@@ -264,14 +293,16 @@ void writeFenceFigures(const std::string& dir) {
     e.stream() << "at,stable,marginal,rolling,region_lo,region_hi,tolerance\n";
     for (const FenceEquilibrium& q : findFenceEquilibria(fig.c.geometry, fig.c.a, fig.c.b)) {
       e.stream() << q.at << ',' << q.stable << ',' << q.marginal << ',' << q.rolling << ',';
-      if (q.region) e.stream() << q.region->lo << ',' << q.region->hi << ',' << q.region->tolerance;
-      else e.stream() << ",,";
+      if (q.region)
+        e.stream() << q.region->lo << ',' << q.region->hi << ',' << q.region->tolerance;
+      else
+        e.stream() << ",,";
       e.stream() << '\n';
     }
     e.commit();
     const bool fence = fig.c.geometry.kind() == FenceKind::kFlatFence;
-    index.stream() << fig.name << ',' << variableName(fig.c.geometry) << ',' << (fence ? "m" : "rad") << ",\""
-                   << fig.title << "\"\n";
+    index.stream() << fig.name << ',' << variableName(fig.c.geometry) << ','
+                   << (fence ? "m" : "rad") << ",\"" << fig.title << "\"\n";
   }
   index.commit();
 }

@@ -16,14 +16,17 @@ const char* kUsage =
     "\n"
     "commands:\n"
     "  simulate    push a body at constant speed and angle, or along a logged pusher path -> CSV\n"
-    "  steady      steady-state angular velocity, dynamic and quasi-static, and settling time -> JSON\n"
+    "  steady      steady-state angular velocity, dynamic and quasi-static, and settling time -> "
+    "JSON\n"
     "  plan        near time-optimal pushing plan to a goal pose (Ipopt) -> JSON\n"
     "  build-table plans from a grid of starts -> a feedback table file (thesis ch. 4)\n"
     "  table-info  check a feedback table file and print what it was built for -> JSON\n"
-    "  push        closed-loop (or open-loop) push on the model with a feedback table -> JSON + CSV\n"
+    "  push        closed-loop (or open-loop) push on the model with a feedback table -> JSON + "
+    "CSV\n"
     "  track       the laser box tracker on the LaserScans of a bag (no ROS master) -> CSV\n"
     "  stable-map  stable pushing regions around a box pushed by a round robot -> CSV + PNG\n"
-    "  fence       equilibria and stable regions of pushing with a curved fence (Sec. 2.3) -> JSON\n"
+    "  fence       equilibria and stable regions of pushing with a curved fence (Sec. 2.3) -> "
+    "JSON\n"
     "  reproduce   recompute the thesis's figures (case-study-1, curved-fence, planning, control)\n"
     "              -> CSV + PNG\n"
     "\n"
@@ -61,7 +64,8 @@ int main(int argc, char** argv) {
     if (command == "track") return cli::runTrack(args);
     std::cerr << "point_push: unknown command '" << command << "' (see point_push --help)\n";
     return 2;
-  } catch (const Error& e) {  // util/error.h: every input or computation error of the core and the CLI
+  } catch (
+      const Error& e) {  // util/error.h: every input or computation error of the core and the CLI
     return report(command, e.what());
   } catch (const std::bad_alloc&) {
     return report(command, "out of memory (an input too large for this machine)");

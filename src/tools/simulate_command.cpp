@@ -20,13 +20,16 @@ const char* kSimulateHelp =
     "                           [--contact X,Y] [--start X,Y,THETA] [--contact-friction MU]\n"
     "                           [--pusher-radius R] [--dt DT]\n"
     "       point_push simulate --body B.yaml --pusher-path P.csv [--pusher-radius R]\n"
-    "                           [--contact-friction MU] [--start X,Y,THETA] [--dt DT] --out traj.csv\n"
+    "                           [--contact-friction MU] [--start X,Y,THETA] [--dt DT] --out "
+    "traj.csv\n"
     "\n"
     "Pushes the body (YAML, see config/box.yaml) and writes its motion as CSV.\n"
     "First form: the contact moves at speed V [m/s] in the direction PHI [rad] fixed in the body\n"
-    "frame (thesis Eq. 2.17), starting already in motion with omega = 0. Without --contact-friction\n"
+    "frame (thesis Eq. 2.17), starting already in motion with omega = 0. Without "
+    "--contact-friction\n"
     "the contact is perfectly rough and fixed on the body. Second form: a round pusher tip of\n"
-    "radius R [m] follows the logged path P.csv (header t,x,y; world frame), the body starts at rest.\n"
+    "radius R [m] follows the logged path P.csv (header t,x,y; world frame), the body starts at "
+    "rest.\n"
     "\n"
     "  --body B.yaml          body description (required)\n"
     "  --contact X,Y          pushing contact in the body frame [m] (default: the body file's)\n"
@@ -40,17 +43,22 @@ const char* kSimulateHelp =
     "                         when given, the contact may slide and separate\n"
     "  --dt DT                output interval [s] (default 0.01)\n"
     "  --out traj.csv         output: t,x,y,theta,omega (object centre, world frame), plus\n"
-    "                         contact_x,contact_y (body frame) and mode when the contact can slide\n"
+    "                         contact_x,contact_y (body frame) and mode when the contact can "
+    "slide\n"
     "\n"
-    "Limits: speed 0.001..10 m/s, duration (or the path's) at most 3600 s, at most 1e6 output rows\n"
+    "Limits: speed 0.001..10 m/s, duration (or the path's) at most 3600 s, at most 1e6 output "
+    "rows\n"
     "(duration / dt), start within +-1000 m and +-100 rad, pusher radius at most 100 m.\n";
 
 const char* kSteadyHelp =
     "usage: point_push steady --body B.yaml [--contact X,Y] --speed V --angle PHI\n"
     "\n"
-    "Prints one JSON object: {\"omega_dynamic\": .., \"omega_quasi_static\": .., \"settling_time\": ..}\n"
-    "[rad/s, rad/s, s]: the steady angular velocity of the full dynamic model reached from omega = 0,\n"
-    "the Kurisu-Yoshikawa value v psi(phi) (Eq. 2.18), and the time to come within 2 % of the first.\n"
+    "Prints one JSON object: {\"omega_dynamic\": .., \"omega_quasi_static\": .., "
+    "\"settling_time\": ..}\n"
+    "[rad/s, rad/s, s]: the steady angular velocity of the full dynamic model reached from omega = "
+    "0,\n"
+    "the Kurisu-Yoshikawa value v psi(phi) (Eq. 2.18), and the time to come within 2 % of the "
+    "first.\n"
     "Speed 0.001..10 m/s.\n";
 
 // [bytes] A logged pusher path: 64 MiB is about two million samples, hours of a 100 Hz log.
@@ -73,11 +81,12 @@ Eigen::Vector3d startPose(const Options& o) {
 // refused instead of rounding to an empty CSV (lround overflow) or writing for hours.
 void requireOutputSteps(const std::string& duration_name, double duration, double dt) {
   if (!(duration <= kMaxDuration))
-    throw UsageError("--" + duration_name + ": at most " + csvNumber(kMaxDuration) + " s of simulated time (got " +
-                     csvNumber(duration) + " s)");
+    throw UsageError("--" + duration_name + ": at most " + csvNumber(kMaxDuration) +
+                     " s of simulated time (got " + csvNumber(duration) + " s)");
   if (!(duration / dt <= kMaxOutputRows))
-    throw UsageError("--dt: " + csvNumber(duration) + " s every " + csvNumber(dt) + " s would be more than " +
-                     csvNumber(kMaxOutputRows) + " output rows; use a larger --dt");
+    throw UsageError("--dt: " + csvNumber(duration) + " s every " + csvNumber(dt) +
+                     " s would be more than " + csvNumber(kMaxOutputRows) +
+                     " output rows; use a larger --dt");
 }
 
 void writeContactCsv(const std::string& path, const ContactResult& r) {
@@ -93,10 +102,18 @@ void writeContactCsv(const std::string& path, const ContactResult& r) {
 }  // namespace
 
 int runSimulate(const std::vector<std::string>& args) {
-  const Options o(args, {{"body", true}, {"contact", true}, {"start", true}, {"speed", true},
-                         {"angle", true}, {"duration", true}, {"pusher-path", true},
-                         {"pusher-radius", true}, {"contact-friction", true}, {"dt", true},
-                         {"out", true}, {"help", false}});
+  const Options o(args, {{"body", true},
+                         {"contact", true},
+                         {"start", true},
+                         {"speed", true},
+                         {"angle", true},
+                         {"duration", true},
+                         {"pusher-path", true},
+                         {"pusher-radius", true},
+                         {"contact-friction", true},
+                         {"dt", true},
+                         {"out", true},
+                         {"help", false}});
   if (o.has("help")) {
     std::cout << kSimulateHelp;
     return 0;
@@ -130,7 +147,8 @@ int runSimulate(const std::vector<std::string>& args) {
     const ContactResult r = dyn.simulate(pathPush(path), s0, path.startTime(),
                                          path.endTime() - path.startTime(), dt, false);
     writeContactCsv(out, r);
-    if (!r.end_reason.empty()) std::cerr << "point_push simulate: push ended early: " << r.end_reason << "\n";
+    if (!r.end_reason.empty())
+      std::cerr << "point_push simulate: push ended early: " << r.end_reason << "\n";
     return 0;
   }
 
@@ -143,10 +161,11 @@ int runSimulate(const std::vector<std::string>& args) {
   requireOutputSteps("duration", duration, dt);
   if (mu_c || cp.pusher_radius > 0.0) {
     ContactDynamics dyn(body, cp);
-    const ContactResult r =
-        dyn.simulate(bodyFixedPush(v, phi), dyn.initialBodyFixed(start, v, phi), 0.0, duration, dt, true);
+    const ContactResult r = dyn.simulate(bodyFixedPush(v, phi), dyn.initialBodyFixed(start, v, phi),
+                                         0.0, duration, dt, true);
     writeContactCsv(out, r);
-    if (!r.end_reason.empty()) std::cerr << "point_push simulate: push ended early: " << r.end_reason << "\n";
+    if (!r.end_reason.empty())
+      std::cerr << "point_push simulate: push ended early: " << r.end_reason << "\n";
     return 0;
   }
   // Fixed, perfectly rough contact: Eq. 2.17 with the adaptive integrator.
@@ -166,7 +185,8 @@ int runSimulate(const std::vector<std::string>& args) {
 }
 
 int runSteady(const std::vector<std::string>& args) {
-  const Options o(args, {{"body", true}, {"contact", true}, {"speed", true}, {"angle", true}, {"help", false}});
+  const Options o(
+      args, {{"body", true}, {"contact", true}, {"speed", true}, {"angle", true}, {"help", false}});
   if (o.has("help")) {
     std::cout << kSteadyHelp;
     return 0;
@@ -178,8 +198,9 @@ int runSteady(const std::vector<std::string>& args) {
   const double phi = o.number("angle");
   const SteadyState s = steadyState(body, v, phi);
   std::cout.precision(10);
-  std::cout << "{\"omega_dynamic\": " << s.omega_dynamic << ", \"omega_quasi_static\": "
-            << s.omega_quasi_static << ", \"settling_time\": " << s.settling_time << "}\n";
+  std::cout << "{\"omega_dynamic\": " << s.omega_dynamic
+            << ", \"omega_quasi_static\": " << s.omega_quasi_static
+            << ", \"settling_time\": " << s.settling_time << "}\n";
   return 0;
 }
 

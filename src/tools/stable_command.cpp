@@ -18,8 +18,10 @@ const char* kStableMapHelp =
     "                             [--distance D] [--points-per-side N] [--contact-friction MU]\n"
     "\n"
     "Samples pushing points around the whole perimeter of the box (cell centres, N per face),\n"
-    "pushes straight ahead from each with a round robot of radius R with the rolling-contact model,\n"
-    "and classifies each point: stable if the push settles (the rolling angle changes by less than\n"
+    "pushes straight ahead from each with a round robot of radius R with the rolling-contact "
+    "model,\n"
+    "and classifies each point: stable if the push settles (the rolling angle changes by less "
+    "than\n"
     "0.005 rad, or by less than half its first 10 %'s change, over the last 10 % of the distance)\n"
     "undisturbed and from +-0.05 rad, with the largest\n"
     "disturbance (0.05 .. 0.5 rad, rolled without slip, both signs) that still settles (thesis\n"
@@ -29,7 +31,8 @@ const char* kStableMapHelp =
     "  --pusher-radius R        robot radius [m] > 0 (a Turtlebot: 0.165)\n"
     "  --speed V                robot speed [m/s] > 0 (default 0.1)\n"
     "  --distance D             distance pushed per trial [m] > 0 (default 4)\n"
-    "  --points-per-side N      pushing points per face, 1..200 (default 13; odd samples the middle)\n"
+    "  --points-per-side N      pushing points per face, 1..200 (default 13; odd samples the "
+    "middle)\n"
     "  --contact-friction MU    robot-box friction >= 0 or 'inf' (default inf: perfectly rough)\n"
     "  --out DIR                output directory (created)\n";
 
@@ -45,16 +48,18 @@ void writeMapRows(std::ostream& os, const std::string& label, const Body& body,
   const Eigen::Vector2d c = body.footprintCentre();
   const Eigen::Vector2d fc = body.frictionCentre() - c;
   for (const auto& p : points)
-    os << label << ',' << p.face << ',' << csvNumber(p.contact.x() - c.x(), 8) << ',' << csvNumber(p.contact.y() - c.y(), 8)
-       << ',' << csvNumber(p.perimeter_position, 8) << ',' << (p.stable ? 1 : 0) << ',' << csvNumber(p.tolerance, 8) << ','
-       << csvNumber(fc.x(), 8) << ',' << csvNumber(fc.y(), 8) << ',' << csvNumber(body.footprint().x() / 2, 8) << ','
+    os << label << ',' << p.face << ',' << csvNumber(p.contact.x() - c.x(), 8) << ','
+       << csvNumber(p.contact.y() - c.y(), 8) << ',' << csvNumber(p.perimeter_position, 8) << ','
+       << (p.stable ? 1 : 0) << ',' << csvNumber(p.tolerance, 8) << ',' << csvNumber(fc.x(), 8)
+       << ',' << csvNumber(fc.y(), 8) << ',' << csvNumber(body.footprint().x() / 2, 8) << ','
        << csvNumber(body.footprint().y() / 2, 8) << '\n';
 }
 
 std::vector<PerimeterPoint> mapWithProgress(const Body& body, const StableMapParams& params,
                                             const std::string& what) {
   return stableRegionMap(body, params, [&](int done, int total) {
-    if (done % 13 == 0 || done == total) std::cerr << "  " << what << ": " << done << "/" << total << " points\r";
+    if (done % 13 == 0 || done == total)
+      std::cerr << "  " << what << ": " << done << "/" << total << " points\r";
     if (done == total) std::cerr << "\n";
   });
 }
@@ -62,8 +67,14 @@ std::vector<PerimeterPoint> mapWithProgress(const Body& body, const StableMapPar
 }  // namespace
 
 int runStableMap(const std::vector<std::string>& args) {
-  const Options o(args, {{"body", true}, {"pusher-radius", true}, {"speed", true}, {"distance", true},
-                         {"points-per-side", true}, {"contact-friction", true}, {"out", true}, {"help", false}});
+  const Options o(args, {{"body", true},
+                         {"pusher-radius", true},
+                         {"speed", true},
+                         {"distance", true},
+                         {"points-per-side", true},
+                         {"contact-friction", true},
+                         {"out", true},
+                         {"help", false}});
   if (o.has("help")) {
     std::cout << kStableMapHelp;
     return 0;
@@ -81,7 +92,8 @@ int runStableMap(const std::vector<std::string>& args) {
       o.optionalNumber("contact-friction", true).value_or(std::numeric_limits<double>::infinity());
   requireNonNegative("contact-friction", params.trial.contact_friction);
   const double n = o.optionalNumber("points-per-side").value_or(13);
-  if (n != std::floor(n) || n < 1 || n > 200) throw UsageError("--points-per-side: must be a whole number 1..200");
+  if (n != std::floor(n) || n < 1 || n > 200)
+    throw UsageError("--points-per-side: must be a whole number 1..200");
   params.points_per_side = static_cast<int>(n);
   const std::string dir = o.text("out");
   makeDirectory(dir);
@@ -113,7 +125,8 @@ int reproduceCurvedFence(const std::string& dir, bool plots) {
       p.distance = 4.0;
       p.sample_interval = 0.01;
       for (const auto& r : straightPushTrial(box, p, 0.45).rho)
-        f.stream() << "v=" << csvNumber(v, 8) << " m/s," << csvNumber(r.x(), 8) << ',' << csvNumber(r.y(), 8) << '\n';
+        f.stream() << "v=" << csvNumber(v, 8) << " m/s," << csvNumber(r.x(), 8) << ','
+                   << csvNumber(r.y(), 8) << '\n';
     }
     f.commit();
   }
@@ -128,7 +141,8 @@ int reproduceCurvedFence(const std::string& dir, bool plots) {
     writeMapHeader(f.stream());
     for (double r : {0.125, 0.175, 0.225, 0.275}) {
       params.trial.pusher_radius = r;
-      writeMapRows(f.stream(), "r=" + csvNumber(r, 8) + " m", box, mapWithProgress(box, params, "r = " + csvNumber(r, 8) + " m"));
+      writeMapRows(f.stream(), "r=" + csvNumber(r, 8) + " m", box,
+                   mapWithProgress(box, params, "r = " + csvNumber(r, 8) + " m"));
     }
     f.commit();
   }
@@ -161,9 +175,9 @@ int reproduceCurvedFence(const std::string& dir, bool plots) {
       for (double delta : {0.0, 0.15, 0.3}) {
         const PushTrial t = straightPushTrial(box, p, delta);
         for (size_t i = 0; i < t.rho.size(); ++i)
-          f.stream() << "fc " << csvNumber(1000 * d, 8) << " mm," << csvNumber(delta, 8) << ',' << csvNumber(t.rho[i].x(), 8) << ','
-                     << csvNumber(t.rho[i].y(), 8) << ',' << (i + 1 == t.rho.size() && !t.end_reason.empty() ? "lost" : "")
-                     << '\n';
+          f.stream() << "fc " << csvNumber(1000 * d, 8) << " mm," << csvNumber(delta, 8) << ','
+                     << csvNumber(t.rho[i].x(), 8) << ',' << csvNumber(t.rho[i].y(), 8) << ','
+                     << (i + 1 == t.rho.size() && !t.end_reason.empty() ? "lost" : "") << '\n';
       }
     }
     f.commit();

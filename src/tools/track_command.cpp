@@ -1,15 +1,15 @@
 // point_push track: the laser box tracker (perception/box_tracker.h) run offline on a bag of
 // sensor_msgs/LaserScan, without a ROS master (rosbag's C++ API reads the file directly).
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <ros/exception.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/LaserScan.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <tf2/buffer_core.h>
 #include <tf2/exceptions.h>
 #include <tf2_msgs/TFMessage.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -52,13 +52,14 @@ const char* kTrackHelp =
     "                         that transform gets status `no_transform` (counted on stderr)\n"
     "  --out poses.csv        output\n"
     "\n"
-    "A corrupted bag is refused (exit code 2) with no output, also when it crashes the bag reader:\n"
+    "A corrupted bag is refused (exit code 2) with no output, also when it crashes the bag "
+    "reader:\n"
     "the bag is read in a child process.\n";
 
 // Reads the bag and writes the CSV (the child's work). Returns the exit code; throws like any
 // command. `frame`: "" for the scan's own frame, else the fixed frame the poses are written in.
-int trackBag(const std::string& bag_path, const std::string& topic, const std::string& out, const BoxTrackerParams& p,
-             const std::string& frame) {
+int trackBag(const std::string& bag_path, const std::string& topic, const std::string& out,
+             const BoxTrackerParams& p, const std::string& frame) {
   rosbag::Bag bag;
   try {
     bag.open(bag_path, rosbag::bagmode::Read);
@@ -74,36 +75,43 @@ int trackBag(const std::string& bag_path, const std::string& topic, const std::s
     rosbag::View view(bag, rosbag::TopicQuery(topic));
     if (view.size() == 0) throw UsageError(bag_path + ": no messages on topic " + topic);
     // --frame: the bag's whole tf history, so a scan finds its transform wherever it lies.
-    tf2::BufferCore tf(ros::Duration(std::max(1.0, (view.getEndTime() - view.getBeginTime()).toSec() + 10.0)));
+    tf2::BufferCore tf(
+        ros::Duration(std::max(1.0, (view.getEndTime() - view.getBeginTime()).toSec() + 10.0)));
     if (!frame.empty()) {
       rosbag::View tf_view(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
-      if (tf_view.size() == 0) throw UsageError(bag_path + ": --frame " + frame + ": no /tf or /tf_static in the bag");
+      if (tf_view.size() == 0)
+        throw UsageError(bag_path + ": --frame " + frame + ": no /tf or /tf_static in the bag");
       for (const rosbag::MessageInstance& m : tf_view) {
         const tf2_msgs::TFMessage::ConstPtr t = m.instantiate<tf2_msgs::TFMessage>();
-        if (!t) throw UsageError(bag_path + ": " + m.getTopic() + " does not hold tf2_msgs/TFMessage");
-        for (const auto& transform : t->transforms) tf.setTransform(transform, "bag", m.getTopic() == "/tf_static");
+        if (!t)
+          throw UsageError(bag_path + ": " + m.getTopic() + " does not hold tf2_msgs/TFMessage");
+        for (const auto& transform : t->transforms)
+          tf.setTransform(transform, "bag", m.getTopic() == "/tf_static");
       }
     }
     AtomicFile f(out);
     f.stream() << "stamp,x,y,theta,status,length,width\n";
     for (const rosbag::MessageInstance& m : view) {
       const sensor_msgs::LaserScan::ConstPtr msg = m.instantiate<sensor_msgs::LaserScan>();
-      if (!msg) throw UsageError(bag_path + ": topic " + topic + " does not hold sensor_msgs/LaserScan");
+      if (!msg)
+        throw UsageError(bag_path + ": topic " + topic + " does not hold sensor_msgs/LaserScan");
       const Scan s = scanFromMessage(*msg);
       const TrackEstimate e = tracker.update(s);
       ++scans;
       if (!e.error.empty()) ++refused;
       // The message's own sec.nsec: a double (or 10 digits) would round an epoch stamp.
-      f.stream() << msg->header.stamp.sec << '.' << std::setw(9) << std::setfill('0') << msg->header.stamp.nsec
-                 << std::setfill(' ') << ',';
+      f.stream() << msg->header.stamp.sec << '.' << std::setw(9) << std::setfill('0')
+                 << msg->header.stamp.nsec << std::setfill(' ') << ',';
       f.stream().precision(10);
       Eigen::Vector3d pose = e.pose;
       bool placed = true;
       if (e.has_pose && !frame.empty()) {
         try {
-          const auto t = tf.lookupTransform(frame, msg->header.frame_id, msg->header.stamp).transform;
+          const auto t =
+              tf.lookupTransform(frame, msg->header.frame_id, msg->header.stamp).transform;
           const auto& q = t.rotation;
-          // The laser's x axis in F, and its handedness (an upside-down laser counts theta clockwise).
+          // The laser's x axis in F, and its handedness (an upside-down laser counts theta
+          // clockwise).
           const double xx = 1 - 2 * (q.y * q.y + q.z * q.z), yx = 2 * (q.x * q.y + q.w * q.z);
           const double xy = 2 * (q.x * q.y - q.w * q.z), yy = 1 - 2 * (q.x * q.x + q.z * q.z);
           const double zz = 1 - 2 * (q.x * q.x + q.y * q.y);
@@ -117,8 +125,8 @@ int trackBag(const std::string& bag_path, const std::string& topic, const std::s
       }
       if (e.has_pose && placed) {
         ++found;
-        f.stream() << pose(0) << ',' << pose(1) << ',' << pose(2) << ",tracking," << e.length << ',' << e.width
-                   << '\n';
+        f.stream() << pose(0) << ',' << pose(1) << ',' << pose(2) << ",tracking," << e.length << ','
+                   << e.width << '\n';
       } else if (e.has_pose) {
         f.stream() << ",,,no_transform,,\n";
       } else {
@@ -127,8 +135,8 @@ int trackBag(const std::string& bag_path, const std::string& topic, const std::s
     }
     f.commit();
   } catch (const ros::Exception& e) {
-    throw UsageError(bag_path + ": corrupted bag, refused after " + std::to_string(scans) + " scans (" + e.what() +
-                     ")");
+    throw UsageError(bag_path + ": corrupted bag, refused after " + std::to_string(scans) +
+                     " scans (" + e.what() + ")");
   }
   std::cerr << "track: " << scans << " scans, box in " << found << ", " << refused << " refused";
   if (!frame.empty()) std::cerr << ", " << no_transform << " without a transform to " << frame;
@@ -146,8 +154,14 @@ std::string oneLine(std::string s) {
 }  // namespace
 
 int runTrack(const std::vector<std::string>& args) {
-  const Options o(args, {{"bag", true}, {"topic", true}, {"footprint", true}, {"region", true}, {"out", true},
-                         {"corner-radius", true}, {"size-tolerance", true}, {"frame", true},
+  const Options o(args, {{"bag", true},
+                         {"topic", true},
+                         {"footprint", true},
+                         {"region", true},
+                         {"out", true},
+                         {"corner-radius", true},
+                         {"size-tolerance", true},
+                         {"frame", true},
                          {"help", false}});
   if (o.has("help")) {
     std::cout << kTrackHelp;
@@ -157,10 +171,13 @@ int runTrack(const std::vector<std::string>& args) {
   BoxTrackerParams p;
   if (const auto f = o.optionalList("footprint", 2)) p.length = (*f)(0), p.width = (*f)(1);
   if (const auto r = o.optionalList("region", 4))
-    p.search_x_min = (*r)(0), p.search_x_max = (*r)(1), p.search_y_min = (*r)(2), p.search_y_max = (*r)(3);
+    p.search_x_min = (*r)(0), p.search_x_max = (*r)(1), p.search_y_min = (*r)(2),
+    p.search_y_max = (*r)(3);
   if (const auto r = o.optionalNumber("corner-radius")) p.corner_radius = *r;
-  if (const auto t = o.optionalList("size-tolerance", 2)) p.length_tolerance = (*t)(0), p.width_tolerance = (*t)(1);
-  if (const std::string bad = p.validate(); !bad.empty()) throw UsageError("tracker parameters: " + bad);
+  if (const auto t = o.optionalList("size-tolerance", 2))
+    p.length_tolerance = (*t)(0), p.width_tolerance = (*t)(1);
+  if (const std::string bad = p.validate(); !bad.empty())
+    throw UsageError("tracker parameters: " + bad);
   try {
     // A bag may be large, but it must be a file: rosbag would read a device forever.
     checkInputFile(bag_path, std::numeric_limits<std::size_t>::max());
@@ -175,11 +192,13 @@ int runTrack(const std::vector<std::string>& args) {
   // when it exits, and a child stopped by a signal is reported as a corrupted bag, in one line.
   // (Threads: none yet, rosbag has not been touched in this process.)
   int pipe_fd[2];
-  if (::pipe(pipe_fd) != 0) throw UsageError(std::string("cannot create a pipe: ") + std::strerror(errno));
+  if (::pipe(pipe_fd) != 0)
+    throw UsageError(std::string("cannot create a pipe: ") + std::strerror(errno));
   std::cout.flush();
   std::cerr.flush();
   const pid_t pid = ::fork();
-  if (pid < 0) throw UsageError(std::string("cannot start the bag reader: ") + std::strerror(errno));
+  if (pid < 0)
+    throw UsageError(std::string("cannot start the bag reader: ") + std::strerror(errno));
   if (pid == 0) {
     ::close(pipe_fd[0]);
     ::dup2(pipe_fd[1], STDERR_FILENO);
@@ -188,7 +207,8 @@ int runTrack(const std::vector<std::string>& args) {
     try {
       code = trackBag(bag_path, topic, out, p, frame);
     } catch (const std::bad_alloc&) {
-      std::cerr << "point_push track: " << bag_path << ": corrupted bag (out of memory reading it)\n";
+      std::cerr << "point_push track: " << bag_path
+                << ": corrupted bag (out of memory reading it)\n";
     } catch (const std::exception& e) {
       std::cerr << "point_push track: " << oneLine(e.what()) << "\n";
     }
@@ -220,8 +240,8 @@ int runTrack(const std::vector<std::string>& args) {
   }
   std::remove((out + ".partial").c_str());  // the child's AtomicFile did not get to clean up
   const int sig = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
-  throw UsageError(bag_path + ": corrupted bag: the bag reader crashed (" + (sig ? strsignal(sig) : "unknown") +
-                   "); no output written");
+  throw UsageError(bag_path + ": corrupted bag: the bag reader crashed (" +
+                   (sig ? strsignal(sig) : "unknown") + "); no output written");
 }
 
 }  // namespace cli

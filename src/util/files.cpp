@@ -18,10 +18,11 @@ void checkStat(const std::string& path, std::size_t max_bytes) {
     throw FileError(path + ": cannot be read (" + std::strerror(errno) + ")");
   }
   if (S_ISDIR(st.st_mode)) throw FileError(path + ": is a directory, not a file");
-  if (!S_ISREG(st.st_mode)) throw FileError(path + ": is not a regular file (a device, pipe or socket)");
+  if (!S_ISREG(st.st_mode))
+    throw FileError(path + ": is not a regular file (a device, pipe or socket)");
   if (static_cast<unsigned long long>(st.st_size) > max_bytes)
-    throw FileError(path + ": is larger than the limit of " + std::to_string(max_bytes) + " bytes (" +
-                    std::to_string(static_cast<long long>(st.st_size)) + " bytes)");
+    throw FileError(path + ": is larger than the limit of " + std::to_string(max_bytes) +
+                    " bytes (" + std::to_string(static_cast<long long>(st.st_size)) + " bytes)");
 }
 
 }  // namespace
@@ -44,7 +45,8 @@ std::string readFileBounded(const std::string& path, std::size_t max_bytes) {
     in.read(buf, sizeof buf);
     text.append(buf, static_cast<std::size_t>(in.gcount()));
     if (text.size() > max_bytes)
-      throw FileError(path + ": is larger than the limit of " + std::to_string(max_bytes) + " bytes");
+      throw FileError(path + ": is larger than the limit of " + std::to_string(max_bytes) +
+                      " bytes");
   }
   if (in.bad()) throw FileError(path + ": cannot be read (read error)");
   return text;

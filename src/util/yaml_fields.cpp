@@ -13,20 +13,24 @@ std::string childPath(const std::string& where, const std::string& key) {
   return where.empty() ? key : where + "." + key;
 }
 
-// yaml-cpp keeps every pair of a mapping, duplicates included, and node[key] answers with the first:
-// a repeated key would be silently ignored. Walks the whole tree (yaml-cpp bounds its depth).
+// yaml-cpp keeps every pair of a mapping, duplicates included, and node[key] answers with the
+// first: a repeated key would be silently ignored. Walks the whole tree (yaml-cpp bounds its
+// depth).
 void rejectDuplicateKeys(const YAML::Node& n, const std::string& where) {
   if (n.IsMap()) {
     std::set<std::string> seen;
     for (const auto& kv : n) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("<complex key>");
+      const std::string key =
+          kv.first.IsScalar() ? kv.first.Scalar() : std::string("<complex key>");
       if (kv.first.IsScalar() && !seen.insert(key).second)
-        throw FieldError(childPath(where, key) + ": duplicate key (line " + std::to_string(kv.first.Mark().line + 1) +
+        throw FieldError(childPath(where, key) + ": duplicate key (line " +
+                         std::to_string(kv.first.Mark().line + 1) +
                          "; each field may be given once)");
       rejectDuplicateKeys(kv.second, childPath(where, key));
     }
   } else if (n.IsSequence()) {
-    for (std::size_t i = 0; i < n.size(); ++i) rejectDuplicateKeys(n[i], where + "[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < n.size(); ++i)
+      rejectDuplicateKeys(n[i], where + "[" + std::to_string(i) + "]");
   }
 }
 
@@ -41,7 +45,8 @@ double yamlNumber(const YAML::Node& n, const std::string& field) {
   } catch (const YAML::Exception&) {
     throw FieldError(field + ": must be a number (got '" + n.Scalar() + "')");
   }
-  if (!std::isfinite(v)) throw FieldError(field + ": must be a finite number (got '" + n.Scalar() + "')");
+  if (!std::isfinite(v))
+    throw FieldError(field + ": must be a finite number (got '" + n.Scalar() + "')");
   return v;
 }
 
@@ -52,7 +57,8 @@ double yamlNumber(const YAML::Node& n, const std::string& field, double fallback
 int yamlInt(const YAML::Node& n, const std::string& field, int fallback) {
   if (!n) return fallback;
   const double v = yamlNumber(n, field);
-  if (v != std::floor(v) || std::abs(v) > 1e9) throw FieldError(field + ": must be a whole number (got '" + n.Scalar() + "')");
+  if (v != std::floor(v) || std::abs(v) > 1e9)
+    throw FieldError(field + ": must be a whole number (got '" + n.Scalar() + "')");
   return static_cast<int>(v);
 }
 
@@ -71,7 +77,8 @@ Eigen::VectorXd yamlNumbers(const YAML::Node& n, const std::string& field, int s
   return v;
 }
 
-void yamlRejectUnknown(const YAML::Node& n, const std::set<std::string>& known, const std::string& where) {
+void yamlRejectUnknown(const YAML::Node& n, const std::set<std::string>& known,
+                       const std::string& where) {
   for (const auto& kv : n) {
     const std::string key = kv.first.as<std::string>();
     if (!known.count(key)) {
@@ -88,7 +95,8 @@ YAML::Node yamlLoad(const std::string& text, const std::string& origin) {
     // LoadAll, not Load: Load reads the first document and silently drops the rest.
     docs = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
-    throw FieldError(origin + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw FieldError(origin + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " +
+                     e.msg);
   }
   if (docs.size() > 1)
     throw FieldError(origin + ": holds " + std::to_string(docs.size()) +

@@ -63,7 +63,8 @@ void BM_AdaptiveReplanDirect(benchmark::State& state) {
   o.max_final_time = 30.0;
   const PushPlanner planner(withSideFriction(Body::thesisBox(), 0.5), o);
   PlanRequest r;
-  r.start = Eigen::Vector3d(-0.726, -0.620, 0.708);  // 2 s along the nominal plan from [-0.9, -0.7, 0.5]
+  r.start =
+      Eigen::Vector3d(-0.726, -0.620, 0.708);  // 2 s along the nominal plan from [-0.9, -0.7, 0.5]
   bool ok = false;
   for (auto _ : state) ok = planner.plan(r).success;
   state.counters["solved"] = ok;
@@ -73,7 +74,8 @@ BENCHMARK(BM_AdaptiveReplanDirect)->Unit(benchmark::kMillisecond);
 void BM_AdaptiveReplanLoop(benchmark::State& state) {
   const PushPlanner planner(Body::thesisBox());  // automatic t_f limit: room for loops
   PlanRequest r;
-  r.start = Eigen::Vector3d(-0.407, -0.283, 0.594);  // after +25 % for 2-6 s: no direct approach left
+  r.start =
+      Eigen::Vector3d(-0.407, -0.283, 0.594);  // after +25 % for 2-6 s: no direct approach left
   double tf = 0.0;
   for (auto _ : state) tf = planner.plan(r).final_time;
   state.counters["final_time_s"] = tf;

@@ -35,11 +35,13 @@ double percentile(const std::vector<double>& v, double q) {
   return s[std::min(s.size(), std::max<size_t>(rank, 1)) - 1];
 }
 double p95(const std::vector<double>& v) { return percentile(v, 0.95); }
-double maximum(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
+double maximum(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
 
 // The warm-started queries of one push of the law on the model.
-std::vector<ReplanQuery> recordPush(const Eigen::Vector3d& start, const std::vector<FrictionDisturbance>& d,
-                                    bool loops) {
+std::vector<ReplanQuery> recordPush(const Eigen::Vector3d& start,
+                                    const std::vector<FrictionDisturbance>& d, bool loops) {
   const Body box = Body::thesisBox();
   PushControllerParams p;
   PlannerOptions o;
@@ -52,7 +54,8 @@ std::vector<ReplanQuery> recordPush(const Eigen::Vector3d& start, const std::vec
   std::vector<ReplanQuery> out;
   AsyncReplanningLaw law(planner, p, Eigen::Vector3d::Zero(), 6, a, nullptr,
                          [&](const ReplanQuery& q, const std::atomic<bool>* cancel) {
-                           const bool in_loop = !q.warm_start.empty() && q.warm_start.back() > o.max_final_time;
+                           const bool in_loop =
+                               !q.warm_start.empty() && q.warm_start.back() > o.max_final_time;
                            if (!q.warm_start.empty() && in_loop == loops) out.push_back(q);
                            return solveReplan(q, cancel);
                          });
@@ -62,12 +65,13 @@ std::vector<ReplanQuery> recordPush(const Eigen::Vector3d& start, const std::vec
 }
 
 const std::vector<ReplanQuery>& directQueries() {
-  static const std::vector<ReplanQuery> q =
-      recordPush(Eigen::Vector3d(-0.9, -0.7, 0.5), {{0, 1.25, 2.0, 6.0}, {1, 1.25, 2.0, 6.0}}, false);
+  static const std::vector<ReplanQuery> q = recordPush(
+      Eigen::Vector3d(-0.9, -0.7, 0.5), {{0, 1.25, 2.0, 6.0}, {1, 1.25, 2.0, 6.0}}, false);
   return q;
 }
 const std::vector<ReplanQuery>& loopQueries() {
-  static const std::vector<ReplanQuery> q = recordPush(Eigen::Vector3d(-0.407, -0.283, 0.594), {}, true);
+  static const std::vector<ReplanQuery> q =
+      recordPush(Eigen::Vector3d(-0.407, -0.283, 0.594), {}, true);
   return q;
 }
 
@@ -100,7 +104,8 @@ void BM_AsyncStepWhileSolving(benchmark::State& state) {
   AsyncReplanningLaw law(planner, p, Eigen::Vector3d::Zero(), 6, a, nullptr,
                          [&](const ReplanQuery&, const std::atomic<bool>* cancel) {
                            std::unique_lock<std::mutex> l(m);
-                           while (!cv.wait_for(l, std::chrono::milliseconds(1), [&] { return release || cancel->load(); })) {
+                           while (!cv.wait_for(l, std::chrono::milliseconds(1),
+                                               [&] { return release || cancel->load(); })) {
                            }
                            return PlanResult();
                          });
@@ -121,15 +126,28 @@ void BM_AsyncStepWhileSolving(benchmark::State& state) {
 // are over the push's solves. The pushes are recorded before any timing starts.
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
-  const int direct = static_cast<int>(directQueries().size()), loop = static_cast<int>(loopQueries().size());
-  benchmark::RegisterBenchmark("BM_WarmReplanDirect", BM_WarmReplanDirect)->Iterations(1)->Repetitions(direct)
-      ->ComputeStatistics("p95", p95)->ComputeStatistics("max", maximum)->DisplayAggregatesOnly(true)
+  const int direct = static_cast<int>(directQueries().size()),
+            loop = static_cast<int>(loopQueries().size());
+  benchmark::RegisterBenchmark("BM_WarmReplanDirect", BM_WarmReplanDirect)
+      ->Iterations(1)
+      ->Repetitions(direct)
+      ->ComputeStatistics("p95", p95)
+      ->ComputeStatistics("max", maximum)
+      ->DisplayAggregatesOnly(true)
       ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("BM_WarmReplanLoop", BM_WarmReplanLoop)->Iterations(1)->Repetitions(loop)
-      ->ComputeStatistics("p95", p95)->ComputeStatistics("max", maximum)->DisplayAggregatesOnly(true)
+  benchmark::RegisterBenchmark("BM_WarmReplanLoop", BM_WarmReplanLoop)
+      ->Iterations(1)
+      ->Repetitions(loop)
+      ->ComputeStatistics("p95", p95)
+      ->ComputeStatistics("max", maximum)
+      ->DisplayAggregatesOnly(true)
       ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("BM_AsyncStepWhileSolving", BM_AsyncStepWhileSolving)->Iterations(2000)
-      ->Repetitions(20)->ComputeStatistics("p95", p95)->DisplayAggregatesOnly(true)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("BM_AsyncStepWhileSolving", BM_AsyncStepWhileSolving)
+      ->Iterations(2000)
+      ->Repetitions(20)
+      ->ComputeStatistics("p95", p95)
+      ->DisplayAggregatesOnly(true)
+      ->Unit(benchmark::kMicrosecond);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

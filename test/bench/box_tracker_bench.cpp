@@ -8,14 +8,12 @@
 #include <cmath>
 #include <random>
 
-#include "point_push/perception/box_tracker.h"
 #include "../core/box_tracker_synthetic.h"
+#include "point_push/perception/box_tracker.h"
 
 using namespace point_push;
 
 namespace {
-
-
 
 Scan benchScan(int beams = 1081, double length = 0.3, double width = 0.3) {
   std::mt19937 rng(42);
@@ -28,7 +26,8 @@ Scan benchScan(int beams = 1081, double length = 0.3, double width = 0.3) {
   if (beams != 1081) {  // every fifth beam on the box without a return
     for (size_t i = 0; i < s.ranges.size(); i += 5) {
       const double a = s.angle_min + i * s.angle_increment;
-      if (std::abs(std::remainder(a - std::atan2(0.3, 1.2), 2.0 * M_PI)) < 0.2) s.ranges[i] = INFINITY;
+      if (std::abs(std::remainder(a - std::atan2(0.3, 1.2), 2.0 * M_PI)) < 0.2)
+        s.ranges[i] = INFINITY;
     }
   }
   return s;

@@ -66,7 +66,9 @@ void lookups(benchmark::State& state, bool hinted) {
     state.counters["p99_us"] = 1e6 * times[times.size() * 99 / 100];
   }
   state.counters["outside_pct"] = 100.0 * outside / std::max<double>(1.0, state.iterations());
-  if (hinted) state.counters["same_cell_pct"] = 100.0 * cursor.reuses() / std::max<double>(1.0, state.iterations());
+  if (hinted)
+    state.counters["same_cell_pct"] =
+        100.0 * cursor.reuses() / std::max<double>(1.0, state.iterations());
 }
 
 void BM_FeedbackTableLookup_Hinted(benchmark::State& state) { lookups(state, true); }

@@ -32,7 +32,8 @@ const Stream& disturbedStream() {
     PushState s(-0.9, -0.7, 0.5, 0.0);
     for (int k = 0; k <= 100; ++k) {
       const double t = 0.025 * k, phi = 0.3 * std::sin(2.0 * t);
-      if (k % 4 == 0) out.poses.emplace_back(t, s.head<3>() + Eigen::Vector3d(0.0, 0.0, 0.006 * normal(rng)));
+      if (k % 4 == 0)
+        out.poses.emplace_back(t, s.head<3>() + Eigen::Vector3d(0.0, 0.0, 0.006 * normal(rng)));
       out.commands.emplace_back(t, phi);
       auto f = [&](double, const PushState& y) { return model.derivative(y, 0.1, phi); };
       for (int i = 0; i < 5; ++i) s = rk4Step(f, t + 0.005 * i, s, 0.005);
@@ -48,10 +49,12 @@ LaserFrictionEstimator primed() {
   LaserFrictionEstimator e(Body::thesisBox(), 0.1);
   size_t c = 0;
   for (size_t k = 0; k + 1 < st.poses.size(); ++k) {
-    while (c < st.commands.size() && st.commands[c].first <= st.poses[k].first) e.command(st.commands[c].first, st.commands[c].second), ++c;
+    while (c < st.commands.size() && st.commands[c].first <= st.poses[k].first)
+      e.command(st.commands[c].first, st.commands[c].second), ++c;
     e.measure(st.poses[k].first, st.poses[k].second);
   }
-  while (c < st.commands.size() && st.commands[c].first < st.poses.back().first) e.command(st.commands[c].first, st.commands[c].second), ++c;
+  while (c < st.commands.size() && st.commands[c].first < st.poses.back().first)
+    e.command(st.commands[c].first, st.commands[c].second), ++c;
   return e;
 }
 

@@ -44,8 +44,15 @@ void BM_PlanIpopt(benchmark::State& state) {
   report(state, p);
 }
 // (segments, multi-start, Ipopt's linear solver: 0 our dense KKT solver, the default; 1 MUMPS)
-BENCHMARK(BM_PlanIpopt)->Args({6, 0, 0})->Args({6, 1, 0})->Args({18, 0, 0})->Args({6, 0, 1})->Args({18, 0, 1})
-    ->Unit(benchmark::kMillisecond)->Repetitions(5)->DisplayAggregatesOnly(true);
+BENCHMARK(BM_PlanIpopt)
+    ->Args({6, 0, 0})
+    ->Args({6, 1, 0})
+    ->Args({18, 0, 0})
+    ->Args({6, 0, 1})
+    ->Args({18, 0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->DisplayAggregatesOnly(true);
 
 void BM_PlanNelderMead(benchmark::State& state) {
   const PushPlanner planner(box());
@@ -54,7 +61,11 @@ void BM_PlanNelderMead(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(p = planner.planNelderMead(r));
   report(state, p);
 }
-BENCHMARK(BM_PlanNelderMead)->Arg(6)->Unit(benchmark::kMillisecond)->Repetitions(3)->DisplayAggregatesOnly(true);
+BENCHMARK(BM_PlanNelderMead)
+    ->Arg(6)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(3)
+    ->DisplayAggregatesOnly(true);
 
 // The curved-fence variant (Sec. 3.3.2, Fig. 3.9's case: 50 mm robot, N = 6), all five starts of
 // planRolling; one plan per repetition (seconds each).

@@ -11,7 +11,9 @@ using namespace point_push;
 
 namespace {
 
-Body defaultBody() { return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml"); }
+Body defaultBody() {
+  return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml");
+}
 
 void BM_PointContactRk4_10s_1ms(benchmark::State& state) {
   const PointContactModel model(defaultBody());
@@ -51,8 +53,8 @@ void BM_ContactDynamics_10s(benchmark::State& state) {
   p.contact_friction = 0.5;
   const ContactDynamics dyn(defaultBody(), p);
   for (auto _ : state) {
-    const ContactResult r = dyn.simulate(bodyFixedPush(0.5, 0.3), dyn.initialBodyFixed({0, 0, 0}, 0.5, 0.3),
-                                         0.0, 10.0, 0.01, true);
+    const ContactResult r = dyn.simulate(
+        bodyFixedPush(0.5, 0.3), dyn.initialBodyFixed({0, 0, 0}, 0.5, 0.3), 0.0, 10.0, 0.01, true);
     benchmark::DoNotOptimize(r.samples.data());
   }
 }

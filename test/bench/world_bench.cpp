@@ -12,7 +12,8 @@ using namespace point_push;
 namespace {
 
 void pushSecond(benchmark::State& state, const std::string& laser) {
-  WorldConfig c = WorldConfig::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/world.yaml");
+  WorldConfig c =
+      WorldConfig::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/world.yaml");
   if (!laser.empty()) c.laser.spec = LaserSpec::preset(laser);
   c.robot_start = {-1.0, 0.0, 0.0};
   c.box_start = {-1.0 + 0.225 + 0.15, 0.0, 0.2};  // the tip in contact, turned: not a trivial push
@@ -31,7 +32,8 @@ void pushSecond(benchmark::State& state, const std::string& laser) {
       }
     }
   }
-  state.counters["x_real_time"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["x_real_time"] =
+      benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["scans"] = static_cast<double>(scans);
 }
 

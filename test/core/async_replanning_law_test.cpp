@@ -3,6 +3,8 @@
 // used, the deadline stops a solve and its answer is not used, and with wait_for_solve the law is
 // the synchronous ReplanningLaw on the model. Solves are held in flight by a solver that blocks
 // until the test releases it: no test here depends on how fast anything runs.
+#include "point_push/control/async_replanning_law.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -14,7 +16,6 @@
 #include <string>
 #include <vector>
 
-#include "point_push/control/async_replanning_law.h"
 #include "point_push/control/closed_loop.h"
 #include "point_push/control/friction_estimator.h"
 #include "point_push/control/replanning_law.h"
@@ -55,7 +56,8 @@ ReplanSolver gated(const std::shared_ptr<Gate>& gate) {
       std::unique_lock<std::mutex> l(gate->m);
       gate->queries.push_back(q);
       gate->cv.notify_all();
-      while (!gate->cv.wait_for(l, 1ms, [&] { return gate->permits > 0 || (cancel && cancel->load()); })) {
+      while (!gate->cv.wait_for(l, 1ms,
+                                [&] { return gate->permits > 0 || (cancel && cancel->load()); })) {
       }
       if (gate->permits > 0) --gate->permits;
     }
@@ -80,7 +82,8 @@ struct Fixture {
     return o;
   }();
   PushPlanner planner{box, options};
-  FeedbackTable table = FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
+  FeedbackTable table =
+      FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();
   Eigen::Vector3d start{-0.9, -0.7, 0.5};  // a thesis start
   AsyncReplanParams params = [] {
@@ -132,8 +135,8 @@ TEST(AsyncReplanningLaw, TheStepNeverWaitsForASolve) {
   const PushDecision d = law.decide(1.0, poseAt(plan, 1.0));
   EXPECT_EQ(law.follower().stats().used, 1);
   EXPECT_TRUE(law.follower().following());
-  EXPECT_EQ(d.phi, std::clamp(plan.angles[static_cast<size_t>(1.0 / (plan.final_time / 6))], -f.p.task.max_angle,
-                              f.p.task.max_angle));
+  EXPECT_EQ(d.phi, std::clamp(plan.angles[static_cast<size_t>(1.0 / (plan.final_time / 6))],
+                              -f.p.task.max_angle, f.p.task.max_angle));
 }
 
 // A late answer is checked against the pose measured when it is used, not the pose it was
@@ -158,7 +161,7 @@ TEST(AsyncReplanningLaw, ALateAnswerIsCheckedAgainstThePoseNow) {
     EXPECT_EQ(law.follower().stats().stale, 1);
     EXPECT_EQ(law.follower().stats().used, 0);
     EXPECT_FALSE(law.follower().following());
-    ASSERT_TRUE(gate->entered(2));  // asked again at once ...
+    ASSERT_TRUE(gate->entered(2));             // asked again at once ...
     EXPECT_EQ(gate->query(1).start, f.start);  // ... from the pose now
     gate->release(100);
   }
@@ -241,7 +244,15 @@ TEST(AsyncReplanningLaw, TheDeadlineStopsASolveAndItsAnswerIsNotUsed) {
   Fixture f;
   PushControllerParams slow = f.p;
   slow.task.speed = 0.02;
-  ReplanQuery q{f.box, std::nullopt, PlannerOptions(), slow, Eigen::Vector3d(-1.0, 0.3, 0.3), f.goal, 6, false, {}};
+  ReplanQuery q{f.box,
+                std::nullopt,
+                PlannerOptions(),
+                slow,
+                Eigen::Vector3d(-1.0, 0.3, 0.3),
+                f.goal,
+                6,
+                false,
+                {}};
   q.deadline = 0.05;
   const PlanResult stopped = solveReplan(q);
   EXPECT_EQ(stopped.status, PlanStatus::kDeadline) << stopped.message;
@@ -270,8 +281,8 @@ TEST(AsyncReplanningLaw, WaitingForEachSolveIsTheReplanningLaw) {
   Fixture f;
   const Eigen::Vector3d& start = f.start;
   const std::vector<FrictionDisturbance> d = {{0, 1.25, 2.0, 6.0}, {1, 1.25, 2.0, 6.0}};
-  const ClosedLoopRun sync =
-      runClosedLoop(f.box, start, f.goal, f.p, d, ReplanningLaw(f.planner, f.p, f.goal, 6, 0.25), 60);
+  const ClosedLoopRun sync = runClosedLoop(f.box, start, f.goal, f.p, d,
+                                           ReplanningLaw(f.planner, f.p, f.goal, 6, 0.25), 60);
   AsyncReplanParams a = f.params;
   a.wait_for_solve = true;
   AsyncReplanningLaw law(f.planner, f.p, f.goal, 6, a);
@@ -319,8 +330,8 @@ TEST(AsyncReplanningLaw, AnswersTakenLateStillDeliver) {
   AsyncReplanningLaw law(f.planner, f.p, f.goal, 6, f.params, &f.table);
   Late late(law, 0.1);
   const ClosedLoopRun run = runClosedLoop(f.box, f.start, f.goal, f.p, d, late, 60, 0.025);
-  const ClosedLoopRun sync =
-      runClosedLoop(f.box, f.start, f.goal, f.p, d, ReplanningLaw(f.planner, f.p, f.goal, 6, 0.25), 60, 0.025);
+  const ClosedLoopRun sync = runClosedLoop(
+      f.box, f.start, f.goal, f.p, d, ReplanningLaw(f.planner, f.p, f.goal, 6, 0.25), 60, 0.025);
   ASSERT_TRUE(sync.reached);
   EXPECT_TRUE(run.reached) << run.final_error.transpose() << " after " << run.time << " s";
   const AsyncReplanStats& s = law.follower().stats();

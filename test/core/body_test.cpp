@@ -1,10 +1,10 @@
 // The body description: YAML reading with errors that name the field, and statically consistent
 // normal loads (they carry m g with no moment about the centre of mass).
+#include "point_push/mechanics/body.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-
-#include "point_push/mechanics/body.h"
 
 using namespace point_push;
 
@@ -23,7 +23,8 @@ void expectError(const std::string& yaml, const std::string& needle) {
   }
 }
 
-const std::string kHead = "mass: 2.0\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0.0]\n";
+const std::string kHead =
+    "mass: 2.0\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0.0]\n";
 const std::string kSupports =
     "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
     "  - {x: -0.15, y: -0.15, mu: 0.3}\n  - {x: 0.15, y: -0.15, mu: 0.3}\n";
@@ -74,7 +75,10 @@ TEST(Body, ThreeSupportsAreDeterminate) {
 // the correction is orthogonal to the null space of the balance equations).
 TEST(Body, AsymmetricLayoutGetsTheNearestConsistentLoads) {
   const Body b(2.0, 0.03, {0.4, 0.3}, {-0.2, 0.0},
-               {{{0.2, 0.15}, 0.3, {}}, {{-0.1, 0.15}, 0.3, {}}, {{-0.1, -0.15}, 0.3, {}}, {{0.2, -0.15}, 0.3, {}}});
+               {{{0.2, 0.15}, 0.3, {}},
+                {{-0.1, 0.15}, 0.3, {}},
+                {{-0.1, -0.15}, 0.3, {}},
+                {{0.2, -0.15}, 0.3, {}}});
   expectBalanced(b);
   // The deviation from equal shares must have no component in the null space of the balance
   // equations [1; x; y] N = (m g, 0, 0): that is what nearest (least squares) means.
@@ -93,16 +97,20 @@ TEST(Body, AsymmetricLayoutGetsTheNearestConsistentLoads) {
 TEST(Body, GivenWeightsOverrideAndMustBalance) {
   const std::string ok = kHead +
                          "supports:\n  - {x: 0.1, y: 0.0, mu: 0.3, weight: 0.5}\n"
-                         "  - {x: -0.1, y: 0.1, mu: 0.3, weight: 0.25}\n  - {x: -0.1, y: -0.1, mu: 0.3, weight: 0.25}\n";
+                         "  - {x: -0.1, y: 0.1, mu: 0.3, weight: 0.25}\n  - {x: -0.1, y: -0.1, mu: "
+                         "0.3, weight: 0.25}\n";
   const Body b = Body::fromYamlString(ok);
   EXPECT_NEAR(b.supports()[0].normal_force, kGravity, 1e-12);
   // Symmetric square, unequal weights: load centre off the centre of mass -> refused.
-  expectError(kHead + "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3, weight: 0.4}\n"
-                      "  - {x: -0.15, y: 0.15, mu: 0.3, weight: 0.2}\n  - {x: -0.15, y: -0.15, mu: 0.3, weight: 0.2}\n"
-                      "  - {x: 0.15, y: -0.15, mu: 0.3, weight: 0.2}\n",
+  expectError(kHead +
+                  "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3, weight: 0.4}\n"
+                  "  - {x: -0.15, y: 0.15, mu: 0.3, weight: 0.2}\n  - {x: -0.15, y: -0.15, mu: "
+                  "0.3, weight: 0.2}\n"
+                  "  - {x: 0.15, y: -0.15, mu: 0.3, weight: 0.2}\n",
               "cannot balance");
-  expectError(kHead + "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3, weight: 0.25}\n"
-                      "  - {x: -0.15, y: 0.15, mu: 0.3}\n  - {x: -0.15, y: -0.15, mu: 0.3}\n",
+  expectError(kHead +
+                  "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3, weight: 0.25}\n"
+                  "  - {x: -0.15, y: 0.15, mu: 0.3}\n  - {x: -0.15, y: -0.15, mu: 0.3}\n",
               "all or none");
 }
 
@@ -120,20 +128,31 @@ TEST(Body, GridFillsTheFootprintWithUniformPressure) {
 TEST(Body, BadInputNamesTheField) {
   expectError("mass: [", "malformed YAML");
   expectError(kHead + "supports: []\n", "supports");
-  expectError("inertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0.0]\n" + kSupports, "mass: missing");
-  expectError("mass: -2.0\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0.0]\n" + kSupports, "mass: must be > 0");
-  expectError("mass: .nan\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0.0]\n" + kSupports, "mass: must be a finite");
-  expectError("mass: heavy\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0.0]\n" + kSupports, "mass: must be a number");
+  expectError("inertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0.0]\n" + kSupports,
+              "mass: missing");
+  expectError(
+      "mass: -2.0\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0.0]\n" + kSupports,
+      "mass: must be > 0");
+  expectError(
+      "mass: .nan\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0.0]\n" + kSupports,
+      "mass: must be a finite");
+  expectError(
+      "mass: heavy\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0.0]\n" + kSupports,
+      "mass: must be a number");
   expectError(kHead + "mas: 3\n" + kSupports, "mas: unknown field");
   expectError(kHead, "supports: missing");
-  expectError(kHead + "supports:\n  - {x: 0.15, y: 0.15, mu: -0.3}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
-                      "  - {x: -0.15, y: -0.15, mu: 0.3}\n",
+  expectError(kHead +
+                  "supports:\n  - {x: 0.15, y: 0.15, mu: -0.3}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
+                  "  - {x: -0.15, y: -0.15, mu: 0.3}\n",
               "supports[0].mu");
-  expectError(kHead + "supports:\n  - {x: 0.15, y: 0.0, mu: 0.3}\n  - {x: 0.0, y: 0.0, mu: 0.3}\n"
-                      "  - {x: -0.15, y: 0.0, mu: 0.3}\n",
+  expectError(kHead +
+                  "supports:\n  - {x: 0.15, y: 0.0, mu: 0.3}\n  - {x: 0.0, y: 0.0, mu: 0.3}\n"
+                  "  - {x: -0.15, y: 0.0, mu: 0.3}\n",
               "collinear");
-  expectError("mass: 2.0\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [0.0, 0.0]\n" + kSupports, "contact");
-  expectError("mass: 2.0\ninertia: 0.03\nfootprint: [0.3]\ncontact: [-0.15, 0.0]\n" + kSupports, "footprint");
+  expectError("mass: 2.0\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [0.0, 0.0]\n" + kSupports,
+              "contact");
+  expectError("mass: 2.0\ninertia: 0.03\nfootprint: [0.3]\ncontact: [-0.15, 0.0]\n" + kSupports,
+              "footprint");
   try {
     Body::fromYamlFile("/nonexistent/box.yaml");
     ADD_FAILURE();
@@ -149,13 +168,14 @@ TEST(Body, CentreOfMassOutsideTheSupportsIsRefused) {
                BodyError);
 }
 
-// A box whose mass sits off-centre (Fig. 2.29 moves weights): the footprint's centre is given in the
-// body frame, contacts are checked against the shifted rectangle, and the loads still balance
+// A box whose mass sits off-centre (Fig. 2.29 moves weights): the footprint's centre is given in
+// the body frame, contacts are checked against the shifted rectangle, and the loads still balance
 // about the centre of mass (which the least-squares loads put at the body origin).
 TEST(Body, OffCentreMassShiftsTheFootprint) {
   const Body b = Body::fromYamlString(
       "mass: 2.0\ninertia: 0.03\nfootprint: [0.3, 0.3]\nfootprint_center: [0.05, 0.0]\n"
-      "contact: [-0.1, 0.0]\nsupports:\n  - {x: 0.2, y: 0.15, mu: 0.3}\n  - {x: -0.1, y: 0.15, mu: 0.3}\n"
+      "contact: [-0.1, 0.0]\nsupports:\n  - {x: 0.2, y: 0.15, mu: 0.3}\n  - {x: -0.1, y: 0.15, mu: "
+      "0.3}\n"
       "  - {x: -0.1, y: -0.15, mu: 0.3}\n  - {x: 0.2, y: -0.15, mu: 0.3}\n");
   expectBalanced(b);
   EXPECT_EQ(*b.contactFaceNormal(), Eigen::Vector2d(1.0, 0.0));
@@ -163,8 +183,11 @@ TEST(Body, OffCentreMassShiftsTheFootprint) {
   EXPECT_NEAR(b.supports()[1].normal_force / b.supports()[0].normal_force, 2.0, 1e-9);
   EXPECT_NEAR(b.frictionCentre().norm(), 0.0, 1e-12);
   EXPECT_THROW(b.withContact({-0.15, 0.0}), BodyError);  // the old face is no longer the boundary
-  expectError("mass: 2.0\ninertia: 0.03\nfootprint: [0.3, 0.3]\nfootprint_center: [0.05]\n"
-              "contact: [-0.1, 0.0]\n" + kSupports, "footprint_center");
+  expectError(
+      "mass: 2.0\ninertia: 0.03\nfootprint: [0.3, 0.3]\nfootprint_center: [0.05]\n"
+      "contact: [-0.1, 0.0]\n" +
+          kSupports,
+      "footprint_center");
 }
 
 // The built-in thesis box is the one config/box.yaml describes (Table 2.2), and moving its mass
@@ -181,14 +204,18 @@ TEST(Body, ThesisBoxMatchesTheConfigFile) {
   }
   const Body moved = Body::thesisBox({-0.05, 0.03});
   expectBalanced(moved);
-  EXPECT_NEAR((moved.frictionCentre() - moved.footprintCentre() - Eigen::Vector2d(-0.05, 0.03)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(
+      (moved.frictionCentre() - moved.footprintCentre() - Eigen::Vector2d(-0.05, 0.03)).norm(), 0.0,
+      1e-12);
 }
 
 // The canonical text identifies a body: equal bodies give equal text (also when a zero is -0, as in
 // thesisBox's footprint centre), a different mass gives different text.
 TEST(Body, CanonicalDescriptionIdentifiesTheBody) {
-  EXPECT_EQ(Body::thesisBox().canonicalDescription(), Body::fromYamlFile(kBox).canonicalDescription());
-  EXPECT_NE(Body::thesisBox().canonicalDescription(), Body::thesisBox().withDensityScaled(1.5).canonicalDescription());
+  EXPECT_EQ(Body::thesisBox().canonicalDescription(),
+            Body::fromYamlFile(kBox).canonicalDescription());
+  EXPECT_NE(Body::thesisBox().canonicalDescription(),
+            Body::thesisBox().withDensityScaled(1.5).canonicalDescription());
 }
 
 // Values far outside the documented ranges (body.h, kMinBodyMass ...) are refused naming the
@@ -199,25 +226,35 @@ TEST(Body, AbsurdValuesAreRefusedNamingTheField) {
   expectError("mass: 1e308\ninertia: 0.03\n" + tail, "mass: must be in");
   expectError("mass: 1e-300\ninertia: 0.03\n" + tail, "mass: must be in");
   expectError("mass: 2.0\ninertia: 1e300\n" + tail, "inertia: must be in");
-  expectError("mass: 1e-3\ninertia: 1e5\n" + tail, "radius of gyration");  // steady ran 1e4 s in vain
-  EXPECT_NO_THROW(Body::fromYamlString("mass: 2.0\ninertia: 0.36\n" + tail));  // 2 kg * (0.3^2 + 0.3^2)
-  expectError("mass: 2.0\ninertia: 0.03\nfootprint: [1e200, 1e200]\ncontact: [-0.15, 0.0]\n" + kSupports,
-              "footprint[0]: must be in");
-  expectError("mass: 2.0\ninertia: 0.03\nfootprint: [0.3, 1e-9]\ncontact: [-0.15, 0.0]\n" + kSupports,
-              "footprint[1]: must be in");
-  expectError(kHead + "supports:\n  - {x: 0.15, y: 0.15, mu: 1e300}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
-                      "  - {x: -0.15, y: -0.15, mu: 0.3}\n",
+  expectError("mass: 1e-3\ninertia: 1e5\n" + tail,
+              "radius of gyration");  // steady ran 1e4 s in vain
+  EXPECT_NO_THROW(
+      Body::fromYamlString("mass: 2.0\ninertia: 0.36\n" + tail));  // 2 kg * (0.3^2 + 0.3^2)
+  expectError(
+      "mass: 2.0\ninertia: 0.03\nfootprint: [1e200, 1e200]\ncontact: [-0.15, 0.0]\n" + kSupports,
+      "footprint[0]: must be in");
+  expectError(
+      "mass: 2.0\ninertia: 0.03\nfootprint: [0.3, 1e-9]\ncontact: [-0.15, 0.0]\n" + kSupports,
+      "footprint[1]: must be in");
+  expectError(kHead +
+                  "supports:\n  - {x: 0.15, y: 0.15, mu: 1e300}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
+                  "  - {x: -0.15, y: -0.15, mu: 0.3}\n",
               "supports[0].mu: must be <=");
-  expectError(kHead + "supports:\n  - {x: 1e150, y: 0.15, mu: 0.3}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
-                      "  - {x: -0.15, y: -0.15, mu: 0.3}\n",
+  expectError(kHead +
+                  "supports:\n  - {x: 1e150, y: 0.15, mu: 0.3}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
+                  "  - {x: -0.15, y: -0.15, mu: 0.3}\n",
               "supports[0].x: must be within");
   expectError(kHead + "support_grid: {nx: 2, ny: 2, mu: 1e300}\n", "mu: must be <=");
-  expectError(kHead + "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3, weight: 1e300}\n  - {x: -0.15, y: 0.15, mu: 0.3, weight: 1}\n"
-                      "  - {x: -0.15, y: -0.15, mu: 0.3, weight: 1}\n",
+  expectError(kHead +
+                  "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3, weight: 1e300}\n  - {x: -0.15, y: "
+                  "0.15, mu: 0.3, weight: 1}\n"
+                  "  - {x: -0.15, y: -0.15, mu: 0.3, weight: 1}\n",
               "supports[0].weight");
-  EXPECT_NO_THROW(Body(kMaxBodyMass, kMaxBodyInertia, {kMaxBodySize, kMaxBodySize}, {-kMaxBodySize / 2, 0.0},
+  EXPECT_NO_THROW(Body(kMaxBodyMass, kMaxBodyInertia, {kMaxBodySize, kMaxBodySize},
+                       {-kMaxBodySize / 2, 0.0},
                        Body::gridSupports({kMaxBodySize, kMaxBodySize}, 2, 2, kMaxFriction)));
-  EXPECT_NO_THROW(Body(kMinBodyMass, kMinBodyInertia, {kMinBodySize, kMinBodySize}, {-kMinBodySize / 2, 0.0},
+  EXPECT_NO_THROW(Body(kMinBodyMass, kMinBodyInertia, {kMinBodySize, kMinBodySize},
+                       {-kMinBodySize / 2, 0.0},
                        Body::gridSupports({kMinBodySize, kMinBodySize}, 2, 2, 0.3)));
 }
 
@@ -225,12 +262,15 @@ TEST(Body, AbsurdValuesAreRefusedNamingTheField) {
 // the first pair; YAML::Load reads the first document only).
 TEST(Body, DuplicateKeysAndSecondDocumentsAreRefused) {
   expectError(kHead + "mass: 3.0\n" + kSupports, "mass: duplicate key (line 5");
-  expectError(kHead + "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3, mu: 0.9}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
-                      "  - {x: -0.15, y: -0.15, mu: 0.3}\n",
-              "supports[0].mu: duplicate key");
+  expectError(
+      kHead +
+          "supports:\n  - {x: 0.15, y: 0.15, mu: 0.3, mu: 0.9}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
+          "  - {x: -0.15, y: -0.15, mu: 0.3}\n",
+      "supports[0].mu: duplicate key");
   expectError(kHead + kSupports + "---\nmass: 5.0\n", "2 YAML documents");
   expectError(kHead + kSupports + "---\n", "2 YAML documents");
-  EXPECT_NO_THROW(Body::fromYamlString("---\n" + kHead + kSupports + "...\n"));  // one explicit document
+  EXPECT_NO_THROW(
+      Body::fromYamlString("---\n" + kHead + kSupports + "...\n"));  // one explicit document
 }
 
 // A directory or a device as the body file: named, not read (a directory read as empty text, and
@@ -244,6 +284,8 @@ TEST(Body, DirectoriesAndDevicesAreRefused) {
     }
     return std::string();
   };
-  EXPECT_NE(errorOf(::testing::TempDir()).find("is a directory"), std::string::npos) << errorOf(::testing::TempDir());
-  EXPECT_NE(errorOf("/dev/zero").find("not a regular file"), std::string::npos) << errorOf("/dev/zero");
+  EXPECT_NE(errorOf(::testing::TempDir()).find("is a directory"), std::string::npos)
+      << errorOf(::testing::TempDir());
+  EXPECT_NE(errorOf("/dev/zero").find("not a regular file"), std::string::npos)
+      << errorOf("/dev/zero");
 }

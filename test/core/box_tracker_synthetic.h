@@ -43,8 +43,9 @@ inline double hit(const Eigen::Vector2d& u, const Eigen::Vector2d& a, const Eige
 inline std::vector<Wall> boxSides(const Eigen::Vector3d& pose, double length, double width) {
   const Eigen::Vector2d c = pose.head<2>();
   const Eigen::Vector2d d(std::cos(pose.z()), std::sin(pose.z())), n(-d.y(), d.x());
-  const Eigen::Vector2d p[4] = {c + 0.5 * length * d + 0.5 * width * n, c - 0.5 * length * d + 0.5 * width * n,
-                                c - 0.5 * length * d - 0.5 * width * n, c + 0.5 * length * d - 0.5 * width * n};
+  const Eigen::Vector2d p[4] = {
+      c + 0.5 * length * d + 0.5 * width * n, c - 0.5 * length * d + 0.5 * width * n,
+      c - 0.5 * length * d - 0.5 * width * n, c + 0.5 * length * d - 0.5 * width * n};
   return {{p[0], p[1]}, {p[1], p[2]}, {p[2], p[3]}, {p[3], p[0]}};
 }
 
@@ -58,7 +59,8 @@ inline void cast(Scan& scan, const std::vector<Wall>& walls, double sigma, std::
     for (const auto& w : walls) r = std::min(r, hit(u, w.a, w.b));
     if (std::isfinite(r)) {
       r += sigma > 0 ? noise(rng) : 0.0;
-      scan.ranges[i] = r > scan.range_max ? std::numeric_limits<float>::infinity() : static_cast<float>(r);
+      scan.ranges[i] =
+          r > scan.range_max ? std::numeric_limits<float>::infinity() : static_cast<float>(r);
     }
   }
 }

@@ -2,9 +2,10 @@
 // synthetic scans, one-face views, track loss, and the false-positive rate on real scans of empty
 // rooms and on real recordings of a rounded rectangle with motion-capture ground truth (bags read
 // with the rosbag C++ API, no master).
-#include <gtest/gtest.h>
+#include "point_push/perception/box_tracker.h"
 
 #include <geometry_msgs/PoseStamped.h>
+#include <gtest/gtest.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/LaserScan.h>
@@ -19,7 +20,6 @@
 #include <random>
 #include <vector>
 
-#include "point_push/perception/box_tracker.h"
 #include "box_tracker_synthetic.h"
 
 using namespace point_push;
@@ -47,13 +47,14 @@ double median(std::vector<double> v) {
 const BoxCandidate* nearest(const std::vector<BoxCandidate>& cands, const Eigen::Vector3d& truth) {
   const BoxCandidate* best = nullptr;
   for (const auto& c : cands)
-    if (!best || (c.pose.head<2>() - truth.head<2>()).norm() < (best->pose.head<2>() - truth.head<2>()).norm())
+    if (!best || (c.pose.head<2>() - truth.head<2>()).norm() <
+                     (best->pose.head<2>() - truth.head<2>()).norm())
       best = &c;
   return best;
 }
 
-Scan boxScan(const Eigen::Vector3d& box, double length, double width, double sigma, std::mt19937& rng,
-             double stamp = 0.0, const std::vector<Wall>& extra = {}) {
+Scan boxScan(const Eigen::Vector3d& box, double length, double width, double sigma,
+             std::mt19937& rng, double stamp = 0.0, const std::vector<Wall>& extra = {}) {
   Scan s = synthetic::emptyScan(stamp);
   std::vector<Wall> walls = synthetic::boxSides(box, length, width);
   walls.insert(walls.end(), extra.begin(), extra.end());
@@ -105,10 +106,10 @@ TEST(ScanValidate, BadFieldsAreNamedAndGiveNoPose) {
       {"ranges", [](Scan& s) { s.ranges.clear(); }},
       {"ranges", [](Scan& s) { s.angle_increment = 0.01; }},  // 1081 beams x 0.01 rad > 2 pi
       {"angle_max", [](Scan& s) { s.angle_max = s_nan; }},
-      {"angle_max", [](Scan& s) { s.ranges.pop_back(); }},        // one beam short of the angles
-      {"angle_max", [](Scan& s) { s.ranges.push_back(1.0f); }},   // one beam too many
+      {"angle_max", [](Scan& s) { s.ranges.pop_back(); }},         // one beam short of the angles
+      {"angle_max", [](Scan& s) { s.ranges.push_back(1.0f); }},    // one beam too many
       {"angle_max", [](Scan& s) { s.angle_max = -s.angle_max; }},  // the field itself wrong
-      {"angle_max", [](Scan& s) { s.angle_increment *= 0.99; }},  // 1080 x 1 % = 10.8 beams off
+      {"angle_max", [](Scan& s) { s.angle_increment *= 0.99; }},   // 1080 x 1 % = 10.8 beams off
       {"intensities", [](Scan& s) { s.intensities = s.ranges.size() - 1; }},
       {"intensities", [](Scan& s) { s.intensities = 1; }},
       {"time_increment", [](Scan& s) { s.time_increment = -1e-5; }},
@@ -190,7 +191,8 @@ TEST(BoxFit, SyntheticSweepMedianWithin1cmAnd1deg) {
   for (double range = 0.3; range <= 2.5 + 1e-9; range += 0.1)
     for (double yaw = 0.0; yaw < 90.0; yaw += 5.0)
       for (double bearing : {-40.0, 0.0, 25.0}) {
-        const Eigen::Vector3d truth(range * std::cos(bearing * kDeg), range * std::sin(bearing * kDeg), yaw * kDeg);
+        const Eigen::Vector3d truth(range * std::cos(bearing * kDeg),
+                                    range * std::sin(bearing * kDeg), yaw * kDeg);
         const Scan s = boxScan(truth, 0.3, 0.3, 0.005, rng);
         ++scans;
         const auto cands = findBoxes(s, segmentScan(s, p), p);
@@ -204,10 +206,11 @@ TEST(BoxFit, SyntheticSweepMedianWithin1cmAnd1deg) {
     std::sort(v.begin(), v.end());
     return v[static_cast<size_t>(q * (v.size() - 1))];
   };
-  std::printf("box fit sweep: %d scans, %d found; position error median %.2f mm p95 %.2f mm; "
-              "angle error median %.2f deg p95 %.2f deg\n",
-              scans, found, 1e3 * median(pos_err), 1e3 * pct(pos_err, 0.95), median(ang_err) / kDeg,
-              pct(ang_err, 0.95) / kDeg);
+  std::printf(
+      "box fit sweep: %d scans, %d found; position error median %.2f mm p95 %.2f mm; "
+      "angle error median %.2f deg p95 %.2f deg\n",
+      scans, found, 1e3 * median(pos_err), 1e3 * pct(pos_err, 0.95), median(ang_err) / kDeg,
+      pct(ang_err, 0.95) / kDeg);
   EXPECT_GE(found, 0.98 * scans);
   EXPECT_LE(median(pos_err), 0.01);
   EXPECT_LE(median(ang_err), 1.0 * kDeg);
@@ -265,7 +268,8 @@ TEST(BoxFit, SensorMotionDuringTheSweepIsUndone) {
   const auto sides = synthetic::boxSides(truth, 0.3, 0.3);
   for (size_t i = 0; i < s.ranges.size(); ++i) {
     // The sensor tau after the stamp: at (v tau, omega tau) in the stamp's frame.
-    const double tau = i * s.time_increment, a = s.angle_min + i * s.angle_increment + velocity.z() * tau;
+    const double tau = i * s.time_increment,
+                 a = s.angle_min + i * s.angle_increment + velocity.z() * tau;
     const Eigen::Vector2d origin = velocity.head<2>() * tau, u(std::cos(a), std::sin(a));
     double r = std::numeric_limits<double>::infinity();
     for (const auto& w : sides) r = std::min(r, synthetic::hit(u, w.a - origin, w.b - origin));
@@ -363,7 +367,8 @@ TEST(BoxTracker, OutsideTheSearchRegionIsNotTracked) {
   std::mt19937 rng(6);
   BoxTracker tracker{BoxTrackerParams{}};
   for (int k = 0; k < 5; ++k) {  // behind the sensor, x = -1 m
-    const TrackEstimate e = tracker.update(boxScan({-1.0, 0.0, 0.2}, 0.3, 0.3, 0.005, rng, 0.025 * k));
+    const TrackEstimate e =
+        tracker.update(boxScan({-1.0, 0.0, 0.2}, 0.3, 0.3, 0.005, rng, 0.025 * k));
     EXPECT_FALSE(e.has_pose);
     EXPECT_EQ(e.status, TrackStatus::SEARCHING);
   }
@@ -378,10 +383,12 @@ TEST(BoxTracker, OutsideTheSearchRegionIsNotTracked) {
 // single-scan candidate rate (before track confirmation) is printed too.
 TEST(BoxTracker, EmptyRoomBagFalsePositivesAtMostOnePercent) {
   // ../shared beside the repository, as on the developers' machines and in CI.
-  const std::string path = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/bags/empty_rooms_3hokuyo.bag";
+  const std::string path =
+      std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/bags/empty_rooms_3hokuyo.bag";
   if (!std::ifstream(path).good()) {
-    ADD_FAILURE() << "MISSING TEST DATA: " << path
-                  << " not found; this test needs the empty-room bag (see ../shared/data/bags/README.md)";
+    ADD_FAILURE()
+        << "MISSING TEST DATA: " << path
+        << " not found; this test needs the empty-room bag (see ../shared/data/bags/README.md)";
     return;
   }
   BoxTrackerParams p;
@@ -406,18 +413,22 @@ TEST(BoxTracker, EmptyRoomBagFalsePositivesAtMostOnePercent) {
   }
   int total = 0, total_reported = 0, total_raw = 0;
   for (const auto& t : topics) {
-    std::printf("empty rooms %-11s %4d scans: box reported in %3d (%.2f %%), raw single-scan candidates in %3d (%.2f %%)\n",
-                t.c_str(), scans[t], reported[t], 100.0 * reported[t] / std::max(scans[t], 1), raw[t],
-                100.0 * raw[t] / std::max(scans[t], 1));
+    std::printf(
+        "empty rooms %-11s %4d scans: box reported in %3d (%.2f %%), raw single-scan candidates in "
+        "%3d (%.2f %%)\n",
+        t.c_str(), scans[t], reported[t], 100.0 * reported[t] / std::max(scans[t], 1), raw[t],
+        100.0 * raw[t] / std::max(scans[t], 1));
     EXPECT_GT(scans[t], 100) << t;
     EXPECT_LE(reported[t], 0.01 * scans[t]) << t;
     total += scans[t];
     total_reported += reported[t];
     total_raw += raw[t];
   }
-  std::printf("empty rooms overall     %4d scans: box reported in %3d (%.2f %%), raw single-scan candidates in %3d (%.2f %%)\n",
-              total, total_reported, 100.0 * total_reported / std::max(total, 1), total_raw,
-              100.0 * total_raw / std::max(total, 1));
+  std::printf(
+      "empty rooms overall     %4d scans: box reported in %3d (%.2f %%), raw single-scan "
+      "candidates in %3d (%.2f %%)\n",
+      total, total_reported, 100.0 * total_reported / std::max(total, 1), total_raw,
+      100.0 * total_raw / std::max(total, 1));
   EXPECT_LE(total_reported, 0.01 * total);
 }
 
@@ -435,7 +446,8 @@ namespace {
 
 namespace real {
 
-constexpr double kCarX0 = -0.16967, kCarX1 = 0.27453, kCarY0 = -0.10058, kCarY1 = 0.09316, kCarR = 0.05708;
+constexpr double kCarX0 = -0.16967, kCarX1 = 0.27453, kCarY0 = -0.10058, kCarY1 = 0.09316,
+                 kCarR = 0.05708;
 constexpr double kLaserX = -0.16482, kLaserY = -0.00798, kLaserYaw = 0.006103;
 constexpr double kSweep = -0.77158 * 0.078;  // [s] beam time over one turn, from angle -pi
 
@@ -447,7 +459,8 @@ struct Pose {
 Pose interp(const std::vector<Pose>& v, double t) {
   if (t <= v.front().t) return v.front();
   if (t >= v.back().t) return v.back();
-  const auto it = std::upper_bound(v.begin(), v.end(), t, [](double a, const Pose& p) { return a < p.t; });
+  const auto it =
+      std::upper_bound(v.begin(), v.end(), t, [](double a, const Pose& p) { return a < p.t; });
   const Pose &b = *it, &a = *(it - 1);
   const double u = (t - a.t) / (b.t - a.t);
   return {t, a.x + u * (b.x - a.x), a.y + u * (b.y - a.y), a.yaw + u * (b.yaw - a.yaw)};
@@ -461,7 +474,8 @@ struct Recording {
 Recording read(const std::string& path) {
   Recording r;
   rosbag::Bag bag(path, rosbag::bagmode::Read);
-  rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{"/scan", "/ego_pose", "/red_pose"}));
+  rosbag::View view(
+      bag, rosbag::TopicQuery(std::vector<std::string>{"/scan", "/ego_pose", "/red_pose"}));
   for (const rosbag::MessageInstance& m : view) {
     if (m.getTopic() == "/scan") {
       r.scans.push_back(scanFromMessage(*m.instantiate<sensor_msgs::LaserScan>()));
@@ -470,11 +484,13 @@ Recording read(const std::string& path) {
     const auto p = m.instantiate<geometry_msgs::PoseStamped>();
     const auto& q = p->pose.orientation;
     const double yaw = std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
-    (m.getTopic() == "/ego_pose" ? r.ego : r.red).push_back({p->header.stamp.toSec(), p->pose.position.x, p->pose.position.y, yaw});
+    (m.getTopic() == "/ego_pose" ? r.ego : r.red)
+        .push_back({p->header.stamp.toSec(), p->pose.position.x, p->pose.position.y, yaw});
   }
   for (auto* v : {&r.ego, &r.red}) {
     std::stable_sort(v->begin(), v->end(), [](const Pose& a, const Pose& b) { return a.t < b.t; });
-    for (size_t i = 1; i < v->size(); ++i) (*v)[i].yaw = (*v)[i - 1].yaw + std::remainder((*v)[i].yaw - (*v)[i - 1].yaw, 2 * M_PI);
+    for (size_t i = 1; i < v->size(); ++i)
+      (*v)[i].yaw = (*v)[i - 1].yaw + std::remainder((*v)[i].yaw - (*v)[i - 1].yaw, 2 * M_PI);
   }
   return r;
 }
@@ -491,11 +507,13 @@ Eigen::Vector3d carInLaser(const Recording& r, double t) {
   const double cx = 0.5 * (kCarX0 + kCarX1), cy = 0.5 * (kCarY0 + kCarY1);
   const double x = d.x + std::cos(d.yaw) * cx - std::sin(d.yaw) * cy - l.x;
   const double y = d.y + std::sin(d.yaw) * cx + std::cos(d.yaw) * cy - l.y;
-  return {std::cos(l.yaw) * x + std::sin(l.yaw) * y, -std::sin(l.yaw) * x + std::cos(l.yaw) * y, d.yaw - l.yaw};
+  return {std::cos(l.yaw) * x + std::sin(l.yaw) * y, -std::sin(l.yaw) * x + std::cos(l.yaw) * y,
+          d.yaw - l.yaw};
 }
 
 double beamTime(double stamp, double dt, double angle) {
-  return stamp + dt + kSweep * std::fmod(std::fmod(angle + M_PI, 2 * M_PI) + 2 * M_PI, 2 * M_PI) / (2 * M_PI);
+  return stamp + dt +
+         kSweep * std::fmod(std::fmod(angle + M_PI, 2 * M_PI) + 2 * M_PI, 2 * M_PI) / (2 * M_PI);
 }
 
 // The truth for one scan; *in_view: >= 5 returns within 3 cm of the car's outline.
@@ -510,10 +528,13 @@ Eigen::Vector3d truth(const Recording& r, const Scan& s, double dt, bool* in_vie
     if (!std::isfinite(rng) || rng <= s.range_min || rng >= s.range_max) continue;
     const double a = s.angle_min + i * s.angle_increment, tb = beamTime(s.stamp, dt, a);
     const Pose l = laserAt(r, tb), d = interp(r.red, tb);
-    const double mx = l.x + rng * std::cos(l.yaw + a) - d.x, my = l.y + rng * std::sin(l.yaw + a) - d.y;
-    const double px = std::cos(d.yaw) * mx + std::sin(d.yaw) * my, py = -std::sin(d.yaw) * mx + std::cos(d.yaw) * my;
+    const double mx = l.x + rng * std::cos(l.yaw + a) - d.x,
+                 my = l.y + rng * std::sin(l.yaw + a) - d.y;
+    const double px = std::cos(d.yaw) * mx + std::sin(d.yaw) * my,
+                 py = -std::sin(d.yaw) * mx + std::cos(d.yaw) * my;
     const double qx = std::abs(px - cx) - hx, qy = std::abs(py - cy) - hy;
-    const double sd = std::hypot(std::max(qx, 0.0), std::max(qy, 0.0)) + std::min(std::max(qx, qy), 0.0) - kCarR;
+    const double sd =
+        std::hypot(std::max(qx, 0.0), std::max(qy, 0.0)) + std::min(std::max(qx, qy), 0.0) - kCarR;
     near += std::abs(sd) < 0.03;
   }
   *in_view = near >= 5;
@@ -573,10 +594,12 @@ void score(const std::string& path, double dt, const BoxTrackerParams& p, Score*
 // at the measured level, not the target's.
 TEST(BoxTracker, RealRoundedRectangleAgainstMotionCapture) {
   const std::string dir = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/real_rectangles/";
-  const std::pair<const char*, double> bags[] = {{"datmo_overtakes.bag", 0.04805}, {"datmo_parallel.bag", 0.05031}};
+  const std::pair<const char*, double> bags[] = {{"datmo_overtakes.bag", 0.04805},
+                                                 {"datmo_parallel.bag", 0.05031}};
   for (const auto& [name, dt] : bags)
     if (!std::ifstream(dir + name).good()) {
-      ADD_FAILURE() << "MISSING TEST DATA: " << dir + name << " (see ../shared/data/real_rectangles/README.md)";
+      ADD_FAILURE() << "MISSING TEST DATA: " << dir + name
+                    << " (see ../shared/data/real_rectangles/README.md)";
       return;
     }
   for (const bool estimate_size : {false, true}) {
@@ -592,17 +615,20 @@ TEST(BoxTracker, RealRoundedRectangleAgainstMotionCapture) {
     const double rate = static_cast<double>(sc.detected) / sc.in_view;
     const double pm = real::percentile(sc.position, 0.5), p95 = real::percentile(sc.position, 0.95);
     const double hm = real::percentile(sc.heading, 0.5), h95 = real::percentile(sc.heading, 0.95);
-    std::printf("real rectangles (%s): %d scans, %d in view, %d detected (%.1f %%), %d false poses; centre error "
-                "median %.1f mm p95 %.1f mm; heading median %.2f deg p95 %.2f deg; size median %.3f x %.3f m\n",
-                estimate_size ? "size estimated" : "size given", sc.scans, sc.in_view, sc.detected, 100.0 * rate,
-                sc.false_poses, 1e3 * pm, 1e3 * p95, hm, h95, real::percentile(sc.length, 0.5),
-                real::percentile(sc.width, 0.5));
+    std::printf(
+        "real rectangles (%s): %d scans, %d in view, %d detected (%.1f %%), %d false poses; centre "
+        "error "
+        "median %.1f mm p95 %.1f mm; heading median %.2f deg p95 %.2f deg; size median %.3f x %.3f "
+        "m\n",
+        estimate_size ? "size estimated" : "size given", sc.scans, sc.in_view, sc.detected,
+        100.0 * rate, sc.false_poses, 1e3 * pm, 1e3 * p95, hm, h95,
+        real::percentile(sc.length, 0.5), real::percentile(sc.width, 0.5));
     EXPECT_GE(rate, 0.94);                       // measured 95.2-95.4 %; target >= 90 %
     EXPECT_LE(sc.false_poses, 0.01 * sc.scans);  // measured 0 of 558; target <= 1 %
     EXPECT_LE(pm, 0.012);                        // measured 10.3-10.4 mm; target <= 15 mm
     EXPECT_LE(hm, 1.2);                          // measured 0.96-1.04 deg; target <= 1.5 deg
-    EXPECT_LE(p95, 0.045);                       // measured 39.2-42.3 mm; target <= 40 mm (not always met)
-    EXPECT_LE(h95, 8.5);                         // measured 7.0-8.0 deg; target <= 5 deg (not met)
+    EXPECT_LE(p95, 0.045);  // measured 39.2-42.3 mm; target <= 40 mm (not always met)
+    EXPECT_LE(h95, 8.5);    // measured 7.0-8.0 deg; target <= 5 deg (not met)
     if (estimate_size) {
       // Measured 0.429 x 0.194 m (truth 0.444 x 0.194 +- 5 mm): the length comes out short, the
       // long face's ends often hidden in dropouts.
@@ -621,15 +647,18 @@ TEST(BoxTracker, TrackCommandWritesPosesInTheBagsFixedFrame) {
   const std::string bag = std::string(POINT_PUSH_SOURCE_DIR) + "/bags/sim_tracking.bag";
   const std::string out = testing::TempDir() + "track_frame.csv";
   const std::string cmd = std::string(POINT_PUSH_CLI) + " track --bag " + bag +
-                          " --topic /scan --region -3,3,-3,3 --frame odom --out " + out + " 2> /dev/null";
+                          " --topic /scan --region -3,3,-3,3 --frame odom --out " + out +
+                          " 2> /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::map<long, Eigen::Vector3d> truth;
   rosbag::Bag b(bag, rosbag::bagmode::Read);
-  for (const rosbag::MessageInstance& m : rosbag::View(b, rosbag::TopicQuery("/ground_truth/box_pose"))) {
+  for (const rosbag::MessageInstance& m :
+       rosbag::View(b, rosbag::TopicQuery("/ground_truth/box_pose"))) {
     const auto p = m.instantiate<geometry_msgs::PoseStamped>();
     const auto& q = p->pose.orientation;
-    truth[std::lround(p->header.stamp.toSec() * 1000)] = Eigen::Vector3d(
-        p->pose.position.x, p->pose.position.y, std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)));
+    truth[std::lround(p->header.stamp.toSec() * 1000)] =
+        Eigen::Vector3d(p->pose.position.x, p->pose.position.y,
+                        std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)));
   }
   std::ifstream in(out);
   std::string line;
@@ -639,24 +668,28 @@ TEST(BoxTracker, TrackCommandWritesPosesInTheBagsFixedFrame) {
   while (std::getline(in, line)) {
     double stamp, x, y, theta;
     char status[32] = {0};
-    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%31[a-z_]", &stamp, &x, &y, &theta, status) != 5) continue;
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%31[a-z_]", &stamp, &x, &y, &theta, status) != 5)
+      continue;
     ASSERT_STREQ(status, "tracking") << line;
     const auto t = truth.find(std::lround(stamp * 1000));
     if (t == truth.end()) continue;
     position.push_back(std::hypot(x - t->second.x(), y - t->second.y()));
     angle.push_back(std::abs(std::remainder(theta - t->second.z(), M_PI / 2)));
   }
-  std::printf("track --frame odom: %zu poses; median %.1f mm, %.2f deg\n", position.size(), 1e3 * median(position),
-              median(angle) / kDeg);
+  std::printf("track --frame odom: %zu poses; median %.1f mm, %.2f deg\n", position.size(),
+              1e3 * median(position), median(angle) / kDeg);
   EXPECT_GE(position.size(), 0.95 * 1050);
   EXPECT_LE(median(position), 0.01);
   EXPECT_LE(median(angle), 1.0 * kDeg);
 
-  const std::string real = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/real_rectangles/datmo_parallel.bag";
+  const std::string real =
+      std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/real_rectangles/datmo_parallel.bag";
   if (!std::ifstream(real).good()) return;  // (the real-recordings test reports the missing data)
-  const std::string cmd2 = std::string(POINT_PUSH_CLI) + " track --bag " + real +
-                           " --topic /scan --footprint 0.444,0.194 --corner-radius 0.057 --region -6,6,-6,6"
-                           " --frame map --out " + out + " 2> /dev/null";
+  const std::string cmd2 =
+      std::string(POINT_PUSH_CLI) + " track --bag " + real +
+      " --topic /scan --footprint 0.444,0.194 --corner-radius 0.057 --region -6,6,-6,6"
+      " --frame map --out " +
+      out + " 2> /dev/null";
   ASSERT_EQ(std::system(cmd2.c_str()), 0) << cmd2;
   std::ifstream in2(out);
   int placed = 0, unplaced = 0;

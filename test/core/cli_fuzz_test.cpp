@@ -36,7 +36,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr unsigned kSeed = 20261218;
-constexpr double kWallLimit = 10.0;                    // [s] per run
+constexpr double kWallLimit = 10.0;                     // [s] per run
 constexpr rlim_t kAddressSpaceLimit = rlim_t{2} << 30;  // [bytes] per run
 
 const std::string kSource = POINT_PUSH_SOURCE_DIR;
@@ -88,7 +88,9 @@ Outcome runCli(const std::vector<std::string>& args) {
     const rlimit as{kAddressSpaceLimit, kAddressSpaceLimit}, core{0, 0};
     setrlimit(RLIMIT_AS, &as);
     setrlimit(RLIMIT_CORE, &core);
-    if (!std::freopen(out_file.c_str(), "w", stdout) || !std::freopen(err_file.c_str(), "w", stderr)) _exit(120);
+    if (!std::freopen(out_file.c_str(), "w", stdout) ||
+        !std::freopen(err_file.c_str(), "w", stderr))
+      _exit(120);
     std::vector<char*> argv;
     const char* other = std::getenv("POINT_PUSH_FUZZ_CLI");
     static const std::string cli = other ? other : POINT_PUSH_CLI;
@@ -122,7 +124,8 @@ struct Slowest {
 } slowest;
 
 // One fuzz case: the command on the input; a failure keeps the input under a name of its own.
-void check(const std::string& what, const std::vector<std::string>& args, const std::string& input) {
+void check(const std::string& what, const std::vector<std::string>& args,
+           const std::string& input) {
   const Outcome o = runCli(args);
   if (o.seconds > slowest.seconds) slowest = {o.seconds, what + " (" + args.front() + ")"};
   std::string cmd = "point_push";
@@ -138,14 +141,16 @@ void check(const std::string& what, const std::vector<std::string>& args, const 
     }
     ADD_FAILURE() << "seed " << seed() << ", case " << what << ": "
                   << (o.timed_out ? "killed after " + std::to_string(kWallLimit) + " s"
-                      : signalled ? std::string("signal ") + std::to_string(WTERMSIG(o.status)) + " (" +
-                                        strsignal(WTERMSIG(o.status)) + ")"
+                      : signalled ? std::string("signal ") + std::to_string(WTERMSIG(o.status)) +
+                                        " (" + strsignal(WTERMSIG(o.status)) + ")"
                                   : "exit code " + std::to_string(code))
-                  << "\n  command: " << cmd << "\n  input kept: " << kept << "\n  stderr: " << o.err.substr(0, 400);
+                  << "\n  command: " << cmd << "\n  input kept: " << kept
+                  << "\n  stderr: " << o.err.substr(0, 400);
   }
   // A refusal is one line on stderr.
   if (ok && code == 2) {
-    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << what << ": " << cmd << "\n" << o.err;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << what << ": " << cmd << "\n"
+                                                               << o.err;
   }
 }
 
@@ -153,8 +158,8 @@ void check(const std::string& what, const std::vector<std::string>& args, const 
 void removeInputs(const std::vector<std::string>& files) {
   for (const std::string& f : files)
     if (f.rfind(dir(), 0) == 0 && fs::is_regular_file(f)) fs::remove(f);
-  std::cout << "seed " << seed() << ": " << files.size() << " inputs; slowest run " << slowest.seconds << " s: "
-            << slowest.what << "\n";
+  std::cout << "seed " << seed() << ": " << files.size() << " inputs; slowest run "
+            << slowest.seconds << " s: " << slowest.what << "\n";
   slowest = {};
 }
 
@@ -180,14 +185,35 @@ std::string garbage(std::mt19937& rng, size_t n) {
 
 // A number a hostile file might hold: edge values, huge and tiny magnitudes, signs, non-numbers.
 std::string hostileNumber(std::mt19937& rng) {
-  static const char* edges[] = {"0", "-0", "-1", "1", "1e300", "-1e300", "1e-300", "1e308", "-1e308", "nan", ".nan",
-                                "inf", "-inf", ".inf", "1e400", "x", "", "0x10", "1e", "4.9e-324", "2147483648",
-                                "-2147483649", "99999999999999999999"};
+  static const char* edges[] = {"0",
+                                "-0",
+                                "-1",
+                                "1",
+                                "1e300",
+                                "-1e300",
+                                "1e-300",
+                                "1e308",
+                                "-1e308",
+                                "nan",
+                                ".nan",
+                                "inf",
+                                "-inf",
+                                ".inf",
+                                "1e400",
+                                "x",
+                                "",
+                                "0x10",
+                                "1e",
+                                "4.9e-324",
+                                "2147483648",
+                                "-2147483649",
+                                "99999999999999999999"};
   if (std::uniform_int_distribution<int>(0, 1)(rng) == 0)
     return edges[std::uniform_int_distribution<size_t>(0, sizeof edges / sizeof *edges - 1)(rng)];
   const double mag = std::pow(10.0, std::uniform_real_distribution<double>(-12.0, 12.0)(rng));
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.6g", std::uniform_int_distribution<int>(0, 1)(rng) ? mag : -mag);
+  std::snprintf(buf, sizeof buf, "%.6g",
+                std::uniform_int_distribution<int>(0, 1)(rng) ? mag : -mag);
   return buf;
 }
 
@@ -203,7 +229,9 @@ std::vector<std::pair<size_t, size_t>> numberTokens(const std::string& text) {
                         (i == 0 || std::strchr(" [{:,", text[i - 1]));
     if (!starts) continue;
     size_t j = i + 1;
-    while (j < text.size() && (std::isalnum(static_cast<unsigned char>(text[j])) || std::strchr(".-+", text[j]))) ++j;
+    while (j < text.size() &&
+           (std::isalnum(static_cast<unsigned char>(text[j])) || std::strchr(".-+", text[j])))
+      ++j;
     out.push_back({i, j - i});
     i = j;
   }
@@ -218,15 +246,18 @@ TEST(CliFuzz, Tables) {
   std::mt19937 rng(seed());
   const std::string table = slurp(kTable);
   ASSERT_GT(table.size(), 1000u) << kTable;
-  const char* fields[] = {"speed", "max_angle", "segments", "plans_solved", "plans_failed", "theta_scale", "samples"};
+  const char* fields[] = {"speed",        "max_angle",   "segments", "plans_solved",
+                          "plans_failed", "theta_scale", "samples"};
   std::vector<std::pair<std::string, std::string>> cases;  // name, content
   for (int i = 0; i < 6; ++i) cases.push_back({"flip", flipBytes(table, rng, 1 + i)});
   for (int i = 0; i < 3; ++i) cases.push_back({"truncated", truncated(table, rng)});
   cases.push_back({"garbage", garbage(rng, 4096)});
   cases.push_back({"header only", table.substr(0, table.find("samples"))});
   for (int i = 0; i < 24; ++i) {
-    const char* f = fields[std::uniform_int_distribution<size_t>(0, sizeof fields / sizeof *fields - 1)(rng)];
-    cases.push_back({std::string("field ") + f, table_file_edit::withField(table, f, hostileNumber(rng))});
+    const char* f =
+        fields[std::uniform_int_distribution<size_t>(0, sizeof fields / sizeof *fields - 1)(rng)];
+    cases.push_back(
+        {std::string("field ") + f, table_file_edit::withField(table, f, hostileNumber(rng))});
   }
   for (int i = 0; i < 14; ++i) {
     const long index = std::uniform_int_distribution<long>(0, 10000)(rng);
@@ -235,7 +266,8 @@ TEST(CliFuzz, Tables) {
       const bool hostile = std::uniform_int_distribution<int>(0, 2)(rng) == 0;
       line += (k ? " " : "") + (hostile ? hostileNumber(rng) : std::string("0.1"));
     }
-    cases.push_back({"sample " + std::to_string(index), table_file_edit::withSample(table, index, line)});
+    cases.push_back(
+        {"sample " + std::to_string(index), table_file_edit::withSample(table, index, line)});
   }
   std::vector<std::string> files;
   for (size_t i = 0; i < cases.size(); ++i)
@@ -245,8 +277,9 @@ TEST(CliFuzz, Tables) {
   for (size_t i = 0; i < files.size(); ++i) {
     const std::string what = i < cases.size() ? cases[i].first : files[i];
     check("table " + what, {"table-info", files[i]}, files[i]);
-    check("table " + what, {"push", "--table", files[i], "--body", kBox, "--start", "-0.8,0.2,0.3", "--max-time", "15",
-                            "--out", dir() + "push.csv"},
+    check("table " + what,
+          {"push", "--table", files[i], "--body", kBox, "--start", "-0.8,0.2,0.3", "--max-time",
+           "15", "--out", dir() + "push.csv"},
           files[i]);
   }
   removeInputs(files);
@@ -265,7 +298,8 @@ TEST(CliFuzz, BodyFiles) {
     const int edits = std::uniform_int_distribution<int>(1, 3)(rng);
     std::string what = "numbers";
     std::vector<size_t> picks;
-    for (int e = 0; e < edits; ++e) picks.push_back(std::uniform_int_distribution<size_t>(0, tokens.size() - 1)(rng));
+    for (int e = 0; e < edits; ++e)
+      picks.push_back(std::uniform_int_distribution<size_t>(0, tokens.size() - 1)(rng));
     std::sort(picks.rbegin(), picks.rend());  // from the back: earlier offsets stay valid
     picks.erase(std::unique(picks.begin(), picks.end()), picks.end());
     for (size_t p : picks) {
@@ -277,7 +311,8 @@ TEST(CliFuzz, BodyFiles) {
   }
   cases.push_back({"duplicate key", box + "inertia: 0.5\n"});
   cases.push_back({"second document", box + "---\n" + box});
-  cases.push_back({"deep nesting", "mass: " + std::string(5000, '[') + std::string(5000, ']') + "\n"});
+  cases.push_back(
+      {"deep nesting", "mass: " + std::string(5000, '[') + std::string(5000, ']') + "\n"});
   for (int i = 0; i < 8; ++i) cases.push_back({"flip", flipBytes(box, rng, 1 + 2 * i)});
   for (int i = 0; i < 3; ++i) cases.push_back({"truncated", truncated(box, rng)});
   cases.push_back({"garbage", garbage(rng, 2048)});
@@ -289,8 +324,9 @@ TEST(CliFuzz, BodyFiles) {
   for (size_t i = 0; i < files.size(); ++i) {
     const std::string what = "body " + (i < cases.size() ? cases[i].first : files[i]);
     check(what, {"steady", "--body", files[i], "--speed", "0.1", "--angle", "0.3"}, files[i]);
-    check(what, {"simulate", "--body", files[i], "--speed", "0.1", "--angle", "0.3", "--duration", "2", "--out",
-                 dir() + "sim.csv"},
+    check(what,
+          {"simulate", "--body", files[i], "--speed", "0.1", "--angle", "0.3", "--duration", "2",
+           "--out", dir() + "sim.csv"},
           files[i]);
   }
   removeInputs(files);
@@ -305,12 +341,15 @@ TEST(CliFuzz, Bags) {
   ASSERT_GT(bag.size(), 100000u) << kBag;
   const auto offsets = [&](const std::string& word) {
     std::vector<size_t> out;
-    for (size_t at = bag.find(word); at != std::string::npos && out.size() < 2000; at = bag.find(word, at + 1))
+    for (size_t at = bag.find(word); at != std::string::npos && out.size() < 2000;
+         at = bag.find(word, at + 1))
       out.push_back(at);
     return out;
   };
-  // "laser" is the scans' frame_id: 7 floats (angle_min .. range_max) follow, then the ranges count.
-  const std::vector<size_t> scans = offsets("laser"), chunks = offsets("compression="), records = offsets("conn=");
+  // "laser" is the scans' frame_id: 7 floats (angle_min .. range_max) follow, then the ranges
+  // count.
+  const std::vector<size_t> scans = offsets("laser"), chunks = offsets("compression="),
+                            records = offsets("conn=");
   ASSERT_FALSE(scans.empty() || chunks.empty() || records.empty());
   const auto pick = [&](const std::vector<size_t>& v) {
     return v[std::uniform_int_distribution<size_t>(0, v.size() - 1)(rng)];
@@ -338,7 +377,8 @@ TEST(CliFuzz, Bags) {
     const bool head = i % 2 == 0;
     const size_t at = head ? std::uniform_int_distribution<size_t>(0, 4095)(rng)
                            : bag.size() - 1 - std::uniform_int_distribution<size_t>(0, 8191)(rng);
-    cases.push_back({std::string(head ? "header" : "index") + " byte " + std::to_string(at), replaced(at, 1)});
+    cases.push_back(
+        {std::string(head ? "header" : "index") + " byte " + std::to_string(at), replaced(at, 1)});
   }
   for (int i = 0; i < 3; ++i) cases.push_back({"flips", flipBytes(bag, rng, 50)});
   for (int i = 0; i < 3; ++i) cases.push_back({"truncated", truncated(bag, rng)});
@@ -350,7 +390,8 @@ TEST(CliFuzz, Bags) {
   files.push_back(dir());
   for (size_t i = 0; i < files.size(); ++i) {
     const std::string what = "bag " + (i < cases.size() ? cases[i].first : files[i]);
-    check(what, {"track", "--bag", files[i], "--topic", "/scan", "--out", dir() + "track.csv"}, files[i]);
+    check(what, {"track", "--bag", files[i], "--topic", "/scan", "--out", dir() + "track.csv"},
+          files[i]);
   }
   removeInputs(files);
 }

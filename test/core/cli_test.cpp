@@ -35,10 +35,11 @@ CliRun run(const std::string& args) {
   const std::string dir = ::testing::TempDir();
   // Under `timeout`: a run that hangs (as /dev/zero and a 1e300 fence range once did) fails its
   // test instead of stalling the suite; 600 s is far above the slowest run here.
-  const std::string cmd = "timeout -s KILL 600 " + std::string(POINT_PUSH_CLI) + " " + args + " >" + dir +
-                          "cli_out.txt 2>" + dir + "cli_err.txt";
+  const std::string cmd = "timeout -s KILL 600 " + std::string(POINT_PUSH_CLI) + " " + args + " >" +
+                          dir + "cli_out.txt 2>" + dir + "cli_err.txt";
   const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir + "cli_out.txt"), slurp(dir + "cli_err.txt")};
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir + "cli_out.txt"),
+          slurp(dir + "cli_err.txt")};
 }
 
 std::string temp(const std::string& name) { return ::testing::TempDir() + name; }
@@ -49,7 +50,8 @@ std::string writeTemp(const std::string& name, const std::string& text) {
 }
 
 // One line on stderr containing `needle`, exit code 2, and no output file left behind.
-void expectUserError(const std::string& args, const std::string& needle, const std::string& out_file = "") {
+void expectUserError(const std::string& args, const std::string& needle,
+                     const std::string& out_file = "") {
   if (!out_file.empty()) fs::remove(out_file);
   const CliRun r = run(args);
   EXPECT_EQ(r.code, 2) << args;
@@ -71,7 +73,8 @@ double jsonNumber(const std::string& json, const std::string& key) {
 
 TEST(Cli, SimulateWritesTheTrajectory) {
   const std::string out = temp("traj.csv");
-  const CliRun r = run("simulate --body " + kBox + " --speed 0.2 --angle 0.5 --duration 2 --dt 0.1 --out " + out);
+  const CliRun r = run("simulate --body " + kBox +
+                       " --speed 0.2 --angle 0.5 --duration 2 --dt 0.1 --out " + out);
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream in(out);
   std::string header, line;
@@ -81,7 +84,10 @@ TEST(Cli, SimulateWritesTheTrajectory) {
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 21);
   // With contact friction the contact columns appear.
-  ASSERT_EQ(run("simulate --body " + kBox + " --speed 0.2 --angle 0.1 --duration 1 --contact-friction 0.5 --out " + out).code, 0);
+  ASSERT_EQ(run("simulate --body " + kBox +
+                " --speed 0.2 --angle 0.1 --duration 1 --contact-friction 0.5 --out " + out)
+                .code,
+            0);
   std::ifstream in2(out);
   std::getline(in2, header);
   EXPECT_EQ(header, "t,x,y,theta,omega,contact_x,contact_y,mode");
@@ -91,7 +97,7 @@ TEST(Cli, SimulateReplaysAPusherPath) {
   const std::string path = writeTemp("path.csv", "t,x,y\n0,-0.2,0\n1,0,0.01\n2,0.2,0.03\n");
   const std::string out = temp("replay.csv");
   const CliRun r = run("simulate --body " + kBox + " --pusher-path " + path +
-                    " --pusher-radius 0.05 --contact-friction 0.5 --dt 0.5 --out " + out);
+                       " --pusher-radius 0.05 --contact-friction 0.5 --dt 0.5 --out " + out);
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = slurp(out);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,x,y,theta,omega,contact_x,contact_y,mode");
@@ -103,8 +109,10 @@ TEST(Cli, SteadyPrintsJson) {
   const CliRun r = run("steady --body " + kBox + " --speed 0.5 --angle 0.5");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto s = point_push::steadyState(point_push::Body::fromYamlFile(kBox), 0.5, 0.5);
-  EXPECT_NEAR(jsonNumber(r.out, "omega_dynamic"), s.omega_dynamic, 1e-8 * std::abs(s.omega_dynamic));
-  EXPECT_NEAR(jsonNumber(r.out, "omega_quasi_static"), s.omega_quasi_static, 1e-8 * std::abs(s.omega_quasi_static));
+  EXPECT_NEAR(jsonNumber(r.out, "omega_dynamic"), s.omega_dynamic,
+              1e-8 * std::abs(s.omega_dynamic));
+  EXPECT_NEAR(jsonNumber(r.out, "omega_quasi_static"), s.omega_quasi_static,
+              1e-8 * std::abs(s.omega_quasi_static));
   EXPECT_NEAR(jsonNumber(r.out, "settling_time"), s.settling_time, 1e-8 * s.settling_time);
 }
 
@@ -128,19 +136,27 @@ TEST(Cli, BadInputIsRefusedClearly) {
   expectUserError(base + " --speed fast", "not a number", out);
   expectUserError(base + " --speed 0.1 --start 1,2", "--start", out);
   expectUserError(base + " --speed 0.1 --colour red", "unknown option --colour", out);
-  expectUserError("simulate --body /nonexistent.yaml --speed 0.1 --angle 0 --duration 1 --out " + out,
-                  "cannot be read", out);
-  const std::string neg = writeTemp("neg.yaml", "mass: -1\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0]\n"
-                                                "supports: [{x: 0.1, y: 0.1, mu: 0.3}]\n");
-  expectUserError("simulate --body " + neg + " --speed 0.1 --angle 0 --duration 1 --out " + out, "mass", out);
-  const std::string nosup = writeTemp("nosup.yaml", "mass: 1\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0]\n"
-                                                    "supports: []\n");
+  expectUserError(
+      "simulate --body /nonexistent.yaml --speed 0.1 --angle 0 --duration 1 --out " + out,
+      "cannot be read", out);
+  const std::string neg =
+      writeTemp("neg.yaml",
+                "mass: -1\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0]\n"
+                "supports: [{x: 0.1, y: 0.1, mu: 0.3}]\n");
+  expectUserError("simulate --body " + neg + " --speed 0.1 --angle 0 --duration 1 --out " + out,
+                  "mass", out);
+  const std::string nosup =
+      writeTemp("nosup.yaml",
+                "mass: 1\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0]\n"
+                "supports: []\n");
   expectUserError("steady --body " + nosup + " --speed 0.1 --angle 0", "supports");
   const std::string path = writeTemp("order.csv", "t,x,y\n0,-0.2,0\n1,0,0\n0.5,0.1,0\n");
-  expectUserError("simulate --body " + kBox + " --pusher-path " + path + " --out " + out, ":4:", out);
+  expectUserError("simulate --body " + kBox + " --pusher-path " + path + " --out " + out,
+                  ":4:", out);
   expectUserError("simulate --body " + kBox + " --pusher-path " + path + " --speed 1 --out " + out,
                   "does not go with --pusher-path", out);
-  expectUserError("simulate --body " + kBox + " --speed 0.1 --angle 0 --duration 1 --out /nonexistent/dir/x.csv",
+  expectUserError("simulate --body " + kBox +
+                      " --speed 0.1 --angle 0 --duration 1 --out /nonexistent/dir/x.csv",
                   "cannot be written");
   expectUserError("reproduce case-study-9 --out " + temp("cs"), "case-study-1");
 }
@@ -148,30 +164,40 @@ TEST(Cli, BadInputIsRefusedClearly) {
 // fence: the JSON carries every equilibrium, with a region for the stable ones (Fig. 2.6 numbers:
 // the analysis itself is tested in fence_stability_test.cpp; 1e-6 here is the printing).
 TEST(Cli, FencePrintsTheEquilibria) {
-  const CliRun r = run("fence --pusher-radius 0.5 --object-radius 0.2 --fc-radius 0.1 --fc-angle 3.141592653589793 --range -1,1");
+  const CliRun r =
+      run("fence --pusher-radius 0.5 --object-radius 0.2 --fc-radius 0.1 --fc-angle "
+          "3.141592653589793 --range -1,1");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '{'), 4) << r.out;  // the object + 3 equilibria
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1);
   EXPECT_NE(r.out.find("\"stable\": true"), std::string::npos);
   EXPECT_NEAR(jsonNumber(r.out, "tolerance"), 0.5103, 1e-3);
-  const CliRun flat = run("fence --flat-face --pusher-radius 0.5 --fc-normal 0.7 --fc-tangent 0 --range -1,1");
+  const CliRun flat =
+      run("fence --flat-face --pusher-radius 0.5 --fc-normal 0.7 --fc-tangent 0 --range -1,1");
   ASSERT_EQ(flat.code, 0) << flat.err;
   EXPECT_EQ(flat.out.find("\"stable\": true"), std::string::npos) << flat.out;  // n_fc > r_pc
-  expectUserError("fence --pusher-radius 0.5 --object-radius 0.2 --fc-radius 0.1 --fc-angle 3 --range 1,-1", "range");
-  expectUserError("fence --pusher-radius 0.5 --object-radius 0.2 --fc-radius 0.1 --fc-angle nan --range -1,1", "--fc-angle");
-  expectUserError("fence --flat-face --pusher-radius 0.5 --fc-normal 0.3 --range -1,1", "--fc-tangent");
+  expectUserError(
+      "fence --pusher-radius 0.5 --object-radius 0.2 --fc-radius 0.1 --fc-angle 3 --range 1,-1",
+      "range");
+  expectUserError(
+      "fence --pusher-radius 0.5 --object-radius 0.2 --fc-radius 0.1 --fc-angle nan --range -1,1",
+      "--fc-angle");
+  expectUserError("fence --flat-face --pusher-radius 0.5 --fc-normal 0.3 --range -1,1",
+                  "--fc-tangent");
 }
 
 // stable-map on a coarse grid (one point per face, the middles): with a 0.25 m robot the default
 // box is stable in the middle of every face; the CSV has a row per point.
 TEST(Cli, StableMapWritesTheMap) {
   const std::string dir = temp("map");
-  const CliRun r = run("stable-map --body " + kBox + " --pusher-radius 0.25 --points-per-side 1 --distance 2 --out " + dir);
+  const CliRun r = run("stable-map --body " + kBox +
+                       " --pusher-radius 0.25 --points-per-side 1 --distance 2 --out " + dir);
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream in(dir + "/stable_map.csv");
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "series,face,box_x,box_y,perimeter_position,stable,tolerance,fc_x,fc_y,half_x,half_y");
+  EXPECT_EQ(line,
+            "series,face,box_x,box_y,perimeter_position,stable,tolerance,fc_x,fc_y,half_x,half_y");
   int rows = 0, stable = 0;
   while (std::getline(in, line)) {
     ++rows;
@@ -180,8 +206,11 @@ TEST(Cli, StableMapWritesTheMap) {
   EXPECT_EQ(rows, 4);
   EXPECT_EQ(stable, 4);
   EXPECT_TRUE(fs::exists(dir + "/stable_map.png"));
-  expectUserError("stable-map --body " + kBox + " --pusher-radius 0 --out " + dir, "--pusher-radius");
-  expectUserError("stable-map --body " + kBox + " --pusher-radius 0.2 --points-per-side 2.5 --out " + dir, "--points-per-side");
+  expectUserError("stable-map --body " + kBox + " --pusher-radius 0 --out " + dir,
+                  "--pusher-radius");
+  expectUserError(
+      "stable-map --body " + kBox + " --pusher-radius 0.2 --points-per-side 2.5 --out " + dir,
+      "--points-per-side");
   expectUserError("stable-map --body " + kBox + " --out " + dir, "--pusher-radius");
 }
 
@@ -190,11 +219,12 @@ TEST(Cli, StableMapWritesTheMap) {
 TEST(Cli, ReproduceWritesEveryFigure) {
   const std::string dir = temp("repro");
   ASSERT_EQ(run("reproduce case-study-1 --no-plots --out " + dir).code, 0);
-  for (int f = 19; f <= 26; ++f) EXPECT_TRUE(fs::exists(dir + "/fig2_" + std::to_string(f) + ".csv")) << f;
+  for (int f = 19; f <= 26; ++f)
+    EXPECT_TRUE(fs::exists(dir + "/fig2_" + std::to_string(f) + ".csv")) << f;
   const CliRun r = run("reproduce curved-fence --no-plots --out " + dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* f : {"fig2_6", "fig2_7", "fig2_8", "fig2_9", "fig2_11", "fig2_12", "fig2_13", "fig2_14",
-                        "fig2_15_17", "fig2_28", "fig2_29", "fig2_32"})
+  for (const char* f : {"fig2_6", "fig2_7", "fig2_8", "fig2_9", "fig2_11", "fig2_12", "fig2_13",
+                        "fig2_14", "fig2_15_17", "fig2_28", "fig2_29", "fig2_32"})
     EXPECT_TRUE(fs::exists(dir + "/" + f + ".csv")) << f;
 }
 
@@ -217,7 +247,8 @@ TEST(Cli, PlanPrintsOneJsonObject) {
   expectUserError(base + "--goal 1,0.3,0 --segments 0", "--segments");
   expectUserError(base + "--goal 1,0.3,0 --segments 6 --max-angle 2", "--max-angle");
   expectUserError(base + "--goal 1,0.3,0 --segments 6 --method simplex", "--method");
-  expectUserError("plan --body " + kBox + " --start 0,0,0 --speed -1 --goal 1,0,0 --segments 3", "--speed");
+  expectUserError("plan --body " + kBox + " --start 0,0,0 --speed -1 --goal 1,0,0 --segments 3",
+                  "--speed");
   // A start already at the goal is reached with t_f = 0 (it was "not reached", exit 1).
   const CliRun here = run(base + "--goal 0,0,0 --segments 6");
   EXPECT_EQ(here.code, 0) << here.out.substr(0, 300);
@@ -225,8 +256,11 @@ TEST(Cli, PlanPrintsOneJsonObject) {
   // Requests beyond the planner's limits (they tied it up for minutes): one line naming the field.
   expectUserError(base + "--goal 1e9,0,0 --segments 6", "goal.x");
   expectUserError(base + "--goal 100,100,0 --segments 6", "goal must be within");
-  expectUserError("plan --body " + kBox + " --start 0,0,1e300 --speed 0.1 --goal 1,0,0 --segments 6", "start.theta");
-  expectUserError("plan --body " + kBox + " --start 0,0,0 --speed 0.001 --goal 1,0,0 --segments 6", "speed");
+  expectUserError(
+      "plan --body " + kBox + " --start 0,0,1e300 --speed 0.1 --goal 1,0,0 --segments 6",
+      "start.theta");
+  expectUserError("plan --body " + kBox + " --start 0,0,0 --speed 0.001 --goal 1,0,0 --segments 6",
+                  "speed");
   // The curved-fence variant: angular velocities (a straight goal: all 0, t_f 10 s; see
   // rolling_planner_test.cpp), and its refusals.
   const CliRun fence = run(base + "--goal 1,0,0 --segments 2 --robot-radius 0.2");
@@ -235,16 +269,19 @@ TEST(Cli, PlanPrintsOneJsonObject) {
   EXPECT_NE(fence.out.find("\"angular_velocities\": ["), std::string::npos);
   EXPECT_NE(fence.out.find("\"robot_path\": [["), std::string::npos);
   expectUserError(base + "--goal 1,0,0 --segments 2 --robot-radius -0.2", "robot_radius");
-  expectUserError(base + "--goal 1,0,0 --segments 2 --robot-radius 0.2 --max-angle 0.3", "--max-angle");
+  expectUserError(base + "--goal 1,0,0 --segments 2 --robot-radius 0.2 --max-angle 0.3",
+                  "--max-angle");
 }
 
-// build-table on a small grid (two lines of 3 positions x 2 headings, mirrored: 2 x 9 plans), table-info on it,
-// push with it; a corrupted table is refused with a message and exit code 2, never half-read.
+// build-table on a small grid (two lines of 3 positions x 2 headings, mirrored: 2 x 9 plans),
+// table-info on it, push with it; a corrupted table is refused with a message and exit code 2,
+// never half-read.
 TEST(Cli, FeedbackTableRoundTrip) {
   const std::string table = temp("small.table");
   fs::remove(table);
   const CliRun b = run("build-table --body " + kBox +
-                       " --positions 3 --spacing 0.2 --orientations 2 --max-orientation 0.3 --grid-x -1,-0.8 --out " +
+                       " --positions 3 --spacing 0.2 --orientations 2 --max-orientation 0.3 "
+                       "--grid-x -1,-0.8 --out " +
                        table);
   ASSERT_EQ(b.code, 0) << b.err;
   EXPECT_NE(b.err.find("plans solved"), std::string::npos) << b.err;
@@ -253,12 +290,15 @@ TEST(Cli, FeedbackTableRoundTrip) {
   EXPECT_NEAR(jsonNumber(info.out, "speed"), 0.1, 1e-12);
   EXPECT_GT(jsonNumber(info.out, "samples"), 100);
   EXPECT_NE(info.out.find("x -1, -0.8 m"), std::string::npos) << info.out;
-  const CliRun push = run("push --table " + table + " --body " + kBox + " --start -1,0,0 --out " + temp("push.csv"));
+  const CliRun push = run("push --table " + table + " --body " + kBox + " --start -1,0,0 --out " +
+                          temp("push.csv"));
   ASSERT_EQ(push.code, 0) << push.err;
   EXPECT_NE(push.out.find("\"reached\": true"), std::string::npos) << push.out;
   // The closed-loop studies run with this table (data only; the plots are `make figures`'). Without
-  // the replanned and informed-plan comparisons, which take minutes (replanningLaw has its own test).
-  const CliRun studies = run("reproduce control --no-plots --table-law-only --table " + table + " --out " + temp("ctl"));
+  // the replanned and informed-plan comparisons, which take minutes (replanningLaw has its own
+  // test).
+  const CliRun studies = run("reproduce control --no-plots --table-law-only --table " + table +
+                             " --out " + temp("ctl"));
   ASSERT_EQ(studies.code, 0) << studies.err;
   for (const char* f : {"fig4_1_4", "fig4_5_7", "fig4_8_11", "fig4_12_15"})
     EXPECT_TRUE(fs::exists(temp("ctl") + "/" + f + ".csv")) << f;
@@ -267,52 +307,64 @@ TEST(Cli, FeedbackTableRoundTrip) {
   text[text.size() / 2] = text[text.size() / 2] == '1' ? '2' : '1';
   const std::string bad = writeTemp("bad.table", text);
   expectUserError("table-info " + bad, "checksum");
-  expectUserError("push --table " + bad + " --body " + kBox + " --start -1,0,0 --out " + temp("p2.csv"), "checksum",
-                  temp("p2.csv"));
-  const std::string other = writeTemp("other.yaml", slurp(kBox).replace(slurp(kBox).find("mass: 2.0"), 9, "mass: 3.0"));
-  expectUserError("push --table " + table + " --body " + other + " --start -1,0,0 --out " + temp("p3.csv"), "body",
-                  temp("p3.csv"));
-  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --support-friction-scale 9:2 --out " +
-                      temp("p4.csv"),
+  expectUserError(
+      "push --table " + bad + " --body " + kBox + " --start -1,0,0 --out " + temp("p2.csv"),
+      "checksum", temp("p2.csv"));
+  const std::string other =
+      writeTemp("other.yaml", slurp(kBox).replace(slurp(kBox).find("mass: 2.0"), 9, "mass: 3.0"));
+  expectUserError(
+      "push --table " + table + " --body " + other + " --start -1,0,0 --out " + temp("p3.csv"),
+      "body", temp("p3.csv"));
+  expectUserError("push --table " + table + " --body " + kBox +
+                      " --start -1,0,0 --support-friction-scale 9:2 --out " + temp("p4.csv"),
                   "support 9", temp("p4.csv"));
-  expectUserError("build-table --body " + kBox + " --positions 0 --out " + temp("x.table"), "positions", temp("x.table"));
-  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --open-loop --replan 0.25 --out " +
-                      temp("p5.csv"),
+  expectUserError("build-table --body " + kBox + " --positions 0 --out " + temp("x.table"),
+                  "positions", temp("x.table"));
+  expectUserError("push --table " + table + " --body " + kBox +
+                      " --start -1,0,0 --open-loop --replan 0.25 --out " + temp("p5.csv"),
                   "exclude", temp("p5.csv"));
-  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --replan 0 --out " + temp("p6.csv"),
+  expectUserError("push --table " + table + " --body " + kBox +
+                      " --start -1,0,0 --replan 0 --out " + temp("p6.csv"),
                   "replan", temp("p6.csv"));
-  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --replan 0.25 --adaptive 0.25 --out " +
-                      temp("p7.csv"),
+  expectUserError("push --table " + table + " --body " + kBox +
+                      " --start -1,0,0 --replan 0.25 --adaptive 0.25 --out " + temp("p7.csv"),
                   "exclude", temp("p7.csv"));
-  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --adaptive -1 --out " + temp("p8.csv"),
+  expectUserError("push --table " + table + " --body " + kBox +
+                      " --start -1,0,0 --adaptive -1 --out " + temp("p8.csv"),
                   "adaptive", temp("p8.csv"));
-  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --adaptive 0.25 --loops maybe --out " +
-                      temp("p9.csv"),
+  expectUserError("push --table " + table + " --body " + kBox +
+                      " --start -1,0,0 --adaptive 0.25 --loops maybe --out " + temp("p9.csv"),
                   "yes or no", temp("p9.csv"));
-  expectUserError("push --table " + table + " --body " + kBox + " --start -1,0,0 --loops yes --out " + temp("p10.csv"),
+  expectUserError("push --table " + table + " --body " + kBox +
+                      " --start -1,0,0 --loops yes --out " + temp("p10.csv"),
                   "only with", temp("p10.csv"));
   // The adaptive law from the command line: undisturbed it is the table law (the same JSON but
   // for its mode).
-  const CliRun adaptive =
-      run("push --table " + table + " --body " + kBox + " --start -1,0,0 --adaptive 0.25 --out " + temp("pa.csv"));
+  const CliRun adaptive = run("push --table " + table + " --body " + kBox +
+                              " --start -1,0,0 --adaptive 0.25 --out " + temp("pa.csv"));
   ASSERT_EQ(adaptive.code, 0) << adaptive.err;
-  EXPECT_EQ(adaptive.out.substr(0, adaptive.out.find("\"mode\"")), push.out.substr(0, push.out.find("\"mode\"")));
+  EXPECT_EQ(adaptive.out.substr(0, adaptive.out.find("\"mode\"")),
+            push.out.substr(0, push.out.find("\"mode\"")));
   EXPECT_NE(adaptive.out.find("\"mode\": \"adaptive\""), std::string::npos) << adaptive.out;
   expectUserError("reproduce planning --table-law-only --out " + temp("pl"), "table-law-only");
-  expectUserError("build-table --body " + kBox + " --grid-x -1,x --out " + temp("y.table"), "grid-x", temp("y.table"));
-  expectUserError("build-table --body " + kBox + " --grid-x -1, --out " + temp("y.table"), "grid-x", temp("y.table"));
+  expectUserError("build-table --body " + kBox + " --grid-x -1,x --out " + temp("y.table"),
+                  "grid-x", temp("y.table"));
+  expectUserError("build-table --body " + kBox + " --grid-x -1, --out " + temp("y.table"), "grid-x",
+                  temp("y.table"));
 }
 
 // track: the tracker on a real bag without a master (the empty-room scans: no box, so almost
 // every line is `none`; the tracker's own test bounds the rate at 1 %), and its refusals.
 TEST(Cli, TrackRunsOnABag) {
-  const std::string bag = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/bags/empty_rooms_3hokuyo.bag";
+  const std::string bag =
+      std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/bags/empty_rooms_3hokuyo.bag";
   if (!fs::exists(bag)) {
     ADD_FAILURE() << "MISSING TEST DATA: " << bag << " (../shared/data/bags beside the repository)";
     return;
   }
   const std::string out = temp("track.csv");
-  const CliRun r = run("track --bag " + bag + " --topic /left_scan --region -30,30,-30,30 --out " + out);
+  const CliRun r =
+      run("track --bag " + bag + " --topic /left_scan --region -30,30,-30,30 --out " + out);
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream in(out);
   std::string line;
@@ -333,14 +385,19 @@ TEST(Cli, TrackRunsOnABag) {
   }
   EXPECT_EQ(rows, 435);
   EXPECT_LE(found, 435 / 100);
-  expectUserError("track --bag /nonexistent.bag --topic /scan --out " + temp("t2.csv"), "cannot be read", temp("t2.csv"));
-  expectUserError("track --bag " + bag + " --topic /nope --out " + temp("t3.csv"), "no messages on topic", temp("t3.csv"));
-  expectUserError("track --bag " + bag + " --topic /left_scan --footprint 0,0.3 --out " + temp("t4.csv"), "tracker parameters",
-                  temp("t4.csv"));
-  expectUserError("track --bag " + bag + " --topic /left_scan --corner-radius 0.2 --out " + temp("t5.csv"),
-                  "corner_radius", temp("t5.csv"));
-  expectUserError("track --bag " + bag + " --topic /left_scan --size-tolerance 0.01 --out " + temp("t6.csv"),
-                  "size-tolerance", temp("t6.csv"));
+  expectUserError("track --bag /nonexistent.bag --topic /scan --out " + temp("t2.csv"),
+                  "cannot be read", temp("t2.csv"));
+  expectUserError("track --bag " + bag + " --topic /nope --out " + temp("t3.csv"),
+                  "no messages on topic", temp("t3.csv"));
+  expectUserError(
+      "track --bag " + bag + " --topic /left_scan --footprint 0,0.3 --out " + temp("t4.csv"),
+      "tracker parameters", temp("t4.csv"));
+  expectUserError(
+      "track --bag " + bag + " --topic /left_scan --corner-radius 0.2 --out " + temp("t5.csv"),
+      "corner_radius", temp("t5.csv"));
+  expectUserError(
+      "track --bag " + bag + " --topic /left_scan --size-tolerance 0.01 --out " + temp("t6.csv"),
+      "size-tolerance", temp("t6.csv"));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -348,7 +405,8 @@ TEST(Cli, TrackRunsOnABag) {
 
 namespace {
 
-std::string bagWithByte(const std::string& name, size_t at, unsigned char original, unsigned char value) {
+std::string bagWithByte(const std::string& name, size_t at, unsigned char original,
+                        unsigned char value) {
   std::string bytes = slurp(std::string(POINT_PUSH_SOURCE_DIR) + "/bags/sim_push.bag");
   if (bytes.size() <= at || static_cast<unsigned char>(bytes[at]) != original) return "";
   bytes[at] = static_cast<char>(value);
@@ -363,14 +421,16 @@ std::string bagWithByte(const std::string& name, size_t at, unsigned char origin
 // 46 000 from 682) used to escape and abort (SIGABRT); a truncated bag is refused at open.
 TEST(Cli, CorruptedBagsAreRefused) {
   const std::string overrun = bagWithByte("overrun.bag", 686374, 0x02, 0xb3);
-  ASSERT_FALSE(overrun.empty()) << "bags/sim_push.bag changed: find the first scan's ranges count again";
+  ASSERT_FALSE(overrun.empty())
+      << "bags/sim_push.bag changed: find the first scan's ranges count again";
   const std::string out = temp("corrupt.csv");
   expectUserError("track --bag " + overrun + " --topic /scan --out " + out, "corrupted bag", out);
   std::string bytes = slurp(std::string(POINT_PUSH_SOURCE_DIR) + "/bags/sim_push.bag");
   std::ofstream(temp("cut.bag"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   expectUserError("track --bag " + temp("cut.bag") + " --topic /scan --out " + out, "cut.bag", out);
   expectUserError("track --bag /dev/zero --topic /scan --out " + out, "not a regular file", out);
-  expectUserError("track --bag " + ::testing::TempDir() + " --topic /scan --out " + out, "is a directory", out);
+  expectUserError("track --bag " + ::testing::TempDir() + " --topic /scan --out " + out,
+                  "is a directory", out);
 }
 
 // Devices and directories as input files: refused by name before reading (/dev/zero was read until
@@ -383,10 +443,14 @@ TEST(Cli, DevicesAndDirectoriesAreRefused) {
   expectUserError("table-info " + dir, "is a directory");
   expectUserError("steady --body /dev/zero --speed 0.1 --angle 0.3", "not a regular file");
   expectUserError("steady --body " + dir + " --speed 0.1 --angle 0.3", "is a directory");
-  expectUserError("push --table /dev/zero --body " + kBox + " --start -1,0,0 --out " + out, "not a regular file", out);
-  expectUserError("push --table " + table + " --body /dev/zero --start -1,0,0 --out " + out, "not a regular file", out);
-  expectUserError("simulate --body " + kBox + " --pusher-path /dev/zero --out " + out, "not a regular file", out);
-  expectUserError("simulate --body " + kBox + " --pusher-path " + dir + " --out " + out, "is a directory", out);
+  expectUserError("push --table /dev/zero --body " + kBox + " --start -1,0,0 --out " + out,
+                  "not a regular file", out);
+  expectUserError("push --table " + table + " --body /dev/zero --start -1,0,0 --out " + out,
+                  "not a regular file", out);
+  expectUserError("simulate --body " + kBox + " --pusher-path /dev/zero --out " + out,
+                  "not a regular file", out);
+  expectUserError("simulate --body " + kBox + " --pusher-path " + dir + " --out " + out,
+                  "is a directory", out);
 }
 
 // A table whose checksum is valid but whose speed or theta_scale is 1e300: refused at load naming
@@ -399,14 +463,16 @@ TEST(Cli, TableContentIsCheckedBehindTheChecksum) {
   } cases[] = {
       {writeTemp("speed.table", table_file_edit::withField(text, "speed", "1e300")), "speed"},
       {writeTemp("negspeed.table", table_file_edit::withField(text, "speed", "-1")), "speed"},
-      {writeTemp("scale.table", table_file_edit::withField(text, "theta_scale", "1e300")), "theta_scale"},
+      {writeTemp("scale.table", table_file_edit::withField(text, "theta_scale", "1e300")),
+       "theta_scale"},
       {writeTemp("angle.table", table_file_edit::withField(text, "max_angle", "10")), "max_angle"},
       {writeTemp("segments.table", table_file_edit::withField(text, "segments", "0")), "segments"},
       {writeTemp("phi.table", table_file_edit::withSample(text, 3, "-1 -0.45 0 100")), "phi"},
   };
   for (const auto& c : cases) {
     expectUserError("table-info " + c.file, c.field);
-    expectUserError("push --table " + c.file + " --body " + kBox + " --start -1,0,0 --out " + out, c.field, out);
+    expectUserError("push --table " + c.file + " --body " + kBox + " --start -1,0,0 --out " + out,
+                    c.field, out);
   }
 }
 
@@ -425,15 +491,20 @@ TEST(Cli, AbsurdNumbersAreRefused) {
   expectUserError(push + "--start -1,0,0 --control-period 1e-300", "--control-period", out);
   expectUserError(push + "--start -1,0,0 --control-period 0.0123", "--control-period", out);
   expectUserError(push + "--start -1,0,0 --max-time 1e300", "--max-time", out);
-  expectUserError(push + "--start -1,0,0 --support-friction-scale 0:1e300", "--support-friction-scale", out);
+  expectUserError(push + "--start -1,0,0 --support-friction-scale 0:1e300",
+                  "--support-friction-scale", out);
   const std::string sim = "simulate --body " + kBox + " --speed 0.1 --angle 0.2 --out " + out + " ";
   expectUserError(sim + "--duration 1e300", "--duration", out);
   expectUserError(sim + "--duration 1 --dt 1e-300", "--dt", out);
   expectUserError(sim + "--duration 1 --start 1e300,0,0", "--start", out);
-  expectUserError("simulate --body " + kBox + " --speed 1e300 --angle 0.2 --duration 1 --out " + out, "--speed", out);
+  expectUserError(
+      "simulate --body " + kBox + " --speed 1e300 --angle 0.2 --duration 1 --out " + out, "--speed",
+      out);
   expectUserError("steady --body " + kBox + " --speed 1e300 --angle 0.2", "--speed");
   const auto start = std::chrono::steady_clock::now();
-  expectUserError("fence --flat-fence --object-radius 0.2 --fc-radius 0.1 --fc-angle 3 --range -1e300,1e300", "--range");
+  expectUserError(
+      "fence --flat-fence --object-radius 0.2 --fc-radius 0.1 --fc-angle 3 --range -1e300,1e300",
+      "--range");
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
   // The limits themselves are fine: a whole-step control period, a speed at the table's bound.
   const CliRun ok = run(push + "--start -1,0,0 --control-period 0.1 --max-time 5");
@@ -452,13 +523,21 @@ TEST(Cli, BadBodyFilesAreRefused) {
     return writeTemp(name, text.replace(at, from.size(), to));
   };
   const std::string steady = " --speed 0.1 --angle 0.3";
-  expectUserError("steady --body " + edited("mu.yaml", "{x: 0.15, y: 0.15, mu: 0.3}", "{x: 0.15, y: 0.15, mu: 1e300}") + steady,
-                  "supports[0].mu");
-  expectUserError("steady --body " + edited("mass.yaml", "mass: 2.0", "mass: 1e308") + steady, "mass");
-  expectUserError("steady --body " + edited("fp.yaml", "footprint: [0.3, 0.3]", "footprint: [1e200, 1e200]") + steady,
+  expectUserError(
+      "steady --body " +
+          edited("mu.yaml", "{x: 0.15, y: 0.15, mu: 0.3}", "{x: 0.15, y: 0.15, mu: 1e300}") +
+          steady,
+      "supports[0].mu");
+  expectUserError("steady --body " + edited("mass.yaml", "mass: 2.0", "mass: 1e308") + steady,
+                  "mass");
+  expectUserError("steady --body " +
+                      edited("fp.yaml", "footprint: [0.3, 0.3]", "footprint: [1e200, 1e200]") +
+                      steady,
                   "footprint");
-  expectUserError("steady --body " + writeTemp("dup.yaml", box + "mass: 5.0\n") + steady, "duplicate key");
-  expectUserError("steady --body " + writeTemp("docs.yaml", box + "---\nmass: 5.0\n") + steady, "YAML documents");
+  expectUserError("steady --body " + writeTemp("dup.yaml", box + "mass: 5.0\n") + steady,
+                  "duplicate key");
+  expectUserError("steady --body " + writeTemp("docs.yaml", box + "---\nmass: 5.0\n") + steady,
+                  "YAML documents");
 }
 
 // `point_push --help` names all four studies of `reproduce`.

@@ -1,11 +1,12 @@
 // Finite contact friction and general pusher motions (contact_dynamics.h): the sliding-contact
 // model must reduce to the fixed-contact one when mu_c is large, keep the force on the cone's edge
 // when it slides, and replay logged pusher paths with the tip touching the face.
+#include "point_push/mechanics/contact_dynamics.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "point_push/mechanics/contact_dynamics.h"
 #include "point_push/mechanics/integrators.h"
 #include "point_push/mechanics/point_contact_model.h"
 
@@ -13,7 +14,9 @@ using namespace point_push;
 
 namespace {
 
-Body defaultBody() { return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml"); }
+Body defaultBody() {
+  return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml");
+}
 
 ContactParams params(double mu_c, double radius = 0.0) {
   ContactParams p;
@@ -42,8 +45,8 @@ TEST(ContactDynamics, LargeContactFrictionReproducesTheStickingModel) {
   for (double v : {0.1, 0.5, 1.0}) {
     SCOPED_TRACE(v);
     const double phi = 0.5;
-    const ContactResult r = dyn.simulate(bodyFixedPush(v, phi), dyn.initialBodyFixed({0, 0, 0}, v, phi),
-                                         0.0, 10.0, 0.1, true);
+    const ContactResult r = dyn.simulate(
+        bodyFixedPush(v, phi), dyn.initialBodyFixed({0, 0, 0}, v, phi), 0.0, 10.0, 0.1, true);
     ASSERT_TRUE(r.end_reason.empty()) << r.end_reason;
     AdaptiveIntegrator integ;
     PushState s = PushState::Zero();
@@ -61,20 +64,20 @@ TEST(ContactDynamics, LargeContactFrictionReproducesTheStickingModel) {
     // And the contact force is the reduced model's (Eq. 2.15): 1e-4 N of a few newtons.
     const auto& last = r.samples.back();
     const Eigen::Vector2d fc = reduced.contactForce(v, phi, s(3));
-    EXPECT_NEAR(last.normal_force, fc.x(), 1e-4);   // inward normal of the back face is +x
+    EXPECT_NEAR(last.normal_force, fc.x(), 1e-4);       // inward normal of the back face is +x
     EXPECT_NEAR(last.tangential_force, -fc.y(), 1e-4);  // face tangent D n_out = (0, -1)
   }
 }
 
-// With mu_c = 0.05 a push at 0.5 rad to the face normal must slide: the contact moves along the face
-// and, while sliding, |lambda_t| = mu_c lambda_n (to 1e-9 relative: it is an equation of the linear
-// solve); in stick, inside the cone. The normal force never goes negative in contact.
+// With mu_c = 0.05 a push at 0.5 rad to the face normal must slide: the contact moves along the
+// face and, while sliding, |lambda_t| = mu_c lambda_n (to 1e-9 relative: it is an equation of the
+// linear solve); in stick, inside the cone. The normal force never goes negative in contact.
 TEST(ContactDynamics, SmallContactFrictionSlidesWithTheForceOnTheConeEdge) {
   const Body b = defaultBody();
   const double mu_c = 0.05;
   const ContactDynamics dyn(b, params(mu_c));
-  const ContactResult r = dyn.simulate(bodyFixedPush(0.3, 0.5), dyn.initialBodyFixed({0, 0, 0}, 0.3, 0.5),
-                                       0.0, 0.5, 0.005, true);
+  const ContactResult r = dyn.simulate(
+      bodyFixedPush(0.3, 0.5), dyn.initialBodyFixed({0, 0, 0}, 0.3, 0.5), 0.0, 0.5, 0.005, true);
   int sliding = 0;
   for (const auto& s : r.samples) {
     if (s.mode == ContactMode::Separated) continue;
@@ -87,7 +90,8 @@ TEST(ContactDynamics, SmallContactFrictionSlidesWithTheForceOnTheConeEdge) {
     }
   }
   EXPECT_GT(sliding, 10);
-  // The pusher's tangential velocity component is +y in the body frame (phi > 0): it slides that way.
+  // The pusher's tangential velocity component is +y in the body frame (phi > 0): it slides that
+  // way.
   EXPECT_GT(r.samples.back().contact_body.y(), 0.01);
 }
 
@@ -95,8 +99,8 @@ TEST(ContactDynamics, SmallContactFrictionSlidesWithTheForceOnTheConeEdge) {
 TEST(ContactDynamics, PullingSeparates) {
   const Body b = defaultBody();
   const ContactDynamics dyn(b, params(0.5));
-  const ContactResult r = dyn.simulate(bodyFixedPush(0.3, M_PI), dyn.initialBodyFixed({0, 0, 0}, 0.3, M_PI),
-                                       0.0, 1.0, 0.01, true);
+  const ContactResult r = dyn.simulate(
+      bodyFixedPush(0.3, M_PI), dyn.initialBodyFixed({0, 0, 0}, 0.3, M_PI), 0.0, 1.0, 0.01, true);
   EXPECT_NE(r.end_reason.find("contact lost"), std::string::npos) << r.end_reason;
   EXPECT_LE(r.samples.size(), 2u);
 }
@@ -107,7 +111,8 @@ TEST(ContactDynamics, PullingSeparates) {
 TEST(ContactDynamics, PathPushThroughTheCentreTranslates) {
   const Body b = defaultBody();
   const double r = 0.05, v = 0.2;
-  const PusherPath path({0.0, 5.0}, {Eigen::Vector2d(-0.15 - r, 0.0), Eigen::Vector2d(-0.15 - r + 5 * v, 0.0)});
+  const PusherPath path({0.0, 5.0},
+                        {Eigen::Vector2d(-0.15 - r, 0.0), Eigen::Vector2d(-0.15 - r + 5 * v, 0.0)});
   ContactDynamics dyn(b, params(0.5, r));
   const ContactState s0 = dyn.initialForPath({0, 0, 0}, path);
   const ContactResult res = dyn.simulate(pathPush(path), s0, 0.0, 5.0, 0.05, false);
@@ -135,7 +140,8 @@ TEST(ContactDynamics, CurvedPathKeepsTheTipOnTheFace) {
   }
   const PusherPath path(t, p);
   ContactDynamics dyn(b, params(0.8, r));
-  const ContactResult res = dyn.simulate(pathPush(path), dyn.initialForPath({0, 0, 0}, path), 0.0, 5.0, 0.05, false);
+  const ContactResult res =
+      dyn.simulate(pathPush(path), dyn.initialForPath({0, 0, 0}, path), 0.0, 5.0, 0.05, false);
   double max_turn = 0.0, travel = 0.0;
   for (const auto& s : res.samples) {
     if (s.mode != ContactMode::Separated) {
@@ -154,9 +160,10 @@ TEST(ContactDynamics, SeparatedBodyComesToRest) {
   const Body b = defaultBody();
   const double r = 0.05;
   const PusherPath path({0.0, 0.5, 1.0}, {Eigen::Vector2d(-0.2, 0.0), Eigen::Vector2d(-0.1, 0.0),
-                                         Eigen::Vector2d(-0.5, 0.0)});
+                                          Eigen::Vector2d(-0.5, 0.0)});
   ContactDynamics dyn(b, params(0.5, r));
-  const ContactResult res = dyn.simulate(pathPush(path), dyn.initialForPath({0, 0, 0}, path), 0.0, 1.0, 0.01, false);
+  const ContactResult res =
+      dyn.simulate(pathPush(path), dyn.initialForPath({0, 0, 0}, path), 0.0, 1.0, 0.01, false);
   EXPECT_EQ(res.samples.back().mode, ContactMode::Separated);
   EXPECT_LT(res.samples.back().state.segment<3>(3).norm(), 1e-3);
   EXPECT_GT(res.samples.back().state(0), 0.05);  // it was pushed before the tip backed away

@@ -2,6 +2,8 @@
 // Ipopt 3.11's Ma27TSolverInterface calls it (MA27ID, MA27AD, then MA27BD into arrays of the
 // sizes MA27AD asked for, then MA27CD per right-hand side), and end to end inside Ipopt against
 // Ipopt's own MUMPS.
+#include "dense_kkt_solver.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -9,7 +11,6 @@
 #include <random>
 #include <vector>
 
-#include "dense_kkt_solver.h"
 #include "point_push/planning/nlp.h"
 #include "point_push/planning/push_planner.h"
 
@@ -20,7 +21,9 @@ namespace {
 struct Triplets {
   std::vector<int> irn, icn;  // 1-based
   std::vector<double> values;
-  void add(int i, int j, double v) { irn.push_back(i + 1), icn.push_back(j + 1), values.push_back(v); }
+  void add(int i, int j, double v) {
+    irn.push_back(i + 1), icn.push_back(j + 1), values.push_back(v);
+  }
 };
 
 // The lower triangle of a symmetric matrix, row by row.
@@ -43,7 +46,8 @@ struct Ma27 {
   std::vector<double> a;
   int nsteps = 0, maxfrt = 0, la = 0, liw = 0;
 
-  Ma27(int order, const Triplets& triplets) : n(order), nz(static_cast<int>(triplets.values.size())), t(triplets) {
+  Ma27(int order, const Triplets& triplets)
+      : n(order), nz(static_cast<int>(triplets.values.size())), t(triplets) {
     dense_kkt::ma27id(icntl, cntl);
     ikeep.resize(3 * n);
     liw = 2 * (2 * nz + 3 * n + 1);
@@ -51,8 +55,8 @@ struct Ma27 {
     std::vector<int> iw1(2 * n);
     int iflag = 0;
     double ops = 0.0;
-    dense_kkt::ma27ad(&n, &nz, t.irn.data(), t.icn.data(), iw.data(), &liw, ikeep.data(), iw1.data(), &nsteps, &iflag,
-                      icntl, cntl, info, &ops);
+    dense_kkt::ma27ad(&n, &nz, t.irn.data(), t.icn.data(), iw.data(), &liw, ikeep.data(),
+                      iw1.data(), &nsteps, &iflag, icntl, cntl, info, &ops);
   }
   int analysisFlag() const { return info[0]; }
 
@@ -63,8 +67,8 @@ struct Ma27 {
     std::copy(t.values.begin(), t.values.end(), a.begin());
     iw.assign(liw, 0);
     std::vector<int> iw1(2 * n);
-    dense_kkt::ma27bd(&n, &nz, t.irn.data(), t.icn.data(), a.data(), &la, iw.data(), &liw, ikeep.data(), &nsteps,
-                      &maxfrt, iw1.data(), icntl, cntl, info);
+    dense_kkt::ma27bd(&n, &nz, t.irn.data(), t.icn.data(), a.data(), &la, iw.data(), &liw,
+                      ikeep.data(), &nsteps, &maxfrt, iw1.data(), icntl, cntl, info);
     return info[0];
   }
   int negativeEigenvalues() const { return info[14]; }
@@ -73,8 +77,8 @@ struct Ma27 {
     Eigen::VectorXd x = b;
     std::vector<double> w(std::max(maxfrt, 1));
     std::vector<int> iw1(std::max(nsteps, 1));
-    dense_kkt::ma27cd(&n, a.data(), &la, iw.data(), &liw, w.data(), &maxfrt, x.data(), iw1.data(), &nsteps, icntl,
-                      cntl);
+    dense_kkt::ma27cd(&n, a.data(), &la, iw.data(), &liw, w.data(), &maxfrt, x.data(), iw1.data(),
+                      &nsteps, icntl, cntl);
     return x;
   }
 };
@@ -170,8 +174,8 @@ TEST(DenseKktSolver, SolvesLikeEigen) {
   std::normal_distribution<double> g;
   Eigen::VectorXd lambda(12);
   lambda << 1, -1, 0.5, -0.5, 0.1, -0.1, 0.01, -0.01, 1e-3, -1e-3, 0.3, -0.7;
-  const std::vector<Eigen::MatrixXd> matrices = {withEigenvalues(lambda, 1), withEigenvalues(lambda, 2),
-                                                 kktMatrix(9, 3, 4)};
+  const std::vector<Eigen::MatrixXd> matrices = {withEigenvalues(lambda, 1),
+                                                 withEigenvalues(lambda, 2), kktMatrix(9, 3, 4)};
   for (size_t c = 0; c < matrices.size(); ++c) {
     SCOPED_TRACE(c);
     const Eigen::MatrixXd& A = matrices[c];
@@ -179,7 +183,8 @@ TEST(DenseKktSolver, SolvesLikeEigen) {
     Ma27 s(n, lowerTriplets(A));
     ASSERT_EQ(s.factorise(), 0);
     EXPECT_EQ(s.negativeEigenvalues(), negativeEigenvaluesByEigen(A));
-    const double cond = c < 2 ? 1e3 : (A.jacobiSvd().singularValues()(0) / A.jacobiSvd().singularValues()(n - 1));
+    const double cond =
+        c < 2 ? 1e3 : (A.jacobiSvd().singularValues()(0) / A.jacobiSvd().singularValues()(n - 1));
     for (int k = 0; k < 3; ++k) {  // the same factor, several right-hand sides (Ipopt's pattern)
       Eigen::VectorXd b(n);
       for (int i = 0; i < n; ++i) b(i) = g(rng);
@@ -247,8 +252,10 @@ TEST(DenseKktSolver, TripletsInEitherTriangleWithDuplicatesSummed) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j <= i; ++j) {
       upper.add(j, i, A(i, j));
-      if ((i + j) % 2) mixed.add(j, i, A(i, j));
-      else mixed.add(i, j, A(i, j));
+      if ((i + j) % 2)
+        mixed.add(j, i, A(i, j));
+      else
+        mixed.add(i, j, A(i, j));
       if (i == j) {
         duplicated.add(i, i, 0.5 * A(i, i));
         duplicated.add(i, i, 0.5 * A(i, i));
@@ -325,20 +332,25 @@ class Hs071 : public NlpProblem {
  public:
   int numVariables() const override { return 4; }
   int numConstraints() const override { return 2; }
-  void bounds(Eigen::VectorXd& xl, Eigen::VectorXd& xu, Eigen::VectorXd& gl, Eigen::VectorXd& gu) const override {
+  void bounds(Eigen::VectorXd& xl, Eigen::VectorXd& xu, Eigen::VectorXd& gl,
+              Eigen::VectorXd& gu) const override {
     xl = Eigen::Vector4d::Constant(1.0), xu = Eigen::Vector4d::Constant(5.0);
     gl = Eigen::Vector2d(25.0, 40.0), gu = Eigen::Vector2d(2e19, 40.0);
   }
-  double objective(const Eigen::VectorXd& x) const override { return x(0) * x(3) * (x(0) + x(1) + x(2)) + x(2); }
+  double objective(const Eigen::VectorXd& x) const override {
+    return x(0) * x(3) * (x(0) + x(1) + x(2)) + x(2);
+  }
   Eigen::VectorXd objectiveGradient(const Eigen::VectorXd& x) const override {
-    return Eigen::Vector4d(x(3) * (2 * x(0) + x(1) + x(2)), x(0) * x(3), x(0) * x(3) + 1, x(0) * (x(0) + x(1) + x(2)));
+    return Eigen::Vector4d(x(3) * (2 * x(0) + x(1) + x(2)), x(0) * x(3), x(0) * x(3) + 1,
+                           x(0) * (x(0) + x(1) + x(2)));
   }
   Eigen::VectorXd constraints(const Eigen::VectorXd& x) const override {
     return Eigen::Vector2d(x.prod(), x.squaredNorm());
   }
   Eigen::MatrixXd constraintJacobian(const Eigen::VectorXd& x) const override {
     Eigen::MatrixXd J(2, 4);
-    J << x(1) * x(2) * x(3), x(0) * x(2) * x(3), x(0) * x(1) * x(3), x(0) * x(1) * x(2), 2 * x.transpose();
+    J << x(1) * x(2) * x(3), x(0) * x(2) * x(3), x(0) * x(1) * x(3), x(0) * x(1) * x(2),
+        2 * x.transpose();
     return J;
   }
 };
@@ -367,7 +379,8 @@ TEST(DenseKktSolver, IpoptSolvesHs071LikeWithMumps) {
   EXPECT_LT((m.x - known).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_NEAR(d.objective, 17.0140173, 1e-6);
   EXPECT_LT((d.x - m.x).cwiseAbs().maxCoeff(), 1e-6);
-  EXPECT_GE(between.factorisations - before.factorisations, d.iterations);  // one per iteration at least
+  EXPECT_GE(between.factorisations - before.factorisations,
+            d.iterations);  // one per iteration at least
   EXPECT_GE(between.solves - before.solves, d.iterations);
   EXPECT_EQ(after.factorisations, between.factorisations);
   EXPECT_EQ(after.solves, between.solves);
@@ -387,14 +400,19 @@ class Separable : public NlpProblem {
   explicit Separable(int n) : n_(n) {}
   int numVariables() const override { return n_; }
   int numConstraints() const override { return 0; }
-  void bounds(Eigen::VectorXd& xl, Eigen::VectorXd& xu, Eigen::VectorXd& gl, Eigen::VectorXd& gu) const override {
+  void bounds(Eigen::VectorXd& xl, Eigen::VectorXd& xu, Eigen::VectorXd& gl,
+              Eigen::VectorXd& gu) const override {
     xl = Eigen::VectorXd::Constant(n_, -10.0), xu = Eigen::VectorXd::Constant(n_, 10.0);
     gl.resize(0), gu.resize(0);
   }
   double objective(const Eigen::VectorXd& x) const override { return (x - target()).squaredNorm(); }
-  Eigen::VectorXd objectiveGradient(const Eigen::VectorXd& x) const override { return 2 * (x - target()); }
+  Eigen::VectorXd objectiveGradient(const Eigen::VectorXd& x) const override {
+    return 2 * (x - target());
+  }
   Eigen::VectorXd constraints(const Eigen::VectorXd&) const override { return Eigen::VectorXd(0); }
-  Eigen::MatrixXd constraintJacobian(const Eigen::VectorXd&) const override { return Eigen::MatrixXd(0, n_); }
+  Eigen::MatrixXd constraintJacobian(const Eigen::VectorXd&) const override {
+    return Eigen::MatrixXd(0, n_);
+  }
   Eigen::VectorXd target() const { return Eigen::VectorXd::LinSpaced(n_, 0.0, 1.0); }
 
  private:
@@ -408,7 +426,8 @@ class Separable : public NlpProblem {
 TEST(DenseKktSolver, LargerProblemsGoToMumps) {
   const Separable p(dense_kkt::kMaxOrder);
   const dense_kkt::Counters before = dense_kkt::counters();
-  const NlpSolution s = solveWithIpopt(p, Eigen::VectorXd::Zero(dense_kkt::kMaxOrder), IpoptSettings());
+  const NlpSolution s =
+      solveWithIpopt(p, Eigen::VectorXd::Zero(dense_kkt::kMaxOrder), IpoptSettings());
   EXPECT_EQ(dense_kkt::counters().factorisations, before.factorisations);
   ASSERT_TRUE(s.converged) << s.status;
   EXPECT_LT((s.x - p.target()).cwiseAbs().maxCoeff(), 1e-6);

@@ -1,6 +1,8 @@
-// Dubins paths (dubins.h): every word reaches the goal, the shortest is the shortest (checked against
-// a separate construction from circles and tangent lines, not the closed-form expressions), known
-// lengths, mirror symmetry, and the curvature / pose functions agree with each other.
+// Dubins paths (dubins.h): every word reaches the goal, the shortest is the shortest (checked
+// against a separate construction from circles and tangent lines, not the closed-form expressions),
+// known lengths, mirror symmetry, and the curvature / pose functions agree with each other.
+#include "point_push/planning/dubins.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,8 +11,6 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include "point_push/planning/dubins.h"
 
 using namespace point_push;
 
@@ -37,8 +37,9 @@ std::vector<Eigen::Vector3d> goals(const Eigen::Vector3d& start) {
   std::vector<Eigen::Vector2d> offsets;
   for (int i = -6; i <= 6; ++i)
     for (int j = -6; j <= 6; ++j) offsets.emplace_back(0.5 * i, 0.5 * j);
-  for (const Eigen::Vector2d& o : {Eigen::Vector2d(1e-6, 0.0), Eigen::Vector2d(-1e-6, 0.0), Eigen::Vector2d(0.0, 1e-3),
-                                   Eigen::Vector2d(1e-3, -1e-3), Eigen::Vector2d(0.01, 0.02)})
+  for (const Eigen::Vector2d& o :
+       {Eigen::Vector2d(1e-6, 0.0), Eigen::Vector2d(-1e-6, 0.0), Eigen::Vector2d(0.0, 1e-3),
+        Eigen::Vector2d(1e-3, -1e-3), Eigen::Vector2d(0.01, 0.02)})
     offsets.push_back(o);
   std::vector<double> headings = {0.123, -2.9};
   for (int h = -8; h < 8; ++h) headings.push_back(h * M_PI / 8.0);
@@ -50,8 +51,9 @@ std::vector<Eigen::Vector3d> goals(const Eigen::Vector3d& start) {
 
 const double kRadii[] = {0.5, 1.0, 2.0};
 
-// --- A separate construction of the candidates, from circles and tangents --------------------------
-// A turn of exactly zero can come out as 2 pi - 1e-16; within 1e-9 of 2 pi counts as no turn.
+// --- A separate construction of the candidates, from circles and tangents
+// -------------------------- A turn of exactly zero can come out as 2 pi - 1e-16; within 1e-9 of 2
+// pi counts as no turn.
 double turn(double from, double to, int dir) {
   double a = std::fmod(dir * (to - from), kTwoPi);
   if (a < 0.0) a += kTwoPi;
@@ -71,7 +73,8 @@ double headingOnCircle(const Eigen::Vector2d& q, const Eigen::Vector2d& c, int d
 
 // Lengths of all feasible arc-line-arc and arc-arc-arc paths (both middle circles for CCC, which
 // includes the never-optimal short middle arc).
-std::vector<double> candidateLengths(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double r) {
+std::vector<double> candidateLengths(const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                                     double r) {
   std::vector<double> out;
   for (int d1 : {1, -1})
     for (int d2 : {1, -1}) {
@@ -98,13 +101,15 @@ std::vector<double> candidateLengths(const Eigen::Vector3d& start, const Eigen::
     const Eigen::Vector2d v = c3 - c1;
     const double dist = v.norm();
     if (dist > 4.0 * r) continue;
-    const Eigen::Vector2d perp = dist < 1e-12 ? Eigen::Vector2d(1.0, 0.0) : Eigen::Vector2d(-v.y(), v.x()) / dist;
+    const Eigen::Vector2d perp =
+        dist < 1e-12 ? Eigen::Vector2d(1.0, 0.0) : Eigen::Vector2d(-v.y(), v.x()) / dist;
     const double h = std::sqrt(std::max(0.0, 4.0 * r * r - 0.25 * dist * dist));
     for (int side : {1, -1}) {
       const Eigen::Vector2d c2 = 0.5 * (c1 + c3) + side * h * perp;
       const double psi12 = headingOnCircle(0.5 * (c1 + c2), c1, d);
       const double psi23 = headingOnCircle(0.5 * (c2 + c3), c3, d);
-      out.push_back(r * (turn(start(2), psi12, d) + turn(psi12, psi23, -d) + turn(psi23, goal(2), d)));
+      out.push_back(r *
+                    (turn(start(2), psi12, d) + turn(psi12, psi23, -d) + turn(psi23, goal(2), d)));
     }
   }
   return out;
@@ -125,7 +130,8 @@ TEST(Dubins, StraightAheadIsOneStraightPiece) {
     for (double distance : {0.01, 1.0, 7.5}) {
       SCOPED_TRACE(std::to_string(heading) + " " + std::to_string(distance));
       const Eigen::Vector3d start(1.0, 2.0, heading);
-      const Eigen::Vector3d goal(1.0 + distance * std::cos(heading), 2.0 + distance * std::sin(heading), heading);
+      const Eigen::Vector3d goal(1.0 + distance * std::cos(heading),
+                                 2.0 + distance * std::sin(heading), heading);
       const DubinsPath p = shortestDubinsPath(start, goal, 0.5);
       EXPECT_TRUE(p.word == "LSL" || p.word == "RSR") << p.word;
       EXPECT_NEAR(p.segment_lengths[0], 0.0, 1e-12);
@@ -150,7 +156,8 @@ TEST(Dubins, VeryCloseGoalStraightAhead) {
   for (double heading : {0.3, -2.0, M_PI, 3.0, 7.0}) {
     SCOPED_TRACE(heading);
     const Eigen::Vector3d start(1.0, 2.0, heading);
-    const Eigen::Vector3d goal(1.0 + distance * std::cos(heading), 2.0 + distance * std::sin(heading), heading);
+    const Eigen::Vector3d goal(1.0 + distance * std::cos(heading),
+                               2.0 + distance * std::sin(heading), heading);
     const DubinsPath p = shortestDubinsPath(start, goal, 0.5);
     EXPECT_NEAR(p.length(), (goal - start).head<2>().norm(), 1e-12);
     EXPECT_LT(p.segment_lengths[0] / p.radius, 1e-9);
@@ -161,7 +168,8 @@ TEST(Dubins, VeryCloseGoalStraightAhead) {
 // Every feasible word, and so the shortest, ends at the goal: 1e-9 m / rad over the grid (the
 // closed-form pieces and the exact chord formula lose only rounding, observed 1.4e-14; the
 // snapping of near-zero quantities moves the end by at most 1e-12 radius). Also the basic sanity
-// of the pieces: non-negative, arcs less than a full turn, never shorter than the straight distance.
+// of the pieces: non-negative, arcs less than a full turn, never shorter than the straight
+// distance.
 TEST(Dubins, EveryWordReachesTheGoal) {
   int checked = 0;
   for (const Eigen::Vector3d& start : starts())
@@ -171,7 +179,8 @@ TEST(Dubins, EveryWordReachesTheGoal) {
         ASSERT_GE(all.size(), 2u);  // LSL and RSR always exist
         for (const DubinsPath& p : all) {
           ASSERT_LT(poseError(p.poseAt(p.length()), goal), 1e-9)
-              << p.word << " start " << start.transpose() << " goal " << goal.transpose() << " r " << r;
+              << p.word << " start " << start.transpose() << " goal " << goal.transpose() << " r "
+              << r;
           EXPECT_EQ(p.start, start);
           EXPECT_EQ(p.radius, r);
           for (int i = 0; i < 3; ++i) {
@@ -199,10 +208,12 @@ TEST(Dubins, ShortestIsTheShortestOfAllCandidates) {
     for (const Eigen::Vector3d& goal : goals(start))
       for (double r : kRadii) {
         const DubinsPath best = shortestDubinsPath(start, goal, r);
-        for (const DubinsPath& p : allDubinsPaths(start, goal, r)) ASSERT_LE(best.length(), p.length() + 1e-12 * r);
+        for (const DubinsPath& p : allDubinsPaths(start, goal, r))
+          ASSERT_LE(best.length(), p.length() + 1e-12 * r);
         const std::vector<double> c = candidateLengths(start, goal, r);
         ASSERT_NEAR(best.length(), *std::min_element(c.begin(), c.end()), 1e-9)
-            << best.word << " start " << start.transpose() << " goal " << goal.transpose() << " r " << r;
+            << best.word << " start " << start.transpose() << " goal " << goal.transpose() << " r "
+            << r;
       }
 }
 
@@ -217,13 +228,15 @@ TEST(Dubins, UTurnHasLengthPiR) {
       if (p.segment_lengths[i] > 1e-12) {
         EXPECT_EQ(p.word[i], 'L') << p.word;
       }
-    for (double f : {0.0, 0.1, 0.5, 0.9, 1.0}) EXPECT_DOUBLE_EQ(p.curvature(f * p.length()), 1.0 / r);
+    for (double f : {0.0, 0.1, 0.5, 0.9, 1.0})
+      EXPECT_DOUBLE_EQ(p.curvature(f * p.length()), 1.0 / r);
     EXPECT_LT(poseError(p.poseAt(0.5 * M_PI * r), Eigen::Vector3d(r, r, 0.5 * M_PI)), 1e-12);
   }
 }
 
-// Two more lengths known from geometry (1e-12 as above): a quarter turn to (r, r, pi/2) is a quarter
-// of the left circle, pi r / 2; the U-turn onto the lane 2r to the right is half the right circle.
+// Two more lengths known from geometry (1e-12 as above): a quarter turn to (r, r, pi/2) is a
+// quarter of the left circle, pi r / 2; the U-turn onto the lane 2r to the right is half the right
+// circle.
 TEST(Dubins, QuarterAndRightUTurns) {
   for (double r : kRadii) {
     const DubinsPath q = shortestDubinsPath({0.0, 0.0, 0.0}, {r, r, 0.5 * M_PI}, r);
@@ -257,12 +270,15 @@ TEST(Dubins, MirrorSymmetrySwapsLeftAndRight) {
   for (const Eigen::Vector3d& goal : goals(start))
     for (double r : kRadii) {
       const Eigen::Vector3d mirror(goal(0), -goal(1), -goal(2));
-      const DubinsPath a = shortestDubinsPath(start, goal, r), b = shortestDubinsPath(start, mirror, r);
+      const DubinsPath a = shortestDubinsPath(start, goal, r),
+                       b = shortestDubinsPath(start, mirror, r);
       ASSERT_NEAR(a.length(), b.length(), 1e-12) << goal.transpose() << " r " << r;
-      const std::vector<DubinsPath> all_a = allDubinsPaths(start, goal, r), all_b = allDubinsPaths(start, mirror, r);
+      const std::vector<DubinsPath> all_a = allDubinsPaths(start, goal, r),
+                                    all_b = allDubinsPaths(start, mirror, r);
       ASSERT_EQ(all_a.size(), all_b.size());
       for (const DubinsPath& p : all_a) {
-        const auto q = std::find_if(all_b.begin(), all_b.end(), [&](const DubinsPath& c) { return c.word == swapped(p.word); });
+        const auto q = std::find_if(all_b.begin(), all_b.end(),
+                                    [&](const DubinsPath& c) { return c.word == swapped(p.word); });
         ASSERT_NE(q, all_b.end()) << p.word << " " << goal.transpose() << " r " << r;
         for (int i = 0; i < 3; ++i) EXPECT_NEAR(p.segment_lengths[i], q->segment_lengths[i], 1e-12);
       }
@@ -281,8 +297,9 @@ TEST(Dubins, MirrorSymmetrySwapsLeftAndRight) {
 // global error here is ~h^4 / r^4 ~ 1e-12, so 1e-9 m / rad along the whole path.
 TEST(Dubins, PoseAtAgreesWithIntegratedCurvature) {
   const Eigen::Vector3d start(0.3, -0.2, 0.7);
-  for (const Eigen::Vector3d& goal : {Eigen::Vector3d(-2.0, 1.0, 2.0), Eigen::Vector3d(0.5, 0.1, -2.5),
-                                      Eigen::Vector3d(3.0, -3.0, 0.0), Eigen::Vector3d(0.3, 0.3, M_PI)})
+  for (const Eigen::Vector3d& goal :
+       {Eigen::Vector3d(-2.0, 1.0, 2.0), Eigen::Vector3d(0.5, 0.1, -2.5),
+        Eigen::Vector3d(3.0, -3.0, 0.0), Eigen::Vector3d(0.3, 0.3, M_PI)})
     for (const DubinsPath& p : allDubinsPaths(start, goal, 0.5)) {
       SCOPED_TRACE(p.word);
       Eigen::Vector3d y = start;
@@ -292,18 +309,30 @@ TEST(Dubins, PoseAtAgreesWithIntegratedCurvature) {
         const int n = std::max(1, static_cast<int>(std::ceil(len / 1e-3)));
         const double h = len / n;
         const double k = p.curvature(s0 + 0.5 * len);  // the piece's own curvature
-        auto f = [k](const Eigen::Vector3d& q) { return Eigen::Vector3d(std::cos(q(2)), std::sin(q(2)), k); };
+        auto f = [k](const Eigen::Vector3d& q) {
+          return Eigen::Vector3d(std::cos(q(2)), std::sin(q(2)), k);
+        };
         for (int j = 0; j < n; ++j) {
-          const Eigen::Vector3d k1 = f(y), k2 = f(y + 0.5 * h * k1), k3 = f(y + 0.5 * h * k2), k4 = f(y + h * k3);
+          const Eigen::Vector3d k1 = f(y), k2 = f(y + 0.5 * h * k1), k3 = f(y + 0.5 * h * k2),
+                                k4 = f(y + h * k3);
           y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
         }
         s0 += len;
         EXPECT_LT((p.poseAt(s0) - y).cwiseAbs().maxCoeff(), 1e-9) << "after piece " << i;
       }
       // The heading is unwrapped: start heading plus the signed turns.
-      const double turns = (p.word[0] == 'S' ? 0.0 : p.word[0] == 'L' ? 1.0 : -1.0) * p.segment_lengths[0] +
-                           (p.word[1] == 'S' ? 0.0 : p.word[1] == 'L' ? 1.0 : -1.0) * p.segment_lengths[1] +
-                           (p.word[2] == 'S' ? 0.0 : p.word[2] == 'L' ? 1.0 : -1.0) * p.segment_lengths[2];
+      const double turns = (p.word[0] == 'S'   ? 0.0
+                            : p.word[0] == 'L' ? 1.0
+                                               : -1.0) *
+                               p.segment_lengths[0] +
+                           (p.word[1] == 'S'   ? 0.0
+                            : p.word[1] == 'L' ? 1.0
+                                               : -1.0) *
+                               p.segment_lengths[1] +
+                           (p.word[2] == 'S'   ? 0.0
+                            : p.word[2] == 'L' ? 1.0
+                                               : -1.0) *
+                               p.segment_lengths[2];
       EXPECT_NEAR(p.poseAt(p.length())(2), start(2) + turns / p.radius, 1e-12);
       // Clamping outside [0, length()].
       EXPECT_EQ(p.poseAt(-1.0), start);
@@ -313,8 +342,10 @@ TEST(Dubins, PoseAtAgreesWithIntegratedCurvature) {
 
 TEST(Dubins, InvalidArgumentsThrow) {
   const Eigen::Vector3d a(0.0, 0.0, 0.0), b(1.0, 1.0, 0.0);
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-  for (double r : {0.0, -1.0, nan, inf}) EXPECT_THROW(shortestDubinsPath(a, b, r), PlanningError) << r;
+  const double nan = std::numeric_limits<double>::quiet_NaN(),
+               inf = std::numeric_limits<double>::infinity();
+  for (double r : {0.0, -1.0, nan, inf})
+    EXPECT_THROW(shortestDubinsPath(a, b, r), PlanningError) << r;
   EXPECT_THROW(shortestDubinsPath(Eigen::Vector3d(nan, 0.0, 0.0), b, 1.0), PlanningError);
   EXPECT_THROW(shortestDubinsPath(a, Eigen::Vector3d(1.0, 1.0, nan), 1.0), PlanningError);
   EXPECT_THROW(shortestDubinsPath(a, Eigen::Vector3d(inf, 1.0, 0.0), 1.0), PlanningError);

@@ -22,9 +22,10 @@ namespace {
 static_assert(std::is_base_of_v<std::runtime_error, Error>);
 static_assert(std::is_base_of_v<Error, FieldError> && std::is_base_of_v<Error, FileError> &&
               std::is_base_of_v<Error, BodyError> && std::is_base_of_v<Error, PathError> &&
-              std::is_base_of_v<Error, NoSteadyStateError> && std::is_base_of_v<Error, PlanningError> &&
-              std::is_base_of_v<Error, TableError> && std::is_base_of_v<Error, ControlError> &&
-              std::is_base_of_v<Error, PerceptionError> && std::is_base_of_v<Error, SimError>);
+              std::is_base_of_v<Error, NoSteadyStateError> &&
+              std::is_base_of_v<Error, PlanningError> && std::is_base_of_v<Error, TableError> &&
+              std::is_base_of_v<Error, ControlError> && std::is_base_of_v<Error, PerceptionError> &&
+              std::is_base_of_v<Error, SimError>);
 
 // One bad input per area, each thrown as its area's type (and so as an Error). These were
 // std::invalid_argument (planning, perception, sim, the supervisor) or BodyError (the laws, the
@@ -37,7 +38,8 @@ TEST(Errors, EachAreaThrowsItsOwnType) {
   PlannerOptions bad;
   bad.linear_solver = "nope";
   EXPECT_THROW(PushPlanner(box, bad), PlanningError);
-  EXPECT_THROW(shortestDubinsPath(Eigen::Vector3d::Zero(), Eigen::Vector3d(1.0, 0.0, 0.0), -1.0), PlanningError);
+  EXPECT_THROW(shortestDubinsPath(Eigen::Vector3d::Zero(), Eigen::Vector3d(1.0, 0.0, 0.0), -1.0),
+               PlanningError);
   PushControllerParams p;
   const PushPlanner planner(box);
   EXPECT_THROW(ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 0, 0.25), ControlError);

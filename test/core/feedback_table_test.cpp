@@ -1,7 +1,10 @@
 // The feedback table (thesis Sec. 4.2): linear interpolation over the Delaunay triangulation of the
 // sampled poses, the cursor hint, the hull fallback, the table file and its refusals, and the
 // measurement behind the default theta scale.
+#include "point_push/control/feedback_table.h"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -9,12 +12,10 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "feedback_table_synthetic.h"
-#include "table_file_edit.h"
-#include "point_push/control/feedback_table.h"
 #include "point_push/control/table_builder.h"
+#include "table_file_edit.h"
 
 using namespace point_push;
 
@@ -141,8 +142,8 @@ TEST(FeedbackTable, ReproducesALinearFieldInside) {
 }
 
 // With a cursor the answers are those without, to 1e-12 (the cursor's cell and CGAL's located one
-// may differ for a query on a shared face, where the two cells' linear pieces agree up to rounding),
-// and the cursor is used: along a trajectory most lookups stay in the previous cell.
+// may differ for a query on a shared face, where the two cells' linear pieces agree up to
+// rounding), and the cursor is used: along a trajectory most lookups stay in the previous cell.
 TEST(FeedbackTable, CursorGivesTheSameAnswersAndIsUsed) {
   const FeedbackTable table(synthetic::planSamples(200, 40, 1), someInfo());
   std::mt19937 rng(4);
@@ -215,18 +216,25 @@ TEST(FeedbackTable, DuplicatesMergedDegenerateInputRefused) {
   std::vector<TableSample> plane;  // theta = 0 everywhere: every pose in one plane
   for (int i = 0; i < 5; ++i)
     for (int j = 0; j < 5; ++j) plane.push_back({Eigen::Vector3d(0.1 * i, 0.1 * j, 0.0), 0.1});
-  EXPECT_NE(errorOf([&] { (void)FeedbackTable(plane, someInfo()); }).find("degenerate"), std::string::npos);
+  EXPECT_NE(errorOf([&] { (void)FeedbackTable(plane, someInfo()); }).find("degenerate"),
+            std::string::npos);
   std::vector<TableSample> line;
   for (int i = 0; i < 5; ++i) line.push_back({Eigen::Vector3d(0.1 * i, 0.2 * i, 0.3 * i), 0.1});
-  EXPECT_NE(errorOf([&] { (void)FeedbackTable(line, someInfo()); }).find("degenerate"), std::string::npos);
+  EXPECT_NE(errorOf([&] { (void)FeedbackTable(line, someInfo()); }).find("degenerate"),
+            std::string::npos);
   const std::vector<TableSample> same(10, TableSample{Eigen::Vector3d(1, 2, 3), 0.1});
-  EXPECT_NE(errorOf([&] { (void)FeedbackTable(same, someInfo()); }).find("degenerate"), std::string::npos);
-  EXPECT_NE(errorOf([&] { (void)FeedbackTable({}, someInfo()); }).find("no samples"), std::string::npos);
+  EXPECT_NE(errorOf([&] { (void)FeedbackTable(same, someInfo()); }).find("degenerate"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { (void)FeedbackTable({}, someInfo()); }).find("no samples"),
+            std::string::npos);
 
   std::vector<TableSample> nan = cubeSamples();
   nan[3].phi = std::nan("");
-  EXPECT_NE(errorOf([&] { (void)FeedbackTable(nan, someInfo()); }).find("non-finite"), std::string::npos);
-  EXPECT_NE(errorOf([&] { (void)FeedbackTable(cubeSamples(), someInfo(), 0.0); }).find("theta_scale"), std::string::npos);
+  EXPECT_NE(errorOf([&] { (void)FeedbackTable(nan, someInfo()); }).find("non-finite"),
+            std::string::npos);
+  EXPECT_NE(
+      errorOf([&] { (void)FeedbackTable(cubeSamples(), someInfo(), 0.0); }).find("theta_scale"),
+      std::string::npos);
   // A NaN pose looks nothing up.
   EXPECT_TRUE(std::isnan(table.lookup({std::nan(""), 0.0, 0.0}).phi));
 }
@@ -287,7 +295,8 @@ TEST(FeedbackTable, DamagedFilesAreRefused) {
   EXPECT_PRED2(contains, refusal(bytes.substr(0, bytes.size() / 2)), "truncated");
   EXPECT_PRED2(contains, refusal(bytes.substr(0, bytes.size() - 1)), "truncated");
   EXPECT_PRED2(contains, refusal("NOT_A_TABLE 1\n" + bytes.substr(bytes.find('\n') + 1)), "magic");
-  EXPECT_PRED2(contains, refusal("POINT_PUSH_TABLE 2\n" + bytes.substr(bytes.find('\n') + 1)), "version");
+  EXPECT_PRED2(contains, refusal("POINT_PUSH_TABLE 2\n" + bytes.substr(bytes.find('\n') + 1)),
+               "version");
   EXPECT_PRED2(contains, refusal(""), "empty");
   EXPECT_PRED2(contains, refusal("\x89PNG\r\n\x1a\n"), "magic");
 
@@ -306,8 +315,10 @@ TEST(FeedbackTable, DamagedFilesAreRefused) {
   std::string short_count = body;
   short_count.replace(short_count.find("samples 27"), 10, "samples 28");
   EXPECT_PRED2(contains, refusal(resum(short_count)), "expected sample 27");
-  std::string degenerate = body.substr(0, body.find("samples 27\n") + 11);  // a valid file, a flat table
-  for (int i = 0; i < 27; ++i) degenerate += std::to_string(i % 3) + " " + std::to_string(i / 3) + " 0 0.1\n";
+  std::string degenerate =
+      body.substr(0, body.find("samples 27\n") + 11);  // a valid file, a flat table
+  for (int i = 0; i < 27; ++i)
+    degenerate += std::to_string(i % 3) + " " + std::to_string(i / 3) + " 0 0.1\n";
   EXPECT_PRED2(contains, refusal(resum(degenerate)), "degenerate");
 
   const std::string missing = good.path() + ".missing";
@@ -329,7 +340,8 @@ TEST(FeedbackTable, NonFilesAndHugeFilesAreRefused) {
   const TempFile huge("huge.table");
   huge.write("POINT_PUSH_TABLE 1\n");
   ASSERT_EQ(::truncate(huge.path().c_str(), static_cast<off_t>(kMaxTableFileBytes) + 1), 0);
-  EXPECT_PRED2(contains, errorOf([&] { FeedbackTable::load(huge.path()); }), "larger than the limit");
+  EXPECT_PRED2(contains, errorOf([&] { FeedbackTable::load(huge.path()); }),
+               "larger than the limit");
 }
 
 // Behind a valid checksum the content is checked too, each refusal naming the field (a table with
@@ -381,9 +393,10 @@ TEST(FeedbackTable, ContentBehindAValidChecksumIsChecked) {
 TEST(FeedbackTable, AbsurdPosesAreRefusedBeforeTheGeometry) {
   const FeedbackTable table(cubeSamples(), someInfo(), 1.0);
   FeedbackTable::Cursor cursor;
-  for (const Eigen::Vector3d& q : {Eigen::Vector3d(1e300, 0, 0), Eigen::Vector3d(0, -1e300, 0), Eigen::Vector3d(0, 0, 1e300),
-                                   Eigen::Vector3d(1e7, 0.5, 0.5), Eigen::Vector3d(1e300, 1e300, 1e300),
-                                   Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Vector3d(HUGE_VAL, 0, 0)}) {
+  for (const Eigen::Vector3d& q :
+       {Eigen::Vector3d(1e300, 0, 0), Eigen::Vector3d(0, -1e300, 0), Eigen::Vector3d(0, 0, 1e300),
+        Eigen::Vector3d(1e7, 0.5, 0.5), Eigen::Vector3d(1e300, 1e300, 1e300),
+        Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Vector3d(HUGE_VAL, 0, 0)}) {
     for (FeedbackTable::Cursor* c : {static_cast<FeedbackTable::Cursor*>(nullptr), &cursor}) {
       const FeedbackTable::Lookup l = table.lookup(q, c);
       EXPECT_TRUE(std::isnan(l.phi)) << q.transpose();
@@ -414,7 +427,9 @@ TEST(FeedbackTable, TablesForAnotherBodyAreRefused) {
   EXPECT_NE(e.find(file.path()), std::string::npos) << e;
   EXPECT_NE(e.find(heavier.canonicalDescription().substr(0, 40)), std::string::npos) << e;
   // A table in memory names itself.
-  EXPECT_NE(errorOf([&] { FeedbackTable(cubeSamples(), someInfo(), 1.0).checkBuiltFor(heavier); }).find("feedback table"),
+  EXPECT_NE(errorOf([&] {
+              FeedbackTable(cubeSamples(), someInfo(), 1.0).checkBuiltFor(heavier);
+            }).find("feedback table"),
             std::string::npos);
 }
 
@@ -428,7 +443,9 @@ TEST(ThetaScale, DefaultIsMeasuredBest) {
   using Field = double (*)(const Eigen::Vector3d&);
   const Field fields[] = {
       synthetic::phiField,
-      [](const Eigen::Vector3d& p) { return 0.45 * std::tanh(1.5 * p.y() + 2.5 * p.z() + 0.5 * p.x() * p.y()); },
+      [](const Eigen::Vector3d& p) {
+        return 0.45 * std::tanh(1.5 * p.y() + 2.5 * p.z() + 0.5 * p.x() * p.y());
+      },
       [](const Eigen::Vector3d& p) { return 0.45 * std::tanh(3.0 * p.y() + 0.5 * p.z()); },
   };
   const double limits[] = {1.10, 1.50, 1.50};
@@ -461,8 +478,8 @@ TEST(ThetaScale, DefaultIsMeasuredBest) {
       line += buf;
     }
     const double at_default = rms(kDefaultThetaScale);
-    std::printf("%s  | default %.2f: %.2e (%.2f x best)\n", line.c_str(), kDefaultThetaScale, at_default,
-                at_default / best);
+    std::printf("%s  | default %.2f: %.2e (%.2f x best)\n", line.c_str(), kDefaultThetaScale,
+                at_default, at_default / best);
     EXPECT_LE(at_default, limits[k] * best) << line;
   }
 }
@@ -477,7 +494,8 @@ TEST(TableGrid, ThesisGridAndFurtherLines) {
   const std::vector<Eigen::Vector3d> s = g.starts();
   ASSERT_EQ(s.size(), 3 * 580u);
   for (int line = 0; line < 3; ++line)
-    for (size_t k = 0; k < 580; ++k) EXPECT_EQ(s[line * 580 + k].x(), std::vector<double>({-1.0, -0.7, -0.4})[line]);
+    for (size_t k = 0; k < 580; ++k)
+      EXPECT_EQ(s[line * 580 + k].x(), std::vector<double>({-1.0, -0.7, -0.4})[line]);
   EXPECT_NE(g.describe().find("x -1, -0.7, -0.4 m"), std::string::npos) << g.describe();
   g.more_x.push_back(std::nan(""));
   EXPECT_NE(g.validate(), "");

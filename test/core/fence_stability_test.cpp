@@ -1,6 +1,9 @@
 // Quasi-static stability of pushing with a curved fence (thesis Sec. 2.3): the equilibria and
 // stable regions of Figs. 2.6-2.14, the rolling kinematics behind Eq. 2.22 and 2.30 rebuilt from
-// first principles, the corrected Eq. 2.26, and the search's guarantee that no equilibrium is missed.
+// first principles, the corrected Eq. 2.26, and the search's guarantee that no equilibrium is
+// missed.
+#include "point_push/mechanics/fence_stability.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,15 +13,14 @@
 #include <string>
 #include <vector>
 
-#include "point_push/mechanics/fence_stability.h"
-
 using namespace point_push;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The thesis's numbers are read off its figures (two decimals): 0.02 [rad or m] covers that reading.
+// The thesis's numbers are read off its figures (two decimals): 0.02 [rad or m] covers that
+// reading.
 constexpr double kFigureTolerance = 0.02;
 
 Eigen::Vector2d rotate(double angle, const Eigen::Vector2d& v) {
@@ -30,7 +32,11 @@ Eigen::Vector2d rotate(double angle, const Eigen::Vector2d& v) {
 std::string describe(const std::vector<FenceEquilibrium>& eq) {
   std::string s;
   for (const auto& e : eq)
-    s += std::to_string(e.at) + (e.stable ? " stable" : e.marginal ? " marginal" : " unstable") + "\n";
+    s += std::to_string(e.at) +
+         (e.stable     ? " stable"
+          : e.marginal ? " marginal"
+                       : " unstable") +
+         "\n";
   return s;
 }
 
@@ -108,9 +114,9 @@ TEST(FenceStability, Fig2_7SeveralStableEquilibria) {
   }
 }
 
-// Fig. 2.8: the Fig. 2.6 geometry with mu_c = 0.5 rolls only for |rho| <= atan 0.5 = 0.4636 rad; the
-// unstable points at +-0.51 are beyond it (sliding) and the stable region of 0 stops at the rolling
-// limit. Tolerance 1e-15: the clip is atan(0.5) itself.
+// Fig. 2.8: the Fig. 2.6 geometry with mu_c = 0.5 rolls only for |rho| <= atan 0.5 = 0.4636 rad;
+// the unstable points at +-0.51 are beyond it (sliding) and the stable region of 0 stops at the
+// rolling limit. Tolerance 1e-15: the clip is atan(0.5) itself.
 TEST(FenceStability, Fig2_8ContactFrictionClipsTheStableRegion) {
   const auto g = FenceGeometry::roundObject(0.5, 0.2, 0.1, kPi, 0.5);
   EXPECT_NEAR(g.rollingLimit(), std::atan(0.5), 1e-15);
@@ -124,25 +130,28 @@ TEST(FenceStability, Fig2_8ContactFrictionClipsTheStableRegion) {
   EXPECT_NEAR(eq[1].region->hi, std::atan(0.5), 1e-15);
   EXPECT_NEAR(eq[1].region->tolerance, std::atan(0.5), 1e-12);  // minus |at| <= 1e-12 (bisection)
   // A rougher contact (mu_c = 1: 0.785 rad) reaches the unstable points again.
-  const auto rough = findFenceEquilibria(FenceGeometry::roundObject(0.5, 0.2, 0.1, kPi, 1.0), -1.0, 1.0);
+  const auto rough =
+      findFenceEquilibria(FenceGeometry::roundObject(0.5, 0.2, 0.1, kPi, 1.0), -1.0, 1.0);
   ASSERT_EQ(rough.size(), 3u);
   EXPECT_TRUE(rough[0].rolling && rough[2].rolling);
   EXPECT_NEAR(rough[1].region->lo, rough[0].at, 1e-12);
   // A stable equilibrium outside the rolling range is not reachable: no region.
-  const auto slippery = findFenceEquilibria(FenceGeometry::roundObject(2.0, 0.2, 0.15, kPi, 0.5), -1.0, 1.0);
+  const auto slippery =
+      findFenceEquilibria(FenceGeometry::roundObject(2.0, 0.2, 0.15, kPi, 0.5), -1.0, 1.0);
   ASSERT_EQ(slippery.size(), 7u);
   EXPECT_TRUE(slippery[5].stable);
   EXPECT_FALSE(slippery[5].rolling);
   EXPECT_FALSE(slippery[5].region.has_value());
 }
 
-// Fig. 2.9, flat fence (r_sc 0.2, r_fc 0.1, beta pi): equilibria at d_pc = 0, +-0.62, +-1.26 m, with
-// 0 and +-1.26 stable; the outer stable regions run to the fence ends. Figure tolerance 0.02 m; the
-// exact zeros are k pi r_sc (1e-11 m: bisection to 1e-12 r_sc).
+// Fig. 2.9, flat fence (r_sc 0.2, r_fc 0.1, beta pi): equilibria at d_pc = 0, +-0.62, +-1.26 m,
+// with 0 and +-1.26 stable; the outer stable regions run to the fence ends. Figure tolerance 0.02
+// m; the exact zeros are k pi r_sc (1e-11 m: bisection to 1e-12 r_sc).
 TEST(FenceStability, Fig2_9FlatFence) {
   const auto g = FenceGeometry::flatFence(0.2, 0.1, kPi);
   const auto eq = findFenceEquilibria(g, -1.5, 1.5);
-  expectEquilibria(eq, {-1.26, -0.62, 0.0, 0.62, 1.26}, {true, false, true, false, true}, kFigureTolerance);
+  expectEquilibria(eq, {-1.26, -0.62, 0.0, 0.62, 1.26}, {true, false, true, false, true},
+                   kFigureTolerance);
   ASSERT_EQ(eq.size(), 5u);
   for (int k = -2; k <= 2; ++k) EXPECT_NEAR(eq[k + 2].at, k * kPi * 0.2, 1e-11);
   EXPECT_DOUBLE_EQ(eq[0].region->lo, -1.5);
@@ -150,9 +159,9 @@ TEST(FenceStability, Fig2_9FlatFence) {
   EXPECT_TRUE(std::isinf(g.rollingLimit()));
 }
 
-// The printed Eq. 2.26 is Eq. 2.22's limit with beta -> beta + pi: it would put an unstable point at
-// d_pc = 0 for Fig. 2.9, against the figure. Our form is the r_pc -> infinity limit of Eq. 2.22 with
-// r_pc rho = d_pc (1e-5 m at r_pc = 1e6 m: the limit's error is O(d_pc / r_pc)).
+// The printed Eq. 2.26 is Eq. 2.22's limit with beta -> beta + pi: it would put an unstable point
+// at d_pc = 0 for Fig. 2.9, against the figure. Our form is the r_pc -> infinity limit of Eq. 2.22
+// with r_pc rho = d_pc (1e-5 m at r_pc = 1e6 m: the limit's error is O(d_pc / r_pc)).
 TEST(FenceStability, FlatFenceIsTheLimitOfEq2_22AndCorrectsEq2_26) {
   const double r_sc = 0.2, r_fc = 0.1, beta = kPi;
   const auto flat = FenceGeometry::flatFence(r_sc, r_fc, beta);
@@ -179,8 +188,9 @@ TEST(FenceStability, FlatFenceIsTheLimitOfEq2_22AndCorrectsEq2_26) {
 // the marginal threshold 1e-9 L ~ 6e-10). The zero at 0 is exact (d_y(0) = t_fc = 0): 1e-12.
 TEST(FenceStability, Figs2_11To2_13FlatFaceStableIffFcCloserThanPusherRadius) {
   const double r_pc = 0.5;
-  const std::vector<double> ratios = {0.2, 0.5, 0.6, 0.8, 0.9, 0.99, 0.999, 1 - 1e-4, 1 - 1e-6, 1.0,
-                                      1 + 1e-6, 1 + 1e-4, 1.001, 1.01, 1.1, 1.4, 2.0, 3.0};
+  const std::vector<double> ratios = {0.2,   0.5,      0.6,      0.8, 0.9,      0.99,
+                                      0.999, 1 - 1e-4, 1 - 1e-6, 1.0, 1 + 1e-6, 1 + 1e-4,
+                                      1.001, 1.01,     1.1,      1.4, 2.0,      3.0};
   double previous_tolerance = std::numeric_limits<double>::infinity();
   for (double ratio : ratios) {
     const double n_fc = ratio * r_pc;
@@ -237,7 +247,8 @@ TEST(FenceStability, Fig2_14OffsetFrictionCentre) {
   EXPECT_GT(stable->at - stable->region->lo, 2.0 * (stable->region->hi - stable->at));
   EXPECT_DOUBLE_EQ(stable->region->tolerance, stable->region->hi - stable->at);
 
-  const auto mirrored = findFenceEquilibria(FenceGeometry::roundObject(0.5, 0.2, 0.085, -2.9), -1.0, 1.0);
+  const auto mirrored =
+      findFenceEquilibria(FenceGeometry::roundObject(0.5, 0.2, 0.085, -2.9), -1.0, 1.0);
   ASSERT_EQ(mirrored.size(), eq.size());
   for (size_t i = 0; i < eq.size(); ++i) {
     const auto& m = mirrored[eq.size() - 1 - i];
@@ -246,12 +257,12 @@ TEST(FenceStability, Fig2_14OffsetFrictionCentre) {
   }
 }
 
-// Eq. 2.22-2.23 rebuilt from the rolling itself: pusher centre P, contact C = P + r_pc n(rho), object
-// centre O = C + r_sc n(rho), object turned by theta; no slip means the object's material point at
-// the contact is momentarily at rest, which must hold for theta = rho + (r_pc / r_sc) rho and fixes
-// d = fc - C. Tolerances: d to 1e-12 m (same formula, other route); the material point's velocity by
-// central differences (h = 1e-5, error O(h^2) ~ 1e-10 m/rad) to 1e-8 m/rad, while a wrong rolling
-// ratio (theta = rho + eps / 2) gives ~0.1 m/rad.
+// Eq. 2.22-2.23 rebuilt from the rolling itself: pusher centre P, contact C = P + r_pc n(rho),
+// object centre O = C + r_sc n(rho), object turned by theta; no slip means the object's material
+// point at the contact is momentarily at rest, which must hold for theta = rho + (r_pc / r_sc) rho
+// and fixes d = fc - C. Tolerances: d to 1e-12 m (same formula, other route); the material point's
+// velocity by central differences (h = 1e-5, error O(h^2) ~ 1e-10 m/rad) to 1e-8 m/rad, while a
+// wrong rolling ratio (theta = rho + eps / 2) gives ~0.1 m/rad.
 TEST(FenceStability, RollingKinematicsOfRoundObject) {
   const double r_pc = 0.5, r_sc = 0.2, r_fc = 0.085, beta = 2.9;
   const auto g = FenceGeometry::roundObject(r_pc, r_sc, r_fc, beta);
@@ -267,7 +278,9 @@ TEST(FenceStability, RollingKinematicsOfRoundObject) {
     for (double ratio : {r_pc / r_sc, 0.5 * r_pc / r_sc}) {
       // Body coordinates of the material point at the contact, then its motion.
       const Eigen::Vector2d body = rotate(-theta(rho0, ratio), C - centre(rho0));
-      auto X = [&](double rho) -> Eigen::Vector2d { return centre(rho) + rotate(theta(rho, ratio), body); };
+      auto X = [&](double rho) -> Eigen::Vector2d {
+        return centre(rho) + rotate(theta(rho, ratio), body);
+      };
       const double h = 1e-5;
       const double speed = ((X(rho0 + h) - X(rho0 - h)) / (2 * h)).norm();
       if (ratio == r_pc / r_sc)
@@ -303,9 +316,9 @@ TEST(FenceStability, RollingKinematicsOfFlatFace) {
   }
 }
 
-// The analytic dd_y/ds against central differences (h = 1e-6 scale: truncation ~h^2 |d_y'''| ~ 1e-11,
-// rounding ~1e-16 / 1e-6 = 1e-10; tolerance 1e-8 L), and the bounds that the search relies on
-// checked on a fine grid (|d_y| <= value, |d_y'| <= slope, |d_y''| <= curvature, d_y'' by
+// The analytic dd_y/ds against central differences (h = 1e-6 scale: truncation ~h^2 |d_y'''| ~
+// 1e-11, rounding ~1e-16 / 1e-6 = 1e-10; tolerance 1e-8 L), and the bounds that the search relies
+// on checked on a fine grid (|d_y| <= value, |d_y'| <= slope, |d_y''| <= curvature, d_y'' by
 // differences of d_y', with 1e-6 relative slack for the difference's error).
 TEST(FenceStability, SlopeMatchesFiniteDifferencesAndBoundsHold) {
   struct Case {
@@ -377,9 +390,9 @@ TEST(FenceStability, NoEquilibriumMissedAgainstBruteForce) {
 }
 
 // A near-tangency built in closed form: the flat face has a double zero of d_y at rho0 when
-// n_fc = r_pc cos^2 rho0 and t_fc = r_pc (rho0 - sin rho0 cos rho0) (d_y = d_y' = 0 there, linear in
-// n_fc, t_fc). Lowering t_fc by delta = 1e-9 m splits it into a stable and an unstable zero
-// 2 sqrt(2 delta cos rho0 / d_y'') = 1.28e-4 rad apart (d_y'' = 2 r_pc sin rho0), which a 1e-3 rad
+// n_fc = r_pc cos^2 rho0 and t_fc = r_pc (rho0 - sin rho0 cos rho0) (d_y = d_y' = 0 there, linear
+// in n_fc, t_fc). Lowering t_fc by delta = 1e-9 m splits it into a stable and an unstable zero 2
+// sqrt(2 delta cos rho0 / d_y'') = 1.28e-4 rad apart (d_y'' = 2 r_pc sin rho0), which a 1e-3 rad
 // scan misses; raising it removes them; delta = 0 is one marginal (tangential) zero, located to
 // ~sqrt(rounding / d_y'') ~ 1e-8 (tolerance 1e-6). Pair separation to 1e-6 (Taylor error ~1e-8).
 TEST(FenceStability, CloseZerosAndTangentialZero) {
@@ -399,7 +412,8 @@ TEST(FenceStability, CloseZerosAndTangentialZero) {
   ASSERT_EQ(pair.size(), 2u);
   EXPECT_TRUE(pair[0].stable);
   EXPECT_FALSE(pair[1].stable || pair[1].marginal);
-  const double expected_gap = 2.0 * std::sqrt(2.0 * delta * std::cos(rho0) / (2.0 * r_pc * std::sin(rho0)));
+  const double expected_gap =
+      2.0 * std::sqrt(2.0 * delta * std::cos(rho0) / (2.0 * r_pc * std::sin(rho0)));
   EXPECT_NEAR(pair[1].at - pair[0].at, expected_gap, 1e-6);
   ASSERT_TRUE(pair[0].region.has_value());
   EXPECT_DOUBLE_EQ(pair[0].region->hi, pair[1].at);
@@ -409,7 +423,8 @@ TEST(FenceStability, CloseZerosAndTangentialZero) {
   const auto apart = FenceGeometry::flatFace(r_pc, n_fc, t_touch + delta);
   EXPECT_TRUE(near(findFenceEquilibria(apart, -1.2, 1.2)).empty());
 
-  const auto touch = near(findFenceEquilibria(FenceGeometry::flatFace(r_pc, n_fc, t_touch), -1.2, 1.2));
+  const auto touch =
+      near(findFenceEquilibria(FenceGeometry::flatFace(r_pc, n_fc, t_touch), -1.2, 1.2));
   ASSERT_EQ(touch.size(), 1u);
   EXPECT_TRUE(touch[0].marginal);
   EXPECT_FALSE(touch[0].stable);
@@ -440,8 +455,10 @@ TEST(FenceStability, BadParametersThrow) {
   expectThrowsNaming([&] { FenceGeometry::roundObject(0.5, 0.2, 0.0, kPi); }, "fc_radius");
   expectThrowsNaming([&] { FenceGeometry::roundObject(0.5, 0.2, 0.2, kPi); }, "fc_radius");
   expectThrowsNaming([&] { FenceGeometry::roundObject(0.5, 0.2, 0.1, nan); }, "fc_angle");
-  expectThrowsNaming([&] { FenceGeometry::roundObject(0.5, 0.2, 0.1, kPi, -0.1); }, "contact_friction");
-  expectThrowsNaming([&] { FenceGeometry::roundObject(0.5, 0.2, 0.1, kPi, nan); }, "contact_friction");
+  expectThrowsNaming([&] { FenceGeometry::roundObject(0.5, 0.2, 0.1, kPi, -0.1); },
+                     "contact_friction");
+  expectThrowsNaming([&] { FenceGeometry::roundObject(0.5, 0.2, 0.1, kPi, nan); },
+                     "contact_friction");
   expectThrowsNaming([&] { FenceGeometry::flatFence(-0.2, 0.1, kPi); }, "object_radius");
   expectThrowsNaming([&] { FenceGeometry::flatFence(0.2, -0.1, kPi); }, "fc_radius");
   expectThrowsNaming([&] { FenceGeometry::flatFence(0.2, 0.3, kPi); }, "fc_radius");

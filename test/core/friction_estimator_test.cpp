@@ -1,10 +1,11 @@
 // The online estimate of one side's extra support friction (friction_estimator.h): the disturbance
 // family itself, recovery of known excesses from poses the model produces, and its refusals.
+#include "point_push/control/friction_estimator.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "point_push/control/friction_estimator.h"
 #include "point_push/mechanics/integrators.h"
 #include "point_push/mechanics/point_contact_model.h"
 
@@ -37,7 +38,8 @@ SideFrictionEstimator observe(const Body& nominal, const Body& truth, double dur
 // those right of it by 1 - c; nothing else changes (exact arithmetic: 1e-15).
 TEST(SideFriction, ScalesOneSide) {
   const Body box = Body::thesisBox();  // supports 0 and 1 at y = +0.15, 2 and 3 at y = -0.15
-  const Body left = withSideFriction(box, 0.5), right = withSideFriction(box, -1.0), same = withSideFriction(box, 0.0);
+  const Body left = withSideFriction(box, 0.5), right = withSideFriction(box, -1.0),
+             same = withSideFriction(box, 0.0);
   for (size_t i = 0; i < 4; ++i) {
     const double mu = box.supportSpecs()[i].mu;
     const bool is_left = box.supportSpecs()[i].position.y() > 0.0;
@@ -78,7 +80,7 @@ TEST(SideFrictionEstimator, FollowsAChangeWithinItsWindow) {
     auto f = [&](double, const PushState& y) { return m.derivative(y, 0.1, 0.1); };
     for (int i = 0; i < 10; ++i) s = rk4Step(f, t + i * 0.005, s, 0.005);
   }
-  EXPECT_NEAR(last_before, 0.0, 0.01);  // before the change
+  EXPECT_NEAR(last_before, 0.0, 0.01);   // before the change
   EXPECT_NEAR(e.estimate(), 0.8, 0.01);  // 1.5 s after it: the window holds only disturbed poses
 }
 
@@ -86,7 +88,8 @@ TEST(SideFrictionEstimator, FollowsAChangeWithinItsWindow) {
 TEST(SideFrictionEstimator, WaitsForItsWindowAndRefusesBadInput) {
   const Body box = Body::thesisBox();
   SideFrictionEstimator e(box, PushTask());
-  for (int k = 0; k < 10; ++k) EXPECT_FALSE(e.add(0.05 * k, Eigen::Vector3d(0.005 * k, 0.0, 0.0), 0.0));
+  for (int k = 0; k < 10; ++k)
+    EXPECT_FALSE(e.add(0.05 * k, Eigen::Vector3d(0.005 * k, 0.0, 0.0), 0.0));
   EXPECT_EQ(e.estimate(), 0.0);
   EXPECT_THROW(e.add(0.3, Eigen::Vector3d::Zero(), 0.0), ControlError);  // time went back
   EXPECT_THROW(e.add(1.0, Eigen::Vector3d(std::nan(""), 0.0, 0.0), 0.0), ControlError);

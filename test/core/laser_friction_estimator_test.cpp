@@ -3,6 +3,8 @@
 // tracker (the pose source the robot has), and — for 20 seeded runs each, which the world is too
 // slow for — on the model with tracker-like heading noise and unmatched scans whose statistics
 // are the ones measured here in the world (MeasuredTrackerNoise prints them).
+#include "point_push/control/laser_friction_estimator.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,7 +14,6 @@
 #include "point_push/control/adaptive_law.h"
 #include "point_push/control/closed_loop.h"
 #include "point_push/control/feedback_table.h"
-#include "point_push/control/laser_friction_estimator.h"
 #include "point_push/control/push_supervisor.h"
 #include "point_push/control/table_law.h"
 #include "point_push/mechanics/integrators.h"
@@ -44,7 +45,7 @@ struct WorldRun {
   double push_time = 0.0;
   // The tracker against the world's ground truth, over the push's scans:
   int scans = 0, matched = 0;
-  std::vector<double> heading_error;  ///< [rad] tracked - true, per matched scan (in order)
+  std::vector<double> heading_error;     ///< [rad] tracked - true, per matched scan (in order)
   std::vector<double> x_error, y_error;  ///< [m]
 };
 
@@ -52,8 +53,8 @@ struct WorldRun {
 // the push's start (0: none; > 0 the +y supports 0 and 1 x (1 + c), as the thesis's; < 0 the -y
 // supports 2 and 3 x (1 - c)); the push ends at the goal, at `max_push` [s], or (`stop_on_open`)
 // when the gate opens; `seed` the laser noise's.
-WorldRun runWorld(const Eigen::Vector3d& start, double excess, double max_push, std::uint64_t seed = 1,
-                  bool stop_on_open = false) {
+WorldRun runWorld(const Eigen::Vector3d& start, double excess, double max_push,
+                  std::uint64_t seed = 1, bool stop_on_open = false) {
   const Body body = Body::fromYamlFile(kRoot + "/config/box.yaml");
   const FeedbackTable table = FeedbackTable::load(kRoot + "/config/default.table");
   WorldConfig config = WorldConfig::fromYamlFile(kRoot + "/config/world.yaml");
@@ -75,10 +76,11 @@ WorldRun runWorld(const Eigen::Vector3d& start, double excess, double max_push, 
   bool started = false;
   double push_start = -1.0;
   const double dt = world.timestep();
-  const long scan_every = std::lround(1.0 / (config.laser.spec.rate * dt)), control_every = std::lround(0.025 / dt);
-  const std::vector<FrictionDisturbance> d = excess >= 0.0
-                                                  ? std::vector<FrictionDisturbance>{{0, 1.0 + excess}, {1, 1.0 + excess}}
-                                                  : std::vector<FrictionDisturbance>{{2, 1.0 - excess}, {3, 1.0 - excess}};
+  const long scan_every = std::lround(1.0 / (config.laser.spec.rate * dt)),
+             control_every = std::lround(0.025 / dt);
+  const std::vector<FrictionDisturbance> d =
+      excess >= 0.0 ? std::vector<FrictionDisturbance>{{0, 1.0 + excess}, {1, 1.0 + excess}}
+                    : std::vector<FrictionDisturbance>{{2, 1.0 - excess}, {3, 1.0 - excess}};
   for (long k = 1; k * dt < 120.0; ++k) {
     world.step();
     const double t = k * dt;
@@ -90,7 +92,8 @@ WorldRun runWorld(const Eigen::Vector3d& start, double excess, double max_push, 
       if (e.status == TrackStatus::TRACKING && e.has_pose) {
         const Eigen::Vector3d l = world.laserPose();
         const double c = std::cos(l.z()), s = std::sin(l.z());
-        in.box = {l.x() + c * e.pose.x() - s * e.pose.y(), l.y() + s * e.pose.x() + c * e.pose.y(), l.z() + e.pose.z()};
+        in.box = {l.x() + c * e.pose.x() - s * e.pose.y(), l.y() + s * e.pose.x() + c * e.pose.y(),
+                  l.z() + e.pose.z()};
         in.box_stamp = t;
         in.have_box = true;
         if (push_start >= 0.0 && e.matched) {
@@ -104,7 +107,8 @@ WorldRun runWorld(const Eigen::Vector3d& start, double excess, double max_push, 
             const FrictionEstimate& f = estimator.estimate();
             ++r.fits;
             r.max_confidence = std::max(r.max_confidence, f.confidence);
-            if (f.confidence >= gp.min_confidence) r.max_abs_excess = std::max(r.max_abs_excess, std::abs(f.excess));
+            if (f.confidence >= gp.min_confidence)
+              r.max_abs_excess = std::max(r.max_abs_excess, std::abs(f.excess));
             r.last_excess = f.excess;
             if (!r.gate_opened && gate.update(f)) {
               r.gate_opened = true;
@@ -132,10 +136,13 @@ WorldRun runWorld(const Eigen::Vector3d& start, double excess, double max_push, 
     }
   }
   r.push_time = push_start >= 0.0 ? world.time() - push_start : 0.0;
-  std::printf("world start (%.2f, %.2f, %.2f) excess %.2f seed %d: push %.1f s, %d fits, max confidence %.1f, "
-              "max |c| at confidence >= %.0f: %.3f, last c %.3f, gate %s at %.2f s side %+d\n",
-              start.x(), start.y(), start.z(), excess, static_cast<int>(seed), r.push_time, r.fits, r.max_confidence, gp.min_confidence,
-              r.max_abs_excess, r.last_excess, r.gate_opened ? "opened" : "closed", r.detection_time, r.side);
+  std::printf(
+      "world start (%.2f, %.2f, %.2f) excess %.2f seed %d: push %.1f s, %d fits, max confidence "
+      "%.1f, "
+      "max |c| at confidence >= %.0f: %.3f, last c %.3f, gate %s at %.2f s side %+d\n",
+      start.x(), start.y(), start.z(), excess, static_cast<int>(seed), r.push_time, r.fits,
+      r.max_confidence, gp.min_confidence, r.max_abs_excess, r.last_excess,
+      r.gate_opened ? "opened" : "closed", r.detection_time, r.side);
   return r;
 }
 
@@ -183,11 +190,14 @@ TEST(LaserFrictionEstimatorWorld, MeasuredTrackerNoise) {
   ASSERT_GT(r.matched, 50);
   double worst = 0.0;
   for (double e : r.heading_error) worst = std::max(worst, std::abs(e));
-  std::printf("tracker during the push: %d scans, %d matched (%.1f %% unmatched); heading error mean %.4f sd %.4f rad, "
-              "lag-1 autocorrelation %.2f, worst %.4f rad; x error mean %.4f sd %.4f m, y error mean %.4f sd %.4f m\n",
-              r.scans, r.matched, 100.0 * (r.scans - r.matched) / r.scans, mean(r.heading_error),
-              stddev(r.heading_error), lag1(r.heading_error), worst, mean(r.x_error), stddev(r.x_error),
-              mean(r.y_error), stddev(r.y_error));
+  std::printf(
+      "tracker during the push: %d scans, %d matched (%.1f %% unmatched); heading error mean %.4f "
+      "sd %.4f rad, "
+      "lag-1 autocorrelation %.2f, worst %.4f rad; x error mean %.4f sd %.4f m, y error mean %.4f "
+      "sd %.4f m\n",
+      r.scans, r.matched, 100.0 * (r.scans - r.matched) / r.scans, mean(r.heading_error),
+      stddev(r.heading_error), lag1(r.heading_error), worst, mean(r.x_error), stddev(r.x_error),
+      mean(r.y_error), stddev(r.y_error));
   // The model runs' noise (kHeadingSigma ... below) must not be cleaner than this.
   EXPECT_LE(stddev(r.heading_error), kHeadingSigma);
   EXPECT_LE(lag1(r.heading_error), kHeadingLag1);
@@ -205,14 +215,16 @@ TEST(LaserFrictionEstimatorWorld, MeasuredTrackerNoise) {
 // From `branch_time` [s] on the headings are reported pi/2 further (a new track of the square box
 // on another branch of its symmetry).
 FrictionEstimate observeModel(const Body& nominal, double c, double duration, double outlier = 0.0,
-                              double outlier_time = -1.0, const LaserFrictionEstimatorParams& params = {},
+                              double outlier_time = -1.0,
+                              const LaserFrictionEstimatorParams& params = {},
                               double branch_time = INFINITY) {
   LaserFrictionEstimator e(nominal, 0.1, params);
   const PointContactModel model(withSideFriction(nominal, c));
   PushState s(-0.9, 0.3, 0.2, 0.0);
   for (int k = 0; k * 0.025 <= duration + 1e-9; ++k) {
     const double t = k * 0.025, phi = 0.3 * std::sin(1.3 * t);
-    const double off = (std::abs(t - outlier_time) < 1e-9 ? outlier : 0.0) + (t >= branch_time ? kPi / 2 : 0.0);
+    const double off =
+        (std::abs(t - outlier_time) < 1e-9 ? outlier : 0.0) + (t >= branch_time ? kPi / 2 : 0.0);
     if (k % 4 == 0) e.measure(t, s.head<3>() + Eigen::Vector3d(0.0, 0.0, off));
     e.command(t, phi);
     auto f = [&](double, const PushState& y) { return model.derivative(y, 0.1, phi); };
@@ -240,7 +252,8 @@ TEST(LaserFrictionEstimator, RecoversAKnownExcessFromCleanPoses) {
   odd.max_excess = 1.25;
   EXPECT_NEAR(observeModel(box, 0.6, 3.0, 0.0, -1.0, odd).excess, 0.6, 0.03);
   // The heading on another branch of the square's symmetry from 2 s on: the same estimate.
-  EXPECT_NEAR(observeModel(box, 0.6, 3.0, 0.0, -1.0, {}, 2.0).excess, observeModel(box, 0.6, 3.0).excess, 1e-9);
+  EXPECT_NEAR(observeModel(box, 0.6, 3.0, 0.0, -1.0, {}, 2.0).excess,
+              observeModel(box, 0.6, 3.0).excess, 1e-9);
 }
 
 // One mis-fitted scan (the tracker gates headings within 0.35 rad; 0.3 rad off here) at the end of
@@ -258,7 +271,8 @@ TEST(LaserFrictionEstimator, WaitsForPosesAndCommandsAndRefusesBadInput) {
   LaserFrictionEstimator e(box, 0.1);
   EXPECT_FALSE(e.measure(0.0, Eigen::Vector3d::Zero()));  // before the first command: not used
   e.command(0.05, 0.0);
-  for (int k = 1; k < 8; ++k) EXPECT_FALSE(e.measure(0.1 * k, Eigen::Vector3d(0.01 * k, 0.0, 0.0))) << k;
+  for (int k = 1; k < 8; ++k)
+    EXPECT_FALSE(e.measure(0.1 * k, Eigen::Vector3d(0.01 * k, 0.0, 0.0))) << k;
   EXPECT_TRUE(e.measure(0.8, Eigen::Vector3d(0.08, 0.0, 0.0)));  // the 8th pose in the window
   EXPECT_THROW(e.measure(0.8, Eigen::Vector3d::Zero()), ControlError);  // time did not increase
   EXPECT_THROW(e.measure(0.9, Eigen::Vector3d(NAN, 0.0, 0.0)), ControlError);
@@ -322,9 +336,11 @@ class TrackedAdaptiveLaw : public PushLaw {
   PushDecision decide(double t, const Eigen::Vector3d& box) override {
     if (t >= next_scan_ - 1e-9) {
       next_scan_ += kScanPeriod;
-      heading_noise_ = kHeadingLag1 * heading_noise_ + std::sqrt(1.0 - kHeadingLag1 * kHeadingLag1) * kHeadingSigma * normal_(rng_);
+      heading_noise_ = kHeadingLag1 * heading_noise_ +
+                       std::sqrt(1.0 - kHeadingLag1 * kHeadingLag1) * kHeadingSigma * normal_(rng_);
       if (uniform_(rng_) >= kUnmatched || !have_) {
-        pose_ = box + Eigen::Vector3d(kPositionSigma * normal_(rng_), kPositionSigma * normal_(rng_), heading_noise_);
+        pose_ = box + Eigen::Vector3d(kPositionSigma * normal_(rng_),
+                                      kPositionSigma * normal_(rng_), heading_noise_);
         have_ = true;
         law_.observe(t, pose_);
       }
@@ -390,9 +406,11 @@ TEST_F(TrackedModelRuns, NoiseAloneNeverLeavesTheTablePhase) {
   int switched = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     TrackedAdaptiveLaw tracked(law, seed);
-    const ClosedLoopRun run = runClosedLoop(box, starts[seed % 2], Eigen::Vector3d::Zero(), p, {}, tracked, 60.0, 0.025);
-    EXPECT_TRUE(std::isnan(tracked.detectedAt())) << "seed " << seed << " left the table phase at "
-                                                  << tracked.detectedAt() << " s, estimate " << law.estimate();
+    const ClosedLoopRun run =
+        runClosedLoop(box, starts[seed % 2], Eigen::Vector3d::Zero(), p, {}, tracked, 60.0, 0.025);
+    EXPECT_TRUE(std::isnan(tracked.detectedAt()))
+        << "seed " << seed << " left the table phase at " << tracked.detectedAt() << " s, estimate "
+        << law.estimate();
     EXPECT_GT(run.time, 10.0) << "seed " << seed << ": a whole push";
     switched += !std::isnan(tracked.detectedAt());
     EXPECT_EQ(law.status().phase, "table");
@@ -409,11 +427,14 @@ TEST_F(TrackedModelRuns, TheSustainedDisturbanceIsDetectedWithin3s) {
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     TrackedAdaptiveLaw tracked(law, seed, true);
     runClosedLoop(box, starts[seed % 2], Eigen::Vector3d::Zero(), p, d, tracked, 3.0, 0.025);
-    EXPECT_LE(tracked.detectedAt(), 3.0) << "seed " << seed << " not detected in 3 s";  // NaN fails too
+    EXPECT_LE(tracked.detectedAt(), 3.0)
+        << "seed " << seed << " not detected in 3 s";  // NaN fails too
     EXPECT_GT(law.estimate(), 0.25) << "seed " << seed << ": the +y side";
     if (!std::isnan(tracked.detectedAt())) worst = std::max(worst, tracked.detectedAt());
   }
-  std::printf("+50 %% on the +y side, 20 runs with tracker noise: detected within %.2f s at worst\n", worst);
+  std::printf(
+      "+50 %% on the +y side, 20 runs with tracker noise: detected within %.2f s at worst\n",
+      worst);
   // Run on, the law leaves the table phase at the step after (seed 1 from B, to 2 s).
   TrackedAdaptiveLaw on(law, 1);
   runClosedLoop(box, starts[1], Eigen::Vector3d::Zero(), p, d, on, 2.0, 0.025);
@@ -449,8 +470,12 @@ TEST_F(TrackedModelRuns, TheModelPoseEstimatorIsFooledByTrackerNoise) {
   double worst = 0.0, noise = 0.0;
   for (int k = 0; k <= 100; ++k) {  // 10 s at 10 Hz, the angle held over each scan interval
     const double t = k * kScanPeriod, phi = 0.1 * std::sin(0.5 * t);
-    noise = kHeadingLag1 * noise + std::sqrt(1.0 - kHeadingLag1 * kHeadingLag1) * kHeadingSigma * normal(rng);
-    e.add(t, s.head<3>() + Eigen::Vector3d(kPositionSigma * normal(rng), kPositionSigma * normal(rng), noise), phi);
+    noise = kHeadingLag1 * noise +
+            std::sqrt(1.0 - kHeadingLag1 * kHeadingLag1) * kHeadingSigma * normal(rng);
+    e.add(t,
+          s.head<3>() +
+              Eigen::Vector3d(kPositionSigma * normal(rng), kPositionSigma * normal(rng), noise),
+          phi);
     worst = std::max(worst, std::abs(e.estimate()));
     auto f = [&](double, const PushState& y) { return model.derivative(y, 0.1, phi); };
     for (int i = 0; i < 20; ++i) s = rk4Step(f, t + i * 0.005, s, 0.005);
@@ -478,8 +503,10 @@ TEST(LaserFrictionEstimatorWorld, UndisturbedPushesNeverOpenTheGate) {
     worst_c = std::max(worst_c, r.max_abs_excess);
     worst_z = std::max(worst_z, r.max_confidence);
   }
-  std::printf("world, undisturbed, 20 seeded pushes: the gate opened in %d; confident |c| up to %.3f, confidence up to %.1f\n",
-              opened, worst_c, worst_z);
+  std::printf(
+      "world, undisturbed, 20 seeded pushes: the gate opened in %d; confident |c| up to %.3f, "
+      "confidence up to %.1f\n",
+      opened, worst_c, worst_z);
 }
 
 // +50 % on the +y side throughout (the thesis's sustained disturbance), 20 seeded pushes as above:
@@ -495,7 +522,8 @@ TEST(LaserFrictionEstimatorWorld, TheSustainedDisturbanceIsDetectedWithin3s) {
     EXPECT_EQ(r.side, 1) << "seed " << seed;
     if (r.gate_opened) worst = std::max(worst, r.detection_time);
   }
-  std::printf("world, +50 %% on the +y side, 20 seeded pushes: detected within %.2f s at worst\n", worst);
+  std::printf("world, +50 %% on the +y side, 20 seeded pushes: detected within %.2f s at worst\n",
+              worst);
   for (const Eigen::Vector3d& start : starts) {
     const WorldRun r = runWorld(start, -0.5, 3.0, 1, true);
     EXPECT_LE(r.detection_time, 3.0) << start.transpose();

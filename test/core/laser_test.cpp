@@ -57,10 +57,12 @@ TEST(LaserNoise, GaussianNoiseOfTheStatedSigma) {
     double sum = 0, sum2 = 0;
     const int n = 200;
     for (int k = 0; k < n; ++k) {
-      const std::vector<float> m = noise.measure(std::vector<double>(1000, r), std::vector<int>(1000, 0));
+      const std::vector<float> m =
+          noise.measure(std::vector<double>(1000, r), std::vector<int>(1000, 0));
       for (float x : m) sum += x - r, sum2 += (x - r) * (x - r);
     }
-    const double count = n * 1000.0, mean = sum / count, sigma = std::sqrt(sum2 / count - mean * mean);
+    const double count = n * 1000.0, mean = sum / count,
+                 sigma = std::sqrt(sum2 / count - mean * mean);
     const double expected = 0.003 + 0.00075 * r;
     EXPECT_NEAR(sigma, expected, 0.01 * expected) << "r = " << r;
     EXPECT_NEAR(mean, 0.0, 5 * expected / std::sqrt(count)) << "r = " << r;
@@ -92,7 +94,8 @@ TEST(LaserNoise, InvalidReturnsAsRep117Says) {
   LaserNoise dropping(s, 3);
   int nan = 0;
   const int n = 100000;
-  for (float x : dropping.measure(std::vector<double>(n, 1.0), std::vector<int>(n, 0))) nan += std::isnan(x);
+  for (float x : dropping.measure(std::vector<double>(n, 1.0), std::vector<int>(n, 0)))
+    nan += std::isnan(x);
   // Binomial(1e5, 0.1): sd 95; 5 sd.
   EXPECT_NEAR(nan, 10000, 475);
 }

@@ -1,13 +1,13 @@
-// Nelder-Mead (nelder_mead.h), the planning baseline: fminsearch's algorithm, its stopping rule, the
-// box projection, the evaluation budget and determinism.
+// Nelder-Mead (nelder_mead.h), the planning baseline: fminsearch's algorithm, its stopping rule,
+// the box projection, the evaluation budget and determinism.
+#include "point_push/planning/nelder_mead.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <vector>
-
-#include "point_push/planning/nelder_mead.h"
 
 using namespace point_push;
 
@@ -25,8 +25,9 @@ Eigen::VectorXd vec(std::initializer_list<double> values) {
   return v;
 }
 
-// A 6-D convex quadratic 3 + (x - c)' A (x - c) with A tridiagonal (4 on the diagonal, 1 beside it):
-// eigenvalues 4 + 2 cos(k pi / 7), k = 1..6, in [2.2, 5.8], so it is coupled but well conditioned.
+// A 6-D convex quadratic 3 + (x - c)' A (x - c) with A tridiagonal (4 on the diagonal, 1 beside
+// it): eigenvalues 4 + 2 cos(k pi / 7), k = 1..6, in [2.2, 5.8], so it is coupled but well
+// conditioned.
 const Eigen::VectorXd kQuadraticMinimum = vec({1.0, -2.0, 0.5, 3.0, -1.0, 0.0});
 constexpr double kQuadraticMinimumValue = 3.0;
 
@@ -55,11 +56,12 @@ TEST(NelderMead, RosenbrockFromTheClassicStart) {
   EXPECT_LT(r.evaluations, NelderMeadOptions().max_evaluations);
 }
 
-// Fidelity to fminsearch: with its initial simplex and its default tolerances (TolX = TolFun = 1e-4)
-// the run is fminsearch's own. MathWorks' fminsearch page shows the final value of this example as
-// 8.17766e-10 (6 digits, hence the 5e-16 tolerance); the 159 evaluations and 85 iterations (84 moves
-// here, fminsearch also counts the initial simplex) are what its output structure reports for it.
-// Matching to 6 digits after ~160 evaluations means the same trial points in the same order.
+// Fidelity to fminsearch: with its initial simplex and its default tolerances (TolX = TolFun =
+// 1e-4) the run is fminsearch's own. MathWorks' fminsearch page shows the final value of this
+// example as 8.17766e-10 (6 digits, hence the 5e-16 tolerance); the 159 evaluations and 85
+// iterations (84 moves here, fminsearch also counts the initial simplex) are what its output
+// structure reports for it. Matching to 6 digits after ~160 evaluations means the same trial points
+// in the same order.
 TEST(NelderMead, RetracesFminsearchOnRosenbrock) {
   const Eigen::VectorXd x0 = vec({-1.2, 1.0});
   NelderMeadOptions o;
@@ -92,10 +94,10 @@ TEST(NelderMead, SixDimensionalQuadratic) {
   EXPECT_GE(r.f, kQuadraticMinimumValue);
 }
 
-// Box bounds by projection: f is never called outside the box, and a minimum outside the box ends on
-// the face (x = 1, y free: the constrained minimum (1, 0.3)) or in the corner ((1, -1)). Tolerance
-// 1e-5: a clamped coordinate is exact, a free one is settled by the stopping rule (simplex within
-// x_tolerance = 1e-6), 1e-5 leaves a factor 10.
+// Box bounds by projection: f is never called outside the box, and a minimum outside the box ends
+// on the face (x = 1, y free: the constrained minimum (1, 0.3)) or in the corner ((1, -1)).
+// Tolerance 1e-5: a clamped coordinate is exact, a free one is settled by the stopping rule
+// (simplex within x_tolerance = 1e-6), 1e-5 leaves a factor 10.
 TEST(NelderMead, BoundsAreRespectedAndTheMinimumEndsOnTheFace) {
   const Eigen::VectorXd lo = vec({-1.0, -1.0}), hi = vec({1.0, 1.0});
   struct Case {
@@ -128,7 +130,9 @@ TEST(NelderMead, BoundsAreRespectedAndTheMinimumEndsOnTheFace) {
 TEST(NelderMead, InfiniteAndInactiveBounds) {
   const double inf = std::numeric_limits<double>::infinity();
   const Eigen::VectorXd lo = vec({-inf, 0.0}), hi = vec({inf, inf});
-  auto f = [](const Eigen::VectorXd& x) { return (x(0) - 3.0) * (x(0) - 3.0) + (x(1) - 2.0) * (x(1) - 2.0); };
+  auto f = [](const Eigen::VectorXd& x) {
+    return (x(0) - 3.0) * (x(0) - 3.0) + (x(1) - 2.0) * (x(1) - 2.0);
+  };
   const NelderMeadResult r = nelderMead(f, vec({0.0, 0.0}), {}, &lo, &hi);
   EXPECT_NEAR(r.x(0), 3.0, 1e-5);
   EXPECT_NEAR(r.x(1), 2.0, 1e-5);
@@ -136,8 +140,8 @@ TEST(NelderMead, InfiniteAndInactiveBounds) {
 }
 
 // The budget is a hard cap: for every budget f is called at most that many times, the result says
-// how many, and an unfinished Rosenbrock run (it needs ~200) is not converged. The result is the best
-// point seen.
+// how many, and an unfinished Rosenbrock run (it needs ~200) is not converged. The result is the
+// best point seen.
 TEST(NelderMead, MaxEvaluationsIsHonoured) {
   for (int budget : {1, 2, 3, 4, 5, 10, 37, 50, 100}) {
     SCOPED_TRACE(budget);
@@ -161,11 +165,18 @@ TEST(NelderMead, MaxEvaluationsIsHonoured) {
   }
 }
 
-// Deterministic: two runs give bit-identical results and evaluate the same points in the same order.
+// Deterministic: two runs give bit-identical results and evaluate the same points in the same
+// order.
 TEST(NelderMead, Deterministic) {
   std::vector<Eigen::VectorXd> a, b;
-  auto fa = [&](const Eigen::VectorXd& x) { a.push_back(x); return quadratic6(x); };
-  auto fb = [&](const Eigen::VectorXd& x) { b.push_back(x); return quadratic6(x); };
+  auto fa = [&](const Eigen::VectorXd& x) {
+    a.push_back(x);
+    return quadratic6(x);
+  };
+  auto fb = [&](const Eigen::VectorXd& x) {
+    b.push_back(x);
+    return quadratic6(x);
+  };
   const NelderMeadResult ra = nelderMead(fa, Eigen::VectorXd::Zero(6));
   const NelderMeadResult rb = nelderMead(fb, Eigen::VectorXd::Zero(6));
   EXPECT_EQ(ra.x, rb.x);
@@ -189,13 +200,16 @@ TEST(NelderMead, NanIsTreatedAsInfeasible) {
   EXPECT_NEAR(r.x(0), 1.0, 1e-5);
 }
 
-// Zero tolerances still terminate (fminsearch's 10-ulp floor): the simplex collapses to within 10 ulp
+// Zero tolerances still terminate (fminsearch's 10-ulp floor): the simplex collapses to within 10
+// ulp
 // (~1e-15) and lands on the representable minimiser; 1e-10 does not depend on the last few ulps.
 TEST(NelderMead, ZeroTolerancesTerminate) {
   NelderMeadOptions o;
   o.x_tolerance = 0.0;
   o.f_tolerance = 0.0;
-  auto f = [](const Eigen::VectorXd& x) { return (x(0) - 0.5) * (x(0) - 0.5) + (x(1) + 0.25) * (x(1) + 0.25); };
+  auto f = [](const Eigen::VectorXd& x) {
+    return (x(0) - 0.5) * (x(0) - 0.5) + (x(1) + 0.25) * (x(1) + 0.25);
+  };
   const NelderMeadResult r = nelderMead(f, vec({0.0, 0.0}), o);
   EXPECT_TRUE(r.converged);
   EXPECT_NEAR(r.x(0), 0.5, 1e-10);

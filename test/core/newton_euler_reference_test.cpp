@@ -1,16 +1,16 @@
-// Checks the fixed-contact pushing model (point_push::PointContactModel, thesis Eq. 2.17) against an
-// INDEPENDENT reference: a free 3-DOF rigid body (x, y, theta, vx, vy, omega) integrated with
+// Checks the fixed-contact pushing model (point_push::PointContactModel, thesis Eq. 2.17) against
+// an INDEPENDENT reference: a free 3-DOF rigid body (x, y, theta, vx, vy, omega) integrated with
 // Newton-Euler, written entirely in this file. The reference shares no code with point_push: its
 // parameters are literal constants (thesis Table 2.2, checked against config/box.yaml), its normal
 // loads, friction law, rotation maths and RK4 integrator are its own.
 //
-// In the reference the contact is not a kinematic constraint but a stiff spring-damper PIN: a pusher
-// point P moves at speed v in the direction R(theta) n_phi (the body-fixed pushing direction, so it
-// follows the heading) and pulls the body's contact point C = o + R p_c with
+// In the reference the contact is not a kinematic constraint but a stiff spring-damper PIN: a
+// pusher point P moves at speed v in the direction R(theta) n_phi (the body-fixed pushing
+// direction, so it follows the heading) and pulls the body's contact point C = o + R p_c with
 //   F = k (P - C) + c (P_dot - C_dot).
-// Newton:  m a = F + sum_i f_i;   Euler about the centre of mass:  I alpha = (R p_c) x F + sum_i (R p_i) x f_i;
-// support friction f_i = -mu_i N_i v_i / sqrt(|v_i|^2 + eps^2) with N_i = m g / 4.
-// Only the model's public interface is used for the model side (Body, PointContactModel,
+// Newton:  m a = F + sum_i f_i;   Euler about the centre of mass:  I alpha = (R p_c) x F + sum_i (R
+// p_i) x f_i; support friction f_i = -mu_i N_i v_i / sqrt(|v_i|^2 + eps^2) with N_i = m g / 4. Only
+// the model's public interface is used for the model side (Body, PointContactModel,
 // AdaptiveIntegrator).
 #include <gtest/gtest.h>
 
@@ -32,10 +32,10 @@ namespace {
 // ------------------------------------------------------------------------------------------------
 
 // Thesis Table 2.2 default box, written again (not read through point_push::Body).
-constexpr double kRefMass = 2.0;        // [kg]
-constexpr double kRefInertia = 0.03;    // [kg m^2] about the centre of mass
-constexpr double kRefGravity = 9.81;    // [m/s^2]
-constexpr double kRefMu = 0.3;          // [-] floor friction of every support
+constexpr double kRefMass = 2.0;          // [kg]
+constexpr double kRefInertia = 0.03;      // [kg m^2] about the centre of mass
+constexpr double kRefGravity = 9.81;      // [m/s^2]
+constexpr double kRefMu = 0.3;            // [-] floor friction of every support
 constexpr double kRefFrictionEps = 1e-4;  // [m/s] regularisation speed, same sqrt form as the model
 const std::array<Eigen::Vector2d, 4> kRefSupports = {
     Eigen::Vector2d(0.15, 0.15), Eigen::Vector2d(-0.15, 0.15), Eigen::Vector2d(-0.15, -0.15),
@@ -47,11 +47,11 @@ const std::array<Eigen::Vector2d, 4> kRefSupports = {
 // lever, ~1e-4 rad of heading (1 % of the 0.01 rad heading floor). A deflection that is steady in
 // the body frame makes C move relative to P by only omega x deflection (~1e-5 m/s), so it does not
 // accumulate into a drift of the pushing speed either. Measured: the remaining model-reference
-// differences (~0.1-0.2 % of the tolerances) scale as 1/k (ten times larger with k = 1e5) and do not
-// change when h is halved or raised to 5e-5 s, i.e. they are the pin compliance, not integration error.
-// Damping c = 2 sqrt(k m): critical for the translational mode along p_c (effective mass m); the
-// mode across p_c has the smaller effective mass 1 / (1/m + |p_c|^2 / I) (0.8 kg for a face contact,
-// 0.5 kg for the corner) and is over-damped, so the pin does not ring.
+// differences (~0.1-0.2 % of the tolerances) scale as 1/k (ten times larger with k = 1e5) and do
+// not change when h is halved or raised to 5e-5 s, i.e. they are the pin compliance, not
+// integration error. Damping c = 2 sqrt(k m): critical for the translational mode along p_c
+// (effective mass m); the mode across p_c has the smaller effective mass 1 / (1/m + |p_c|^2 / I)
+// (0.8 kg for a face contact, 0.5 kg for the corner) and is over-damped, so the pin does not ring.
 constexpr double kPinStiffness = 1e6;                                  // [N/m]
 const double kPinDamping = 2.0 * std::sqrt(kPinStiffness * kRefMass);  // [N s/m] = 2828
 
@@ -126,8 +126,8 @@ class NewtonEulerReference {
       torque += refCross(ri, fi);
     }
     RefState d;
-    d << vo.x(), vo.y(), w, force.x() / p_.mass, force.y() / p_.mass, torque / p_.inertia, p_vel.x(),
-        p_vel.y();
+    d << vo.x(), vo.y(), w, force.x() / p_.mass, force.y() / p_.mass, torque / p_.inertia,
+        p_vel.x(), p_vel.y();
     return d;
   }
 
@@ -159,7 +159,7 @@ class NewtonEulerReference {
 // Comparison
 // ------------------------------------------------------------------------------------------------
 
-constexpr double kPushDuration = 10.0;  // [s]
+constexpr double kPushDuration = 10.0;   // [s]
 constexpr double kSampleInterval = 0.1;  // [s]
 constexpr int kSamples = 100;
 constexpr double kRelTol = 0.01;  // 1 %
@@ -192,7 +192,9 @@ point_push::Body defaultBox() {
 Comparison compare(const point_push::Body& model_body, const RefParams& ref, double v, double phi) {
   const point_push::PointContactModel model(model_body);
   point_push::AdaptiveIntegrator integ;
-  const auto f = [&](double, const point_push::PushState& s) { return model.derivative(s, v, phi); };
+  const auto f = [&](double, const point_push::PushState& s) {
+    return model.derivative(s, v, phi);
+  };
   point_push::PushState ms = point_push::PushState::Zero();
 
   const NewtonEulerReference reference(ref, v, phi);
@@ -235,8 +237,8 @@ void expectAgreement(const Comparison& c) {
   std::printf(
       "    errors / tolerance: position %.4f, heading %.4f, final omega %.4f "
       "(omega model %.6f ref %.6f rad/s, max |theta| %.3f rad, max pin deflection %.2e m)\n",
-      c.posFraction(), c.headingFraction(), c.omegaFraction(), c.final_omega_model, c.final_omega_ref,
-      c.max_abs_theta, c.max_pin_deflection);
+      c.posFraction(), c.headingFraction(), c.omegaFraction(), c.final_omega_model,
+      c.final_omega_ref, c.max_abs_theta, c.max_pin_deflection);
 }
 
 // The reference's literal constants must describe the body the model loads, or the comparison says
@@ -286,14 +288,16 @@ TEST(NewtonEulerReference, CornerContactMatches) {
 // demanding check of the tolerances' power to resolve a wrong model. Measured: position error
 // 1.10 x tolerance (heading 0.58 x). The 10 % margin is physical (the two bodies really differ),
 // far above the ~0.1 % numerical floor of the comparison, and the run is deterministic. Note the
-// limits of 1 % tolerances: an inertia error of 50 % (0.045) stays at 0.55 x tolerance even at 1 m/s,
-// and below 1 m/s a doubled inertia passes too (0.81 x at 0.5 m/s).
+// limits of 1 % tolerances: an inertia error of 50 % (0.045) stays at 0.55 x tolerance even at 1
+// m/s, and below 1 m/s a doubled inertia passes too (0.81 x at 0.5 m/s).
 TEST(NewtonEulerReference, WrongInertiaModelIsDetected) {
   const double v = 1.0, phi = 0.5;
   RefParams ref;  // correct: inertia 0.03
   const Comparison c = compare(defaultBox().withInertia(0.06), ref, v, phi);
-  std::printf("  wrong model (I = 0.06): errors / tolerance: position %.3f, heading %.3f, final omega %.3f\n",
-              c.posFraction(), c.headingFraction(), c.omegaFraction());
+  std::printf(
+      "  wrong model (I = 0.06): errors / tolerance: position %.3f, heading %.3f, final omega "
+      "%.3f\n",
+      c.posFraction(), c.headingFraction(), c.omegaFraction());
   EXPECT_GT(std::max({c.posFraction(), c.headingFraction(), c.omegaFraction()}), 1.0);
 }
 

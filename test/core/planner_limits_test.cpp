@@ -18,7 +18,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-Body defaultBody() { return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml"); }
+Body defaultBody() {
+  return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml");
+}
 
 PlanRequest request(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double speed = 0.1,
                     int segments = 6) {
@@ -54,7 +56,8 @@ TEST(PlannerVerdict, FarGoalReachedByTheFallbackIsSolved) {
 TEST(PlannerVerdict, StartAtTheGoalIsSolvedWithZeroTime) {
   const PushPlanner planner(defaultBody());
   // The second: the same pose with the heading one turn on (headings compare on the circle).
-  for (const Eigen::Vector3d& goal : {Eigen::Vector3d(0.5, -0.2, 0.3), Eigen::Vector3d(0.5, -0.2, 0.3 + 2 * M_PI)}) {
+  for (const Eigen::Vector3d& goal :
+       {Eigen::Vector3d(0.5, -0.2, 0.3), Eigen::Vector3d(0.5, -0.2, 0.3 + 2 * M_PI)}) {
     const PlanResult p = planner.plan(request({0.5, -0.2, 0.3}, goal));
     ASSERT_TRUE(p.success) << p.message;
     EXPECT_EQ(p.status, PlanStatus::kSolved);
@@ -67,14 +70,16 @@ TEST(PlannerVerdict, StartAtTheGoalIsSolvedWithZeroTime) {
 
 TEST(PlannerLimits, EachOutOfRangeFieldIsRefusedByName) {
   const PushPlanner planner(defaultBody());
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN(),
+               inf = std::numeric_limits<double>::infinity();
   struct Case {
     PlanRequest r;
     const char* field;
   };
   std::vector<Case> cases;
   const PlanRequest ok = request({0, 0, 0}, {1, 0.3, 0});
-  const char* pose_fields[2][3] = {{"start.x", "start.y", "start.theta"}, {"goal.x", "goal.y", "goal.theta"}};
+  const char* pose_fields[2][3] = {{"start.x", "start.y", "start.theta"},
+                                   {"goal.x", "goal.y", "goal.theta"}};
   for (int p = 0; p < 2; ++p) {
     for (int i = 0; i < 3; ++i) {
       for (double v : {nan, inf, -inf, 1e300, -1e9}) {
@@ -140,7 +145,9 @@ TEST(PlannerLimits, CancelFromAnotherThreadStopsTheSolve) {
   const PushPlanner planner(defaultBody());
   std::atomic<bool> cancel{false};
   const auto t0 = Clock::now();
-  auto plan = std::async(std::launch::async, [&] { return planner.plan(request({0, 0, 0}, {10, 10, 0}), &cancel); });
+  auto plan = std::async(std::launch::async, [&] {
+    return planner.plan(request({0, 0, 0}, {10, 10, 0}), &cancel);
+  });
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   cancel = true;
   const PlanResult p = plan.get();
@@ -152,7 +159,8 @@ TEST(PlannerLimits, CancelFromAnotherThreadStopsTheSolve) {
 // Concurrent plans on one planner give what sequential ones give (nothing shared is written).
 TEST(PlannerLimits, ConcurrentPlansMatchSequentialOnes) {
   const PushPlanner planner(defaultBody());
-  const PlanRequest a = request({0, 0, 0}, {1, 0.3, 0}), b = request({0, 0, 0}, {1, -0.3, 0.3}, 0.1, 8);
+  const PlanRequest a = request({0, 0, 0}, {1, 0.3, 0}),
+                    b = request({0, 0, 0}, {1, -0.3, 0.3}, 0.1, 8);
   const PlanResult sa = planner.plan(a), sb = planner.plan(b);
   ASSERT_TRUE(sa.success && sb.success);
   for (int round = 0; round < 3; ++round) {

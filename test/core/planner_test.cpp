@@ -12,7 +12,9 @@ using namespace point_push;
 
 namespace {
 
-Body defaultBody() { return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml"); }
+Body defaultBody() {
+  return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml");
+}
 
 PlanRequest thesisRequest(const Eigen::Vector3d& goal, int segments, double max_angle = 0.45) {
   PlanRequest r;
@@ -46,23 +48,29 @@ class CircleProblem : public NlpProblem {
  public:
   int numVariables() const override { return 2; }
   int numConstraints() const override { return 1; }
-  void bounds(Eigen::VectorXd& xl, Eigen::VectorXd& xu, Eigen::VectorXd& gl, Eigen::VectorXd& gu) const override {
+  void bounds(Eigen::VectorXd& xl, Eigen::VectorXd& xu, Eigen::VectorXd& gl,
+              Eigen::VectorXd& gu) const override {
     xl = Eigen::Vector2d::Constant(-10), xu = Eigen::Vector2d::Constant(10);
     gl = gu = Eigen::VectorXd::Constant(1, 2.0);
   }
   double objective(const Eigen::VectorXd& x) const override { return x.sum(); }
-  Eigen::VectorXd objectiveGradient(const Eigen::VectorXd&) const override { return Eigen::Vector2d(1, 1); }
+  Eigen::VectorXd objectiveGradient(const Eigen::VectorXd&) const override {
+    return Eigen::Vector2d(1, 1);
+  }
   Eigen::VectorXd constraints(const Eigen::VectorXd& x) const override {
     return Eigen::VectorXd::Constant(1, x.squaredNorm());
   }
-  Eigen::MatrixXd constraintJacobian(const Eigen::VectorXd& x) const override { return 2 * x.transpose(); }
+  Eigen::MatrixXd constraintJacobian(const Eigen::VectorXd& x) const override {
+    return 2 * x.transpose();
+  }
 };
 
 }  // namespace
 
 // Ipopt behind our interface, end to end on a known optimum (1e-6: Ipopt's tol 1e-8).
 TEST(IpoptSolver, SolvesAProblemWithAKnownOptimum) {
-  const NlpSolution s = solveWithIpopt(CircleProblem(), Eigen::Vector2d(0.5, -0.2), IpoptSettings());
+  const NlpSolution s =
+      solveWithIpopt(CircleProblem(), Eigen::Vector2d(0.5, -0.2), IpoptSettings());
   ASSERT_TRUE(s.converged) << s.status;
   EXPECT_NEAR(s.x(0), -1.0, 1e-6);
   EXPECT_NEAR(s.x(1), -1.0, 1e-6);
@@ -85,23 +93,27 @@ TEST(PushShooting, JacobianMatchesFiniteDifferences) {
       z(segments) = time(rng);
       Eigen::MatrixXd J;
       s.terminalError(z, &J);
-      const Eigen::MatrixXd fd =
-          finiteDifferences([&](const Eigen::VectorXd& x) { return Eigen::VectorXd(s.terminalError(x)); }, z, 3);
-      EXPECT_LT((J - fd).cwiseAbs().maxCoeff(), 1e-4 * fd.cwiseAbs().maxCoeff()) << "J\n" << J << "\nfd\n" << fd;
+      const Eigen::MatrixXd fd = finiteDifferences(
+          [&](const Eigen::VectorXd& x) { return Eigen::VectorXd(s.terminalError(x)); }, z, 3);
+      EXPECT_LT((J - fd).cwiseAbs().maxCoeff(), 1e-4 * fd.cwiseAbs().maxCoeff()) << "J\n"
+                                                                                 << J << "\nfd\n"
+                                                                                 << fd;
       // And the problems built on it: the constraint Jacobian and the closest-approach gradient.
       const TimeOptimalPushProblem p(s, 1.0, 100.0);
       EXPECT_EQ(p.constraintJacobian(z), J);  // the same map, the same numbers
       EXPECT_EQ(p.objectiveGradient(z), (Eigen::VectorXd::Unit(segments + 1, segments)));
       const ClosestApproachProblem c(s, 1.0, 100.0);
       const Eigen::MatrixXd g = finiteDifferences(
-          [&](const Eigen::VectorXd& x) { return Eigen::VectorXd::Constant(1, c.objective(x)); }, z, 1);
-      EXPECT_LT((c.objectiveGradient(z).transpose() - g).cwiseAbs().maxCoeff(), 1e-4 * (1e-3 + g.cwiseAbs().maxCoeff()));
+          [&](const Eigen::VectorXd& x) { return Eigen::VectorXd::Constant(1, c.objective(x)); }, z,
+          1);
+      EXPECT_LT((c.objectiveGradient(z).transpose() - g).cwiseAbs().maxCoeff(),
+                1e-4 * (1e-3 + g.cwiseAbs().maxCoeff()));
     }
   }
 }
 
-// Pushing straight 1 m at 0.1 m/s is feasible in exactly 10 s: the optimum can be no slower, and the
-// plan must reach the goal.
+// Pushing straight 1 m at 0.1 m/s is feasible in exactly 10 s: the optimum can be no slower, and
+// the plan must reach the goal.
 TEST(PushPlanner, StraightAheadIsNoSlowerThanPushingStraight) {
   const PushPlanner planner(defaultBody());
   const PlanResult p = planner.plan(thesisRequest({1.0, 0.0, 0.0}, 4));
@@ -110,8 +122,8 @@ TEST(PushPlanner, StraightAheadIsNoSlowerThanPushingStraight) {
   EXPECT_LT(p.terminal_error.head<2>().norm(), 1e-3);
 }
 
-// Table 3.1: goal [1, 0.3, 0] from the origin at 0.1 m/s, contact at the face centre, |phi| <= 0.45,
-// N = 2..18, from the default guesses: reached within 1 mm and 1 mrad, and the thesis's input
+// Table 3.1: goal [1, 0.3, 0] from the origin at 0.1 m/s, contact at the face centre, |phi| <=
+// 0.45, N = 2..18, from the default guesses: reached within 1 mm and 1 mrad, and the thesis's input
 // shape — negative first (turn towards +y), positive last (turn back to theta = 0).
 TEST(PushPlanner, ThesisSymmetricGoalForEveryN) {
   const PushPlanner planner(defaultBody());
@@ -125,7 +137,8 @@ TEST(PushPlanner, ThesisSymmetricGoalForEveryN) {
     EXPECT_GT(p.angles.back(), 0.0);
     for (double a : p.angles) EXPECT_LE(std::abs(a), 0.45 + 1e-9);
     // The predicted path ends at the goal.
-    EXPECT_LT((p.path.back().segment<3>(1) - Eigen::Vector3d(1.0, 0.3, 0.0)).head<2>().norm(), 1e-3);
+    EXPECT_LT((p.path.back().segment<3>(1) - Eigen::Vector3d(1.0, 0.3, 0.0)).head<2>().norm(),
+              1e-3);
   }
 }
 
@@ -221,7 +234,8 @@ TEST(PushPlanner, RefusesBadRequests) {
 }
 
 // The thesis's own method on the same model reaches the goal too, no faster than Ipopt's plan
-// (the L1 penalty is exact; Nelder-Mead stops near, not beyond, the constrained optimum: within 1 %).
+// (the L1 penalty is exact; Nelder-Mead stops near, not beyond, the constrained optimum: within 1
+// %).
 TEST(PushPlanner, NelderMeadBaselineAgrees) {
   const PlanRequest r = thesisRequest({1.0, 0.3, 0.0}, 6);
   const PushPlanner planner(defaultBody());

@@ -13,18 +13,23 @@ using namespace point_push;
 
 namespace {
 
-Body defaultBody() { return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml"); }
+Body defaultBody() {
+  return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml");
+}
 
 // A body with no symmetry: unequal floor friction and an off-centre contact, so that the mirror and
 // friction-centre tests cannot pass by symmetry alone.
 Body asymmetricBody() {
-  std::vector<SupportSpec> s = {{{0.15, 0.15}, 0.2, {}}, {{-0.15, 0.15}, 0.3, {}},
-                                {{-0.15, -0.15}, 0.4, {}}, {{0.15, -0.15}, 0.5, {}}};
+  std::vector<SupportSpec> s = {{{0.15, 0.15}, 0.2, {}},
+                                {{-0.15, 0.15}, 0.3, {}},
+                                {{-0.15, -0.15}, 0.4, {}},
+                                {{0.15, -0.15}, 0.5, {}}};
   return Body(2.0, 0.03, {0.3, 0.3}, {-0.15, 0.05}, s);
 }
 
 // 10 s push at 1 ms RK4 steps (the optimizer's integrator), returning the samples every 0.1 s.
-std::vector<PushState> push(const PointContactModel& m, double v, double phi, double duration = 10.0) {
+std::vector<PushState> push(const PointContactModel& m, double v, double phi,
+                            double duration = 10.0) {
   auto f = [&](double, const PushState& s) { return m.derivative(s, v, phi); };
   PushState s = PushState::Zero();
   std::vector<PushState> out{s};
@@ -39,8 +44,8 @@ std::vector<PushState> push(const PointContactModel& m, double v, double phi, do
 
 }  // namespace
 
-// Table 3.4 / Sec. 2.4.2: friction and inertial forces both scale with the density, so the motion is
-// identical. Tolerance 1e-12 relative: the equations are identical up to rounding.
+// Table 3.4 / Sec. 2.4.2: friction and inertial forces both scale with the density, so the motion
+// is identical. Tolerance 1e-12 relative: the equations are identical up to rounding.
 TEST(PointContactModel, MassInvarianceUnderDensityScaling) {
   const Body b = defaultBody();
   for (double k : {0.25, 1.5, 4.0}) {
@@ -99,7 +104,8 @@ TEST(SteadyState, TendsToQuasiStaticAsSpeedVanishes) {
 }
 
 // The steady state is a root of omega_dot, and the transient actually reaches it: integrating for
-// ten settling times ends within 1e-6 relative of omega* (the adaptive integrator's tolerance is 1e-9).
+// ten settling times ends within 1e-6 relative of omega* (the adaptive integrator's tolerance is
+// 1e-9).
 TEST(SteadyState, TransientReachesTheSteadyState) {
   const PointContactModel m(defaultBody());
   const double w = dynamicSteadyOmega(m, 0.5, 0.5);
@@ -148,8 +154,8 @@ TEST(PointContactModel, PushThroughFrictionCentreTranslates) {
 }
 
 // Friction dissipates: its power is never positive, and the work-energy balance holds,
-// integral(f_c . v_c) + integral(P_friction) = change of kinetic energy, to 1e-6 of the pushing work
-// (RK4 at 1 ms and trapezoidal quadrature of the powers at 1 ms).
+// integral(f_c . v_c) + integral(P_friction) = change of kinetic energy, to 1e-6 of the pushing
+// work (RK4 at 1 ms and trapezoidal quadrature of the powers at 1 ms).
 TEST(PointContactModel, FrictionNeverDoesPositiveWorkAndEnergyBalances) {
   const Body b = asymmetricBody();
   const PointContactModel m(b);
@@ -171,13 +177,14 @@ TEST(PointContactModel, FrictionNeverDoesPositiveWorkAndEnergyBalances) {
       friction_work += 0.5 * h * (p_fric + pf);
       p_push = pp, p_fric = pf;
     }
-    EXPECT_NEAR(push_work + friction_work, m.kineticEnergy(s, v, phi) - ke0, 1e-6 * std::abs(push_work));
+    EXPECT_NEAR(push_work + friction_work, m.kineticEnergy(s, v, phi) - ke0,
+                1e-6 * std::abs(push_work));
     EXPECT_GT(push_work, 0.0);
   }
 }
 
-// The support-friction regularisation (support_friction.h) changes the steady states of case study 1
-// by less than 0.1 % against a 1000 times smaller one (doc/design.md, "Physics notes", asks for
+// The support-friction regularisation (support_friction.h) changes the steady states of case study
+// 1 by less than 0.1 % against a 1000 times smaller one (doc/design.md, "Physics notes", asks for
 // < 0.1 %).
 TEST(PointContactModel, RegularisationEffectIsBelowPointOnePercent) {
   for (const Body& b : {defaultBody(), asymmetricBody()}) {
@@ -190,8 +197,8 @@ TEST(PointContactModel, RegularisationEffectIsBelowPointOnePercent) {
   }
 }
 
-// Eq. 2.18: psi does not depend on the speed; omega* / v does. psi is odd in phi for a body symmetric
-// about its x axis (1e-12: bisection to 1e-14).
+// Eq. 2.18: psi does not depend on the speed; omega* / v does. psi is odd in phi for a body
+// symmetric about its x axis (1e-12: bisection to 1e-14).
 TEST(QuasiStaticModel, PsiIsOddForSymmetricBody) {
   const QuasiStaticModel q(defaultBody());
   EXPECT_NEAR(q.psi(0.0), 0.0, 1e-12);
@@ -225,11 +232,15 @@ TEST(PointContactModel, JacobiansMatchFiniteDifferences) {
         for (int j = 0; j < 4; ++j) {
           PushState sp = s, sm = s;
           sp(j) += h, sm(j) -= h;
-          const Eigen::Vector4d fd = (m.derivative(sp, v, phi) - m.derivative(sm, v, phi)) / (2 * h);
+          const Eigen::Vector4d fd =
+              (m.derivative(sp, v, phi) - m.derivative(sm, v, phi)) / (2 * h);
           for (int i = 0; i < 4; ++i)
-            EXPECT_NEAR(A(i, j), fd(i), 1e-6 * (1.0 + std::abs(fd(i)))) << "A(" << i << "," << j << ")";
+            EXPECT_NEAR(A(i, j), fd(i), 1e-6 * (1.0 + std::abs(fd(i))))
+                << "A(" << i << "," << j << ")";
         }
-        const Eigen::Vector4d fd = (m.derivative(s, v, phi + h) - m.derivative(s, v, phi - h)) / (2 * h);
-        for (int i = 0; i < 4; ++i) EXPECT_NEAR(b(i), fd(i), 1e-6 * (1.0 + std::abs(fd(i)))) << "b(" << i << ")";
+        const Eigen::Vector4d fd =
+            (m.derivative(s, v, phi + h) - m.derivative(s, v, phi - h)) / (2 * h);
+        for (int i = 0; i < 4; ++i)
+          EXPECT_NEAR(b(i), fd(i), 1e-6 * (1.0 + std::abs(fd(i)))) << "b(" << i << ")";
       }
 }

@@ -1,5 +1,7 @@
 // The feedback law's pure parts (push_controller.h): goal-frame poses, the clamp and the stop, the
 // differential-drive conversion and its limits, and the closed loop on the model.
+#include "point_push/control/push_controller.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 #include "point_push/control/adaptive_law.h"
 #include "point_push/control/closed_loop.h"
 #include "point_push/control/open_loop_law.h"
-#include "point_push/control/push_controller.h"
 #include "point_push/control/replanning_law.h"
 #include "point_push/control/table_law.h"
 #include "point_push/mechanics/friction_disturbance.h"
@@ -22,7 +23,8 @@ FeedbackTable linearTable() {
   std::vector<TableSample> s;
   for (double x = -1.0; x <= 0.01; x += 0.25)
     for (double y = -0.5; y <= 0.51; y += 0.25)
-      for (double th = -1.0; th <= 1.01; th += 0.5) s.push_back({Eigen::Vector3d(x, y, th), 0.5 * x - 2 * y + 0.3 * th});
+      for (double th = -1.0; th <= 1.01; th += 0.5)
+        s.push_back({Eigen::Vector3d(x, y, th), 0.5 * x - 2 * y + 0.3 * th});
   TableInfo info;
   info.body_description = "test";
   info.task.speed = 0.1;
@@ -32,14 +34,16 @@ FeedbackTable linearTable() {
 
 }  // namespace
 
-// The goal frame: translate, then rotate by -theta_goal; headings wrapped (exact arithmetic: 1e-12).
+// The goal frame: translate, then rotate by -theta_goal; headings wrapped (exact arithmetic:
+// 1e-12).
 TEST(PushController, PoseInGoalFrame) {
   const Eigen::Vector3d goal(1.0, 2.0, M_PI / 2);
   const Eigen::Vector3d rel = poseInGoalFrame(Eigen::Vector3d(1.0, 1.0, M_PI / 2 + 3.0), goal);
   EXPECT_NEAR(rel(0), -1.0, 1e-12);  // one metre behind the goal along its heading (+y)
   EXPECT_NEAR(rel(1), 0.0, 1e-12);
   EXPECT_NEAR(rel(2), 3.0, 1e-12);
-  EXPECT_NEAR(poseInGoalFrame(Eigen::Vector3d(0, 0, 3.0), Eigen::Vector3d(0, 0, -3.0))(2), 6.0 - 2 * M_PI, 1e-12);
+  EXPECT_NEAR(poseInGoalFrame(Eigen::Vector3d(0, 0, 3.0), Eigen::Vector3d(0, 0, -3.0))(2),
+              6.0 - 2 * M_PI, 1e-12);
 }
 
 // The law reads the table in the goal frame, clamps to the friction cone, and stops at the goal.
@@ -47,7 +51,8 @@ TEST(PushController, DecideClampsAndStops) {
   const FeedbackTable table = linearTable();
   PushControllerParams p;
   const Eigen::Vector3d goal(0.5, 0.0, 0.0);
-  PushDecision d = decide(table, p, Eigen::Vector3d(0.0, 0.05, 0.2), goal);  // rel (-0.5, 0.05, 0.2)
+  PushDecision d =
+      decide(table, p, Eigen::Vector3d(0.0, 0.05, 0.2), goal);  // rel (-0.5, 0.05, 0.2)
   EXPECT_TRUE(d.inside_table);
   EXPECT_FALSE(d.clamped);
   EXPECT_NEAR(d.phi, 0.5 * -0.5 - 2 * 0.05 + 0.3 * 0.2, 1e-9);  // linear field: exact inside a cell
@@ -67,16 +72,19 @@ TEST(PushController, BaseCommandMovesThePusherPoint) {
   p.pusher_point = Eigen::Vector2d(0.165, 0.04);
   p.limits.max_linear_accel = p.limits.max_angular_accel = 1e9;  // no acceleration limit here
   for (double heading : {0.0, 0.7, -2.0})
-    for (const Eigen::Vector2d& V : {Eigen::Vector2d(0.1, 0.0), Eigen::Vector2d(0.05, 0.08), Eigen::Vector2d(-0.02, -0.1)}) {
+    for (const Eigen::Vector2d& V :
+         {Eigen::Vector2d(0.1, 0.0), Eigen::Vector2d(0.05, 0.08), Eigen::Vector2d(-0.02, -0.1)}) {
       const BaseCommand c = baseCommand(V, heading, p, BaseCommand(), 0.0);
       ASSERT_FALSE(c.limited);
       const double dt = 1e-6;
       auto point = [&](double x, double y, double g) {
-        return Eigen::Vector2d(x + std::cos(g) * p.pusher_point.x() - std::sin(g) * p.pusher_point.y(),
-                               y + std::sin(g) * p.pusher_point.x() + std::cos(g) * p.pusher_point.y());
+        return Eigen::Vector2d(
+            x + std::cos(g) * p.pusher_point.x() - std::sin(g) * p.pusher_point.y(),
+            y + std::sin(g) * p.pusher_point.x() + std::cos(g) * p.pusher_point.y());
       };
       const Eigen::Vector2d before = point(0, 0, heading);
-      const Eigen::Vector2d after = point(c.v * std::cos(heading) * dt, c.v * std::sin(heading) * dt, heading + c.omega * dt);
+      const Eigen::Vector2d after =
+          point(c.v * std::cos(heading) * dt, c.v * std::sin(heading) * dt, heading + c.omega * dt);
       EXPECT_LT(((after - before) / dt - V).norm(), 1e-6 * (1 + V.norm()));
     }
 }
@@ -141,16 +149,19 @@ TEST(PushController, ClosedLoopRunnerStopsAndDisturbs) {
    private:
     PushControllerParams p_;
   } straight(p);
-  const ClosedLoopRun ok = runClosedLoop(box, Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d::Zero(), p, {}, straight, 30);
+  const ClosedLoopRun ok =
+      runClosedLoop(box, Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d::Zero(), p, {}, straight, 30);
   EXPECT_TRUE(ok.reached);
   EXPECT_NEAR(ok.time, 9.8, 0.06);  // 0.98 m at 0.1 m/s: within 2 cm of the goal, one control step
   EXPECT_NEAR(ok.path_length, 0.98, 0.01);
   // Doubling the friction of the two +y supports for 2 s turns the box: it misses the goal.
-  const ClosedLoopRun disturbed = runClosedLoop(box, Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d::Zero(), p,
-                                                {{0, 2.0, 2.0, 4.0}, {1, 2.0, 2.0, 4.0}}, straight, 30);
+  const ClosedLoopRun disturbed =
+      runClosedLoop(box, Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d::Zero(), p,
+                    {{0, 2.0, 2.0, 4.0}, {1, 2.0, 2.0, 4.0}}, straight, 30);
   EXPECT_FALSE(disturbed.reached);
   EXPECT_GT(std::abs(disturbed.final_error(2)), 0.05);
-  EXPECT_THROW(runClosedLoop(box, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), p, {{7, 2.0}}, straight, 1),
+  EXPECT_THROW(runClosedLoop(box, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), p, {{7, 2.0}},
+                             straight, 1),
                ControlError);
 }
 
@@ -165,12 +176,13 @@ TEST(PushController, ReplanningLawDeliversUnderATemporaryDisturbance) {
   o.max_final_time = 30.0;
   const PushPlanner planner(box, o);
   const Eigen::Vector3d start(-0.9, 0.3, 0.0);
-  const ClosedLoopRun calm = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
-                                           ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.25), 60);
-  EXPECT_TRUE(calm.reached) << calm.final_error.transpose();
-  const ClosedLoopRun disturbed =
-      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {{0, 1.25, 2.0, 6.0}, {1, 1.25, 2.0, 6.0}},
+  const ClosedLoopRun calm =
+      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
                     ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.25), 60);
+  EXPECT_TRUE(calm.reached) << calm.final_error.transpose();
+  const ClosedLoopRun disturbed = runClosedLoop(
+      box, start, Eigen::Vector3d::Zero(), p, {{0, 1.25, 2.0, 6.0}, {1, 1.25, 2.0, 6.0}},
+      ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.25), 60);
   EXPECT_TRUE(disturbed.reached) << disturbed.final_error.transpose();
   EXPECT_THROW(ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 0, 0.25), ControlError);
   EXPECT_THROW(ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 6, 0.0), ControlError);
@@ -184,19 +196,23 @@ TEST(PushController, ReplanningLawDeliversUnderATemporaryDisturbance) {
 // control`), so the law loops around the goal: runs get 120 s and are not cut off past the goal.
 TEST(PushController, AdaptiveLawDeliversUnderTheTemporaryDisturbance) {
   const Body box = Body::thesisBox();
-  const FeedbackTable table = FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
+  const FeedbackTable table =
+      FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
   PushControllerParams p;
   PlannerOptions o;
   o.max_final_time = 30.0;  // direct approaches as the table's plans; loops only when needed
   const PushPlanner planner(box, o);
-  for (const Eigen::Vector3d& start : {Eigen::Vector3d(-0.9, 0.3, 0.0), Eigen::Vector3d(-0.9, -0.7, 0.5)})
+  for (const Eigen::Vector3d& start :
+       {Eigen::Vector3d(-0.9, 0.3, 0.0), Eigen::Vector3d(-0.9, -0.7, 0.5)})
     for (double level : {0.0, 0.25, 0.5, 0.75, 1.0}) {
-      const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, 2.0, 6.0}, {1, 1.0 + level, 2.0, 6.0}};
-      const ClosedLoopRun run =
-          runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d,
-                        AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 120.0, 0.05, INFINITY);
-      EXPECT_TRUE(run.reached) << "start " << start.transpose() << ", +" << 100 * level << " %: ended "
-                               << run.final_error.transpose() << " after " << run.time << " s";
+      const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, 2.0, 6.0},
+                                                  {1, 1.0 + level, 2.0, 6.0}};
+      const ClosedLoopRun run = runClosedLoop(
+          box, start, Eigen::Vector3d::Zero(), p, d,
+          AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 120.0, 0.05, INFINITY);
+      EXPECT_TRUE(run.reached) << "start " << start.transpose() << ", +" << 100 * level
+                               << " %: ended " << run.final_error.transpose() << " after "
+                               << run.time << " s";
     }
 }
 
@@ -204,17 +220,20 @@ TEST(PushController, AdaptiveLawDeliversUnderTheTemporaryDisturbance) {
 // angles at every step (bit for bit: the same calls).
 TEST(PushController, AdaptiveLawIsTheTableLawWhileNothingIsSeen) {
   const Body box = Body::thesisBox();
-  const FeedbackTable table = FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
+  const FeedbackTable table =
+      FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
   PushControllerParams p;
   const PushPlanner planner(box);
   const Eigen::Vector3d start(-0.9, -0.7, 0.5);
-  const ClosedLoopRun plain =
-      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {}, TableLaw(table, p, Eigen::Vector3d::Zero()), 60.0);
-  const ClosedLoopRun adaptive = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
-                                               AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 60.0);
+  const ClosedLoopRun plain = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
+                                            TableLaw(table, p, Eigen::Vector3d::Zero()), 60.0);
+  const ClosedLoopRun adaptive =
+      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, {},
+                    AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 60.0);
   ASSERT_TRUE(plain.reached);
   ASSERT_EQ(plain.trajectory.size(), adaptive.trajectory.size());
-  for (size_t k = 0; k < plain.trajectory.size(); ++k) EXPECT_EQ(plain.trajectory[k](4), adaptive.trajectory[k](4)) << k;
+  for (size_t k = 0; k < plain.trajectory.size(); ++k)
+    EXPECT_EQ(plain.trajectory[k](4), adaptive.trajectory[k](4)) << k;
   AdaptiveLawParams bad;
   bad.replan_period = 0.0;
   EXPECT_THROW(AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, bad, &table), ControlError);
@@ -235,7 +254,8 @@ class SustainedDisturbance : public ::testing::Test {
     return o;
   }
   const Body box = Body::thesisBox();
-  const FeedbackTable table = FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
+  const FeedbackTable table =
+      FeedbackTable::load(std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table");
   const PushControllerParams p;
   const PushPlanner planner{box, directOnly()};
   const Eigen::Vector3d start{-0.9, -0.7, 0.5};
@@ -246,11 +266,11 @@ class SustainedDisturbance : public ::testing::Test {
 // fail) the adaptive law delivers from [-0.9, -0.7, 0.5] at +50 % without a loop (within the
 // thesis's 12 s plan time + 2 s), where the table law ends more than 5 cm away.
 TEST_F(SustainedDisturbance, AdaptiveLawDelivers) {
-  const ClosedLoopRun plain =
-      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, TableLaw(table, p, Eigen::Vector3d::Zero()), 60.0);
-  const ClosedLoopRun adaptive =
-      runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d,
-                    AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 120.0, 0.05, INFINITY);
+  const ClosedLoopRun plain = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d,
+                                            TableLaw(table, p, Eigen::Vector3d::Zero()), 60.0);
+  const ClosedLoopRun adaptive = runClosedLoop(
+      box, start, Eigen::Vector3d::Zero(), p, d,
+      AdaptiveLaw(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table), 120.0, 0.05, INFINITY);
   EXPECT_FALSE(plain.reached);
   EXPECT_GT(plain.final_error.head<2>().norm(), 0.05);
   EXPECT_TRUE(adaptive.reached) << adaptive.final_error.transpose();
@@ -265,13 +285,16 @@ TEST_F(SustainedDisturbance, ALawRunTwiceRunsTheSame) {
   AdaptiveLaw adaptive(planner, p, Eigen::Vector3d::Zero(), 6, {}, &table);
   TableLaw plain(table, p, Eigen::Vector3d::Zero());
   for (PushLaw* law : {static_cast<PushLaw*>(&adaptive), static_cast<PushLaw*>(&plain)}) {
-    const ClosedLoopRun first = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, *law, 20.0);
-    const ClosedLoopRun second = runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, *law, 20.0);
+    const ClosedLoopRun first =
+        runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, *law, 20.0);
+    const ClosedLoopRun second =
+        runClosedLoop(box, start, Eigen::Vector3d::Zero(), p, d, *law, 20.0);
     ASSERT_EQ(first.trajectory.size(), second.trajectory.size()) << law->name();
     for (size_t k = 0; k < first.trajectory.size(); ++k)
       ASSERT_EQ(first.trajectory[k], second.trajectory[k]) << law->name() << " step " << k;
   }
-  EXPECT_TRUE(adaptive.replanning()) << "the disturbance was not seen: the test exercises the table phase only";
+  EXPECT_TRUE(adaptive.replanning())
+      << "the disturbance was not seen: the test exercises the table phase only";
 }
 
 // Disturbances compose per support in list order, and an inactive one changes nothing. The sim
@@ -280,13 +303,13 @@ TEST_F(SustainedDisturbance, ALawRunTwiceRunsTheSame) {
 TEST(FrictionDisturbance, ComposePerSupportAndInactiveOnesChangeNothing) {
   const std::vector<SupportSpec> supports = Body::thesisBox().supportSpecs();
   const double mu0 = supports[0].mu, mu1 = supports[1].mu;
-  const std::vector<FrictionDisturbance> d = {{0, 2.0, 1.0, 3.0}, {0, 5.0, 4.0, 6.0}, {0, 1.5, 2.0, 10.0},
-                                              {1, 3.0, 0.0, 1.0}};
+  const std::vector<FrictionDisturbance> d = {
+      {0, 2.0, 1.0, 3.0}, {0, 5.0, 4.0, 6.0}, {0, 1.5, 2.0, 10.0}, {1, 3.0, 0.0, 1.0}};
   const auto at = [&](double t) { return disturbedSupports(supports, d, t); };
-  EXPECT_EQ(at(0.5)[0].mu, mu0);              // none active on 0
+  EXPECT_EQ(at(0.5)[0].mu, mu0);  // none active on 0
   EXPECT_EQ(at(0.5)[1].mu, mu1 * 3.0);
-  EXPECT_EQ(at(1.5)[0].mu, mu0 * 2.0);        // the first; the later inactive entry must not reset it
-  EXPECT_EQ(at(1.5)[1].mu, mu1);              // support 1's ended at 1 s
+  EXPECT_EQ(at(1.5)[0].mu, mu0 * 2.0);  // the first; the later inactive entry must not reset it
+  EXPECT_EQ(at(1.5)[1].mu, mu1);        // support 1's ended at 1 s
   EXPECT_EQ(at(2.5)[0].mu, mu0 * 2.0 * 1.5);  // two active: composed
   EXPECT_EQ(at(4.5)[0].mu, mu0 * 5.0 * 1.5);
   EXPECT_EQ(at(20.0)[0].mu, mu0);

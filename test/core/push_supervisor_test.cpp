@@ -1,9 +1,11 @@
 // The supervisor's state machine (push_supervisor.h) without MuJoCo: parameter validation, the
-// refusals of start(), the pre-contact geometry, the phase sequence APPROACH -> CONTACT -> PUSH on a
-// kinematic unicycle (robot pose += dt (v cos th, v sin th, omega)) with a static box, every safety
-// stop from PUSH, the stop at the goal, and the limits on the command. The real table
+// refusals of start(), the pre-contact geometry, the phase sequence APPROACH -> CONTACT -> PUSH on
+// a kinematic unicycle (robot pose += dt (v cos th, v sin th, omega)) with a static box, every
+// safety stop from PUSH, the stop at the goal, and the limits on the command. The real table
 // (config/default.table, built for config/box.yaml = Body::thesisBox()) is used, so the domain
 // and the law's angles are the ones the controller node runs with.
+#include "point_push/control/push_supervisor.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,9 +18,8 @@
 
 #include "point_push/control/feedback_table.h"
 #include "point_push/control/push_law.h"
-#include "point_push/control/push_supervisor.h"
-#include "point_push/util/error.h"
 #include "point_push/mechanics/body.h"
+#include "point_push/util/error.h"
 
 namespace point_push {
 namespace {
@@ -36,7 +37,8 @@ bool isZero(const BaseCommand& c) { return c.v == 0.0 && c.omega == 0.0; }
 
 // Euler step of the unicycle: exactly the model the supervisor's commands are meant for.
 Eigen::Vector3d integrate(const Eigen::Vector3d& robot, const BaseCommand& c, double dt) {
-  return robot + dt * Eigen::Vector3d(c.v * std::cos(robot.z()), c.v * std::sin(robot.z()), c.omega);
+  return robot +
+         dt * Eigen::Vector3d(c.v * std::cos(robot.z()), c.v * std::sin(robot.z()), c.omega);
 }
 
 class PushSupervisorTest : public ::testing::Test {
@@ -61,7 +63,8 @@ class PushSupervisorTest : public ::testing::Test {
   /// with the default margins): the thesis's turned start (whole_loop_test.cpp).
   Eigen::Vector3d box() const { return fromGoal({-0.9, -0.7, 0.5}); }
 
-  static SupervisorInput input(double time, const Eigen::Vector3d& robot, const Eigen::Vector3d& box) {
+  static SupervisorInput input(double time, const Eigen::Vector3d& robot,
+                               const Eigen::Vector3d& box) {
     SupervisorInput in;
     in.time = time;
     in.robot = robot;
@@ -107,7 +110,8 @@ class PushSupervisorTest : public ::testing::Test {
       r.inputs.push_back(in);
       r.outputs.push_back(out);
       r.last = in;
-      if (out.phase == until || out.phase == PushPhase::DONE || out.phase == PushPhase::STOPPED) break;
+      if (out.phase == until || out.phase == PushPhase::DONE || out.phase == PushPhase::STOPPED)
+        break;
       robot = integrate(robot, out.command, kDt);
       t += kDt;
     }
@@ -141,7 +145,8 @@ TEST_F(PushSupervisorTest, EachBadParamIsNamed) {
       {"contact_loss_distance", [](SupervisorParams& p) { p.contact_loss_distance = 0.0; }},
       {"approach_standoff", [](SupervisorParams& p) { p.approach_standoff = -0.05; }},
       {"approach_angular_speed", [](SupervisorParams& p) { p.approach_angular_speed = 0.0; }},
-      {"approach_position_tolerance", [](SupervisorParams& p) { p.approach_position_tolerance = kNaN; }},
+      {"approach_position_tolerance",
+       [](SupervisorParams& p) { p.approach_position_tolerance = kNaN; }},
       {"contact_speed", [](SupervisorParams& p) { p.contact_speed = -0.01; }},
       {"final_angle_tolerance", [](SupervisorParams& p) { p.final_angle_tolerance = 0.0; }},
       {"pusher_radius", [](SupervisorParams& p) { p.pusher_radius = -0.01; }},
@@ -149,18 +154,24 @@ TEST_F(PushSupervisorTest, EachBadParamIsNamed) {
       {"domain_margin", [](SupervisorParams& p) { p.domain_margin.y() = -0.1; }},
       {"contact_gain", [](SupervisorParams& p) { p.contact_gain = 25.0; }},
       // Relations between fields.
-      {"approach_speed", [](SupervisorParams& p) { p.approach_speed = p.push.limits.max_linear + 0.1; }},
+      {"approach_speed",
+       [](SupervisorParams& p) { p.approach_speed = p.push.limits.max_linear + 0.1; }},
       {"contact_speed", [](SupervisorParams& p) { p.contact_speed = p.approach_speed + 0.01; }},
-      {"contact_distance", [](SupervisorParams& p) { p.contact_distance = p.contact_loss_distance; }},
+      {"contact_distance",
+       [](SupervisorParams& p) { p.contact_distance = p.contact_loss_distance; }},
       // The law's own parameters (PushControllerParams::validate) come through.
       {"max_linear", [](SupervisorParams& p) { p.push.limits.max_linear = -1.0; }},
-      {"pusher_point", [](SupervisorParams& p) { p.push.pusher_point = {0.0, 0.0}; }},
+      {"pusher_point",
+       [](SupervisorParams& p) {
+         p.push.pusher_point = {0.0, 0.0};
+       }},
   };
   for (const Case& c : cases) {
     SupervisorParams p;
     c.spoil(p);
     const std::string e = p.validate();
-    EXPECT_EQ(e.rfind(c.name, 0), 0u) << "expected a message naming " << c.name << ", got \"" << e << "\"";
+    EXPECT_EQ(e.rfind(c.name, 0), 0u)
+        << "expected a message naming " << c.name << ", got \"" << e << "\"";
     EXPECT_THROW((PushSupervisor{body_, *table_, p}), ControlError) << c.name;
   }
 }
@@ -185,7 +196,10 @@ TEST_F(PushSupervisorTest, StartRefusals) {
   };
   std::vector<Case> cases;
   cases.push_back({"NaN goal", {kNaN, 0.0, 0.0}, input(t, robot, box()), "goal"});
-  cases.push_back({"infinite goal", {1.0, 0.0, std::numeric_limits<double>::infinity()}, input(t, robot, box()), "goal"});
+  cases.push_back({"infinite goal",
+                   {1.0, 0.0, std::numeric_limits<double>::infinity()},
+                   input(t, robot, box()),
+                   "goal"});
   SupervisorInput no_box = input(t, robot, box());
   no_box.have_box = false;
   cases.push_back({"no box", goal_, no_box, "no box pose yet"});
@@ -197,8 +211,10 @@ TEST_F(PushSupervisorTest, StartRefusals) {
   cases.push_back({"lost box", goal_, lost, "lost"});
   cases.push_back({"NaN box", goal_, input(t, robot, {kNaN, 0.0, 0.0}), "not finite"});
   // 3 m behind the goal: the table's samples reach x = -1.02 m (domain -1.12 m with the margin).
-  cases.push_back({"outside the domain", goal_, input(t, robot, fromGoal({-3.0, 0.0, 0.0})), "domain"});
-  cases.push_back({"beside the domain", goal_, input(t, robot, fromGoal({-0.5, 1.2, 0.0})), "domain"});
+  cases.push_back(
+      {"outside the domain", goal_, input(t, robot, fromGoal({-3.0, 0.0, 0.0})), "domain"});
+  cases.push_back(
+      {"beside the domain", goal_, input(t, robot, fromGoal({-0.5, 1.2, 0.0})), "domain"});
   for (const Case& c : cases) {
     const std::string why = s.start(c.goal, c.in);
     EXPECT_NE(why.find(c.message), std::string::npos) << c.what << ": \"" << why << "\"";
@@ -224,7 +240,8 @@ TEST_F(PushSupervisorTest, PreContactPoseGeometry) {
   PushSupervisor s(body_, *table_, params_);
   for (double theta : {0.0, 0.8, -2.5, 3.1}) {
     const Eigen::Vector3d b(0.5, -0.3, theta);
-    const Eigen::Vector2d n = rot(theta) * Eigen::Vector2d(1.0, 0.0);  // the -x face's inward normal
+    const Eigen::Vector2d n =
+        rot(theta) * Eigen::Vector2d(1.0, 0.0);  // the -x face's inward normal
     const Eigen::Vector2d contact = b.head<2>() + rot(theta) * Eigen::Vector2d(-0.15, 0.0);
     EXPECT_LT((s.contactPoint(b) - contact).norm(), 1e-12);
     const Eigen::Vector3d pre = s.preContactPose(b);
@@ -232,7 +249,8 @@ TEST_F(PushSupervisorTest, PreContactPoseGeometry) {
     const Eigen::Vector2d tip = pre.head<2>() + rot(pre.z()) * params_.push.pusher_point;
     const Eigen::Vector2d d = contact - tip;
     EXPECT_NEAR(d.dot(n), params_.approach_standoff + params_.pusher_radius, 1e-12) << theta;
-    EXPECT_NEAR(d.x() * n.y() - d.y() * n.x(), 0.0, 1e-12) << theta;  // on the normal through the contact
+    EXPECT_NEAR(d.x() * n.y() - d.y() * n.x(), 0.0, 1e-12)
+        << theta;  // on the normal through the contact
     // The tip's surface point facing the face is approach_standoff short of it.
     EXPECT_LT((s.pusherPoint(pre, b) - (contact - params_.approach_standoff * n)).norm(), 1e-12);
   }
@@ -276,7 +294,8 @@ TEST_F(PushSupervisorTest, ApproachContactPushSequence) {
   while (r.outputs[first_contact].phase != PushPhase::CONTACT) ++first_contact;
   const Eigen::Vector3d pre = s.preContactPose(box()), at = r.inputs[first_contact].robot;
   EXPECT_LE((at.head<2>() - pre.head<2>()).norm(), params_.approach_position_tolerance);
-  EXPECT_LE(std::abs(std::remainder(at.z() - pre.z(), 2 * M_PI)), params_.approach_heading_tolerance);
+  EXPECT_LE(std::abs(std::remainder(at.z() - pre.z(), 2 * M_PI)),
+            params_.approach_heading_tolerance);
   // PUSH starts when the tip reaches the face, and not before.
   const SupervisorOutput& push = r.outputs.back();
   EXPECT_LE(push.contact_gap, params_.contact_distance);
@@ -306,9 +325,11 @@ TEST_F(PushSupervisorTest, AccelerationLimitsFromStartToPush) {
   for (size_t k = 0; k < r.outputs.size(); ++k) {
     const BaseCommand& c = r.outputs[k].command;
     EXPECT_LE(std::abs(c.v - previous.v), lim.max_linear_accel * kDt + 1e-9)
-        << "tick " << k << " (" << phaseName(r.outputs[k].phase) << "): v " << previous.v << " -> " << c.v;
+        << "tick " << k << " (" << phaseName(r.outputs[k].phase) << "): v " << previous.v << " -> "
+        << c.v;
     EXPECT_LE(std::abs(c.omega - previous.omega), lim.max_angular_accel * kDt + 1e-9)
-        << "tick " << k << " (" << phaseName(r.outputs[k].phase) << "): omega " << previous.omega << " -> " << c.omega;
+        << "tick " << k << " (" << phaseName(r.outputs[k].phase) << "): omega " << previous.omega
+        << " -> " << c.omega;
     previous = c;
   }
 }
@@ -366,7 +387,8 @@ TEST_F(PushSupervisorTest, LostContactStops) {
   out = s.update(in);
   EXPECT_EQ(out.phase, PushPhase::STOPPED);
   EXPECT_NE(out.reason.find("contact lost"), std::string::npos) << out.reason;
-  EXPECT_NEAR(out.contact_gap, 0.1, params_.contact_distance + 1e-9);  // it was <= 5 mm short before
+  EXPECT_NEAR(out.contact_gap, 0.1,
+              params_.contact_distance + 1e-9);  // it was <= 5 mm short before
   EXPECT_TRUE(isZero(out.command));
 }
 
@@ -437,14 +459,17 @@ TEST_F(PushSupervisorTest, FromALinedUpPoseItPushesWithoutBackingUp) {
     Eigen::Vector3d robot = touching(s, box());
     robot.head<2>() -= short_of_face * n;
     const Run r = drive(s, robot, box(), PushPhase::PUSH);
-    ASSERT_EQ(r.outputs.back().phase, PushPhase::PUSH) << short_of_face << ": " << r.outputs.back().reason;
-    // Touching: at most 2 ticks; 5 cm at 0.05 m/s after a 0.17 s ramp: about 1.1 s (22 ticks) + 50 %.
+    ASSERT_EQ(r.outputs.back().phase, PushPhase::PUSH)
+        << short_of_face << ": " << r.outputs.back().reason;
+    // Touching: at most 2 ticks; 5 cm at 0.05 m/s after a 0.17 s ramp: about 1.1 s (22 ticks) + 50
+    // %.
     EXPECT_LE(r.outputs.size(), short_of_face == 0.0 ? 2u : 33u) << short_of_face;
     for (size_t k = 0; k < r.outputs.size(); ++k) {
       EXPECT_NE(r.outputs[k].phase, PushPhase::APPROACH) << short_of_face << " tick " << k;
       EXPECT_GE(r.outputs[k].command.v, 0.0) << short_of_face << " tick " << k;
       const double heading_error = std::remainder(r.inputs[k].robot.z() - box().z(), 2 * M_PI);
-      EXPECT_LE(std::abs(heading_error), params_.approach_heading_tolerance) << short_of_face << " tick " << k;
+      EXPECT_LE(std::abs(heading_error), params_.approach_heading_tolerance)
+          << short_of_face << " tick " << k;
     }
   }
   PushSupervisor s(body_, *table_, params_);
@@ -468,7 +493,9 @@ TEST_F(PushSupervisorTest, DoneAtTheGoalAndAtTheGoalLine) {
   const Case cases[] = {
       {{0.005, 0.01, 0.02}, PushPhase::DONE, "goal reached"},
       {{-0.01, -0.01, -0.03}, PushPhase::DONE, "goal reached"},
-      {{0.01, 0.04, 0.08}, PushPhase::DONE, "within the final tolerances"},   // past the line, inside final
+      {{0.01, 0.04, 0.08},
+       PushPhase::DONE,
+       "within the final tolerances"},  // past the line, inside final
       {{0.02, -0.03, -0.07}, PushPhase::DONE, "within the final tolerances"},
       {{0.01, 0.07, 0.0}, PushPhase::STOPPED, "passed the goal"},  // 7 cm off: beyond 5 cm
       {{0.01, 0.0, 0.15}, PushPhase::STOPPED, "passed the goal"},  // 0.15 rad: beyond 0.1 rad
@@ -491,7 +518,8 @@ TEST_F(PushSupervisorTest, DoneAtTheGoalAndAtTheGoalLine) {
     in.robot = touching(s, in.box);
     const SupervisorOutput out = s.update(in);
     EXPECT_EQ(out.phase, c.phase) << c.rel.transpose() << ": " << out.reason;
-    EXPECT_NE(out.reason.find(c.reason), std::string::npos) << c.rel.transpose() << ": " << out.reason;
+    EXPECT_NE(out.reason.find(c.reason), std::string::npos)
+        << c.rel.transpose() << ": " << out.reason;
     EXPECT_NEAR(out.distance_to_goal, c.rel.head<2>().norm(), 1e-12);
     EXPECT_NEAR(out.angle_to_goal, c.rel.z(), 1e-12);
     if (c.phase == PushPhase::PUSH) {
@@ -506,8 +534,10 @@ TEST_F(PushSupervisorTest, DoneAtTheGoalAndAtTheGoalLine) {
       BaseCommand previous = pushing, now = out.command;
       int ticks = 0;
       while (!isZero(now) && ticks < 100) {
-        EXPECT_LE(std::abs(now.v - previous.v), lim.max_linear_accel * kDt + 1e-12) << c.rel.transpose();
-        EXPECT_LE(std::abs(now.omega - previous.omega), lim.max_angular_accel * kDt + 1e-12) << c.rel.transpose();
+        EXPECT_LE(std::abs(now.v - previous.v), lim.max_linear_accel * kDt + 1e-12)
+            << c.rel.transpose();
+        EXPECT_LE(std::abs(now.omega - previous.omega), lim.max_angular_accel * kDt + 1e-12)
+            << c.rel.transpose();
         EXPECT_LE(std::abs(now.v), std::abs(previous.v));
         in.time += kDt;
         in.box_stamp = in.time;
@@ -516,8 +546,10 @@ TEST_F(PushSupervisorTest, DoneAtTheGoalAndAtTheGoalLine) {
         EXPECT_EQ(s.phase(), c.phase);
         ++ticks;
       }
-      const int bound = static_cast<int>(std::ceil(std::max(std::abs(pushing.v) / (lim.max_linear_accel * kDt),
-                                                            std::abs(pushing.omega) / (lim.max_angular_accel * kDt)))) + 1;
+      const int bound = static_cast<int>(std::ceil(
+                            std::max(std::abs(pushing.v) / (lim.max_linear_accel * kDt),
+                                     std::abs(pushing.omega) / (lim.max_angular_accel * kDt)))) +
+                        1;
       EXPECT_TRUE(isZero(now)) << c.rel.transpose();
       EXPECT_LE(ticks, bound) << c.rel.transpose();
     }
@@ -563,7 +595,8 @@ TEST_F(PushSupervisorTest, APreemptingGoalRampsFromTheCurrentCommand) {
     previous = s.update(in).command;
   }
   ASSERT_EQ(s.phase(), PushPhase::PUSH);
-  ASSERT_GT(std::abs(previous.v), 2.0 * lim.max_linear_accel * kDt);  // a step to zero would break the limit
+  ASSERT_GT(std::abs(previous.v),
+            2.0 * lim.max_linear_accel * kDt);  // a step to zero would break the limit
   // The new goal: the same goal turned by 0.2 rad, in the domain from here.
   const Eigen::Vector3d other = goal_ + Eigen::Vector3d(0.0, 0.0, 0.2);
   in.time += kDt;
@@ -572,7 +605,8 @@ TEST_F(PushSupervisorTest, APreemptingGoalRampsFromTheCurrentCommand) {
   for (int k = 0; k < 40; ++k) {
     const BaseCommand now = s.update(in).command;
     EXPECT_LE(std::abs(now.v - previous.v), lim.max_linear_accel * kDt + 1e-12) << "tick " << k;
-    EXPECT_LE(std::abs(now.omega - previous.omega), lim.max_angular_accel * kDt + 1e-12) << "tick " << k;
+    EXPECT_LE(std::abs(now.omega - previous.omega), lim.max_angular_accel * kDt + 1e-12)
+        << "tick " << k;
     previous = now;
     in.robot = integrate(in.robot, now, kDt);
     in.time += kDt;
@@ -585,13 +619,17 @@ TEST_F(PushSupervisorTest, APreemptingGoalRampsFromTheCurrentCommand) {
 // refused by the domain check before the table is looked up; before, the lookup's hull
 // fallback died of SIGFPE in GMP.
 TEST_F(PushSupervisorTest, AbsurdGoalsAreRefusedBeforeTheTableIsLookedUp) {
-  const Eigen::Vector3d goals[] = {{1e300, 0.0, 0.0}, {0.0, -1e300, 0.0}, {1e200, 1e200, 0.0},
-                                   {1.2, 0.3, 1e300}, {-1e308, 1e308, -1e308}};
+  const Eigen::Vector3d goals[] = {{1e300, 0.0, 0.0},
+                                   {0.0, -1e300, 0.0},
+                                   {1e200, 1e200, 0.0},
+                                   {1.2, 0.3, 1e300},
+                                   {-1e308, 1e308, -1e308}};
   for (const Eigen::Vector3d& g : goals) {
     PushSupervisor s(body_, *table_, params_);
     const Eigen::Vector3d b = box();
     const std::string refused = s.start(g, input(10.0, behind(s, b), b));
-    EXPECT_NE(refused.find("outside the feedback table's domain"), std::string::npos) << g.transpose() << ": " << refused;
+    EXPECT_NE(refused.find("outside the feedback table's domain"), std::string::npos)
+        << g.transpose() << ": " << refused;
     EXPECT_EQ(s.phase(), PushPhase::IDLE);
   }
   // While pushing, a box pose that jumps to 1e300 m stops the robot at once, without a lookup.
@@ -638,13 +676,14 @@ class RecordingLaw : public PushLaw {
 TEST_F(PushSupervisorTest, AFactorysLawDecidesAndSeesTheMeasuredPoses) {
   RecordingLaw* law = nullptr;
   bool in_domain = false;
-  PushSupervisor s(body_, *table_, params_,
-                   [&](const Eigen::Vector3d&, const Eigen::Vector3d&, bool inside) -> std::unique_ptr<PushLaw> {
-                     in_domain = inside;
-                     auto l = std::make_unique<RecordingLaw>(0.123);
-                     law = l.get();
-                     return l;
-                   });
+  PushSupervisor s(
+      body_, *table_, params_,
+      [&](const Eigen::Vector3d&, const Eigen::Vector3d&, bool inside) -> std::unique_ptr<PushLaw> {
+        in_domain = inside;
+        auto l = std::make_unique<RecordingLaw>(0.123);
+        law = l.get();
+        return l;
+      });
   s.observe(1.0, box());  // no push yet: ignored
   SupervisorInput in = reachPush(s);
   ASSERT_NE(law, nullptr);
@@ -668,25 +707,28 @@ TEST_F(PushSupervisorTest, AFactorysLawDecidesAndSeesTheMeasuredPoses) {
 }
 
 TEST_F(PushSupervisorTest, AFactoryCanRefuseAGoalAndTheDomainDoesNotBoundIt) {
-  PushSupervisor refusing(body_, *table_, params_,
-                          [](const Eigen::Vector3d&, const Eigen::Vector3d&, bool) -> std::unique_ptr<PushLaw> {
-                            throw ControlError("goal: too far for the planner");
-                          });
+  PushSupervisor refusing(
+      body_, *table_, params_,
+      [](const Eigen::Vector3d&, const Eigen::Vector3d&, bool) -> std::unique_ptr<PushLaw> {
+        throw ControlError("goal: too far for the planner");
+      });
   const Eigen::Vector3d robot = behind(refusing, box());
   EXPECT_EQ(refusing.start(goal_, input(10.0, robot, box())), "goal: too far for the planner");
   EXPECT_EQ(refusing.phase(), PushPhase::IDLE);
   // 3 m behind the goal: outside the table's domain (x >= -1.12 m), refused without a factory ...
   const Eigen::Vector3d far = fromGoal({-3.0, 0.0, 0.0});
   PushSupervisor table_only(body_, *table_, params_);
-  EXPECT_NE(table_only.start(goal_, input(10.0, behind(table_only, far), far)).find("outside the feedback table"),
+  EXPECT_NE(table_only.start(goal_, input(10.0, behind(table_only, far), far))
+                .find("outside the feedback table"),
             std::string::npos);
   // ... accepted with one, which is told the box is outside; pushing there does not stop.
   bool in_domain = true;
-  PushSupervisor s(body_, *table_, params_,
-                   [&](const Eigen::Vector3d&, const Eigen::Vector3d&, bool inside) -> std::unique_ptr<PushLaw> {
-                     in_domain = inside;
-                     return std::make_unique<RecordingLaw>(0.0);
-                   });
+  PushSupervisor s(
+      body_, *table_, params_,
+      [&](const Eigen::Vector3d&, const Eigen::Vector3d&, bool inside) -> std::unique_ptr<PushLaw> {
+        in_domain = inside;
+        return std::make_unique<RecordingLaw>(0.0);
+      });
   const Run r = drive(s, behind(s, far), far, PushPhase::PUSH);
   EXPECT_FALSE(in_domain);
   ASSERT_EQ(r.outputs.back().phase, PushPhase::PUSH) << r.outputs.back().reason;
@@ -702,8 +744,8 @@ TEST_F(PushSupervisorTest, LimitsHoldUnderExtremeInputs) {
   SupervisorInput in = reachPush(s);
   const BaseLimits& lim = params_.push.limits;
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> ux(-0.9, -0.3), uy(-1.0, 1.0), uth(-1.5, 1.5), ualong(-0.3, 0.3),
-      uturn(-1.0, 1.0), udt(0.01, 0.1);
+  std::uniform_real_distribution<double> ux(-0.9, -0.3), uy(-1.0, 1.0), uth(-1.5, 1.5),
+      ualong(-0.3, 0.3), uturn(-1.0, 1.0), udt(0.01, 0.1);
   BaseCommand previous = s.update(in).command;
   ASSERT_EQ(s.phase(), PushPhase::PUSH);
   int limited = 0, at_angular_limit = 0;

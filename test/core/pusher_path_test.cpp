@@ -1,10 +1,10 @@
 // Logged pusher paths: the spline reproduces what it should, and malformed files name their line.
+#include "point_push/mechanics/pusher_path.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>
-
-#include "point_push/mechanics/pusher_path.h"
 
 using namespace point_push;
 
@@ -31,7 +31,8 @@ void expectError(const std::string& text, const std::string& needle) {
 // A natural cubic spline through samples of a straight line at constant speed is that line:
 // velocity constant, acceleration zero (1e-12: the tridiagonal solve's rounding).
 TEST(PusherPath, StraightLineIsExact) {
-  const PusherPath p = PusherPath::fromCsv(writeTemp("path_line.csv", "t,x,y\n0,0,0\n1,0.2,0.1\n2,0.4,0.2\n4,0.8,0.4\n"));
+  const PusherPath p = PusherPath::fromCsv(
+      writeTemp("path_line.csv", "t,x,y\n0,0,0\n1,0.2,0.1\n2,0.4,0.2\n4,0.8,0.4\n"));
   for (double t : {0.0, 0.3, 1.7, 3.9}) {
     Eigen::Vector2d x, v, a;
     p.evaluate(t, x, v, a);

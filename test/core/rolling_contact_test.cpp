@@ -14,10 +14,13 @@ namespace si = point_push::state_index;
 
 namespace {
 
-Body defaultBody() { return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml"); }
+Body defaultBody() {
+  return Body::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/box.yaml");
+}
 
 double kineticEnergy(const Body& b, const ContactState& s) {
-  return 0.5 * b.mass() * s.segment<2>(si::kVx).squaredNorm() + 0.5 * b.inertia() * s(si::kOmega) * s(si::kOmega);
+  return 0.5 * b.mass() * s.segment<2>(si::kVx).squaredNorm() +
+         0.5 * b.inertia() * s(si::kOmega) * s(si::kOmega);
 }
 
 ContactParams robot(double radius, double mu_c = std::numeric_limits<double>::infinity()) {
@@ -45,7 +48,8 @@ TEST(RollingContact, NoSlipResidualAndEnergyBalance) {
     EXPECT_LT(std::abs(s.slip), 1e-6);
     EXPECT_LT(std::abs(s.gap), 1e-6);
     const double work = s.state(si::kPusherWork) + s.state(si::kSupportWork);
-    EXPECT_NEAR(kineticEnergy(b, s.state) - kineticEnergy(b, s0), work, 1e-6 * std::abs(s.state(si::kPusherWork)) + 1e-12);
+    EXPECT_NEAR(kineticEnergy(b, s.state) - kineticEnergy(b, s0), work,
+                1e-6 * std::abs(s.state(si::kPusherWork)) + 1e-12);
     max_turn = std::max(max_turn, std::abs(s.state(si::kTheta) - s0(si::kTheta)));
   }
   EXPECT_GT(max_turn, 0.25);  // it did roll back from the 0.3 rad disturbance
@@ -62,7 +66,8 @@ TEST(RollingContact, SlidesExactlyWhereTheForceLeavesTheCone) {
   const Body b = defaultBody();
   const double mu_c = 0.3;
   const ContactDynamics dyn(b, robot(0.125, mu_c));
-  const ContactResult r = dyn.simulate(drivePush({{30.0, 0.2, 0.0}}), dyn.rolledStart(0.05, 0.2), 0.0, 30.0, 0.001, true);
+  const ContactResult r = dyn.simulate(drivePush({{30.0, 0.2, 0.0}}), dyn.rolledStart(0.05, 0.2),
+                                       0.0, 30.0, 0.001, true);
   int first_slide = -1;
   for (size_t i = 0; i < r.samples.size(); ++i) {
     const auto& s = r.samples[i];
@@ -83,19 +88,20 @@ TEST(RollingContact, SlidesExactlyWhereTheForceLeavesTheCone) {
 }
 
 // A turning robot (piecewise-constant v, omega): its heading integrates omega exactly, the jump in
-// its surface velocity at the breakpoint is taken as an impulse, and a stably held box (0.3 m robot,
-// friction centre 0.15 m from the face) follows it round the turn in contact.
+// its surface velocity at the breakpoint is taken as an impulse, and a stably held box (0.3 m
+// robot, friction centre 0.15 m from the face) follows it round the turn in contact.
 TEST(RollingContact, TurningRobotCarriesTheBox) {
   const Body b = defaultBody();
   const ContactDynamics dyn(b, robot(0.3));
   const std::vector<DriveSegment> drive = {{2.0, 0.2, 0.0}, {5.0, 0.2, 0.1}, {5.0, 0.2, 0.0}};
-  const ContactResult r = dyn.simulate(drivePush(drive), dyn.rolledStart(0.0, 0.2), 0.0, 12.0, 0.01, true,
-                                       driveBreakpoints(drive));
+  const ContactResult r = dyn.simulate(drivePush(drive), dyn.rolledStart(0.0, 0.2), 0.0, 12.0, 0.01,
+                                       true, driveBreakpoints(drive));
   ASSERT_TRUE(r.end_reason.empty()) << r.end_reason;
   const ContactState& end = r.samples.back().state;
   EXPECT_NEAR(end(si::kGamma), 0.5, 1e-9);
   // The box lags while the robot turns and catches up after: within 0.1 rad of facing it squarely.
-  EXPECT_NEAR(std::remainder(end(si::kTheta) - dyn.squareHeading() - end(si::kGamma), 2 * M_PI), 0.0, 0.1);
+  EXPECT_NEAR(std::remainder(end(si::kTheta) - dyn.squareHeading() - end(si::kGamma), 2 * M_PI),
+              0.0, 0.1);
 }
 
 // Pushed slowly (0.05 m/s: quasi-static), the dynamic model settles where the alpha(rho) analysis
@@ -112,7 +118,8 @@ TEST(RollingContact, SettlesAtTheEquilibriumTheAnalysisPredicts) {
     SCOPED_TRACE(offset);
     // The face's tangent D n_in = +y in the body frame, so the friction centre is -offset along it.
     const auto eq = findFenceEquilibria(FenceGeometry::flatFace(0.3, 0.15, -offset), -1.2, 1.2);
-    const auto stable = std::find_if(eq.begin(), eq.end(), [](const FenceEquilibrium& e) { return e.stable; });
+    const auto stable =
+        std::find_if(eq.begin(), eq.end(), [](const FenceEquilibrium& e) { return e.stable; });
     ASSERT_NE(stable, eq.end());
     ASSERT_GT(std::abs(stable->at), 0.1);  // a real rotation to predict
     const PushTrial t = straightPushTrial(b.withContact({-0.15, offset}), p, 0.0);
@@ -128,12 +135,13 @@ TEST(RollingContact, SettlesAtTheEquilibriumTheAnalysisPredicts) {
 // side. 0.05 rad either side of the predicted boundary, pushed at 0.05 m/s (quasi-static).
 TEST(RollingContact, LeavesTheRegionPastTheUnstableEquilibrium) {
   std::vector<SupportSpec> s;
-  for (const auto& c : {Eigen::Vector2d(0.3, 0.6), Eigen::Vector2d(-0.3, 0.6), Eigen::Vector2d(-0.3, -0.6),
-                        Eigen::Vector2d(0.3, -0.6)})
+  for (const auto& c : {Eigen::Vector2d(0.3, 0.6), Eigen::Vector2d(-0.3, 0.6),
+                        Eigen::Vector2d(-0.3, -0.6), Eigen::Vector2d(0.3, -0.6)})
     s.push_back({c, 0.3, {}});
   const Body table(2.0, 0.3, {0.6, 1.2}, {-0.3, 0.0}, s);
   const auto eq = findFenceEquilibria(FenceGeometry::flatFace(0.5, 0.3, 0.0), -1.4, 1.4);
-  const auto zero = std::find_if(eq.begin(), eq.end(), [](const FenceEquilibrium& e) { return std::abs(e.at) < 1e-9; });
+  const auto zero = std::find_if(eq.begin(), eq.end(),
+                                 [](const FenceEquilibrium& e) { return std::abs(e.at) < 1e-9; });
   ASSERT_NE(zero, eq.end());
   ASSERT_TRUE(zero->stable && zero->region);
   PushTrialParams p;
@@ -143,7 +151,8 @@ TEST(RollingContact, LeavesTheRegionPastTheUnstableEquilibrium) {
   for (double edge : {zero->region->lo, zero->region->hi}) {
     SCOPED_TRACE(edge);
     ASSERT_GT(std::abs(edge), 1.0);
-    const double inside = edge - std::copysign(0.05, edge), outside = edge + std::copysign(0.05, edge);
+    const double inside = edge - std::copysign(0.05, edge),
+                 outside = edge + std::copysign(0.05, edge);
     const PushTrial back = straightPushTrial(table, p, inside);
     EXPECT_TRUE(back.end_reason.empty()) << back.end_reason;
     EXPECT_LT(std::abs(back.rho.back().y()), 0.5 * std::abs(inside));
@@ -197,8 +206,9 @@ TEST(StableRegions, MapFollowsTheRobotRadius) {
   }
 }
 
-// Integration with 10 ms steps (the maps' setting) gives the same trial as 1 ms steps: final rolling
-// angle within 1e-6 rad (the error control holds the local error at 1e-8 relative either way).
+// Integration with 10 ms steps (the maps' setting) gives the same trial as 1 ms steps: final
+// rolling angle within 1e-6 rad (the error control holds the local error at 1e-8 relative either
+// way).
 TEST(StableRegions, CoarseStepsAgreeWithFineSteps) {
   const Body b = defaultBody();
   PushTrialParams coarse;

@@ -1,7 +1,6 @@
-// The curved-fence planning variant (planning/rolling_problem.h, thesis Sec. 3.3.2, Figs. 3.9-3.11):
-// the robot's angular velocity, piecewise constant, over the rolling-contact model.
-#include "point_push/planning/rolling_problem.h"
-
+// The curved-fence planning variant (planning/rolling_problem.h, thesis Sec. 3.3.2,
+// Figs. 3.9-3.11): the robot's angular velocity, piecewise constant, over the rolling-contact
+// model.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +8,7 @@
 #include <cstdio>
 
 #include "point_push/mechanics/contact_dynamics.h"
+#include "point_push/planning/rolling_problem.h"
 
 namespace point_push {
 namespace {
@@ -25,7 +25,8 @@ double minY(const RollingPlanResult& p) {
 // segment boundaries, stabilisation 200/s, perfectly rough contact): the box's final pose. A jump
 // of omega at a boundary may part the contact for an instant (a 0.5 m robot's surface jumps by
 // r dOmega along the face); the box then slides free and is caught again (end_on_separation off).
-Eigen::Vector3d replay(const RollingPlanRequest& q, const RollingPlanResult& p, std::string* end_reason) {
+Eigen::Vector3d replay(const RollingPlanRequest& q, const RollingPlanResult& p,
+                       std::string* end_reason) {
   ContactParams cp;
   cp.pusher_radius = q.robot_radius;
   const ContactDynamics model(kBox, cp);
@@ -34,7 +35,8 @@ Eigen::Vector3d replay(const RollingPlanRequest& q, const RollingPlanResult& p, 
   // The planner's start (box at the origin) is ContactDynamics::rolledStart(0, v) moved rigidly;
   // rolledStart itself has the box ahead of the robot at the origin: compare displacements.
   const ContactState s0 = model.rolledStart(0.0, q.speed);
-  const ContactResult r = model.simulate(drivePush(drive), s0, 0.0, p.final_time, 0.01, false, driveBreakpoints(drive));
+  const ContactResult r =
+      model.simulate(drivePush(drive), s0, 0.0, p.final_time, 0.01, false, driveBreakpoints(drive));
   *end_reason = r.end_reason;
   const ContactState& s = r.samples.back().state;
   const double c = std::cos(-s0(2)), sn = std::sin(-s0(2));
@@ -58,7 +60,9 @@ TEST(RollingPlanner, JacobianMatchesFiniteDifferences) {
       a(i) += 1e-6, b(i) -= 1e-6;
       F.col(i) = (problem.constraints(a) - problem.constraints(b)) / 2e-6;
     }
-    EXPECT_LE((J - F).cwiseAbs().maxCoeff(), 1e-5 * F.cwiseAbs().maxCoeff()) << "w " << w << "\n" << J << "\n" << F;
+    EXPECT_LE((J - F).cwiseAbs().maxCoeff(), 1e-5 * F.cwiseAbs().maxCoeff()) << "w " << w << "\n"
+                                                                             << J << "\n"
+                                                                             << F;
   }
   Eigen::VectorXd x = Eigen::VectorXd::Zero(7);
   x(6) = 11.0;

@@ -20,11 +20,14 @@ inline std::string withChecksum(const std::string& body) {
 }
 
 /// The file's text without its checksum line.
-inline std::string bodyOf(const std::string& text) { return text.substr(0, text.rfind("checksum fnv1a64 ")); }
+inline std::string bodyOf(const std::string& text) {
+  return text.substr(0, text.rfind("checksum fnv1a64 "));
+}
 
 /// `text` (a whole table file) with the header line `key ...` replaced by `key value`, checksum
 /// recomputed.
-inline std::string withField(const std::string& text, const std::string& key, const std::string& value) {
+inline std::string withField(const std::string& text, const std::string& key,
+                             const std::string& value) {
   std::string body = bodyOf(text);
   const size_t at = body.find("\n" + key + " ");
   if (at == std::string::npos) throw std::runtime_error("no field " + key);
@@ -41,7 +44,8 @@ inline std::string withSample(const std::string& text, long index, const std::st
   at = body.find('\n', at + 1);  // end of the samples line
   for (long i = 0; i < index; ++i) at = body.find('\n', at + 1);
   const size_t end = body.find('\n', at + 1);
-  if (at == std::string::npos || end == std::string::npos) throw std::runtime_error("no such sample");
+  if (at == std::string::npos || end == std::string::npos)
+    throw std::runtime_error("no such sample");
   body.replace(at + 1, end - at - 1, line);
   return withChecksum(body);
 }

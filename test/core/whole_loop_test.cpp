@@ -25,7 +25,7 @@ struct LoopResult {
   Eigen::Vector3d error = Eigen::Vector3d::Zero();  ///< true box pose minus goal (theta wrapped)
   double push_time = 0.0;                           ///< [s] from the first push command
   double max_tracking_error = 0.0;                  ///< [m] tracked vs true box centre
-  int bumper_contacts = 0;                          ///< steps with the robot's body touching the box
+  int bumper_contacts = 0;  ///< steps with the robot's body touching the box
 };
 
 // `start` relative to the goal (the goal frame is the world's, turned by nothing); a temporary
@@ -50,13 +50,15 @@ LoopResult runLoop(const Eigen::Vector3d& start, double level = 0.0) {
   bool started = false;
   double push_start = -1.0;
   const double dt = world.timestep();
-  const long scan_every = std::lround(1.0 / (config.laser.spec.rate * dt)), control_every = std::lround(0.025 / dt);  // the controller node's 40 Hz
+  const long scan_every = std::lround(1.0 / (config.laser.spec.rate * dt)),
+             control_every = std::lround(0.025 / dt);  // the controller node's 40 Hz
   for (long k = 1; k * dt < 120.0; ++k) {
     world.step();
     r.bumper_contacts += world.bumperTouchesBox();
     const double t = k * dt;
     if (push_start >= 0.0 && level > 0.0) {
-      const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, 2.0, 6.0}, {1, 1.0 + level, 2.0, 6.0}};
+      const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, 2.0, 6.0},
+                                                  {1, 1.0 + level, 2.0, 6.0}};
       world.applyFrictionDisturbances(d, t - push_start);
     }
     if (k % scan_every == 0) {
@@ -66,10 +68,12 @@ LoopResult runLoop(const Eigen::Vector3d& start, double level = 0.0) {
         // Scan frame -> odom through the laser's pose (perfect odometry), as tf2 does in the node.
         const Eigen::Vector3d l = world.laserPose();
         const double c = std::cos(l.z()), s = std::sin(l.z());
-        in.box = {l.x() + c * e.pose.x() - s * e.pose.y(), l.y() + s * e.pose.x() + c * e.pose.y(), l.z() + e.pose.z()};
+        in.box = {l.x() + c * e.pose.x() - s * e.pose.y(), l.y() + s * e.pose.x() + c * e.pose.y(),
+                  l.z() + e.pose.z()};
         in.box_stamp = t;
         in.have_box = true;
-        r.max_tracking_error = std::max(r.max_tracking_error, (in.box.head<2>() - world.boxPose().head<2>()).norm());
+        r.max_tracking_error =
+            std::max(r.max_tracking_error, (in.box.head<2>() - world.boxPose().head<2>()).norm());
       }
     }
     if (k % control_every == 0) {
@@ -87,10 +91,14 @@ LoopResult runLoop(const Eigen::Vector3d& start, double level = 0.0) {
       if (std::getenv("WHOLE_LOOP_TRACE") && k % (10 * control_every) == 0) {
         const Eigen::Vector3d b = world.boxPose(), rb = world.robotPose();
         const Eigen::Vector2d touch = supervisor.pusherPoint(rb, b) - b.head<2>();
-        std::printf("  offset along the face %.3f m\n", -std::sin(b.z()) * touch.x() + std::cos(b.z()) * touch.y());
-        std::printf("  t %.1f %s box (%.3f %.3f %.3f) tracked (%.3f %.3f %.3f) robot (%.3f %.3f %.3f) phi %.3f gap %.4f cmd (%.3f %.3f) touch %d\n", t,
-                    phaseName(out.phase), b.x() - goal.x(), b.y(), b.z(), in.box.x() - goal.x(), in.box.y(), in.box.z(), rb.x(), rb.y(), rb.z(), out.phi,
-                    out.contact_gap, out.command.v, out.command.omega, world.pusherTouchesBox() + 2 * world.bumperTouchesBox());
+        std::printf("  offset along the face %.3f m\n",
+                    -std::sin(b.z()) * touch.x() + std::cos(b.z()) * touch.y());
+        std::printf(
+            "  t %.1f %s box (%.3f %.3f %.3f) tracked (%.3f %.3f %.3f) robot (%.3f %.3f %.3f) phi "
+            "%.3f gap %.4f cmd (%.3f %.3f) touch %d\n",
+            t, phaseName(out.phase), b.x() - goal.x(), b.y(), b.z(), in.box.x() - goal.x(),
+            in.box.y(), in.box.z(), rb.x(), rb.y(), rb.z(), out.phi, out.contact_gap, out.command.v,
+            out.command.omega, world.pusherTouchesBox() + 2 * world.bumperTouchesBox());
       }
       world.command(out.command.v, out.command.omega);
       if (started && (out.phase == PushPhase::DONE || out.phase == PushPhase::STOPPED)) {
@@ -105,9 +113,11 @@ LoopResult runLoop(const Eigen::Vector3d& start, double level = 0.0) {
   r.error = world.boxPose() - goal;
   r.error.z() = std::remainder(r.error.z(), 2 * 3.14159265358979323846);
   r.push_time = push_start >= 0.0 ? world.time() - push_start : 0.0;
-  std::printf("start (%.2f, %.2f, %.2f) level %.2f: %s (%s), error (%.3f, %.3f, %.3f), push %.1f s, max tracking error %.4f m\n",
-              start.x(), start.y(), start.z(), level, phaseName(r.phase), r.reason.c_str(), r.error.x(), r.error.y(),
-              r.error.z(), r.push_time, r.max_tracking_error);
+  std::printf(
+      "start (%.2f, %.2f, %.2f) level %.2f: %s (%s), error (%.3f, %.3f, %.3f), push %.1f s, max "
+      "tracking error %.4f m\n",
+      start.x(), start.y(), start.z(), level, phaseName(r.phase), r.reason.c_str(), r.error.x(),
+      r.error.y(), r.error.z(), r.push_time, r.max_tracking_error);
   return r;
 }
 
@@ -131,7 +141,9 @@ TEST(WholeLoop, ThesisStartTurned) { expectDelivered(runLoop({-0.9, -0.7, 0.5}))
 TEST(WholeLoop, TemporaryDisturbanceTurned50) { expectDelivered(runLoop({-0.9, -0.7, 0.5}, 0.5)); }
 TEST(WholeLoop, TemporaryDisturbanceTurned75) { expectDelivered(runLoop({-0.9, -0.7, 0.5}, 0.75)); }
 TEST(WholeLoop, TemporaryDisturbanceTurned100) { expectDelivered(runLoop({-0.9, -0.7, 0.5}, 1.0)); }
-TEST(WholeLoop, TemporaryDisturbanceSymmetricGoal50) { expectDelivered(runLoop({-0.9, 0.3, 0.0}, 0.5)); }
+TEST(WholeLoop, TemporaryDisturbanceSymmetricGoal50) {
+  expectDelivered(runLoop({-0.9, 0.3, 0.0}, 0.5));
+}
 
 }  // namespace
 }  // namespace point_push

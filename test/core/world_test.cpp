@@ -28,13 +28,15 @@ WorldConfig emptyWorld() {
 }
 
 TEST(WorldConfig, TheShippedFileIsValidAndEveryFieldIsChecked) {
-  const WorldConfig c = WorldConfig::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/world.yaml");
+  const WorldConfig c =
+      WorldConfig::fromYamlFile(std::string(POINT_PUSH_SOURCE_DIR) + "/config/world.yaml");
   EXPECT_EQ(c.validate(), "");
   EXPECT_EQ(c.laser.spec.model, "urg-04lx");
   EXPECT_FALSE(c.walls.empty());
   // The file's values reach the config (robot, laser over its preset, box).
   const WorldConfig with = WorldConfig::fromYamlString(
-      "robot: {pusher_x: 0.25, max_torque: 6}\nlaser: {model: utm-30lx, noise_sigma: 0.004, beams: 541}\n"
+      "robot: {pusher_x: 0.25, max_torque: 6}\nlaser: {model: utm-30lx, noise_sigma: 0.004, beams: "
+      "541}\n"
       "box: {com_height: 0.02, start: [1, 2, 0.5]}\n");
   EXPECT_EQ(with.robot.pusher_x, 0.25);
   EXPECT_EQ(with.robot.max_torque, 6.0);
@@ -54,14 +56,18 @@ TEST(WorldConfig, BadInputNamesTheField) {
     }
     return std::string("accepted");
   };
-  EXPECT_EQ(message("robot: {radius: -1}"), "w.yaml: robot.radius: must be finite and > 0 (got -1)");
+  EXPECT_EQ(message("robot: {radius: -1}"),
+            "w.yaml: robot.radius: must be finite and > 0 (got -1)");
   EXPECT_NE(message("robot: {radius: .nan}").find("robot.radius"), std::string::npos);
-  EXPECT_NE(message("robot: {radius: x}").find("robot.radius: must be a number"), std::string::npos);
-  EXPECT_NE(message("robt: {}").find("robt: unknown field"), std::string::npos);
-  EXPECT_NE(message("laser: {model: lms100}").find("laser.model: unknown scanner 'lms100'"), std::string::npos);
-  EXPECT_NE(message("laser: {beams: 1}").find("laser.beams"), std::string::npos);
-  EXPECT_NE(message("walls: [{center: [0, 0], size: [1]}]").find("walls[0].size: must be a list of 2"),
+  EXPECT_NE(message("robot: {radius: x}").find("robot.radius: must be a number"),
             std::string::npos);
+  EXPECT_NE(message("robt: {}").find("robt: unknown field"), std::string::npos);
+  EXPECT_NE(message("laser: {model: lms100}").find("laser.model: unknown scanner 'lms100'"),
+            std::string::npos);
+  EXPECT_NE(message("laser: {beams: 1}").find("laser.beams"), std::string::npos);
+  EXPECT_NE(
+      message("walls: [{center: [0, 0], size: [1]}]").find("walls[0].size: must be a list of 2"),
+      std::string::npos);
   EXPECT_NE(message("robot: [1, 2").find("w.yaml: malformed YAML at line"), std::string::npos);
   EXPECT_NE(message("laser: {mount: [0, 0, 0.5, 0]}").find("laser.mount[2]"), std::string::npos);
   EXPECT_EQ(message("laser: {model: utm-30lx}"), "accepted");
@@ -106,7 +112,7 @@ TEST(World, DifferentialDriveFollowsTheCommandWithinItsLimits) {
 // floor and the support spheres are not seen.
 TEST(World, LaserRaysHitWallsAndTheBoxShellOnly) {
   WorldConfig c;
-  c.box_start = {1.0, 0.0, 0.0};  // face at 0.85 m
+  c.box_start = {1.0, 0.0, 0.0};                               // face at 0.85 m
   c.walls = {Wall{{2.0 + 0.05, 0.0}, {0.1, 10.0}, 0.0, 0.5}};  // its face at x = 2
   World w(Body::thesisBox(), c);
   const LaserSpec& spec = c.laser.spec;
@@ -118,7 +124,8 @@ TEST(World, LaserRaysHitWallsAndTheBoxShellOnly) {
     const double y = r[i] * std::sin(a), x = r[i] * std::cos(a);
     if (std::abs(a) < std::atan2(0.15, 0.85) - 0.01) {
       EXPECT_NEAR(x, 0.85, 1e-9) << "beam " << i;  // the box face
-    } else if (std::abs(a) > std::atan2(0.15, 0.85) + 0.02 && std::cos(a) > 0.2 && std::abs(y) < 4.9) {
+    } else if (std::abs(a) > std::atan2(0.15, 0.85) + 0.02 && std::cos(a) > 0.2 &&
+               std::abs(y) < 4.9) {
       EXPECT_NEAR(x, 2.0, 1e-9) << "beam " << i;  // the wall, behind the box
     } else if (std::cos(a) < -0.01) {
       EXPECT_TRUE(std::isinf(r[i])) << "beam " << i;  // nothing behind the robot

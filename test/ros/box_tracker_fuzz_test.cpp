@@ -41,7 +41,8 @@ constexpr double kLaserX = 1.0, kLaserY = 2.0, kLaserYaw = 0.5;  // [m, m, rad]
 const Eigen::Vector3d kBoxInLaser(1.0, 0.2, 0.3);  // [m, m, rad] inside the search region
 constexpr double kBoxSide = 0.3;                   // [m] config/tracker.yaml's length and width
 constexpr double kRangeNoise = 0.005;              // [m] as in box_tracker_node_test
-constexpr int kBatch = 8;  // hostile scans per probe: with the probe, within the node's 10-scan queue
+constexpr int kBatch =
+    8;  // hostile scans per probe: with the probe, within the node's 10-scan queue
 constexpr double kScanPeriod = 1.0 / 40.0;  // [s] the stamps' step (config/tracker.yaml: 40 Hz)
 
 /// What the node published, checked as it arrives.
@@ -143,9 +144,9 @@ class HostileScans {
         m.ranges.resize(std::uniform_int_distribution<size_t>(0, 2 * n + 2)(rng_), 1.0f);
         break;
       case 3:  // intensities of any count (sometimes the right one)
-        m.intensities.assign(coin(0.3) ? m.ranges.size()
-                                       : std::uniform_int_distribution<size_t>(0, 2 * n)(rng_),
-                             special());
+        m.intensities.assign(
+            coin(0.3) ? m.ranges.size() : std::uniform_int_distribution<size_t>(0, 2 * n)(rng_),
+            special());
         break;
       case 4:  // the increment zero, negative, non-finite, tiny or huge
         m.angle_increment = pick<float>({0.0f, -m.angle_increment, badAngle(), 1e-30f, 1e30f,
@@ -160,11 +161,21 @@ class HostileScans {
         break;
       case 6:  // range limits non-finite, negative, crossed, equal
         switch (rng_() % 5) {
-          case 0: m.range_min = std::numeric_limits<float>::quiet_NaN(); break;
-          case 1: m.range_min = -1.0f; break;
-          case 2: m.range_max = std::numeric_limits<float>::infinity(); break;
-          case 3: std::swap(m.range_min, m.range_max); break;
-          default: m.range_min = m.range_max = pick<float>({0.0f, 1.0f, 1e38f}); break;
+          case 0:
+            m.range_min = std::numeric_limits<float>::quiet_NaN();
+            break;
+          case 1:
+            m.range_min = -1.0f;
+            break;
+          case 2:
+            m.range_max = std::numeric_limits<float>::infinity();
+            break;
+          case 3:
+            std::swap(m.range_min, m.range_max);
+            break;
+          default:
+            m.range_min = m.range_max = pick<float>({0.0f, 1.0f, 1e38f});
+            break;
         }
         break;
       case 7:  // empty, with or without matching angles
@@ -178,7 +189,8 @@ class HostileScans {
         m.angle_increment = static_cast<float>(beams > 1 ? fov / (beams - 1) : 0.01);
         m.angle_max = m.angle_min + static_cast<float>(beams - 1) * m.angle_increment;
         m.ranges.resize(static_cast<size_t>(beams));
-        for (float& r : m.ranges) r = coin(0.9) ? static_cast<float>(uniform(0.1, 30.0)) : special();
+        for (float& r : m.ranges)
+          r = coin(0.9) ? static_cast<float>(uniform(0.1, 30.0)) : special();
         break;
       }
       case 9:  // frames the node has no transform for, or cannot name
@@ -191,7 +203,8 @@ class HostileScans {
         break;
       default: {  // any stamp: 0, time going back, the end of ros::Time, unnormalised nanoseconds
         const uint32_t max = std::numeric_limits<uint32_t>::max();
-        m.header.stamp.sec = pick<uint32_t>({0u, 1u, static_cast<uint32_t>(uniform(0.0, 3e9)), max});
+        m.header.stamp.sec =
+            pick<uint32_t>({0u, 1u, static_cast<uint32_t>(uniform(0.0, 3e9)), max});
         m.header.stamp.nsec = pick<uint32_t>({0u, static_cast<uint32_t>(uniform(0.0, 1e9)), max});
         break;
       }
@@ -255,14 +268,15 @@ TEST(BoxTrackerFuzz, HostileScansLeaveTheNodeUpWithFiniteOutputAndStillTracking)
   broadcaster.sendTransform(t);
 
   Received received;
-  ros::Subscriber states = nh.subscribe<BoxState>("box_state", 1000, [&](const BoxState::ConstPtr& m) {
-    std::lock_guard<std::mutex> lock(received.mutex);
-    ++received.states;
-    received.state_stamps.insert(m->header.stamp);
-    received.check(finite(m->pose) && finite(m->velocity) && allFinite(m->covariance) &&
-                       std::isfinite(m->residual),
-                   "box_state");
-  });
+  ros::Subscriber states =
+      nh.subscribe<BoxState>("box_state", 1000, [&](const BoxState::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(received.mutex);
+        ++received.states;
+        received.state_stamps.insert(m->header.stamp);
+        received.check(finite(m->pose) && finite(m->velocity) && allFinite(m->covariance) &&
+                           std::isfinite(m->residual),
+                       "box_state");
+      });
   ros::Subscriber poses = nh.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
       "box_pose", 1000, [&](const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
         std::lock_guard<std::mutex> lock(received.mutex);
@@ -302,7 +316,8 @@ TEST(BoxTrackerFuzz, HostileScansLeaveTheNodeUpWithFiniteOutputAndStillTracking)
   const auto probe = [&]() -> bool {
     const ros::Time stamp = tick();
     scan_pub.publish(boxScan(stamp, probe_rng));
-    return waitFor(received, [&] { return received.state_stamps.count(stamp) > 0; }, message_timeout);
+    return waitFor(
+        received, [&] { return received.state_stamps.count(stamp) > 0; }, message_timeout);
   };
   ASSERT_TRUE(probe()) << "no box_state for the first probe scan";
 
@@ -310,8 +325,8 @@ TEST(BoxTrackerFuzz, HostileScansLeaveTheNodeUpWithFiniteOutputAndStillTracking)
   const ros::WallTime start = ros::WallTime::now();
   for (int sent = 0; sent < scans;) {
     for (int k = 0; k < kBatch && sent < scans; ++k, ++sent) scan_pub.publish(hostile.next(tick()));
-    ASSERT_TRUE(probe()) << "no box_state for the probe after hostile scan " << sent
-                         << " (seed " << seed << "): the node died or hangs";
+    ASSERT_TRUE(probe()) << "no box_state for the probe after hostile scan " << sent << " (seed "
+                         << seed << "): the node died or hangs";
   }
   const double fuzz_seconds = (ros::WallTime::now() - start).toSec();
   long fuzz_poses = 0;
@@ -323,7 +338,8 @@ TEST(BoxTrackerFuzz, HostileScansLeaveTheNodeUpWithFiniteOutputAndStillTracking)
   // Still up: registered, and the connections it had are still there.
   std::vector<std::string> nodes;
   ASSERT_TRUE(ros::master::getNodes(nodes));
-  EXPECT_NE(std::find(nodes.begin(), nodes.end(), node_name), nodes.end()) << node_name << " is gone";
+  EXPECT_NE(std::find(nodes.begin(), nodes.end(), node_name), nodes.end())
+      << node_name << " is gone";
   EXPECT_GT(scan_pub.getNumSubscribers(), 0u);
 
   // Clean scans of a standing box after the fuzz: tracked (a stamp that went back resets the
@@ -333,7 +349,8 @@ TEST(BoxTrackerFuzz, HostileScansLeaveTheNodeUpWithFiniteOutputAndStillTracking)
     scan_pub.publish(boxScan(last = tick(), probe_rng));
     ros::WallDuration(kScanPeriod).sleep();  // the node's queue is 10 scans
   }
-  ASSERT_TRUE(waitFor(received, [&] { return received.poses.count(last) > 0; }, message_timeout))
+  ASSERT_TRUE(waitFor(
+      received, [&] { return received.poses.count(last) > 0; }, message_timeout))
       << "no box_pose for clean scans of the box after the fuzz";
 
   std::lock_guard<std::mutex> lock(received.mutex);
@@ -344,9 +361,10 @@ TEST(BoxTrackerFuzz, HostileScansLeaveTheNodeUpWithFiniteOutputAndStillTracking)
   EXPECT_LT(std::hypot(p.position.x - truth.x(), p.position.y - truth.y()), position_tolerance);
   const double yaw = 2.0 * std::atan2(p.orientation.z, p.orientation.w);
   // A square's heading is known modulo pi/2.
-  EXPECT_LT(std::abs(std::remainder(yaw - (kLaserYaw + kBoxInLaser.z()), kPi / 2)), heading_tolerance);
-  std::cout << scans << " hostile scans (seed " << seed << ") in " << fuzz_seconds << " s: "
-            << received.states << " box_state, " << fuzz_poses << " box_pose, "
+  EXPECT_LT(std::abs(std::remainder(yaw - (kLaserYaw + kBoxInLaser.z()), kPi / 2)),
+            heading_tolerance);
+  std::cout << scans << " hostile scans (seed " << seed << ") in " << fuzz_seconds
+            << " s: " << received.states << " box_state, " << fuzz_poses << " box_pose, "
             << received.marker_arrays << " ~markers (with the clean scans after)" << std::endl;
 }
 

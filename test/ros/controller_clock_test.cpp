@@ -133,7 +133,8 @@ TEST(ControllerClock, ADeadClockStopsTheRobot) {
   ASSERT_TRUE(pnh.getParam("stop_latency", stop_latency));
   ClockWorld& w = *g_world;
   ASSERT_TRUE(ros::service::waitForService("push_to", ros::Duration(service_timeout)));
-  ASSERT_TRUE(waitFor([&] { return !w.statuses().empty(); }, 10.0)) << "no push_status: is the clock reaching it?";
+  ASSERT_TRUE(waitFor([&] { return !w.statuses().empty(); }, 10.0))
+      << "no push_status: is the clock reaching it?";
   ros::WallDuration(0.3).sleep();  // box poses and tf in the controller's buffers
 
   point_push::PushTo srv;
@@ -168,17 +169,21 @@ TEST(ControllerClock, ADeadClockStopsTheRobot) {
   const size_t zero_at = c.size() - 1;
   ros::WallDuration(1.0).sleep();
   const auto later = w.commands();
-  for (size_t i = zero_at; i < later.size(); ++i) EXPECT_TRUE(later[i].v == 0.0 && later[i].omega == 0.0);
+  for (size_t i = zero_at; i < later.size(); ++i)
+    EXPECT_TRUE(later[i].v == 0.0 && later[i].omega == 0.0);
 
   // The clock back: the push stays stopped (STOPPED, the watchdog's reason), the robot standing.
   const size_t before = w.statuses().size();
   w.startClock();
-  ASSERT_TRUE(waitFor([&] { return w.statuses().size() > before + 5; }, 3.0)) << "no ticks after the clock resumed";
+  ASSERT_TRUE(waitFor([&] { return w.statuses().size() > before + 5; }, 3.0))
+      << "no ticks after the clock resumed";
   const auto statuses = w.statuses();
   EXPECT_EQ(statuses.back().phase, point_push::PushStatus::STOPPED);
-  EXPECT_NE(statuses.back().reason.find("no control tick"), std::string::npos) << statuses.back().reason;
+  EXPECT_NE(statuses.back().reason.find("no control tick"), std::string::npos)
+      << statuses.back().reason;
   const auto after = w.commands();
-  for (size_t i = zero_at; i < after.size(); ++i) EXPECT_TRUE(after[i].v == 0.0 && after[i].omega == 0.0);
+  for (size_t i = zero_at; i < after.size(); ++i)
+    EXPECT_TRUE(after[i].v == 0.0 && after[i].omega == 0.0);
 }
 
 }  // namespace

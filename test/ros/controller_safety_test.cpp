@@ -23,8 +23,8 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
-#include <iterator>
 #include <future>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -87,12 +87,13 @@ class World {
  public:
   World() {
     ros::NodeHandle pnh("~");
-    for (const auto& [name, value] : {std::pair<const char*, double*>{"service_timeout", &service_timeout},
-                                      {"call_timeout", &call_timeout},
-                                      {"stop_latency", &stop_latency},
-                                      {"measurement_allowance", &measurement_allowance},
-                                      {"max_linear", &max_linear},
-                                      {"max_angular", &max_angular}}) {
+    for (const auto& [name, value] :
+         {std::pair<const char*, double*>{"service_timeout", &service_timeout},
+          {"call_timeout", &call_timeout},
+          {"stop_latency", &stop_latency},
+          {"measurement_allowance", &measurement_allowance},
+          {"max_linear", &max_linear},
+          {"max_angular", &max_angular}}) {
       if (!pnh.getParam(name, *value)) missing += std::string(" ") + name;
     }
     if (!pnh.getParam("controller_ns", controller_ns)) missing += " controller_ns";
@@ -101,22 +102,24 @@ class World {
     box_state_pub_ = nh_.advertise<BoxState>("box_state", 10);
     cmd_sub_ = nh_.subscribe("cmd_vel", 100, &World::commandCallback, this);
     status_sub_ = nh_.subscribe("push_status", 100, &World::statusCallback, this);
-    tf_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / 50.0), [this](const ros::WallTimerEvent&) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      geometry_msgs::TransformStamped t;
-      t.header.stamp = ros::Time::now();
-      t.header.frame_id = "odom";
-      t.child_frame_id = "base_link";
-      t.transform.translation.x = robot_.x;
-      t.transform.translation.y = robot_.y;
-      t.transform.rotation = quaternion(robot_.theta);
-      tf_.sendTransform(t);
-    });
-    box_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / 20.0), [this](const ros::WallTimerEvent&) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      // box_state from the first box pose on, box_pose while it is being published
-      if (!last_box_stamp_.isZero()) publishBoxLocked(publish_box_);
-    });
+    tf_timer_ =
+        nh_.createWallTimer(ros::WallDuration(1.0 / 50.0), [this](const ros::WallTimerEvent&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          geometry_msgs::TransformStamped t;
+          t.header.stamp = ros::Time::now();
+          t.header.frame_id = "odom";
+          t.child_frame_id = "base_link";
+          t.transform.translation.x = robot_.x;
+          t.transform.translation.y = robot_.y;
+          t.transform.rotation = quaternion(robot_.theta);
+          tf_.sendTransform(t);
+        });
+    box_timer_ =
+        nh_.createWallTimer(ros::WallDuration(1.0 / 20.0), [this](const ros::WallTimerEvent&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          // box_state from the first box pose on, box_pose while it is being published
+          if (!last_box_stamp_.isZero()) publishBoxLocked(publish_box_);
+        });
   }
 
   void setRobot(const Pose2& p) {
@@ -207,14 +210,15 @@ class World {
   void commandCallback(const geometry_msgs::Twist& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     commands_.push_back({ros::Time::now(), m.linear.x, m.angular.z});
-    const double all[] = {m.linear.x, m.linear.y, m.linear.z, m.angular.x, m.angular.y, m.angular.z};
+    const double all[] = {m.linear.x,  m.linear.y,  m.linear.z,
+                          m.angular.x, m.angular.y, m.angular.z};
     bool finite = true;
     for (double x : all) finite = finite && std::isfinite(x);
-    if (!finite || std::abs(m.linear.x) > max_linear || std::abs(m.angular.z) > max_angular || m.linear.y != 0.0 ||
-        m.linear.z != 0.0 || m.angular.x != 0.0 || m.angular.y != 0.0) {
+    if (!finite || std::abs(m.linear.x) > max_linear || std::abs(m.angular.z) > max_angular ||
+        m.linear.y != 0.0 || m.linear.z != 0.0 || m.angular.x != 0.0 || m.angular.y != 0.0) {
       std::ostringstream s;
-      s << "cmd_vel linear (" << m.linear.x << ", " << m.linear.y << ", " << m.linear.z << ") angular (" << m.angular.x
-        << ", " << m.angular.y << ", " << m.angular.z << ")";
+      s << "cmd_vel linear (" << m.linear.x << ", " << m.linear.y << ", " << m.linear.z
+        << ") angular (" << m.angular.x << ", " << m.angular.y << ", " << m.angular.z << ")";
       violations_.push_back(s.str());
     }
   }
@@ -249,8 +253,11 @@ bool call(const std::string& name, Service* service, double wall_seconds) {
   auto shared = std::make_shared<Service>(*service);
   auto answered = std::make_shared<std::promise<bool>>();
   std::future<bool> result = answered->get_future();
-  std::thread([name, shared, answered] { answered->set_value(ros::service::call(name, *shared)); }).detach();
-  if (result.wait_for(std::chrono::duration<double>(wall_seconds)) != std::future_status::ready) return false;
+  std::thread([name, shared, answered] {
+    answered->set_value(ros::service::call(name, *shared));
+  }).detach();
+  if (result.wait_for(std::chrono::duration<double>(wall_seconds)) != std::future_status::ready)
+    return false;
   if (!result.get()) return false;
   *service = *shared;
   return true;
@@ -265,7 +272,9 @@ point_push::PushTo pushTo(const Pose2& goal, const std::string& frame = "odom") 
   return srv;
 }
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 class ControllerSafetyTest : public testing::Test {
  protected:
@@ -275,7 +284,8 @@ class ControllerSafetyTest : public testing::Test {
     ASSERT_TRUE(w_->missing.empty()) << "missing <param>s:" << w_->missing;
     ASSERT_TRUE(ros::service::waitForService("push_to", ros::Duration(w_->service_timeout)))
         << "no push_to service after " << w_->service_timeout << " s";
-    ASSERT_TRUE(waitFor([&] { return !w_->statusesSince(ros::Time::now() - ros::Duration(0.5)).empty(); }, 10.0))
+    ASSERT_TRUE(waitFor(
+        [&] { return !w_->statusesSince(ros::Time::now() - ros::Duration(0.5)).empty(); }, 10.0))
         << "no push_status from the controller";
     violations_before_ = w_->violations().size();
   }
@@ -302,7 +312,8 @@ class ControllerSafetyTest : public testing::Test {
   point_push::PushTo::Response push(const Pose2& goal, const std::string& frame = "odom") {
     point_push::PushTo srv = pushTo(goal, frame);
     const bool answered = call("push_to", &srv, w_->call_timeout);
-    EXPECT_TRUE(answered) << "push_to did not answer within " << w_->call_timeout << " s (node dead?)";
+    EXPECT_TRUE(answered) << "push_to did not answer within " << w_->call_timeout
+                          << " s (node dead?)";
     if (!answered) srv.response.message = "(no answer)";
     return srv.response;
   }
@@ -311,7 +322,8 @@ class ControllerSafetyTest : public testing::Test {
     point_push::LoadTable srv;
     srv.request.path = path;
     const bool answered = call("load_table", &srv, w_->call_timeout);
-    EXPECT_TRUE(answered) << "load_table did not answer within " << w_->call_timeout << " s (node dead?)";
+    EXPECT_TRUE(answered) << "load_table did not answer within " << w_->call_timeout
+                          << " s (node dead?)";
     if (!answered) srv.response.message = "(no answer)";
     return srv.response;
   }
@@ -342,8 +354,10 @@ class ControllerSafetyTest : public testing::Test {
     if (at.isZero()) return at;
     ros::WallDuration(hold).sleep();
     const auto after = w_->commandsSince(at);
-    EXPECT_GE(after.size(), static_cast<size_t>(hold * 20.0 / 2.0)) << "the controller stopped ticking";
-    for (const Command& c : after) EXPECT_TRUE(c.zero()) << "cmd_vel (" << c.v << ", " << c.omega << ") after the stop";
+    EXPECT_GE(after.size(), static_cast<size_t>(hold * 20.0 / 2.0))
+        << "the controller stopped ticking";
+    for (const Command& c : after)
+      EXPECT_TRUE(c.zero()) << "cmd_vel (" << c.v << ", " << c.omega << ") after the stop";
     return at;
   }
 
@@ -359,8 +373,10 @@ class ControllerSafetyTest : public testing::Test {
   void expectStill(const ros::Time& since, double seconds) {
     ros::WallDuration(seconds).sleep();
     const auto commands = w_->commandsSince(since);
-    EXPECT_GE(commands.size(), static_cast<size_t>(seconds * 20.0 / 2.0)) << "the controller stopped ticking";
-    for (const Command& c : commands) EXPECT_TRUE(c.zero()) << "cmd_vel (" << c.v << ", " << c.omega << ")";
+    EXPECT_GE(commands.size(), static_cast<size_t>(seconds * 20.0 / 2.0))
+        << "the controller stopped ticking";
+    for (const Command& c : commands)
+      EXPECT_TRUE(c.zero()) << "cmd_vel (" << c.v << ", " << c.omega << ")";
   }
 
   World* w_ = nullptr;
@@ -370,7 +386,9 @@ class ControllerSafetyTest : public testing::Test {
 // Case 2: no box pose, or a stale one: push_to is refused and the robot does not move.
 TEST_F(ControllerSafetyTest, PushWithoutAFreshBoxPoseIsRefused) {
   if (w_->boxEverPublished()) {
-    std::printf("[ NOTE     ] a box pose was published before this case: 'before any box pose' not checked\n");
+    std::printf(
+        "[ NOTE     ] a box pose was published before this case: 'before any box pose' not "
+        "checked\n");
   } else {
     // tf is broadcast from the start; until the controller's listener has it, push_to is refused
     // for the robot pose instead: retry for that (2 s at most).
@@ -419,8 +437,10 @@ TEST_F(ControllerSafetyTest, StaleBoxPoseStops) {
   ASSERT_FALSE(zero.isZero()) << "cmd_vel not zero 2 s after the last box pose";
   const double latency = (zero - last).toSec();
   const Status s = stoppedAfter(last);
-  std::printf("[ MEASURED ] stale box pose: zero cmd_vel received %.4f s after the last box pose (its tick %.4f s)\n",
-              latency, (s.stamp - last).toSec());
+  std::printf(
+      "[ MEASURED ] stale box pose: zero cmd_vel received %.4f s after the last box pose (its tick "
+      "%.4f s)\n",
+      latency, (s.stamp - last).toSec());
   EXPECT_LE(latency, w_->stop_latency + w_->measurement_allowance);
   EXPECT_TRUE(contains(s.reason, "stale")) << s.reason;
 }
@@ -434,7 +454,8 @@ TEST_F(ControllerSafetyTest, LostContactStops) {
   ASSERT_TRUE(r.success) << r.message;
   // PUSH within a few ticks (2 s at most here); its first commands are small (the base's
   // acceleration limits from rest) but not zero.
-  ASSERT_TRUE(moving(asked, PushStatus::PUSH)) << "not pushing after push_to with the tip on the face";
+  ASSERT_TRUE(moving(asked, PushStatus::PUSH))
+      << "not pushing after push_to with the tip on the face";
 
   const ros::Time jumped = w_->publishBox(kBoxAway);
   const ros::Time zero = zeroAfter(jumped);
@@ -540,7 +561,8 @@ TEST_F(ControllerSafetyTest, BadRequestsAreRefusedAndTheNodeKeepsRunning) {
   const size_t digit = lines[sample].find_last_of("0123456789");
   ASSERT_NE(digit, std::string::npos);
   const std::string original = lines[sample];
-  lines[sample][digit] = lines[sample][digit] == '9' ? '8' : static_cast<char>(lines[sample][digit] + 1);
+  lines[sample][digit] =
+      lines[sample][digit] == '9' ? '8' : static_cast<char>(lines[sample][digit] + 1);
   ASSERT_TRUE(write(corrupted));
   {
     SCOPED_TRACE("load_table: one digit changed (" + original + " -> " + lines[sample] + ")");
@@ -566,7 +588,8 @@ TEST_F(ControllerSafetyTest, BadRequestsAreRefusedAndTheNodeKeepsRunning) {
     const auto r = loadTable(w_->table_file);
     EXPECT_FALSE(r.success);
     EXPECT_TRUE(contains(r.message, "running")) << r.message;
-    ASSERT_TRUE(moving(ros::Time::now(), PushStatus::APPROACH)) << "the refused load_table disturbed the push";
+    ASSERT_TRUE(moving(ros::Time::now(), PushStatus::APPROACH))
+        << "the refused load_table disturbed the push";
     std_srvs::Trigger cancel;
     ASSERT_TRUE(call("cancel", &cancel, w_->call_timeout));
   }
@@ -585,8 +608,9 @@ TEST_F(ControllerSafetyTest, BadRequestsAreRefusedAndTheNodeKeepsRunning) {
 TEST_F(ControllerSafetyTest, AbsurdAndMalformedGoalsAreAnsweredAndTheNodeLives) {
   scene(kRobotBehind);
   const ros::Time start = ros::Time::now();
-  for (const Pose2& absurd : {Pose2{1e300, 0.0, 0.0}, Pose2{0.0, -1e300, 0.0}, Pose2{1e200, 1e200, 0.0},
-                              Pose2{1e9, 0.0, 0.0}, Pose2{0.9, 0.0, 1e300}}) {
+  for (const Pose2& absurd :
+       {Pose2{1e300, 0.0, 0.0}, Pose2{0.0, -1e300, 0.0}, Pose2{1e200, 1e200, 0.0},
+        Pose2{1e9, 0.0, 0.0}, Pose2{0.9, 0.0, 1e300}}) {
     SCOPED_TRACE("goal (" + std::to_string(absurd.x) + ", " + std::to_string(absurd.y) + ", " +
                  std::to_string(absurd.theta) + ")");
     const auto r = push(absurd);
@@ -613,10 +637,13 @@ TEST_F(ControllerSafetyTest, AbsurdAndMalformedGoalsAreAnsweredAndTheNodeLives) 
     ASSERT_TRUE(srv.response.success) << srv.response.message;
     PushStatus status;
     bool got_status = false;
-    const auto sub = ros::NodeHandle().subscribe<PushStatus>("push_status", 10, [&](const PushStatus::ConstPtr& m) {
-      if (m->phase == PushStatus::APPROACH) status = *m, got_status = true;
-    });
-    ASSERT_TRUE(waitFor([&] { return got_status; }, 2.0)) << "no APPROACH status after the accepted goal";
+    const auto sub = ros::NodeHandle().subscribe<PushStatus>("push_status", 10,
+                                                             [&](const PushStatus::ConstPtr& m) {
+                                                               if (m->phase == PushStatus::APPROACH)
+                                                                 status = *m, got_status = true;
+                                                             });
+    ASSERT_TRUE(waitFor([&] { return got_status; }, 2.0))
+        << "no APPROACH status after the accepted goal";
     EXPECT_NEAR(status.goal.theta, M_PI / 2, 1e-9) << "the goal's heading";
   }
 }
@@ -648,8 +675,8 @@ TEST_F(ControllerSafetyTest, LoadTableDoesNotStallTheControlLoop) {
     double worst = 0.0;
     for (size_t i = 1; i < statuses.size() && statuses[i].received <= answered; ++i)
       worst = std::max(worst, (statuses[i].received - statuses[i - 1].received).toSec());
-    std::printf("[ MEASURED ] load_table %s: answered in %.3f s, longest push_status gap %.3f s\n", path.c_str(),
-                (answered - asked).toSec(), worst);
+    std::printf("[ MEASURED ] load_table %s: answered in %.3f s, longest push_status gap %.3f s\n",
+                path.c_str(), (answered - asked).toSec(), worst);
     EXPECT_LE(worst, 0.15);
   }
   std::remove(big.c_str());
@@ -663,25 +690,33 @@ TEST_F(ControllerSafetyTest, LoadTableDoesNotStallTheControlLoop) {
 TEST_F(ControllerSafetyTest, RandomRequestsAreAllAnsweredAndTheRobotStopsAfter) {
   scene(kRobotBehind);
   std::mt19937 rng(20261218);
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-  const double hostile[] = {0.0, -0.0, 1e-300, -1e-300, 1e300, -1e300, 1e308, -1e308, 1e9, -1e9, nan, inf, -inf};
+  const double nan = std::numeric_limits<double>::quiet_NaN(),
+               inf = std::numeric_limits<double>::infinity();
+  const double hostile[] = {0.0,    -0.0, 1e-300, -1e-300, 1e300, -1e300, 1e308,
+                            -1e308, 1e9,  -1e9,   nan,     inf,   -inf};
   const auto number = [&] {
     const int kind = std::uniform_int_distribution<int>(0, 2)(rng);
-    if (kind == 0) return hostile[std::uniform_int_distribution<size_t>(0, std::size(hostile) - 1)(rng)];
-    if (kind == 1) return std::uniform_real_distribution<double>(-2.0, 2.0)(rng);  // often a valid goal
-    return std::uniform_real_distribution<double>(-1.0, 1.0)(rng) * std::pow(10.0, std::uniform_int_distribution<int>(-8, 12)(rng));
+    if (kind == 0)
+      return hostile[std::uniform_int_distribution<size_t>(0, std::size(hostile) - 1)(rng)];
+    if (kind == 1)
+      return std::uniform_real_distribution<double>(-2.0, 2.0)(rng);  // often a valid goal
+    return std::uniform_real_distribution<double>(-1.0, 1.0)(rng) *
+           std::pow(10.0, std::uniform_int_distribution<int>(-8, 12)(rng));
   };
-  const std::string frames[] = {"odom", "", "base_link", "no_such_frame", "/odom", "odom odom", std::string(300, 'f')};
-  const std::string paths[] = {"", "/nonexistent.table", "/tmp", "/dev/null", "/proc/self/status", w_->table_file};
+  const std::string frames[] = {"odom",  "",          "base_link",          "no_such_frame",
+                                "/odom", "odom odom", std::string(300, 'f')};
+  const std::string paths[] = {"",          "/nonexistent.table", "/tmp",
+                               "/dev/null", "/proc/self/status",  w_->table_file};
   int answered = 0, accepted = 0, calls = 0;
   for (int k = 0; k < 300; ++k) {
     const int what = std::uniform_int_distribution<int>(0, 9)(rng);
     ++calls;
     if (k % 10 == 0) {
       // A valid goal near kGoal now and then: accepted pushes, preempted by the stream.
-      point_push::PushTo srv = pushTo({kGoal.x + std::uniform_real_distribution<double>(-0.1, 0.1)(rng),
-                                       std::uniform_real_distribution<double>(-0.1, 0.1)(rng),
-                                       std::uniform_real_distribution<double>(-0.3, 0.3)(rng)});
+      point_push::PushTo srv =
+          pushTo({kGoal.x + std::uniform_real_distribution<double>(-0.1, 0.1)(rng),
+                  std::uniform_real_distribution<double>(-0.1, 0.1)(rng),
+                  std::uniform_real_distribution<double>(-0.3, 0.3)(rng)});
       if (call("push_to", &srv, w_->call_timeout)) {
         ++answered;
         accepted += srv.response.success;
@@ -690,7 +725,8 @@ TEST_F(ControllerSafetyTest, RandomRequestsAreAllAnsweredAndTheRobotStopsAfter) 
       }
     } else if (what < 7) {
       point_push::PushTo srv;
-      srv.request.goal.header.frame_id = frames[std::uniform_int_distribution<size_t>(0, std::size(frames) - 1)(rng)];
+      srv.request.goal.header.frame_id =
+          frames[std::uniform_int_distribution<size_t>(0, std::size(frames) - 1)(rng)];
       srv.request.goal.pose.position.x = number();
       srv.request.goal.pose.position.y = number();
       srv.request.goal.pose.position.z = number();
@@ -703,7 +739,8 @@ TEST_F(ControllerSafetyTest, RandomRequestsAreAllAnsweredAndTheRobotStopsAfter) 
       if (call("push_to", &srv, w_->call_timeout)) {
         ++answered;
         accepted += srv.response.success;
-        EXPECT_TRUE(srv.response.success || !srv.response.message.empty()) << "a refusal without a message";
+        EXPECT_TRUE(srv.response.success || !srv.response.message.empty())
+            << "a refusal without a message";
       } else {
         ADD_FAILURE() << "push_to " << k << " not answered within " << w_->call_timeout << " s";
       }
@@ -715,13 +752,16 @@ TEST_F(ControllerSafetyTest, RandomRequestsAreAllAnsweredAndTheRobotStopsAfter) 
       srv.request.path = paths[std::uniform_int_distribution<size_t>(0, std::size(paths) - 1)(rng)];
       if (call("load_table", &srv, w_->call_timeout)) {
         ++answered;
-        EXPECT_TRUE(srv.response.success || !srv.response.message.empty()) << "a refusal without a message";
+        EXPECT_TRUE(srv.response.success || !srv.response.message.empty())
+            << "a refusal without a message";
       } else {
-        ADD_FAILURE() << "load_table " << srv.request.path << " not answered within " << w_->call_timeout << " s";
+        ADD_FAILURE() << "load_table " << srv.request.path << " not answered within "
+                      << w_->call_timeout << " s";
       }
     }
   }
-  std::printf("[ MEASURED ] %d random requests: %d answered, %d push_to accepted\n", calls, answered, accepted);
+  std::printf("[ MEASURED ] %d random requests: %d answered, %d push_to accepted\n", calls,
+              answered, accepted);
   EXPECT_EQ(answered, calls);
   EXPECT_GT(accepted, 0) << "no valid goal in the stream: the seed tests refusals only";
   // The robot stands after a cancel, and the node still ticks (zeroAfter checks both).
@@ -742,7 +782,8 @@ TEST_F(ControllerSafetyTest, EveryCommandIsFiniteAndWithinTheLimits) {
   // 20 Hz over the cases above (about 10 s): hundreds of commands.
   EXPECT_GT(w_->commandCount(), 100u);
   const auto v = w_->violations();
-  EXPECT_TRUE(v.empty()) << v.size() << " commands out of limits or not finite, the first: " << v.front();
+  EXPECT_TRUE(v.empty()) << v.size()
+                         << " commands out of limits or not finite, the first: " << v.front();
 }
 
 }  // namespace

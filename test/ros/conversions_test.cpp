@@ -56,7 +56,8 @@ TEST(Conversions, QuaternionToYawTakesAnyNormAndRefusesZero) {
   }
   const geometry_msgs::Quaternion zero;
   EXPECT_TRUE(std::isnan(quaternionToYaw(zero)));
-  EXPECT_NE(quaternionProblem(zero).find("zero norm"), std::string::npos) << quaternionProblem(zero);
+  EXPECT_NE(quaternionProblem(zero).find("zero norm"), std::string::npos)
+      << quaternionProblem(zero);
   geometry_msgs::Quaternion nan = yawToQuaternion(0.3);
   nan.x = std::numeric_limits<double>::quiet_NaN();
   EXPECT_TRUE(std::isnan(quaternionToYaw(nan)));
@@ -129,7 +130,8 @@ TEST(Conversions, PathTimesBeyondRosTimeAreRefused) {
   const ros::Time stamp(1.8e9);
   for (double t : {1e10, 3e9, -1.0, std::numeric_limits<double>::quiet_NaN(),
                    std::numeric_limits<double>::infinity()}) {
-    const std::vector<Eigen::Vector4d> samples = {Eigen::Vector4d(0, 0, 0, 0), Eigen::Vector4d(t, 1, 0, 0)};
+    const std::vector<Eigen::Vector4d> samples = {Eigen::Vector4d(0, 0, 0, 0),
+                                                  Eigen::Vector4d(t, 1, 0, 0)};
     EXPECT_THROW(toPathMsg(samples, "odom", stamp), std::out_of_range) << t;
   }
   // Up to the last representable second is fine.

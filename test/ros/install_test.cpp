@@ -39,7 +39,8 @@ std::string readFile(const fs::path& path) {
 /// A scratch directory of this process's, removed at the end.
 class Scratch {
  public:
-  Scratch() : path_(fs::temp_directory_path() / ("point_push_install_test_" + std::to_string(getpid()))) {
+  Scratch()
+      : path_(fs::temp_directory_path() / ("point_push_install_test_" + std::to_string(getpid()))) {
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -103,7 +104,8 @@ TEST_F(Installed, ShareHoldsTheLaunchFilesConfigScriptsAndBags) {
       ASSERT_TRUE(fs::is_regular_file(installed)) << installed << " not installed";
       EXPECT_EQ(fs::file_size(installed), fs::file_size(entry.path())) << installed;
       if (fs::file_size(entry.path()) < (1u << 20)) {  // (the bags: their sizes)
-        EXPECT_TRUE(readFile(installed) == readFile(entry.path())) << installed << " differs from the source";
+        EXPECT_TRUE(readFile(installed) == readFile(entry.path()))
+            << installed << " differs from the source";
       }
     }
   }
@@ -114,7 +116,8 @@ TEST_F(Installed, ShareHoldsTheLaunchFilesConfigScriptsAndBags) {
   for (const auto& entry : fs::recursive_directory_iterator(kPrefix)) {
     if (!entry.is_symlink()) continue;
     const std::string target = fs::weakly_canonical(entry.path()).string();
-    EXPECT_EQ(target.rfind(kPrefix + "/", 0), 0u) << entry.path() << " links out of the prefix, to " << target;
+    EXPECT_EQ(target.rfind(kPrefix + "/", 0), 0u)
+        << entry.path() << " links out of the prefix, to " << target;
   }
   EXPECT_FALSE(fs::is_symlink(kShare + "/package.xml"));
   EXPECT_TRUE(fs::is_regular_file(kShare + "/package.xml"));
@@ -155,7 +158,8 @@ for f in sorted(os.listdir(launch)):
   ASSERT_EQ(r.status, 0) << r.output;
   for (const auto& entry : fs::directory_iterator(kSource + "/launch"))
     EXPECT_NE(r.output.find("loaded " + entry.path().filename().string() + "\n"), std::string::npos)
-        << entry.path() << ":\n" << r.output;
+        << entry.path() << ":\n"
+        << r.output;
 }
 
 // Every node (one per src/nodes/<name>_node.cpp) and the CLI are executables of the prefix, each
@@ -165,15 +169,20 @@ TEST_F(Installed, NodesAndCliRunOnThePrefixsLibraries) {
   std::string executables = "point_push";
   for (const auto& entry : fs::directory_iterator(kSource + "/src/nodes"))
     if (entry.path().extension() == ".cpp") executables += " " + entry.path().stem().string();
-  const Outcome r = inPrefix(scratch_,
-                             "for n in " + executables + "; do\n"
-                             "  f='" + kPrefix + "/lib/point_push/'$n\n"
-                             "  [ -x \"$f\" ] || { echo \"$f: not installed\"; exit 1; }\n"
-                             "  if ldd \"$f\" | grep -E 'libpoint_push_[a-z]+\\.so' | grep -v '=> " + kPrefix +
-                                 "/lib/'; then echo \"$f: a library not from the prefix\"; exit 1; fi\n"
-                             "done\n"
-                             "rosrun point_push point_push --help | head -3",
-                             30.0);
+  const Outcome r =
+      inPrefix(scratch_,
+               "for n in " + executables +
+                   "; do\n"
+                   "  f='" +
+                   kPrefix +
+                   "/lib/point_push/'$n\n"
+                   "  [ -x \"$f\" ] || { echo \"$f: not installed\"; exit 1; }\n"
+                   "  if ldd \"$f\" | grep -E 'libpoint_push_[a-z]+\\.so' | grep -v '=> " +
+                   kPrefix +
+                   "/lib/'; then echo \"$f: a library not from the prefix\"; exit 1; fi\n"
+                   "done\n"
+                   "rosrun point_push point_push --help | head -3",
+               30.0);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_GT(executables.size(), std::string("point_push sim_node").size());
   EXPECT_NE(r.output.find("usage: point_push"), std::string::npos) << r.output;
@@ -192,7 +201,9 @@ TEST_F(Installed, CliRunsThePlotScriptsOfItsOwnPrefix) {
   std::ofstream(moved / "share/point_push/scripts/plot_case_study.py")
       << "import pathlib, sys\npathlib.Path(sys.argv[1], 'plotted_by_its_prefix').touch()\n";
   const fs::path out = scratch_.path() / "case-study-1";
-  const Outcome r = inPrefix(scratch_, "'" + tool.string() + "' reproduce case-study-1 --out '" + out.string() + "'", 60.0);
+  const Outcome r =
+      inPrefix(scratch_,
+               "'" + tool.string() + "' reproduce case-study-1 --out '" + out.string() + "'", 60.0);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(out / "plotted_by_its_prefix")) << r.output;
 }
@@ -202,16 +213,18 @@ TEST_F(Installed, CliRunsThePlotScriptsOfItsOwnPrefix) {
 TEST_F(Installed, MessagesAndServices) {
   for (const char* h : {"BoxState", "PushStatus", "PlanPush", "PushTo", "LoadTable"})
     EXPECT_TRUE(fs::is_regular_file(kPrefix + "/include/point_push/" + h + ".h")) << h;
-  const Outcome r = inPrefix(scratch_,
-                             "python3 -c 'import point_push.msg as m, point_push.srv as s; "
-                             "print(m.BoxState._type, m.PushStatus._type, s.PlanPush._type, s.PushTo._type, "
-                             "s.LoadTable._type)'\n"
-                             "rosmsg show point_push/PushStatus | head -1\n"
-                             "rossrv show point_push/PlanPush | head -1",
-                             30.0);
+  const Outcome r =
+      inPrefix(scratch_,
+               "python3 -c 'import point_push.msg as m, point_push.srv as s; "
+               "print(m.BoxState._type, m.PushStatus._type, s.PlanPush._type, s.PushTo._type, "
+               "s.LoadTable._type)'\n"
+               "rosmsg show point_push/PushStatus | head -1\n"
+               "rossrv show point_push/PlanPush | head -1",
+               30.0);
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("point_push/BoxState point_push/PushStatus point_push/PlanPush point_push/PushTo "
-                          "point_push/LoadTable"),
+  EXPECT_NE(r.output.find(
+                "point_push/BoxState point_push/PushStatus point_push/PlanPush point_push/PushTo "
+                "point_push/LoadTable"),
             std::string::npos)
       << r.output;
 }
@@ -225,12 +238,17 @@ TEST_F(Installed, SimLaunchPushesTheBoxHeadless) {
   const fs::path out = scratch_.path() / "demo";
   fs::create_directories(out);
   const Outcome r = inPrefix(scratch_,
-                             "export ROS_MASTER_URI=http://localhost:" + port + "\n"
-                             "roslaunch -p " + port + " point_push sim.launch exit_when_done:=true rate_factor:=1.5 "
-                             "out_dir:='" + out.string() + "'",
+                             "export ROS_MASTER_URI=http://localhost:" + port +
+                                 "\n"
+                                 "roslaunch -p " +
+                                 port +
+                                 " point_push sim.launch exit_when_done:=true rate_factor:=1.5 "
+                                 "out_dir:='" +
+                                 out.string() + "'",
                              120.0);
   const std::string outcome = readFile(out / "outcome.json");
-  ASSERT_FALSE(outcome.empty()) << "no outcome.json (exit status " << r.status << "):\n" << r.output;
+  ASSERT_FALSE(outcome.empty()) << "no outcome.json (exit status " << r.status << "):\n"
+                                << r.output;
   EXPECT_NE(outcome.find("\"reached\": true"), std::string::npos) << outcome << r.output;
   EXPECT_EQ(r.output.find("[ERROR]"), std::string::npos) << r.output;
 }

@@ -3,21 +3,22 @@
 // (types, unknown names) on parameters this test sets, and the real planner_node and
 // box_tracker_node, sim_node and controller_node executables exiting 1 with a ROS_FATAL that
 // names the parameter (or the file and its problem).
+#include "point_push/ros/parameters.h"
+
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sys/wait.h>
 
 #include <array>
-#include <fstream>
-#include <iterator>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 #include <vector>
 
 #include "point_push/ros/box_tracker_node.h"
-#include "point_push/ros/parameters.h"
 #include "point_push/ros/planner_node.h"
 
 namespace {
@@ -123,9 +124,10 @@ TEST_F(ReadParameters, OneFieldTableDrivesTheCheckAndTheReaders) {
   bool on = false;
   std::string name;
   std::vector<double> point;
-  const point_push::ParameterFields fields{point_push::field("rate", &rate), point_push::field("count", &count),
-                                           point_push::field("on", &on), point_push::field("name", &name),
-                                           point_push::field("point", &point, 2)};
+  const point_push::ParameterFields fields{
+      point_push::field("rate", &rate), point_push::field("count", &count),
+      point_push::field("on", &on), point_push::field("name", &name),
+      point_push::field("point", &point, 2)};
   const XmlRpc::XmlRpcValue all = point_push::privateParameters(nh);
   EXPECT_EQ(point_push::readFields(all, fields), "");
   EXPECT_EQ(rate, 2.0);
@@ -134,9 +136,11 @@ TEST_F(ReadParameters, OneFieldTableDrivesTheCheckAndTheReaders) {
   EXPECT_EQ(point, (std::vector<double>{1.0, 2.0}));
   nh.setParam("on", 1);
   nh.setParam("count", 1.5);
-  EXPECT_EQ(point_push::readFields(point_push::privateParameters(nh), fields), "count: must be an integer");
+  EXPECT_EQ(point_push::readFields(point_push::privateParameters(nh), fields),
+            "count: must be an integer");
   nh.setParam("count", 3);
-  EXPECT_EQ(point_push::readFields(point_push::privateParameters(nh), fields), "on: must be true or false");
+  EXPECT_EQ(point_push::readFields(point_push::privateParameters(nh), fields),
+            "on: must be true or false");
   nh.setParam("on", true);
   nh.setParam("typo", 1);
   EXPECT_EQ(point_push::readFields(point_push::privateParameters(nh), fields),
@@ -366,8 +370,9 @@ const std::string kWorldFile = std::string(POINT_PUSH_SOURCE_DIR) + "/config/wor
 const std::string kTableFile = std::string(POINT_PUSH_SOURCE_DIR) + "/config/default.table";
 
 TEST(SimNodeStartUp, BadParameterOrWorldFileExitsOneNamingIt) {
-  NodeRun run = runNode(nodeExecutable("sim_node"), "__name:=bad_rate_sim _body_file:=" + kBoxFile +
-                                                        " _world_file:=" + kWorldFile + " _rate_factor:=-1");
+  NodeRun run =
+      runNode(nodeExecutable("sim_node"), "__name:=bad_rate_sim _body_file:=" + kBoxFile +
+                                              " _world_file:=" + kWorldFile + " _rate_factor:=-1");
   EXPECT_EQ(run.status, 1) << run.output;
   EXPECT_NE(run.output.find("/bad_rate_sim/rate_factor"), std::string::npos) << run.output;
   const std::string world = writeFile("world.yaml", "robot: {radius: -1}\n");
@@ -380,8 +385,9 @@ TEST(SimNodeStartUp, BadParameterOrWorldFileExitsOneNamingIt) {
 
 TEST(ControllerNodeStartUp, BadParameterOrTableExitsOneNamingIt) {
   const std::string base = " _body_file:=" + kBoxFile;
-  NodeRun run = runNode(nodeExecutable("controller_node"),
-                        "__name:=bad_timeout_controller" + base + " _table_file:=" + kTableFile + " _box_timeout:=-1");
+  NodeRun run = runNode(nodeExecutable("controller_node"), "__name:=bad_timeout_controller" + base +
+                                                               " _table_file:=" + kTableFile +
+                                                               " _box_timeout:=-1");
   EXPECT_EQ(run.status, 1) << run.output;
   EXPECT_NE(run.output.find("box_timeout"), std::string::npos) << run.output;
   // One digit changed in the middle of the table: the checksum refuses it.
@@ -389,8 +395,9 @@ TEST(ControllerNodeStartUp, BadParameterOrTableExitsOneNamingIt) {
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const size_t i = text.find_first_of("123456789", text.size() / 2);
   text[i] = text[i] == '1' ? '2' : '1';
-  run = runNode(nodeExecutable("controller_node"),
-                "__name:=bad_table_controller" + base + " _table_file:=" + writeFile("bad.table", text));
+  run = runNode(
+      nodeExecutable("controller_node"),
+      "__name:=bad_table_controller" + base + " _table_file:=" + writeFile("bad.table", text));
   EXPECT_EQ(run.status, 1) << run.output;
   EXPECT_NE(run.output.find("/bad_table_controller/table_file"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("checksum"), std::string::npos) << run.output;
@@ -398,8 +405,9 @@ TEST(ControllerNodeStartUp, BadParameterOrTableExitsOneNamingIt) {
   std::ifstream box_in(kBoxFile);
   std::string box((std::istreambuf_iterator<char>(box_in)), std::istreambuf_iterator<char>());
   box.replace(box.find("mass: 2.0"), 9, "mass: 3.0");
-  run = runNode(nodeExecutable("controller_node"), "__name:=other_body_controller _body_file:=" +
-                                                       writeFile("heavy.yaml", box) + " _table_file:=" + kTableFile);
+  run = runNode(nodeExecutable("controller_node"),
+                "__name:=other_body_controller _body_file:=" + writeFile("heavy.yaml", box) +
+                    " _table_file:=" + kTableFile);
   EXPECT_EQ(run.status, 1) << run.output;
   EXPECT_NE(run.output.find("body"), std::string::npos) << run.output;
 }

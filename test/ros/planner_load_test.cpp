@@ -69,10 +69,11 @@ class PlannerLoadTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ros::NodeHandle pnh("~");
-    for (const auto& [name, value] : {std::pair<const char*, double*>{"service_timeout", &service_timeout_},
-                                      {"deadline", &deadline_},
-                                      {"margin", &margin_},
-                                      {"sigint_exit", &sigint_exit_}}) {
+    for (const auto& [name, value] :
+         {std::pair<const char*, double*>{"service_timeout", &service_timeout_},
+          {"deadline", &deadline_},
+          {"margin", &margin_},
+          {"sigint_exit", &sigint_exit_}}) {
       ASSERT_TRUE(pnh.getParam(name, *value)) << "missing <param name=\"" << name << "\">";
     }
     ASSERT_TRUE(pnh.getParam("fuzz_requests", fuzz_requests_));
@@ -160,16 +161,24 @@ TEST_F(PlannerLoadTest, StartAtTheGoalIsAPlanOfZeroTime) {
 // A number as a careless or hostile client may send it: one time in five a special value (so
 // that about a fifth of the requests have none and are solved, or stopped at the deadline).
 double hostile(std::mt19937& rng, double lo, double hi) {
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-  static const std::vector<double> specials = {nan,   inf,  -inf, 1e300, -1e300, 1e9,    -1e9,  1e4,
-                                               100.5, 0.0,  -0.0, 1e-300, 5e-324, -1.0,  25.0, 0.001};
+  const double nan = std::numeric_limits<double>::quiet_NaN(),
+               inf = std::numeric_limits<double>::infinity();
+  static const std::vector<double> specials = {nan,   inf, -inf, 1e300,  -1e300, 1e9,  -1e9, 1e4,
+                                               100.5, 0.0, -0.0, 1e-300, 5e-324, -1.0, 25.0, 0.001};
   if (std::uniform_int_distribution<int>(0, 4)(rng) == 0)
     return specials[std::uniform_int_distribution<size_t>(0, specials.size() - 1)(rng)];
   return std::uniform_real_distribution<double>(lo, hi)(rng);
 }
 
 int hostileSegments(std::mt19937& rng) {
-  static const std::vector<int> specials = {0,   1,    -1,   2, 200, 201, 1000, std::numeric_limits<int>::max(),
+  static const std::vector<int> specials = {0,
+                                            1,
+                                            -1,
+                                            2,
+                                            200,
+                                            201,
+                                            1000,
+                                            std::numeric_limits<int>::max(),
                                             std::numeric_limits<int>::min()};
   if (std::uniform_int_distribution<int>(0, 4)(rng) == 0)
     return specials[std::uniform_int_distribution<size_t>(0, specials.size() - 1)(rng)];
@@ -197,9 +206,10 @@ TEST_F(PlannerLoadTest, SeededHostileRequestsAreAllAnswered) {
     if (!t.called) break;  // the node is gone: the rest would only repeat the failure
     (t.srv.response.success ? succeeded : refused) += 1;
   }
-  std::cout << fuzz_requests_ << " requests in " << secondsSince(t0) << " s: " << succeeded << " plans, " << refused
-            << " refused, unreachable or stopped" << std::endl;
-  // Both kinds occur, so the stream tests both paths (fixed seed: the counts are the same every run).
+  std::cout << fuzz_requests_ << " requests in " << secondsSince(t0) << " s: " << succeeded
+            << " plans, " << refused << " refused, unreachable or stopped" << std::endl;
+  // Both kinds occur, so the stream tests both paths (fixed seed: the counts are the same every
+  // run).
   EXPECT_GT(succeeded, 0);
   EXPECT_GT(refused, 0);
   // Still serving.
@@ -215,14 +225,15 @@ TEST_F(PlannerLoadTest, SigintEndsANodeThatIsSolving) {
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    execl(PLANNER_NODE_EXECUTABLE, PLANNER_NODE_EXECUTABLE, "__name:=sigint_planner", "__ns:=/sigint_test",
-          body.c_str(), "_deadline:=120.0", static_cast<char*>(nullptr));
+    execl(PLANNER_NODE_EXECUTABLE, PLANNER_NODE_EXECUTABLE, "__name:=sigint_planner",
+          "__ns:=/sigint_test", body.c_str(), "_deadline:=120.0", static_cast<char*>(nullptr));
     _exit(127);
   }
   bool exited = false;
   int status = 0;
   if (ros::service::waitForService("/sigint_test/plan_push", ros::Duration(service_timeout_))) {
-    auto slow = std::async(std::launch::async, [] { return timedCall("/sigint_test/plan_push", slowRequest()); });
+    auto slow = std::async(std::launch::async,
+                           [] { return timedCall("/sigint_test/plan_push", slowRequest()); });
     std::this_thread::sleep_for(std::chrono::seconds(1));  // solving, seconds from its end
     ASSERT_EQ(kill(pid, SIGINT), 0);
     const auto t0 = Clock::now();

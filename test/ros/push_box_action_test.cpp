@@ -35,7 +35,8 @@ double yawOf(const geometry_msgs::Quaternion& q) {
   return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
 }
 
-point_push::PushBoxGoal goalAt(double x, double y, double theta, const std::string& frame = "odom") {
+point_push::PushBoxGoal goalAt(double x, double y, double theta,
+                               const std::string& frame = "odom") {
   point_push::PushBoxGoal g;
   g.target_pose.header.frame_id = frame;
   g.target_pose.pose.position.x = x;
@@ -59,7 +60,8 @@ struct Observed {
 };
 
 // Sends `goal` until the controller accepts it (the tracker needs a few scans first).
-bool sendUntilActive(Client& client, const point_push::PushBoxGoal& goal, Observed& seen, double wall_seconds) {
+bool sendUntilActive(Client& client, const point_push::PushBoxGoal& goal, Observed& seen,
+                     double wall_seconds) {
   const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(wall_seconds);
   while (ros::ok() && ros::WallTime::now() < give_up) {
     client.sendGoal(goal, Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
@@ -81,10 +83,11 @@ TEST(PushBoxAction, DeliversPreemptsCancelsAndRejects) {
   ros::AsyncSpinner spinner(1);
   spinner.start();
   Observed seen;
-  ros::Subscriber cmd = nh.subscribe<geometry_msgs::Twist>("cmd_vel", 100, [&](const geometry_msgs::Twist::ConstPtr& m) {
-    std::lock_guard<std::mutex> lock(seen.mutex);
-    seen.commands.push_back({ros::Time::now(), m->linear.x, m->angular.z});
-  });
+  ros::Subscriber cmd = nh.subscribe<geometry_msgs::Twist>(
+      "cmd_vel", 100, [&](const geometry_msgs::Twist::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(seen.mutex);
+        seen.commands.push_back({ros::Time::now(), m->linear.x, m->angular.z});
+      });
   ros::Subscriber truth = nh.subscribe<geometry_msgs::PoseStamped>(
       "ground_truth/box_pose", 10, [&](const geometry_msgs::PoseStamped::ConstPtr& m) {
         std::lock_guard<std::mutex> lock(seen.mutex);
@@ -100,12 +103,14 @@ TEST(PushBoxAction, DeliversPreemptsCancelsAndRejects) {
   bad.sendGoal(goalAt(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0));
   ASSERT_TRUE(waitFor([&] { return bad.getState().isDone(); }, 5.0));
   EXPECT_EQ(bad.getState(), State::REJECTED);
-  EXPECT_NE(bad.getState().getText().find("not finite"), std::string::npos) << bad.getState().getText();
+  EXPECT_NE(bad.getState().getText().find("not finite"), std::string::npos)
+      << bad.getState().getText();
   const ros::WallTime asked = ros::WallTime::now();
   bad.sendGoal(goalAt(1.2, 0.0, 0.0, "no_such_frame"));
   ASSERT_TRUE(waitFor([&] { return bad.getState().isDone(); }, 10.0));
   EXPECT_EQ(bad.getState(), State::REJECTED);
-  EXPECT_NE(bad.getState().getText().find("cannot transform from 'no_such_frame'"), std::string::npos)
+  EXPECT_NE(bad.getState().getText().find("cannot transform from 'no_such_frame'"),
+            std::string::npos)
       << bad.getState().getText();
   // The server waited for the transform (~transform_timeout, 1 s of ROS time) before rejecting.
   EXPECT_GE((ros::WallTime::now() - asked).toSec(), 0.5);
@@ -114,7 +119,8 @@ TEST(PushBoxAction, DeliversPreemptsCancelsAndRejects) {
   // >= 5 Hz, a result whose error agrees with the ground truth.
   Client first(nh, "push_box", true);
   ASSERT_TRUE(first.waitForServer(ros::Duration(5.0)));
-  ASSERT_TRUE(sendUntilActive(first, goalAt(1.2, 0.0, 0.0), seen, 30.0)) << first.getState().getText();
+  ASSERT_TRUE(sendUntilActive(first, goalAt(1.2, 0.0, 0.0), seen, 30.0))
+      << first.getState().getText();
   ASSERT_TRUE(waitFor(
       [&] {
         std::lock_guard<std::mutex> lock(seen.mutex);
@@ -126,7 +132,8 @@ TEST(PushBoxAction, DeliversPreemptsCancelsAndRejects) {
     std::lock_guard<std::mutex> lock(seen.mutex);
     seen.feedback.clear();
   }
-  ASSERT_TRUE(sendUntilActive(client, goalAt(1.2, 0.02, 0.0), seen, 5.0)) << client.getState().getText();
+  ASSERT_TRUE(sendUntilActive(client, goalAt(1.2, 0.02, 0.0), seen, 5.0))
+      << client.getState().getText();
   const ros::Time active = ros::Time::now();
   ASSERT_TRUE(waitFor([&] { return first.getState().isDone(); }, 5.0));
   EXPECT_EQ(first.getState(), State::PREEMPTED) << first.getState().getText();
@@ -144,8 +151,8 @@ TEST(PushBoxAction, DeliversPreemptsCancelsAndRejects) {
     const double seconds = (ended - active).toSec();
     const double rate = seen.feedback.size() / seconds;
     std::printf("push_box: %s, error (%.4f, %.4f, %.4f), %.1f s, path %.3f m, feedback %.1f Hz\n",
-                result->message.c_str(), result->final_error[0], result->final_error[1], result->final_error[2],
-                result->time, result->path_length, rate);
+                result->message.c_str(), result->final_error[0], result->final_error[1],
+                result->final_error[2], result->time, result->path_length, rate);
     EXPECT_GE(rate, 5.0) << seen.feedback.size() << " feedback messages in " << seconds << " s";
     ASSERT_TRUE(seen.have_truth);
     const double dx = seen.truth.pose.position.x - 1.2, dy = seen.truth.pose.position.y - 0.02;
@@ -160,11 +167,13 @@ TEST(PushBoxAction, DeliversPreemptsCancelsAndRejects) {
   }
 
   // 3. Cancelling a goal in progress stops the robot.
-  ASSERT_TRUE(sendUntilActive(client, goalAt(2.1, 0.0, 0.0), seen, 10.0)) << client.getState().getText();
+  ASSERT_TRUE(sendUntilActive(client, goalAt(2.1, 0.0, 0.0), seen, 10.0))
+      << client.getState().getText();
   ASSERT_TRUE(waitFor(
       [&] {
         std::lock_guard<std::mutex> lock(seen.mutex);
-        return !seen.commands.empty() && (seen.commands.back().v != 0.0 || seen.commands.back().omega != 0.0);
+        return !seen.commands.empty() &&
+               (seen.commands.back().v != 0.0 || seen.commands.back().omega != 0.0);
       },
       10.0))
       << "the robot does not move for the goal";
@@ -189,7 +198,8 @@ TEST(PushBoxAction, DeliversPreemptsCancelsAndRejects) {
         if (dt > 0.3 && !zero) ++moving_late;
       }
     }
-    EXPECT_GT(moving_before, 0) << "the robot was not moving when the goal was cancelled: the check proves nothing";
+    EXPECT_GT(moving_before, 0)
+        << "the robot was not moving when the goal was cancelled: the check proves nothing";
     EXPECT_GT(after, 20) << "too few cmd_vel messages after the cancel";
     EXPECT_LE(first_zero, 0.3);
     EXPECT_EQ(moving_late, 0) << "non-zero cmd_vel more than 0.3 s after the cancel";

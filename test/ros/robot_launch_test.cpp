@@ -219,7 +219,8 @@ TEST_F(RobotLaunchTest, EveryNodeIsUp) {
       std::vector<std::string> up;
       ros::master::getNodes(up);
       return std::find(up.begin(), up.end(), name) != up.end();
-    })) << name << " is not registered with the master";
+    })) << name
+        << " is not registered with the master";
   }
 }
 

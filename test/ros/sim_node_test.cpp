@@ -21,24 +21,29 @@ double yaw(const geometry_msgs::Quaternion& q) {
 class SimNodeTest : public testing::Test {
  protected:
   void SetUp() override {
-    scan_sub_ = nh_.subscribe<sensor_msgs::LaserScan>("scan", 10, [this](const sensor_msgs::LaserScan::ConstPtr& m) {
-      scan_ = *m;
-      ++scans_;
-    });
-    odom_sub_ = nh_.subscribe<nav_msgs::Odometry>("odom", 10, [this](const nav_msgs::Odometry::ConstPtr& m) {
-      odom_ = *m;
-      ++odoms_;
-    });
+    scan_sub_ = nh_.subscribe<sensor_msgs::LaserScan>(
+        "scan", 10, [this](const sensor_msgs::LaserScan::ConstPtr& m) {
+          scan_ = *m;
+          ++scans_;
+        });
+    odom_sub_ = nh_.subscribe<nav_msgs::Odometry>("odom", 10,
+                                                  [this](const nav_msgs::Odometry::ConstPtr& m) {
+                                                    odom_ = *m;
+                                                    ++odoms_;
+                                                  });
     truth_sub_ = nh_.subscribe<geometry_msgs::PoseStamped>(
-        "ground_truth/box_pose", 10, [this](const geometry_msgs::PoseStamped::ConstPtr& m) { truth_ = *m; });
+        "ground_truth/box_pose", 10,
+        [this](const geometry_msgs::PoseStamped::ConstPtr& m) { truth_ = *m; });
     cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
-    ASSERT_TRUE(waitFor([this] { return scans_ > 2 && odoms_ > 2; }, 20.0)) << "no scan or odom from the sim node";
+    ASSERT_TRUE(waitFor([this] { return scans_ > 2 && odoms_ > 2; }, 20.0))
+        << "no scan or odom from the sim node";
   }
 
   template <class Condition>
   bool waitFor(Condition done, double wall_seconds) {
     const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(wall_seconds);
-    while (ros::ok() && !done() && ros::WallTime::now() < give_up) ros::WallDuration(0.005).sleep(), ros::spinOnce();
+    while (ros::ok() && !done() && ros::WallTime::now() < give_up)
+      ros::WallDuration(0.005).sleep(), ros::spinOnce();
     return done();
   }
 
@@ -71,7 +76,8 @@ TEST_F(SimNodeTest, PublishesAScanOdomTfAndTheTruth) {
   EXPECT_NEAR(scan_.angle_min + scan_.angle_increment * 681, scan_.angle_max, 1e-5);
   EXPECT_FLOAT_EQ(scan_.scan_time, 0.1f);
   for (float r : scan_.ranges)
-    EXPECT_TRUE(std::isnan(r) || std::isinf(r) || (r >= scan_.range_min && r <= scan_.range_max)) << r;
+    EXPECT_TRUE(std::isnan(r) || std::isinf(r) || (r >= scan_.range_min && r <= scan_.range_max))
+        << r;
   EXPECT_EQ(odom_.header.frame_id, "odom");
   EXPECT_EQ(odom_.child_frame_id, "base_link");
   // The box where the overlay put it, at rest on its supports (0.1 mm, 1 mrad: settling).
@@ -83,7 +89,9 @@ TEST_F(SimNodeTest, PublishesAScanOdomTfAndTheTruth) {
   tf2_ros::Buffer buffer;
   tf2_ros::TransformListener listener(buffer);
   std::string error;
-  EXPECT_TRUE(waitFor([&] { return buffer.canTransform("odom", "laser", ros::Time(0), &error); }, 10.0)) << error;
+  EXPECT_TRUE(
+      waitFor([&] { return buffer.canTransform("odom", "laser", ros::Time(0), &error); }, 10.0))
+      << error;
   const auto t = buffer.lookupTransform("base_link", "laser", ros::Time(0));
   EXPECT_NEAR(t.transform.translation.z, 0.1, 1e-9);  // config/world.yaml's mount
 }

@@ -29,15 +29,16 @@ inline void expectDelivered(double gx, double gy, double gtheta) {
   bool have_status = false;
   geometry_msgs::PoseStamped truth;
   bool have_truth = false;
-  ros::Subscriber a = nh.subscribe<PushStatus>("push_status", 10, [&](const PushStatus::ConstPtr& m) {
-    status = *m;
-    have_status = true;
-  });
-  ros::Subscriber b = nh.subscribe<geometry_msgs::PoseStamped>("ground_truth/box_pose", 10,
-                                                               [&](const geometry_msgs::PoseStamped::ConstPtr& m) {
-                                                                 truth = *m;
-                                                                 have_truth = true;
-                                                               });
+  ros::Subscriber a =
+      nh.subscribe<PushStatus>("push_status", 10, [&](const PushStatus::ConstPtr& m) {
+        status = *m;
+        have_status = true;
+      });
+  ros::Subscriber b = nh.subscribe<geometry_msgs::PoseStamped>(
+      "ground_truth/box_pose", 10, [&](const geometry_msgs::PoseStamped::ConstPtr& m) {
+        truth = *m;
+        have_truth = true;
+      });
   ros::ServiceClient client = nh.serviceClient<PushTo>("push_to");
   ASSERT_TRUE(client.waitForExistence(ros::Duration(30.0))) << "no push_to service";
   PushTo srv;
@@ -68,8 +69,9 @@ inline void expectDelivered(double gx, double gy, double gtheta) {
   ASSERT_TRUE(have_truth) << "no ground truth";
   const double dx = truth.pose.position.x - gx, dy = truth.pose.position.y - gy;
   const double dtheta = std::remainder(yawOf(truth.pose.orientation) - gtheta, 2 * M_PI);
-  std::printf("system push: %s (%s), true error (%.4f, %.4f, %.4f) after %.1f s\n", status.phase_name.c_str(),
-              status.reason.c_str(), dx, dy, dtheta, (ros::Time::now() - accepted).toSec());
+  std::printf("system push: %s (%s), true error (%.4f, %.4f, %.4f) after %.1f s\n",
+              status.phase_name.c_str(), status.reason.c_str(), dx, dy, dtheta,
+              (ros::Time::now() - accepted).toSec());
   EXPECT_EQ(status.phase, PushStatus::DONE) << status.reason;
   EXPECT_LE(std::hypot(dx, dy), 0.05);
   EXPECT_LE(std::abs(dtheta), 0.1);

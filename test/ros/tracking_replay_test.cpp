@@ -28,7 +28,8 @@ struct Pose {
 
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(std::min<double>(v.size() - 1, std::floor(p * (v.size() - 1) + 0.5)))];
+  return v[static_cast<size_t>(
+      std::min<double>(v.size() - 1, std::floor(p * (v.size() - 1) + 0.5)))];
 }
 
 TEST(TrackingReplay, PosesMatchTheGroundTruth) {
@@ -38,15 +39,18 @@ TEST(TrackingReplay, PosesMatchTheGroundTruth) {
   ros::Subscriber a = nh.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
       "box_pose", 100, [&](const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
         EXPECT_EQ(m->header.frame_id, "odom");
-        tracked[key(m->header.stamp)] = {m->pose.pose.position.x, m->pose.pose.position.y, yaw(m->pose.pose.orientation)};
+        tracked[key(m->header.stamp)] = {m->pose.pose.position.x, m->pose.pose.position.y,
+                                         yaw(m->pose.pose.orientation)};
       });
   ros::Subscriber b = nh.subscribe<geometry_msgs::PoseStamped>(
       "ground_truth/box_pose", 200, [&](const geometry_msgs::PoseStamped::ConstPtr& m) {
-        truth[key(m->header.stamp)] = {m->pose.position.x, m->pose.position.y, yaw(m->pose.orientation)};
+        truth[key(m->header.stamp)] = {m->pose.position.x, m->pose.position.y,
+                                       yaw(m->pose.orientation)};
       });
   // Until the bag's last truth (t = 105 s) or 90 s of wall time (the bag plays for about 28 s).
   const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(90.0);
-  while (ros::ok() && ros::WallTime::now() < give_up && (truth.empty() || truth.rbegin()->first < 104900))
+  while (ros::ok() && ros::WallTime::now() < give_up &&
+         (truth.empty() || truth.rbegin()->first < 104900))
     ros::WallDuration(0.01).sleep(), ros::spinOnce();
   ros::WallDuration(1.0).sleep();
   ros::spinOnce();
@@ -64,8 +68,10 @@ TEST(TrackingReplay, PosesMatchTheGroundTruth) {
   ASSERT_GE(position.size(), static_cast<size_t>(0.95 * kScans)) << "poses matched to the truth";
   const double pm = percentile(position, 0.5), p95 = percentile(position, 0.95);
   const double am = percentile(angle, 0.5) * 180 / kPi, a95 = percentile(angle, 0.95) * 180 / kPi;
-  std::printf("tracking_replay: %zu poses; position median %.4f m, p95 %.4f m; angle median %.2f deg, p95 %.2f deg\n",
-              position.size(), pm, p95, am, a95);
+  std::printf(
+      "tracking_replay: %zu poses; position median %.4f m, p95 %.4f m; angle median %.2f deg, p95 "
+      "%.2f deg\n",
+      position.size(), pm, p95, am, a95);
   EXPECT_LE(pm, 0.01);
   EXPECT_LE(p95, 0.02);
   EXPECT_LE(am, 1.0);

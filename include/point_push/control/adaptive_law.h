@@ -30,8 +30,8 @@ namespace point_push {
 struct AdaptiveLawParams {
   double replan_period = 0.25;  ///< [s] between Ipopt solves once replanning
   bool allow_loops = true;      ///< as ReplanningLaw's
-  /// Estimates |c| below this are taken as none (friction_estimator.h; c = 0.05 is 5 % more friction
-  /// on one side): the table law stays in charge, and no body is rebuilt for noise.
+  /// Estimates |c| below this are taken as none (friction_estimator.h; c = 0.05 is 5 % more
+  /// friction on one side): the table law stays in charge, and no body is rebuilt for noise.
   double dead_band = 0.05;
   SideFrictionEstimatorParams estimator;  ///< run at the law's task speed
   /// Estimate from the poses given to observe() (the laser tracker's) instead of decide()'s:
@@ -44,7 +44,7 @@ struct AdaptiveLawParams {
   /// law (or phi = 0 without a table) decides. Off: each re-plan is solved inside decide(), which
   /// keeps model runs reproducible.
   bool asynchronous = false;
-  double deadline = 0.25;  ///< [s] with asynchronous: wall-clock limit of one re-plan
+  double deadline = 0.25;        ///< [s] with asynchronous: wall-clock limit of one re-plan
   std::string validate() const;  ///< what is wrong, or empty
 };
 
@@ -65,8 +65,9 @@ class AdaptiveLaw : public PushLaw {
  public:
   /// Keeps references to `planner` (nominal body, solver options) and `table` (may be null).
   /// Throws BodyError for segments < 1 or bad params.
-  AdaptiveLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal, int segments,
-              const AdaptiveLawParams& params = {}, const FeedbackTable* table = nullptr);
+  AdaptiveLaw(const PushPlanner& planner, const PushControllerParams& p,
+              const Eigen::Vector3d& goal, int segments, const AdaptiveLawParams& params = {},
+              const FeedbackTable* table = nullptr);
   PushDecision decide(double t, const Eigen::Vector3d& box) override;
   void reset() override;
   std::string name() const override { return "adaptive"; }
@@ -90,9 +91,9 @@ class AdaptiveLaw : public PushLaw {
   SideFrictionEstimator estimator_;
   std::unique_ptr<LaserFrictionEstimator> laser_;  ///< with laser_poses
   FrictionGate gate_;
-  bool replanning_;           ///< a disturbance has been seen: the optimizer decides from then on
+  bool replanning_;  ///< a disturbance has been seen: the optimizer decides from then on
   double last_phi_ = 0.0;
-  double excess_ = 0.0;       ///< the excess body_ was built with
+  double excess_ = 0.0;  ///< the excess body_ was built with
   Body body_;
 };
 

@@ -36,8 +36,9 @@
 namespace point_push {
 
 struct AsyncReplanParams {
-  double replan_period = 0.25;  ///< [s] of the law's time between solve requests (as ReplanningLaw's)
-  bool allow_loops = false;     ///< as ReplanningLaw's
+  double replan_period =
+      0.25;                  ///< [s] of the law's time between solve requests (as ReplanningLaw's)
+  bool allow_loops = false;  ///< as ReplanningLaw's
   /// [s] wall-clock limit of one solve (0: none). One period by default: by then the next solve,
   /// from a fresher pose, is due anyway. Results then depend on the machine's speed; for
   /// reproducible runs set 0 and wait_for_solve.
@@ -62,7 +63,7 @@ struct AsyncReplanStats {
   int used = 0;       ///< answers followed
   int stale = 0;      ///< answers discarded: the box is no longer where the plan puts it now
   int foreign = 0;    ///< answers discarded: for another goal, body or push
-  int failed = 0;     ///< answers discarded: stopped by the deadline or cancel, or an invalid request
+  int failed = 0;  ///< answers discarded: stopped by the deadline or cancel, or an invalid request
 };
 
 /// The re-plan on the worker thread; the default is solveReplan. Tests replace it (a solve that
@@ -85,8 +86,8 @@ class AsyncPlanFollower {
   /// `options` (and `optimistic`, as PlanFollower) when a period has passed since the last one
   /// and none is in flight, and follows the plan it has. Returns without waiting for the worker
   /// (unless wait_for_solve). Without a plan yet, phi = 0 and following() is false.
-  PushDecision step(const Body& body, const PlannerOptions& options, const Body* optimistic, double t,
-                    const Eigen::Vector3d& pose);
+  PushDecision step(const Body& body, const PlannerOptions& options, const Body* optimistic,
+                    double t, const Eigen::Vector3d& pose);
   /// A plan is being followed (false: none has arrived yet; the caller's fallback should decide).
   bool following() const { return !angles_.empty(); }
   /// A solve is in flight (asked for, its answer not yet taken by step()).
@@ -107,8 +108,10 @@ class AsyncPlanFollower {
   struct Tag {
     std::uint64_t push = 0;  ///< reset() and setGoal() count pushes
     Eigen::Vector3d goal = Eigen::Vector3d::Zero();
-    std::string body;        ///< Body::canonicalDescription()
-    bool operator==(const Tag& o) const { return push == o.push && goal == o.goal && body == o.body; }
+    std::string body;  ///< Body::canonicalDescription()
+    bool operator==(const Tag& o) const {
+      return push == o.push && goal == o.goal && body == o.body;
+    }
   };
   struct Job {
     ReplanQuery query;
@@ -139,8 +142,8 @@ class AsyncPlanFollower {
   double requested_at_ = -std::numeric_limits<double>::infinity();
   std::vector<double> angles_;  ///< the plan followed (empty: none)
   double final_time_ = 0.0;
-  double plan_t0_ = 0.0;         ///< [s] law time the followed plan starts at
-  bool plan_reached_ = false;    ///< it reached the goal: a warm start for the next solve
+  double plan_t0_ = 0.0;       ///< [s] law time the followed plan starts at
+  bool plan_reached_ = false;  ///< it reached the goal: a warm start for the next solve
 
   // Shared with the worker, under mutex_.
   std::mutex mutex_;
@@ -158,8 +161,9 @@ class AsyncReplanningLaw : public PushLaw {
  public:
   /// Keeps references to `planner` and `table` (may be null). Throws ControlError as
   /// AsyncPlanFollower.
-  AsyncReplanningLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal,
-                     int segments, const AsyncReplanParams& params = {}, const FeedbackTable* table = nullptr,
+  AsyncReplanningLaw(const PushPlanner& planner, const PushControllerParams& p,
+                     const Eigen::Vector3d& goal, int segments,
+                     const AsyncReplanParams& params = {}, const FeedbackTable* table = nullptr,
                      ReplanSolver solver = solveReplan);
   PushDecision decide(double t, const Eigen::Vector3d& box) override;
   void reset() override;

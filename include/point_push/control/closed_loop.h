@@ -18,11 +18,12 @@ namespace point_push {
 constexpr double kClosedLoopStep = 0.005;
 
 struct ClosedLoopRun {
-  bool reached = false;          ///< the box came within both goal tolerances
-  Eigen::Vector3d final_error = Eigen::Vector3d::Zero();  ///< at the end (the closest approach if not reached)
-  double time = 0.0;             ///< [s] when it stopped
-  double path_length = 0.0;      ///< [m] travelled by the box centre
-  int left_table = 0;            ///< control steps that used the table's hull fallback
+  bool reached = false;  ///< the box came within both goal tolerances
+  Eigen::Vector3d final_error =
+      Eigen::Vector3d::Zero();  ///< at the end (the closest approach if not reached)
+  double time = 0.0;            ///< [s] when it stopped
+  double path_length = 0.0;     ///< [m] travelled by the box centre
+  int left_table = 0;           ///< control steps that used the table's hull fallback
   /// (t, x, y, theta, phi) every control step.
   std::vector<Eigen::Matrix<double, 5, 1>> trajectory;
 };
@@ -31,15 +32,18 @@ struct ClosedLoopRun {
 /// from `start` until it reaches `goal`, passes it by more than `pass_limit` [m] (along the goal's
 /// heading: a law without loops cannot bring it back; infinity for one with), or `max_time` [s].
 /// The law is asked every control_period [s] and its angle held between.
-ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
-                            const PushControllerParams& p, const std::vector<FrictionDisturbance>& disturbances,
-                            PushLaw& law, double max_time, double control_period = 0.05, double pass_limit = 0.5);
+ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start,
+                            const Eigen::Vector3d& goal, const PushControllerParams& p,
+                            const std::vector<FrictionDisturbance>& disturbances, PushLaw& law,
+                            double max_time, double control_period = 0.05, double pass_limit = 0.5);
 /// The same for a law made for this run alone.
-inline ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
-                                   const PushControllerParams& p,
-                                   const std::vector<FrictionDisturbance>& disturbances, PushLaw&& law,
-                                   double max_time, double control_period = 0.05, double pass_limit = 0.5) {
-  return runClosedLoop(body, start, goal, p, disturbances, law, max_time, control_period, pass_limit);
+inline ClosedLoopRun runClosedLoop(const Body& body, const Eigen::Vector3d& start,
+                                   const Eigen::Vector3d& goal, const PushControllerParams& p,
+                                   const std::vector<FrictionDisturbance>& disturbances,
+                                   PushLaw&& law, double max_time, double control_period = 0.05,
+                                   double pass_limit = 0.5) {
+  return runClosedLoop(body, start, goal, p, disturbances, law, max_time, control_period,
+                       pass_limit);
 }
 
 }  // namespace point_push

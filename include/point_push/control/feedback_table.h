@@ -23,8 +23,9 @@ namespace point_push {
 
 /// One sample of the feedback law: at this pose of the box relative to the goal, this angle.
 struct TableSample {
-  Eigen::Vector3d pose = Eigen::Vector3d::Zero();  ///< (x [m], y [m], theta [rad]) in the goal frame
-  double phi = 0.0;                                ///< [rad] the optimal pushing angle there
+  Eigen::Vector3d pose =
+      Eigen::Vector3d::Zero();  ///< (x [m], y [m], theta [rad]) in the goal frame
+  double phi = 0.0;             ///< [rad] the optimal pushing angle there
 };
 
 /// What a table was built for and how; stored in the file. The body and the task define the
@@ -33,34 +34,36 @@ struct TableSample {
 /// only describe the build.
 struct TableInfo {
   std::string body_description;  ///< the body's canonicalDescription() (in memory: any text)
-  PushTask task;                 ///< the plans' speed, max_angle and segments (file lines of those names)
+  PushTask task;  ///< the plans' speed, max_angle and segments (file lines of those names)
   std::string grid_description;  ///< the grid of start poses (TableGrid::describe())
   int plans_solved = 0;
   int plans_failed = 0;
 };
 
 /// Default of the scale s [m/rad] that makes theta commensurable with x and y in the
-/// triangulation, chosen by measurement (feedback_table_test.cpp, ThetaScale.DefaultIsMeasuredBest):
-/// tables of 600 trajectory-shaped plans x 40 samples (feedback_table_synthetic.h), phi fields of
-/// the shape tanh(a y + b theta + c x y), RMS interpolation error on 60 held-out trajectories.
-/// For the reference field (a, b, c) = (1.5, 1, 0.5) [rad]: s = 0.05: 2.6e-3, 0.1: 1.2e-3,
-/// 0.2: 8.0e-4, 0.3: 6.0e-4, 0.5: 4.3e-4, 0.7: 3.9e-4, 1.0: 3.8e-4, 1.5: 3.7e-4, 2.0: 4.0e-4;
-/// a theta-dominated field (b = 2.5) prefers s >= 1.5, a y-dominated one (a = 3, b = 0.5) s = 0.2.
-/// 0.7 is within 6 % of the best on the reference field, 35 % and 22 % on the others (the
-/// smallest worst case; 0.3 is 2.8 times worse on the theta-dominated field). It is also near
-/// the spacing ratio of the thesis's grid of starts, 0.1 m / (pi/28 rad) = 0.89 m/rad.
+/// triangulation, chosen by measurement (feedback_table_test.cpp,
+/// ThetaScale.DefaultIsMeasuredBest): tables of 600 trajectory-shaped plans x 40 samples
+/// (feedback_table_synthetic.h), phi fields of the shape tanh(a y + b theta + c x y), RMS
+/// interpolation error on 60 held-out trajectories. For the reference field (a, b, c) = (1.5, 1,
+/// 0.5) [rad]: s = 0.05: 2.6e-3, 0.1: 1.2e-3, 0.2: 8.0e-4, 0.3: 6.0e-4, 0.5: 4.3e-4,
+/// 0.7: 3.9e-4, 1.0: 3.8e-4, 1.5: 3.7e-4, 2.0: 4.0e-4; a theta-dominated field (b = 2.5) prefers s
+/// >= 1.5, a y-dominated one (a = 3, b = 0.5) s = 0.2. 0.7 is within 6 % of the best on the
+/// reference field, 35 % and 22 % on the others (the smallest worst case; 0.3 is 2.8 times worse on
+/// the theta-dominated field). It is also near the spacing ratio of the thesis's grid of starts,
+/// 0.1 m / (pi/28 rad) = 0.89 m/rad.
 constexpr double kDefaultThetaScale = 0.7;
 
 /// What a table file may hold (FeedbackTable::load refuses anything else, naming the field; the
 /// ranges are far wider than any table built here, narrow enough that nothing downstream
 /// overflows: a speed or theta_scale of 1e300 made every pose non-finite).
-constexpr std::size_t kMaxTableFileBytes = std::size_t{64} << 20;  ///< [bytes] 75 times config/default.table
-constexpr double kMinTableSpeed = 1e-3;      ///< [m/s]
-constexpr double kMaxTableSpeed = 10.0;      ///< [m/s]
-constexpr int kMaxTableSegments = 200;       ///< the planner's kMaxPlanSegments
-constexpr double kMinThetaScale = 1e-3;      ///< [m/rad]
-constexpr double kMaxThetaScale = 1e3;       ///< [m/rad]
-constexpr double kMaxTableCoordinate = 1e3;  ///< [m] |x|, |y| of every sample
+constexpr std::size_t kMaxTableFileBytes = std::size_t{64}
+                                           << 20;  ///< [bytes] 75 times config/default.table
+constexpr double kMinTableSpeed = 1e-3;            ///< [m/s]
+constexpr double kMaxTableSpeed = 10.0;            ///< [m/s]
+constexpr int kMaxTableSegments = 200;             ///< the planner's kMaxPlanSegments
+constexpr double kMinThetaScale = 1e-3;            ///< [m/rad]
+constexpr double kMaxThetaScale = 1e3;             ///< [m/rad]
+constexpr double kMaxTableCoordinate = 1e3;        ///< [m] |x|, |y| of every sample
 constexpr double kMaxTableHeading = 2 * 3.14159265358979323846;  ///< [rad] |theta| of every sample
 /// [rad] by which a sample's |phi| may exceed max_angle: Ipopt relaxes bounds by 1e-8 relative;
 /// this forgives that and rounding, and nothing that matters for an angle.
@@ -102,7 +105,8 @@ class FeedbackTable {
   /// negative plan counts, or fewer than four distinct poses not all in one plane (a degenerate
   /// table cannot interpolate in 3-D). The other ranges (task, phi) are
   /// load()'s: a table in memory may carry any field for tests.
-  FeedbackTable(std::vector<TableSample> samples, TableInfo info, double theta_scale = kDefaultThetaScale);
+  FeedbackTable(std::vector<TableSample> samples, TableInfo info,
+                double theta_scale = kDefaultThetaScale);
   FeedbackTable(FeedbackTable&&) noexcept;
   FeedbackTable& operator=(FeedbackTable&&) noexcept;
   FeedbackTable(const FeedbackTable&) = delete;

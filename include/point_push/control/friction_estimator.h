@@ -5,9 +5,9 @@
 // The disturbance family is the thesis's own (Sec. 4.3, Figs. 4.8 and 4.12): the supports on one
 // side of the box get a larger friction coefficient. One number c describes it: c > 0 scales the
 // friction of every support left of the centre of mass (body y > 0) by 1 + c, c < 0 those right of
-// it (y < 0) by 1 - c; c = 0 is the nominal body. In the fixed-contact model the contact point moves
-// as commanded, so the only free coordinate is the rotation about it: a support friction change is
-// seen in the heading alone, and one number is what the poses can tell apart.
+// it (y < 0) by 1 - c; c = 0 is the nominal body. In the fixed-contact model the contact point
+// moves as commanded, so the only free coordinate is the rotation about it: a support friction
+// change is seen in the heading alone, and one number is what the poses can tell apart.
 //
 // The estimate is a least-squares fit over a sliding window of the measured poses: the model is run
 // from the window's first pose (its rate from the heading change over the step before, whose angle
@@ -28,8 +28,8 @@ namespace point_push {
 Body withSideFriction(const Body& body, double c);
 
 struct SideFrictionEstimatorParams {
-  double window = 0.5;   ///< [s] of measured poses fitted (the estimate lags a change by about this)
-  double max_excess = 1.5;  ///< c is searched in [-max_excess, max_excess]
+  double window = 0.5;  ///< [s] of measured poses fitted (the estimate lags a change by about this)
+  double max_excess = 1.5;       ///< c is searched in [-max_excess, max_excess]
   std::string validate() const;  ///< what is wrong, or empty
 };
 
@@ -37,7 +37,8 @@ class SideFrictionEstimator {
  public:
   /// The poses come from pushing `body` at task.speed (the contact's). Throws BodyError for bad
   /// parameters or a task speed that is not > 0.
-  SideFrictionEstimator(const Body& body, const PushTask& task, const SideFrictionEstimatorParams& params = {});
+  SideFrictionEstimator(const Body& body, const PushTask& task,
+                        const SideFrictionEstimatorParams& params = {});
   /// Forgets the poses and the estimate (as constructed).
   void reset();
 

@@ -1,10 +1,10 @@
 // The one-sided support friction estimate (friction_estimator.h's disturbance family c, thesis
-// Sec. 4.3) from what the robot really has: the laser box tracker's poses (perception/box_tracker.h)
-// — at the scan rate (10 Hz for the URG-04LX), noisy, with scans in which the box is not matched —
-// and the pushing angles the controller commanded (at its own rate, 40 Hz). SideFrictionEstimator
-// runs the model from the window's first pose and its first difference: fine on model poses, but
-// one noisy heading difference over 0.1 s is a rate error of ~0.1 rad/s, larger than what +50 %
-// on one side changes.
+// Sec. 4.3) from what the robot really has: the laser box tracker's poses
+// (perception/box_tracker.h) — at the scan rate (10 Hz for the URG-04LX), noisy, with scans in
+// which the box is not matched — and the pushing angles the controller commanded (at its own rate,
+// 40 Hz). SideFrictionEstimator runs the model from the window's first pose and its first
+// difference: fine on model poses, but one noisy heading difference over 0.1 s is a rate error of
+// ~0.1 rad/s, larger than what +50 % on one side changes.
 //
 // The fixed-contact model's rotation depends on the pushing angle alone (point_contact_model.h:
 // omega_dot depends on omega, not on the pose), and it settles to its steady state omega*(phi, c)
@@ -45,7 +45,7 @@ struct LaserFrictionEstimatorParams {
   /// [rad] the table's angles span [-max_angle, max_angle] (commands beyond are clamped to it);
   /// above the controller's 0.45 rad clamp.
   double max_angle = 0.6;
-  int angle_points = 49;     ///< grid points in phi
+  int angle_points = 49;  ///< grid points in phi
   /// [rad] the least heading noise sigma the fit assumes (a window of lucky scans must not make
   /// it over-confident; the tracker's, measured in the world: 2.6 mrad). The Huber threshold is
   /// 1.5 robust sigmas of the residuals, never less than 1.5 of this.
@@ -60,9 +60,9 @@ struct LaserFrictionEstimatorParams {
 
 /// One fit's outcome.
 struct FrictionEstimate {
-  bool valid = false;   ///< a fit was made (enough poses and commands)
-  double excess = 0.0;  ///< c
-  double sigma = 0.0;   ///< [-] standard error of c (infinite when the window cannot tell c)
+  bool valid = false;       ///< a fit was made (enough poses and commands)
+  double excess = 0.0;      ///< c
+  double sigma = 0.0;       ///< [-] standard error of c (infinite when the window cannot tell c)
   double confidence = 0.0;  ///< |c| / sigma (0 without a fit)
   double residual = 0.0;    ///< [rad] robust scale of the heading residuals at c
   int poses = 0;            ///< in the window
@@ -73,7 +73,8 @@ class LaserFrictionEstimator {
  public:
   /// `body` nominal, `speed` [m/s] the pushing speed. Throws ControlError for bad parameters
   /// (or a body whose rotation has no steady state at some tabulated angle).
-  LaserFrictionEstimator(const Body& body, double speed, const LaserFrictionEstimatorParams& params = {});
+  LaserFrictionEstimator(const Body& body, double speed,
+                         const LaserFrictionEstimatorParams& params = {});
 
   /// The controller commands angle phi [rad] (box frame) from time t [s] on. Times must not
   /// decrease; ControlError otherwise or for a non-finite value.
@@ -103,7 +104,8 @@ class LaserFrictionEstimator {
   double step_ = 0.0;  ///< spacing of excess_nodes_ (at most excess_step)
   std::vector<double> excess_nodes_;
   std::vector<double> table_;  ///< omega*[i * excess_nodes + j] for angle node i, excess node j
-  std::deque<std::pair<double, double>> commands_;  ///< (t, phi), the first one in force at the newest pose
+  std::deque<std::pair<double, double>>
+      commands_;  ///< (t, phi), the first one in force at the newest pose
   std::deque<Pose> poses_;
   FrictionEstimate estimate_;
 };
@@ -113,8 +115,8 @@ struct FrictionGateParams {
   /// friction on one side). The MuJoCo world's own mismatch with the model reads as |c| up to
   /// ~0.1 undisturbed (doc/control.md); the thesis's sustained case is 0.5.
   double dead_band = 0.25;
-  double min_confidence = 4.0;  ///< z = |c| / sigma_c needed
-  int confirmations = 3;        ///< fits in a row that pass, with the same sign of c
+  double min_confidence = 4.0;   ///< z = |c| / sigma_c needed
+  int confirmations = 3;         ///< fits in a row that pass, with the same sign of c
   std::string validate() const;  ///< what is wrong, or empty
 };
 
@@ -125,8 +127,10 @@ class FrictionGate {
   /// Feeds one fit; returns whether the gate is open (now or before).
   bool update(const FrictionEstimate& e);
   bool open() const { return open_; }
-  double openedAt() const { return opened_at_; }  ///< [s] the fit's time that opened it (NaN: closed)
-  int side() const { return side_; }              ///< +1 (+y side stickier), -1, 0 while closed
+  double openedAt() const {
+    return opened_at_;
+  }                                   ///< [s] the fit's time that opened it (NaN: closed)
+  int side() const { return side_; }  ///< +1 (+y side stickier), -1, 0 while closed
   void reset();
 
  private:

@@ -52,12 +52,13 @@ struct PushDecision {
 };
 
 /// The feedback law: phi = u(pose of the box relative to the goal).
-PushDecision decide(const FeedbackTable& table, const PushControllerParams& p, const Eigen::Vector3d& box,
-                    const Eigen::Vector3d& goal, FeedbackTable::Cursor* cursor = nullptr);
+PushDecision decide(const FeedbackTable& table, const PushControllerParams& p,
+                    const Eigen::Vector3d& box, const Eigen::Vector3d& goal,
+                    FeedbackTable::Cursor* cursor = nullptr);
 
 struct BaseCommand {
-  double v = 0.0;      ///< [m/s] forward
-  double omega = 0.0;  ///< [rad/s] counter-clockwise
+  double v = 0.0;        ///< [m/s] forward
+  double omega = 0.0;    ///< [rad/s] counter-clockwise
   bool limited = false;  ///< scaled down by a velocity or acceleration limit
 };
 
@@ -65,8 +66,8 @@ struct BaseCommand {
 /// velocity `point_velocity`: in the robot frame b moves at (v - omega b_y, omega b_x), so
 /// omega = V_y / b_x and v = V_x + omega b_y. The command is then scaled (direction kept) into
 /// the velocity limits, and towards `previous` within the acceleration limits over dt [s].
-BaseCommand baseCommand(const Eigen::Vector2d& point_velocity, double robot_heading, const PushControllerParams& p,
-                        const BaseCommand& previous, double dt);
+BaseCommand baseCommand(const Eigen::Vector2d& point_velocity, double robot_heading,
+                        const PushControllerParams& p, const BaseCommand& previous, double dt);
 
 /// The contact's world velocity for pushing angle phi on a box at heading theta: v R(theta) n_phi.
 Eigen::Vector2d contactVelocity(double speed, double theta, double phi);

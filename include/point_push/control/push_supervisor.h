@@ -33,8 +33,8 @@ const char* phaseName(PushPhase phase);
 /// Makes the pushing law of one push (the controller's ~law): called by start() with the goal and
 /// the box pose (fixed frame) and whether the box is inside the feedback table's domain for the
 /// goal. Throws ControlError to refuse the goal (the message says why).
-using PushLawFactory = std::function<std::unique_ptr<PushLaw>(const Eigen::Vector3d& goal, const Eigen::Vector3d& box,
-                                                              bool in_table_domain)>;
+using PushLawFactory = std::function<std::unique_ptr<PushLaw>(
+    const Eigen::Vector3d& goal, const Eigen::Vector3d& box, bool in_table_domain)>;
 
 struct SupervisorParams {
   /// goal tolerances, base limits, and push.pusher_point: the centre of the
@@ -52,13 +52,14 @@ struct SupervisorParams {
   double box_timeout = 0.25;
   /// [m] during the push, the tip this much short of the face (the contact is lost) stops it.
   double contact_loss_distance = 0.04;
-  double approach_standoff = 0.12;   ///< [m] the pre-contact pose: the tip this far behind the contact
-  double approach_speed = 0.2;       ///< [m/s] driving to it
-  double approach_angular_speed = 0.8;  ///< [rad/s] turning
+  double approach_standoff =
+      0.12;                     ///< [m] the pre-contact pose: the tip this far behind the contact
+  double approach_speed = 0.2;  ///< [m/s] driving to it
+  double approach_angular_speed = 0.8;        ///< [rad/s] turning
   double approach_position_tolerance = 0.02;  ///< [m] pre-contact pose reached within this ...
   double approach_heading_tolerance = 0.03;   ///< [rad] ... and this (then CONTACT)
-  double contact_speed = 0.05;       ///< [m/s] creeping to the face
-  double contact_distance = 0.005;   ///< [m] the tip this close to the face: PUSH
+  double contact_speed = 0.05;                ///< [m/s] creeping to the face
+  double contact_distance = 0.005;            ///< [m] the tip this close to the face: PUSH
   /// [1/s] during the push the pusher point is pulled towards the contact point at this rate
   /// (on top of the law's contact velocity): it keeps the robot on the face's contact point
   /// against drift along the face. 0.5: in the MuJoCo world (whole_loop_test, approach with
@@ -78,12 +79,12 @@ struct SupervisorParams {
 };
 
 struct SupervisorInput {
-  double time = 0.0;                               ///< [s] now
-  Eigen::Vector3d robot = Eigen::Vector3d::Zero(); ///< robot pose (base frame in the fixed frame)
-  bool have_box = false;                           ///< a box pose was ever received
-  Eigen::Vector3d box = Eigen::Vector3d::Zero();   ///< latest box pose (body frame), fixed frame
-  double box_stamp = 0.0;                          ///< [s] its stamp
-  bool box_lost = false;                           ///< the tracker says LOST
+  double time = 0.0;                                ///< [s] now
+  Eigen::Vector3d robot = Eigen::Vector3d::Zero();  ///< robot pose (base frame in the fixed frame)
+  bool have_box = false;                            ///< a box pose was ever received
+  Eigen::Vector3d box = Eigen::Vector3d::Zero();    ///< latest box pose (body frame), fixed frame
+  double box_stamp = 0.0;                           ///< [s] its stamp
+  bool box_lost = false;                            ///< the tracker says LOST
 };
 
 struct SupervisorOutput {
@@ -97,7 +98,7 @@ struct SupervisorOutput {
   double angle_to_goal = 0.0;     ///< [rad] box heading to goal's
   double phi = 0.0;               ///< [rad] the law's pushing angle (PUSH)
   bool inside_table = false;      ///< the table interpolated (PUSH); false: its hull fallback
-  double contact_gap = 0.0;       ///< [m] pusher point to the face along its normal (> 0: short of it)
+  double contact_gap = 0.0;  ///< [m] pusher point to the face along its normal (> 0: short of it)
 };
 
 class PushSupervisor {
@@ -140,8 +141,8 @@ class PushSupervisor {
   SupervisorOutput stop(SupervisorOutput out, PushPhase phase, const std::string& reason);
   /// A normal end (the goal reached): the command ramps to zero within the acceleration limits,
   /// over the following updates too.
-  SupervisorOutput brake(SupervisorOutput out, PushPhase phase, const std::string& reason, const BaseLimits& lim,
-                         double dt);
+  SupervisorOutput brake(SupervisorOutput out, PushPhase phase, const std::string& reason,
+                         const BaseLimits& lim, double dt);
   /// The previous command one acceleration-limited step closer to zero.
   BaseCommand rampToZero(const BaseLimits& lim, double dt) const;
   /// One phase's part of update(): true when `out` is final (a stop); else *cmd is the phase's
@@ -151,15 +152,15 @@ class PushSupervisor {
   bool pushStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
   double gap(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const;
   /// The base command that moves the pushing tip with `velocity` (fixed frame).
-  BaseCommand movePusher(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot, const Eigen::Vector3d& box,
-                         double dt) const;
+  BaseCommand movePusher(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot,
+                         const Eigen::Vector3d& box, double dt) const;
 
   const Body& body_;
   const FeedbackTable& table_;
   SupervisorParams p_;
   bool inDomain(const Eigen::Vector3d& box, const Eigen::Vector3d& goal) const;
 
-  Eigen::Vector2d normal_;  ///< inward normal of the contact face, body frame
+  Eigen::Vector2d normal_;                   ///< inward normal of the contact face, body frame
   Eigen::Vector3d domain_min_, domain_max_;  ///< goal frame
   PushPhase phase_ = PushPhase::IDLE;
   std::string reason_;

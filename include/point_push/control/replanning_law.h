@@ -24,10 +24,11 @@ namespace point_push {
 /// Everything one re-plan needs, by value, so that it can be solved on another thread while the
 /// caller's body, options and plan change (async_replanning_law.h).
 struct ReplanQuery {
-  Body body;                      ///< planned on
+  Body body;                       ///< planned on
   std::optional<Body> optimistic;  ///< see PlanFollower::step
-  PlannerOptions options;         ///< its t_f limit, tolerances; warm start and time limit are set per call
-  PushControllerParams p;         ///< speed, phi_max, the goal tolerances
+  PlannerOptions
+      options;  ///< its t_f limit, tolerances; warm start and time limit are set per call
+  PushControllerParams p;  ///< speed, phi_max, the goal tolerances
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();
   int segments = 6;
@@ -45,24 +46,26 @@ PlanResult solveReplan(const ReplanQuery& q, const std::atomic<bool>* cancel = n
 
 /// The warm start for a re-plan `elapsed` [s] after a plan (angles, final time [s]) that reached
 /// the goal was solved: the same angles, the final time shortened by `elapsed` (by at most half).
-std::vector<double> shiftedWarmStart(const std::vector<double>& angles, double final_time, double elapsed);
+std::vector<double> shiftedWarmStart(const std::vector<double>& angles, double final_time,
+                                     double elapsed);
 
 /// The angle of a plan (angles, final time [s]) `since` [s] after its start, clamped to
 /// +-max_angle: past its end its last angle, 0 without a plan.
-double followedAngle(const std::vector<double>& angles, double final_time, double since, double max_angle);
+double followedAngle(const std::vector<double>& angles, double final_time, double since,
+                     double max_angle);
 
 /// The re-planning step that ReplanningLaw and AdaptiveLaw share: when a period has passed, a new
 /// plan from the pose; between solves, the plan followed.
 class PlanFollower {
  public:
   /// Throws BodyError for segments < 1 or a period that is not > 0.
-  PlanFollower(const PushControllerParams& p, const Eigen::Vector3d& goal, int segments, double replan_period,
-               bool allow_loops);
+  PlanFollower(const PushControllerParams& p, const Eigen::Vector3d& goal, int segments,
+               double replan_period, bool allow_loops);
   /// The decision at t for `pose`, re-planned on `body` with `options` when due. A loop is planned
   /// only when no direct approach comes within the goal tolerances on `body`, nor on `optimistic`
   /// if given (the nominal body, for a disturbance that may end any moment).
-  PushDecision step(const Body& body, const PlannerOptions& options, const Body* optimistic, double t,
-                    const Eigen::Vector3d& pose);
+  PushDecision step(const Body& body, const PlannerOptions& options, const Body* optimistic,
+                    double t, const Eigen::Vector3d& pose);
   void reset();
 
  private:
@@ -72,16 +75,18 @@ class PlanFollower {
   double replan_period_;
   bool allow_loops_;
   double solved_at_ = -std::numeric_limits<double>::infinity();
-  std::vector<double> angles_;  ///< the last solve's plan (or closest-approach plan), followed until the next
+  std::vector<double>
+      angles_;  ///< the last solve's plan (or closest-approach plan), followed until the next
   double final_time_ = 0.0;
-  std::vector<double> warm_;    ///< warm start for the next solve
+  std::vector<double> warm_;  ///< warm start for the next solve
 };
 
 class ReplanningLaw : public PushLaw {
  public:
   /// Keeps a reference to `planner` (its body and options). Throws BodyError as PlanFollower.
-  ReplanningLaw(const PushPlanner& planner, const PushControllerParams& p, const Eigen::Vector3d& goal, int segments,
-                double replan_period, bool allow_loops = false);
+  ReplanningLaw(const PushPlanner& planner, const PushControllerParams& p,
+                const Eigen::Vector3d& goal, int segments, double replan_period,
+                bool allow_loops = false);
   PushDecision decide(double t, const Eigen::Vector3d& box) override;
   void reset() override { follower_.reset(); }
   std::string name() const override { return "replan"; }

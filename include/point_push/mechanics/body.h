@@ -19,18 +19,19 @@ constexpr double kGravity = 9.81;
 /// far wider than anything a mobile robot pushes, narrow enough that the dynamics stay well
 /// scaled in double precision (a mass of 1e308 kg rounds every acceleration to zero, omega = 0
 /// silently; mu = 1e300 makes the integration fail).
-constexpr double kMinBodyMass = 1e-3;     ///< [kg]
-constexpr double kMaxBodyMass = 1e4;      ///< [kg]
+constexpr double kMinBodyMass = 1e-3;      ///< [kg]
+constexpr double kMaxBodyMass = 1e4;       ///< [kg]
 constexpr double kMinBodyInertia = 1e-12;  ///< [kg m^2] (a 1 g box of 1 mm: 1.7e-10)
-constexpr double kMaxBodyInertia = 1e5;   ///< [kg m^2]
-constexpr double kMinBodySize = 1e-3;     ///< [m] each footprint side
-constexpr double kMaxBodySize = 100.0;    ///< [m] each footprint side, and |every coordinate|
-constexpr double kMaxFriction = 100.0;    ///< [-] every support's mu
+constexpr double kMaxBodyInertia = 1e5;    ///< [kg m^2]
+constexpr double kMinBodySize = 1e-3;      ///< [m] each footprint side
+constexpr double kMaxBodySize = 100.0;     ///< [m] each footprint side, and |every coordinate|
+constexpr double kMaxFriction = 100.0;     ///< [-] every support's mu
 // And inertia <= mass * (length^2 + width^2): the radius of gyration at most the footprint's
 // diagonal, 4 times the most that mass within the footprint can have (all of it at the corners).
 // Beyond, the transient is so slow that `steady` integrated 1e4 s (8 s of wall time) in vain.
 
-/// One support point p_i (body frame) with its floor friction coefficient mu_i and its normal load N_i.
+/// One support point p_i (body frame) with its floor friction coefficient mu_i and its normal load
+/// N_i.
 struct SupportPoint {
   Eigen::Vector2d position{0.0, 0.0};  ///< [m] body frame, relative to the centre of mass
   double mu = 0.0;                     ///< [-] Coulomb friction coefficient with the floor
@@ -55,20 +56,21 @@ class Body {
   /// `footprint_centre` is the rectangle's centre in the body frame [m]: non-zero when the mass
   /// (and so the centre of mass, the body frame's origin) is not in the middle of the box
   /// (Fig. 2.29 moves the friction centre by moving weights).
-  Body(double mass, double inertia, const Eigen::Vector2d& footprint, const Eigen::Vector2d& contact,
-       const std::vector<SupportSpec>& supports,
+  Body(double mass, double inertia, const Eigen::Vector2d& footprint,
+       const Eigen::Vector2d& contact, const std::vector<SupportSpec>& supports,
        const Eigen::Vector2d& footprint_centre = Eigen::Vector2d::Zero());
 
-  /// Reads the YAML format documented in config/box.yaml. Throws BodyError ("<file>: <field>: ...").
+  /// Reads the YAML format documented in config/box.yaml. Throws BodyError ("<file>: <field>:
+  /// ...").
   static Body fromYamlFile(const std::string& path);
   /// Same, from YAML text (used by tests); `origin` names the source in error messages.
   static Body fromYamlString(const std::string& text, const std::string& origin = "<string>");
 
   /// Fills the footprint with an nx-by-ny grid of supports at cell centres (uniform pressure, as
   /// for a flat-bottomed object), all with friction coefficient mu.
-  static std::vector<SupportSpec> gridSupports(const Eigen::Vector2d& footprint, int nx, int ny,
-                                               double mu,
-                                               const Eigen::Vector2d& centre = Eigen::Vector2d::Zero());
+  static std::vector<SupportSpec> gridSupports(
+      const Eigen::Vector2d& footprint, int nx, int ny, double mu,
+      const Eigen::Vector2d& centre = Eigen::Vector2d::Zero());
 
   /// The thesis's default box (Table 2.2: 2 kg, 0.03 kg m^2, 0.3 m x 0.3 m, four corner supports
   /// with mu 0.3, contact in the middle of the -x face), with its centre of mass — and so its
@@ -88,12 +90,12 @@ class Body {
   /// Copy mirrored about the body x axis (y -> -y for contact and supports).
   Body mirroredY() const;
 
-  double mass() const { return mass_; }                         ///< [kg]
-  double inertia() const { return inertia_; }                   ///< [kg m^2] about the centre of mass
+  double mass() const { return mass_; }        ///< [kg]
+  double inertia() const { return inertia_; }  ///< [kg m^2] about the centre of mass
   const Eigen::Vector2d& footprint() const { return footprint_; }  ///< [m] length (x), width (y)
   /// [m] centre of the footprint rectangle in the body frame (zero unless the mass is off-centre)
   const Eigen::Vector2d& footprintCentre() const { return footprint_centre_; }
-  const Eigen::Vector2d& contact() const { return contact_; }   ///< [m] body frame
+  const Eigen::Vector2d& contact() const { return contact_; }  ///< [m] body frame
   const std::vector<SupportPoint>& supports() const { return supports_; }
   /// The original specs (for copies and for printing).
   const std::vector<SupportSpec>& supportSpecs() const { return specs_; }

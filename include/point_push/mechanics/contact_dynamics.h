@@ -26,8 +26,8 @@ const char* toString(ContactMode m);
 /// the work the pusher has done on the body and the (negative) work of the support friction.
 using ContactState = Eigen::Matrix<double, 11, 1>;
 namespace state_index {
-constexpr int kX = 0, kY = 1, kTheta = 2, kVx = 3, kVy = 4, kOmega = 5, kPx = 6, kPy = 7, kGamma = 8,
-              kPusherWork = 9, kSupportWork = 10;
+constexpr int kX = 0, kY = 1, kTheta = 2, kVx = 3, kVy = 4, kOmega = 5, kPx = 6, kPy = 7,
+              kGamma = 8, kPusherWork = 9, kSupportWork = 10;
 }
 
 /// The pusher's commanded motion at time t, given the current state (a body-fixed pushing
@@ -64,7 +64,7 @@ std::vector<double> driveBreakpoints(const std::vector<DriveSegment>& segments);
 struct ContactParams {
   double pusher_radius = 0.0;  ///< [m] r of the round pusher tip
   double contact_friction = std::numeric_limits<double>::infinity();  ///< [-] mu_c
-  double friction_regularisation = kDefaultFrictionRegularisation;  ///< [m/s] support friction
+  double friction_regularisation = kDefaultFrictionRegularisation;    ///< [m/s] support friction
   /// Constraint stabilisation (Baumgarte) [1/s]: drift of the gap and of the stick condition decays
   /// at this rate; far slower than the 1 ms output steps, far faster than a push (seconds).
   double stabilisation = 200.0;
@@ -132,7 +132,8 @@ class ContactDynamics {
   };
   struct Geometry;
   Geometry geometry(const ContactState& s) const;
-  Solution solve(const ContactState& s, const PusherCommand& cmd, ContactMode mode, double slip_sign) const;
+  Solution solve(const ContactState& s, const PusherCommand& cmd, ContactMode mode,
+                 double slip_sign) const;
   ContactState derivative(const ContactState& s, const PusherCommand& cmd, ContactMode mode,
                           double slip_sign) const;
   /// Applies the impact impulse for a tip arriving at the face; returns the new mode.

@@ -35,7 +35,7 @@ namespace point_push {
 enum class FenceKind {
   kRoundObject,  ///< round object rolling on a round pusher (Eq. 2.21-2.25, Figs. 2.6-2.8, 2.14)
   kFlatFence,    ///< round object rolling along a flat fence (Eq. 2.26-2.27 corrected, Fig. 2.9)
-  kFlatFace,     ///< flat face of an object rolling on a round pusher (Eq. 2.28-2.32, Figs. 2.11-2.13)
+  kFlatFace,  ///< flat face of an object rolling on a round pusher (Eq. 2.28-2.32, Figs. 2.11-2.13)
 };
 
 /// One pushing geometry: d(s), alpha(s) and dd_y/ds in closed form, plus the derivative bounds
@@ -50,7 +50,8 @@ class FenceGeometry {
   /// beta [rad] in the object frame, measured from the direction contact -> centre at rho = 0
   /// (beta = pi: the fc lies between the centre and the initial contact). Rolling on the outside of
   /// the pusher turns the object by rho + eps, eps = (r_pc / r_sc) rho (Eq. 2.23), so
-  ///   d = r_sc (cos rho, sin rho) + r_fc (cos(rho + eps + beta), sin(rho + eps + beta)).  (Eq. 2.22)
+  ///   d = r_sc (cos rho, sin rho) + r_fc (cos(rho + eps + beta), sin(rho + eps + beta)).
+  ///   (Eq. 2.22)
   /// contact_friction = mu_c >= 0 (+inf: perfectly rough) limits rolling to |rho| <= atan(mu_c).
   /// Requires 0 < r_fc < r_sc (the fc is strictly inside the object).
   static FenceGeometry roundObject(double pusher_radius, double object_radius, double fc_radius,
@@ -66,10 +67,10 @@ class FenceGeometry {
   /// Requires 0 < r_fc < r_sc; r_fc = 0 would make d_y vanish everywhere (marginal everywhere).
   static FenceGeometry flatFence(double object_radius, double fc_radius, double fc_angle);
 
-  /// Flat face rolling on a round pusher (radius r_pc [m]). The fc lies fc_normal = n_fc [m] from the
-  /// face (inside the object) and fc_tangent = t_fc [m] along the face from the initial contact. The
-  /// face turns by rho and, rolling without slip, the initial contact point is now r_pc rho behind
-  /// the contact along the face tangent t = (-sin rho, cos rho):
+  /// Flat face rolling on a round pusher (radius r_pc [m]). The fc lies fc_normal = n_fc [m] from
+  /// the face (inside the object) and fc_tangent = t_fc [m] along the face from the initial
+  /// contact. The face turns by rho and, rolling without slip, the initial contact point is now
+  /// r_pc rho behind the contact along the face tangent t = (-sin rho, cos rho):
   ///   d = n_fc (cos rho, sin rho) + (t_fc - r_pc rho) (-sin rho, cos rho).       (Eq. 2.30)
   /// For t_fc = 0, dd_y/drho(0) = n_fc - r_pc: stable iff n_fc < r_pc (Figs. 2.11-2.13).
   static FenceGeometry flatFace(double pusher_radius, double fc_normal, double fc_tangent,
@@ -94,7 +95,8 @@ class FenceGeometry {
   bool isRolling(double s) const;
 
   /// Bounds on |d_y| (value), |dd_y/ds| (slope) and |d^2 d_y/ds^2| (curvature) over [u, w], from
-  /// the closed forms (|A cos + B sin| <= hypot(A, B)). They make the equilibrium search exhaustive.
+  /// the closed forms (|A cos + B sin| <= hypot(A, B)). They make the equilibrium search
+  /// exhaustive.
   struct Bounds {
     double value = 0.0;
     double slope = 0.0;
@@ -114,18 +116,18 @@ class FenceGeometry {
   explicit FenceGeometry(FenceKind kind) : kind_(kind) {}
 
   FenceKind kind_;
-  double r_pc_ = 0.0;   // [m] pusher radius (round pushers)
-  double r_sc_ = 0.0;   // [m] object radius (round objects)
-  double r_fc_ = 0.0;   // [m] object centre -> fc (round objects)
-  double beta_ = 0.0;   // [rad] direction of the fc in the object frame (round objects)
-  double n_fc_ = 0.0;   // [m] face -> fc, normal (flat face)
-  double t_fc_ = 0.0;   // [m] initial contact -> fc, along the face (flat face)
+  double r_pc_ = 0.0;  // [m] pusher radius (round pushers)
+  double r_sc_ = 0.0;  // [m] object radius (round objects)
+  double r_fc_ = 0.0;  // [m] object centre -> fc (round objects)
+  double beta_ = 0.0;  // [rad] direction of the fc in the object frame (round objects)
+  double n_fc_ = 0.0;  // [m] face -> fc, normal (flat face)
+  double t_fc_ = 0.0;  // [m] initial contact -> fc, along the face (flat face)
   double rolling_limit_ = std::numeric_limits<double>::infinity();  // [rad] atan(mu_c)
 };
 
 /// The stable region of a stable equilibrium: where a disturbance returns to it.
 struct StableRegion {
-  double lo = 0.0;         ///< neighbouring unstable/marginal equilibrium, range end or rolling limit
+  double lo = 0.0;  ///< neighbouring unstable/marginal equilibrium, range end or rolling limit
   double hi = 0.0;
   double tolerance = 0.0;  ///< min(at - lo, hi - at): the smallest disturbance that can escape
 };
@@ -148,9 +150,10 @@ struct FenceEquilibrium {
 /// An interval narrower than 1e-10 (times scale()) that passes neither test holds a zero where d_y'
 /// also vanishes: with a sign change it is a root (bisected), without one a tangential (double)
 /// zero, reported as marginal, if d_y there is within its rounding band (else d_y provably does not
-/// vanish in so narrow an interval). Neighbouring zeros closer than 1e-9 (times scale()), or between which
-/// d_y stays within its rounding band, are one numerically multiple zero, reported once, as
-/// marginal. Throws BodyError for a bad range.
-std::vector<FenceEquilibrium> findFenceEquilibria(const FenceGeometry& geometry, double a, double b);
+/// vanish in so narrow an interval). Neighbouring zeros closer than 1e-9 (times scale()), or
+/// between which d_y stays within its rounding band, are one numerically multiple zero, reported
+/// once, as marginal. Throws BodyError for a bad range.
+std::vector<FenceEquilibrium> findFenceEquilibria(const FenceGeometry& geometry, double a,
+                                                  double b);
 
 }  // namespace point_push

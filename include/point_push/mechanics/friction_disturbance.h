@@ -29,6 +29,7 @@ struct FrictionDisturbance {
 /// then, in list order (two active on one support compose; an inactive one changes nothing).
 /// Throws BodyError for an invalid disturbance.
 std::vector<SupportSpec> disturbedSupports(const std::vector<SupportSpec>& supports,
-                                           const std::vector<FrictionDisturbance>& disturbances, double t);
+                                           const std::vector<FrictionDisturbance>& disturbances,
+                                           double t);
 
 }  // namespace point_push

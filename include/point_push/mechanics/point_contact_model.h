@@ -32,7 +32,8 @@ class PointContactModel {
   PushState derivative(const PushState& s, double v, double phi) const;
   /// The same, with its exact Jacobians A = d(derivative)/d(state) and b = d(derivative)/d(phi)
   /// (for the planner's forward sensitivities; tested against finite differences).
-  PushState derivative(const PushState& s, double v, double phi, Eigen::Matrix4d& A, Eigen::Vector4d& b) const;
+  PushState derivative(const PushState& s, double v, double phi, Eigen::Matrix4d& A,
+                       Eigen::Vector4d& b) const;
 
   /// Moment of the support friction about the contact point [N m], body frame.
   double frictionMoment(double v, double phi, double omega) const;

@@ -14,6 +14,8 @@ constexpr double kDefaultPusherRadius = 0.01;
 
 /// The pushing angle's limit |phi| <= max_angle is the contact's friction cone, atan(mu_c)
 /// (Eq. 3.9): a valid one is in (0, pi/2) rad. The one check of it; callers name the field.
-inline bool isValidMaxAngle(double max_angle) { return max_angle > 0.0 && max_angle < 1.57079632679489661923; }
+inline bool isValidMaxAngle(double max_angle) {
+  return max_angle > 0.0 && max_angle < 1.57079632679489661923;
+}
 
 }  // namespace point_push

@@ -17,7 +17,7 @@ namespace point_push {
 struct PushTrialParams {
   double pusher_radius = 0.165;  ///< [m] robot radius r_pc (a Turtlebot: 0.165)
   double speed = 0.1;            ///< [m/s] straight-line robot speed
-  double distance = 4.0;         ///< [m] pushed per trial (Sec. 2.6 pushes 2 m; slow settlers need more)
+  double distance = 4.0;  ///< [m] pushed per trial (Sec. 2.6 pushes 2 m; slow settlers need more)
   double contact_friction = std::numeric_limits<double>::infinity();  ///< [-] mu_c robot-box
   /// A trial has settled when it pushed the whole distance in contact and the rolling angle
   /// changed by less than this [rad] over the last 10 % of it, or by less than half its change
@@ -51,11 +51,11 @@ struct StableMapParams {
 };
 
 struct PerimeterPoint {
-  int face = 0;                 ///< 0: +x, 1: +y, 2: -x, 3: -y (counter-clockwise)
-  Eigen::Vector2d contact;      ///< [m] body frame
-  double perimeter_position;    ///< [m] arc length around the perimeter from the +x face's -y end
-  bool stable = false;          ///< settles undisturbed and from +-(the smallest disturbance)
-  double tolerance = 0.0;       ///< [rad] largest disturbance (both signs) that still settles
+  int face = 0;               ///< 0: +x, 1: +y, 2: -x, 3: -y (counter-clockwise)
+  Eigen::Vector2d contact;    ///< [m] body frame
+  double perimeter_position;  ///< [m] arc length around the perimeter from the +x face's -y end
+  bool stable = false;        ///< settles undisturbed and from +-(the smallest disturbance)
+  double tolerance = 0.0;     ///< [rad] largest disturbance (both signs) that still settles
 };
 
 /// The map over the whole perimeter; `progress(done, total)` is called after each point.

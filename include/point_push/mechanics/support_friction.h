@@ -14,7 +14,8 @@ namespace point_push {
 /// make the ODE stiff near a stuck support for the 1 ms RK4 steps of the optimizer.
 constexpr double kDefaultFrictionRegularisation = 1e-4;
 
-/// Regularised Coulomb friction force on a support moving at velocity `v` [m/s], with mu*N = `mu_n` [N].
+/// Regularised Coulomb friction force on a support moving at velocity `v` [m/s], with mu*N = `mu_n`
+/// [N].
 inline Eigen::Vector2d supportFriction(const Eigen::Vector2d& v, double mu_n, double eps) {
   const double speed = std::sqrt(v.squaredNorm() + eps * eps);
   return speed > 0.0 ? Eigen::Vector2d(-mu_n / speed * v) : Eigen::Vector2d::Zero();

@@ -1,5 +1,6 @@
 // The laser box tracker (thesis Sec. 2.6: the box pose from a Hokuyo scan), ROS-free: a scan as
-// plain data -> range-adaptive breakpoint clusters (Borges & Aldon 2004, as used by Kodagoda et al.)
+// plain data -> range-adaptive breakpoint clusters (Borges & Aldon 2004, as used by Kodagoda et
+// al.)
 // -> split-and-merge line segments with total-least-squares fits -> box candidates that match a
 // known rectangular footprint -> a constant-velocity Kalman track with SEARCHING / TRACKING / LOST.
 //
@@ -30,13 +31,13 @@ struct Scan {
   /// [s] time between beams, >= 0: beam i is taken at stamp + i time_increment (0: the beams are
   /// taken as simultaneous). A box's measurement is dated at its own beams' time.
   double time_increment = 0.0;
-  double scan_time = 0.0;        ///< [s] time between scans, >= 0 (only checked)
+  double scan_time = 0.0;  ///< [s] time between scans, >= 0 (only checked)
   /// The sensor's own motion during the scan, in the scan frame at `stamp`: (vx [m/s], vy [m/s],
   /// omega [rad/s]), zero if unknown (not in the message: the caller fills it, e.g. from tf). With
   /// time_increment > 0 every beam's point is moved into the frame at the stamp (de-skewed): a
   /// scanner turning at 1 rad/s would otherwise see a box late in a 25 ms sweep 1.4 deg turned.
   Eigen::Vector3d sensor_velocity = Eigen::Vector3d::Zero();
-  std::vector<float> ranges;     ///< [m]
+  std::vector<float> ranges;  ///< [m]
   /// Number of intensities the message carried: 0 (the scanner gives none) or one per range. Only
   /// checked (the tracker does not use them): any other count is a malformed message.
   std::size_t intensities = 0;
@@ -137,16 +138,17 @@ struct BoxTrackerParams {
   /// [m] a candidate further than this plus 3 predicted position sigmas from the prediction is
   /// not the box (the sigmas: a fast or long-unseen track's gate is wider).
   double gate_distance = 0.15;
-  double gate_angle = 0.35;     ///< [rad] nor one whose theta (mod the symmetry) differs more (+ 3 sigma)
-  double lost_timeout = 0.3;    ///< [s] without a match: the track is LOST, then SEARCHING again
+  double gate_angle =
+      0.35;  ///< [rad] nor one whose theta (mod the symmetry) differs more (+ 3 sigma)
+  double lost_timeout = 0.3;  ///< [s] without a match: the track is LOST, then SEARCHING again
   /// Consecutive gated detections before a new track is reported (track initiation: one odd
   /// segment in one scan is not a box). 4 (100 ms at 40 Hz, 0.3 s at 12.6 Hz): the gates that
   /// follow targets up to 3 m/s also let static box-like clutter, moving past a moving scanner,
   /// be associated; on the empty-room bag 3 then reported a box in 0.7-1.8 % of the scans per
   /// scanner, 4 in none (box_tracker_test).
   int confirm_detections = 4;
-  double accel_sigma = 1.0;          ///< [m/s^2] white-acceleration process noise (x, y)
-  double angular_accel_sigma = 3.0;  ///< [rad/s^2] likewise for theta
+  double accel_sigma = 1.0;               ///< [m/s^2] white-acceleration process noise (x, y)
+  double angular_accel_sigma = 3.0;       ///< [rad/s^2] likewise for theta
   double measurement_sigma_xy = 0.01;     ///< [m] std dev of a fitted centre
   double measurement_sigma_theta = 0.02;  ///< [rad] std dev of a fitted theta
   /// [m/s] velocity std dev of a new track. 1.5: targets up to 3 m/s (2 sigma) are gated from
@@ -160,8 +162,8 @@ struct BoxTrackerParams {
 
 /// A straight piece of the scan: total-least-squares line through consecutive points.
 struct LineSegment {
-  Eigen::Vector2d first = Eigen::Vector2d::Zero();  ///< [m] first point projected on the line
-  Eigen::Vector2d last = Eigen::Vector2d::Zero();   ///< [m] last point projected on the line
+  Eigen::Vector2d first = Eigen::Vector2d::Zero();       ///< [m] first point projected on the line
+  Eigen::Vector2d last = Eigen::Vector2d::Zero();        ///< [m] last point projected on the line
   Eigen::Vector2d direction = Eigen::Vector2d::UnitX();  ///< unit, from first to last
   double length = 0.0;  ///< [m] extent of the points along the line
   double rms = 0.0;     ///< [m] RMS orthogonal distance of the points to the line
@@ -175,7 +177,7 @@ struct Segmentation {
   /// [m] valid returns, in beam order (a scan of the whole turn from its widest gap between
   /// returns on: an object across the first and last beams is one cluster)
   std::vector<Eigen::Vector2d> points;
-  std::vector<int> beams;               ///< beam index of each point
+  std::vector<int> beams;  ///< beam index of each point
   /// [begin, end) ranges of points, one per cluster.
   std::vector<std::pair<int, int>> clusters;
   std::vector<LineSegment> segments;  ///< in beam order, with at least min_segment_points each
@@ -194,9 +196,9 @@ struct BoxCandidate {
   /// Covariance of (x, y, theta, length, width) from the fit [m^2, rad^2]; the size rows are the
   /// prior's when the size is known (tolerance 0: zero).
   Eigen::Matrix<double, 5, 5> covariance = Eigen::Matrix<double, 5, 5>::Zero();
-  double time = 0.0;      ///< [s] when its beams were taken (stamp + time_increment x beam)
-  int cluster = -1;       ///< index into Segmentation::clusters
-  int points = 0;         ///< returns from it (its cluster's points)
+  double time = 0.0;  ///< [s] when its beams were taken (stamp + time_increment x beam)
+  int cluster = -1;   ///< index into Segmentation::clusters
+  int points = 0;     ///< returns from it (its cluster's points)
   /// Of the beams that would hit it, the fraction that return from it (the others: no return).
   double return_fraction = 0.0;
 };
@@ -204,8 +206,8 @@ struct BoxCandidate {
 /// Every box the segmentation supports, whatever the search region (theta in (-pi/2, pi/2], or
 /// (-pi/4, pi/4] for a square). Hypotheses from one face or a corner; with a corner radius or a
 /// size tolerance each is refined by a robust fit of the rounded outline to the cluster's points,
-/// the size free within its tolerance (a sharp box of known size keeps its faces' fit). Strict: each
-/// used face matches a side (allowing the corner arcs and the beam spacing at its ends), a
+/// the size free within its tolerance (a sharp box of known size keeps its faces' fit). Strict:
+/// each used face matches a side (allowing the corner arcs and the beam spacing at its ends), a
 /// corner is convex towards the sensor and near 90 deg, all points of the cluster lie on the
 /// outline, the cluster's ends are free (the next return beyond, past beams without a return,
 /// is further away: not occluded, not the scan's edge, not continuing along the face's line),
@@ -224,9 +226,9 @@ struct TrackEstimate {
   /// A pose is reported (status TRACKING): measured in this scan, or predicted through a brief
   /// occlusion (matched = false).
   bool has_pose = false;
-  bool matched = false;  ///< a candidate was matched in this scan
-  Eigen::Vector3d pose = Eigen::Vector3d::Zero();      ///< x [m], y [m], theta [rad] (unwrapped)
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< [m/s, m/s, rad/s]
+  bool matched = false;                                  ///< a candidate was matched in this scan
+  Eigen::Vector3d pose = Eigen::Vector3d::Zero();        ///< x [m], y [m], theta [rad] (unwrapped)
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();    ///< [m/s, m/s, rad/s]
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< of pose [m^2, rad^2]
   /// [m] the track's size: estimated (filtered over the scans) when the footprint has a
   /// tolerance, else the footprint's; the pose is the centre of this rectangle.
@@ -263,15 +265,15 @@ class BoxTracker {
   };
   struct Track {
     Filter1d f[3];
-    double time = 0.0;                  ///< [s] the time f refers to (its last measurement's beams)
-    double size[2] = {0.0, 0.0};        ///< estimated length, width [m]
-    double size_var[2] = {0.0, 0.0};    ///< their variances [m^2]
-    double last_match = 0.0;            ///< [s] scan stamp of the last match
-    int confirmations = 0;              ///< gated detections (confirmed at confirm_detections)
-    double support = 0.0;               ///< matched returns, decaying by half every scan unmatched
+    double time = 0.0;                ///< [s] the time f refers to (its last measurement's beams)
+    double size[2] = {0.0, 0.0};      ///< estimated length, width [m]
+    double size_var[2] = {0.0, 0.0};  ///< their variances [m^2]
+    double last_match = 0.0;          ///< [s] scan stamp of the last match
+    int confirmations = 0;            ///< gated detections (confirmed at confirm_detections)
+    double support = 0.0;             ///< matched returns, decaying by half every scan unmatched
     bool confirmed = false;
     int id = 0;
-    int matched = -1;                   ///< index of this scan's candidate, -1 if none
+    int matched = -1;  ///< index of this scan's candidate, -1 if none
   };
   void predict(Track& t, double dt) const;
   void correct(Track& t, const Eigen::Vector3d& z) const;

@@ -38,12 +38,14 @@ struct DubinsPath {
 /// LSR, RSL, RLR, LRL (CSC words need the two circles far enough apart, CCC words close enough).
 /// Arc pieces turn by [0, 2 pi); the CCC words take the solution with the middle arc > pi (the only
 /// one that can be optimal; 0 when the end circles coincide). Throws like shortestDubinsPath().
-std::vector<DubinsPath> allDubinsPaths(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double min_radius);
+std::vector<DubinsPath> allDubinsPaths(const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                                       double min_radius);
 
 /// The shortest Dubins path from start to goal (poses (x [m], y [m], heading [rad])) with minimum
 /// turning radius min_radius [m]. On a tie (within 1e-12 of the radius) the earlier word in the
 /// order above wins, so the result is deterministic. A goal equal to the start gives "LSL" of zero
 /// length. Throws PlanningError for a non-positive or non-finite radius or a non-finite pose.
-DubinsPath shortestDubinsPath(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double min_radius);
+DubinsPath shortestDubinsPath(const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                              double min_radius);
 
 }  // namespace point_push

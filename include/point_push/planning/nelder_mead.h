@@ -28,11 +28,11 @@ struct NelderMeadOptions {
 };
 
 struct NelderMeadResult {
-  Eigen::VectorXd x;    ///< best point evaluated
-  double f = 0.0;       ///< f(x) (+inf if every value was NaN or +inf)
-  int evaluations = 0;  ///< calls of f, <= max_evaluations
-  int iterations = 0;   ///< simplex moves (reflect, expand, contract or shrink); fminsearch's
-                        ///< output.iterations is one more, as it also counts the initial simplex
+  Eigen::VectorXd x;       ///< best point evaluated
+  double f = 0.0;          ///< f(x) (+inf if every value was NaN or +inf)
+  int evaluations = 0;     ///< calls of f, <= max_evaluations
+  int iterations = 0;      ///< simplex moves (reflect, expand, contract or shrink); fminsearch's
+                           ///< output.iterations is one more, as it also counts the initial simplex
   bool converged = false;  ///< the stopping rule held; false when the evaluation budget ran out
 };
 
@@ -62,8 +62,9 @@ Eigen::VectorXd fminsearchInitialSteps(const Eigen::VectorXd& x0);
 /// Throws PlanningError for an empty or non-finite x0, a zero or non-finite step, steps or
 /// bounds of the wrong size, NaN bounds or lower > upper, negative or NaN tolerances, or
 /// max_evaluations < 1.
-NelderMeadResult nelderMead(const std::function<double(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x0,
-                            const NelderMeadOptions& o = {}, const Eigen::VectorXd* lower = nullptr,
+NelderMeadResult nelderMead(const std::function<double(const Eigen::VectorXd&)>& f,
+                            const Eigen::VectorXd& x0, const NelderMeadOptions& o = {},
+                            const Eigen::VectorXd* lower = nullptr,
                             const Eigen::VectorXd* upper = nullptr);
 
 }  // namespace point_push

@@ -39,14 +39,14 @@ struct IpoptSettings {
   /// MUMPS, before the dense solver).
   std::string mu_strategy = "monotone";
   /// The linear solver for Ipopt's KKT systems: "dense" or "mumps".
-  /// "dense": our dense Bunch-Kaufman LDL^T (LAPACK dsytf2/dsytrs, src/planning/dense_kkt_solver.h),
-  /// which the adapter hands to Ipopt through Ipopt's MA27 hook (LSL_setMA27, Ipopt option
-  /// linear_solver = ma27) — it is not HSL's MA27, and ignores Ipopt's ma27_* options. For
-  /// these systems (order 10-60) MUMPS's fixed cost per call exceeds the arithmetic: perf put
-  /// 32 % of a plan (N = 6) in MUMPS's set-up for a system of order 14; the same iterates take
-  /// 4.4 ms instead of 6.2 ms (planner_bench, README). A problem whose KKT system could exceed
-  /// dense_kkt::kMaxOrder = 400 is given to MUMPS instead.
-  /// "mumps": Debian's Ipopt's own sparse solver (MUMPS 5.5, sequential).
+  /// "dense": our dense Bunch-Kaufman LDL^T (LAPACK dsytf2/dsytrs,
+  /// src/planning/dense_kkt_solver.h), which the adapter hands to Ipopt through Ipopt's MA27 hook
+  /// (LSL_setMA27, Ipopt option linear_solver = ma27) — it is not HSL's MA27, and ignores Ipopt's
+  /// ma27_* options. For these systems (order 10-60) MUMPS's fixed cost per call exceeds the
+  /// arithmetic: perf put 32 % of a plan (N = 6) in MUMPS's set-up for a system of order 14; the
+  /// same iterates take 4.4 ms instead of 6.2 ms (planner_bench, README). A problem whose KKT
+  /// system could exceed dense_kkt::kMaxOrder = 400 is given to MUMPS instead. "mumps": Debian's
+  /// Ipopt's own sparse solver (MUMPS 5.5, sequential).
   std::string linear_solver = "dense";
   /// Ipopt `mumps_mem_percent` (linear_solver "mumps" only): MUMPS's extra workspace [%]. Ipopt's
   /// 1000 % makes MUMPS allocate and clear far more memory than these tiny dense systems need,
@@ -95,6 +95,7 @@ struct NlpSolution {
 };
 
 /// Solves with Ipopt from x0 (clipped into the bounds by Ipopt).
-NlpSolution solveWithIpopt(const NlpProblem& problem, const Eigen::VectorXd& x0, const IpoptSettings& settings);
+NlpSolution solveWithIpopt(const NlpProblem& problem, const Eigen::VectorXd& x0,
+                           const IpoptSettings& settings);
 
 }  // namespace point_push

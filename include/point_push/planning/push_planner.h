@@ -59,17 +59,19 @@ struct PlannerOptions {
   /// [s] longest RK4 step. Steps per segment are fixed per plan (from the first guess) so the map
   /// stays smooth in t_f; the step is also kept below 1 / (the stiffest rate of the omega
   /// transient), so RK4 stays accurate at low speeds where friction makes the transient fast.
-  /// At 0.1 m/s with the default box 20 ms steps change the planned angles by 1e-5 rad against 5 ms.
+  /// At 0.1 m/s with the default box 20 ms steps change the planned angles by 1e-5 rad against 5
+  /// ms.
   double rk4_step = 0.02;
   double position_tolerance = 1e-4;  ///< [m] terminal position error accepted as reached
   double angle_tolerance = 1e-4;     ///< [rad] terminal heading error accepted as reached
-  int max_iterations = 300;        ///< per Ipopt solve
+  int max_iterations = 300;          ///< per Ipopt solve
   /// Ipopt's KKT solver, "dense" or "mumps": IpoptSettings::linear_solver, whose default this is.
   std::string linear_solver = IpoptSettings().linear_solver;
-  /// The deterministic starts are: the request's warm start (if any), a quasi-static Dubins guess at 80 % of
-  /// the turning limit, a tighter and a gentler one, and pushing straight. By default the first is solved and the
-  /// others only if it does not reach the goal; with multi_start all are tried (stopping once two
-  /// agree on the final time within 0.1 %) and the fastest plan is kept.
+  /// The deterministic starts are: the request's warm start (if any), a quasi-static Dubins guess
+  /// at 80 % of the turning limit, a tighter and a gentler one, and pushing straight. By default
+  /// the first is solved and the others only if it does not reach the goal; with multi_start all
+  /// are tried (stopping once two agree on the final time within 0.1 %) and the fastest plan is
+  /// kept.
   bool multi_start = false;
   /// [s] longest plan accepted; 0: automatic, 20 (d + 1 m) / v for a goal d away — room for loops.
   /// A tighter limit makes goals that need a detour unreachable rather than slow.
@@ -93,14 +95,16 @@ const char* toString(PlanStatus s);
 
 struct PlanResult {
   PlanStatus status = PlanStatus::kInvalidRequest;
-  bool success = false;            ///< status == kSolved
-  std::string message;             ///< why not, when not
-  double final_time = 0.0;         ///< [s] t_f
-  std::vector<double> angles;      ///< [rad] phi_1..phi_N
-  Eigen::Vector3d final_pose = Eigen::Vector3d::Zero();      ///< reached (closest pose when unreachable)
-  Eigen::Vector3d terminal_error = Eigen::Vector3d::Zero();  ///< final - goal, heading on the circle
-  int iterations = 0;              ///< solver iterations over all starts
-  double solve_ms = 0.0;           ///< [ms] wall time of plan()
+  bool success = false;        ///< status == kSolved
+  std::string message;         ///< why not, when not
+  double final_time = 0.0;     ///< [s] t_f
+  std::vector<double> angles;  ///< [rad] phi_1..phi_N
+  Eigen::Vector3d final_pose =
+      Eigen::Vector3d::Zero();  ///< reached (closest pose when unreachable)
+  Eigen::Vector3d terminal_error =
+      Eigen::Vector3d::Zero();  ///< final - goal, heading on the circle
+  int iterations = 0;           ///< solver iterations over all starts
+  double solve_ms = 0.0;        ///< [ms] wall time of plan()
   /// Predicted object path (t [s], x [m], y [m], theta [rad]), one sample per RK4 step.
   std::vector<Eigen::Vector4d> path;
 };
@@ -128,8 +132,8 @@ class PushPlanner {
   PlanResult planNelderMead(const PlanRequest& request) const;
 
   /// Simulates given angles and final time with the planner's integrator (for replays and tests).
-  std::vector<Eigen::Vector4d> predict(const PlanRequest& request, const std::vector<double>& angles,
-                                       double final_time) const;
+  std::vector<Eigen::Vector4d> predict(const PlanRequest& request,
+                                       const std::vector<double>& angles, double final_time) const;
 
   const Body& body() const { return body_; }
   const PlannerOptions& options() const { return options_; }

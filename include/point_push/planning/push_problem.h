@@ -31,7 +31,8 @@ class PushShooting {
 
   /// Final state (x, y, theta, omega), and its 4 x (N+1) Jacobian when jac != nullptr. The last
   /// evaluation is cached (solvers ask for values and derivatives at the same point).
-  const PushState& finalState(const Eigen::VectorXd& z, const Eigen::MatrixXd** jac = nullptr) const;
+  const PushState& finalState(const Eigen::VectorXd& z,
+                              const Eigen::MatrixXd** jac = nullptr) const;
   /// Terminal error (x - x_g, y - y_g, theta - theta_g, wrapped to (-pi, pi] on the circle) and
   /// its Jacobian. Derivatives are computed (and cached) even when jac is null, since a gradient
   /// solver asks for them at almost every point — unless `derivatives` is false (Nelder-Mead).
@@ -61,12 +62,15 @@ class TimeOptimalPushProblem : public NlpProblem {
   TimeOptimalPushProblem(const PushShooting& shooting, double t_lo, double t_hi);
   int numVariables() const override { return s_.numVariables(); }
   int numConstraints() const override { return 3; }
-  void bounds(Eigen::VectorXd& x_lo, Eigen::VectorXd& x_hi, Eigen::VectorXd& g_lo, Eigen::VectorXd& g_hi) const override;
+  void bounds(Eigen::VectorXd& x_lo, Eigen::VectorXd& x_hi, Eigen::VectorXd& g_lo,
+              Eigen::VectorXd& g_hi) const override;
   double objective(const Eigen::VectorXd& x) const override { return x(x.size() - 1); }
   Eigen::VectorXd objectiveGradient(const Eigen::VectorXd& x) const override;
   /// With the sensitivities too (derivatives = true): Ipopt asks for the Jacobian at almost every
   /// point whose constraints it evaluated, and the cached simulation then answers it (4 % faster).
-  Eigen::VectorXd constraints(const Eigen::VectorXd& x) const override { return s_.terminalError(x, nullptr, true); }
+  Eigen::VectorXd constraints(const Eigen::VectorXd& x) const override {
+    return s_.terminalError(x, nullptr, true);
+  }
   Eigen::MatrixXd constraintJacobian(const Eigen::VectorXd& x) const override;
 
  private:
@@ -81,7 +85,8 @@ class ClosestApproachProblem : public NlpProblem {
   ClosestApproachProblem(const PushShooting& shooting, double t_lo, double t_hi);
   int numVariables() const override { return s_.numVariables(); }
   int numConstraints() const override { return 0; }
-  void bounds(Eigen::VectorXd& x_lo, Eigen::VectorXd& x_hi, Eigen::VectorXd& g_lo, Eigen::VectorXd& g_hi) const override;
+  void bounds(Eigen::VectorXd& x_lo, Eigen::VectorXd& x_hi, Eigen::VectorXd& g_lo,
+              Eigen::VectorXd& g_hi) const override;
   double objective(const Eigen::VectorXd& x) const override;
   Eigen::VectorXd objectiveGradient(const Eigen::VectorXd& x) const override;
   Eigen::VectorXd constraints(const Eigen::VectorXd&) const override { return Eigen::VectorXd(0); }

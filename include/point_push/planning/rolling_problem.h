@@ -24,18 +24,19 @@ namespace point_push {
 struct RollingPlanRequest {
   Eigen::Vector3d start = Eigen::Vector3d::Zero();  ///< box pose (body frame), world
   Eigen::Vector3d goal{1.0, 0.3, 0.0};
-  double speed = 0.1;           ///< [m/s] the robot's constant forward speed
-  int segments = 6;             ///< N
-  double robot_radius = 0.05;   ///< [m] the round pusher (the thesis's Fig. 3.9: 50 mm)
-  double max_omega = 1.0;       ///< [rad/s] |omega_i| bound
-  double max_final_time = 60.0; ///< [s]
-  std::string validate() const; ///< what is wrong, or empty
+  double speed = 0.1;            ///< [m/s] the robot's constant forward speed
+  int segments = 6;              ///< N
+  double robot_radius = 0.05;    ///< [m] the round pusher (the thesis's Fig. 3.9: 50 mm)
+  double max_omega = 1.0;        ///< [rad/s] |omega_i| bound
+  double max_final_time = 60.0;  ///< [s]
+  std::string validate() const;  ///< what is wrong, or empty
 };
 
 struct RollingPlannerOptions {
-  double rk4_step = 0.02;       ///< [s] longest RK4 step (steps per segment fixed from the start guess)
-  double stabilisation = 20.0;  ///< [1/s] drift decay of the contact constraints (RK4-stable at the step)
-  double face_margin = 0.01;    ///< [m] the contact keeps this far from the face's corners
+  double rk4_step = 0.02;  ///< [s] longest RK4 step (steps per segment fixed from the start guess)
+  double stabilisation =
+      20.0;  ///< [1/s] drift decay of the contact constraints (RK4-stable at the step)
+  double face_margin = 0.01;  ///< [m] the contact keeps this far from the face's corners
   IpoptSettings ipopt;
   /// The deterministic starts: constant omega = turn * max_omega over all segments, t_f = 1.2 x
   /// distance / speed. The fastest that reaches the goal is kept (the thesis "started from
@@ -47,7 +48,7 @@ struct RollingPlanResult {
   bool success = false;
   std::string message;
   double final_time = 0.0;
-  std::vector<double> omegas;           ///< [rad/s] per segment
+  std::vector<double> omegas;                                ///< [rad/s] per segment
   Eigen::Vector3d terminal_error = Eigen::Vector3d::Zero();  ///< predicted pose at t_f minus goal
   int iterations = 0;
   double solve_ms = 0.0;
@@ -59,8 +60,8 @@ struct RollingPlanResult {
 /// along the face within it at 2N samples).
 class RollingPushProblem : public NlpProblem {
  public:
-  RollingPushProblem(const Body& body, const RollingPlanRequest& request, const RollingPlannerOptions& options,
-                     int steps_per_segment);
+  RollingPushProblem(const Body& body, const RollingPlanRequest& request,
+                     const RollingPlannerOptions& options, int steps_per_segment);
   int numVariables() const override;
   int numConstraints() const override { return 3 + 2 * req_.segments; }
   void bounds(Eigen::VectorXd& x_lo, Eigen::VectorXd& x_hi, Eigen::VectorXd& g_lo,
@@ -77,7 +78,8 @@ class RollingPushProblem : public NlpProblem {
                 std::vector<Eigen::Vector4d>* path = nullptr,
                 std::vector<Eigen::Vector4d>* robot_path = nullptr) const;
   /// The box's pose at t_f (and the sampled paths).
-  void simulate(const Eigen::VectorXd& x, Eigen::Vector3d* pose, std::vector<Eigen::Vector4d>* path = nullptr,
+  void simulate(const Eigen::VectorXd& x, Eigen::Vector3d* pose,
+                std::vector<Eigen::Vector4d>* path = nullptr,
                 std::vector<Eigen::Vector4d>* robot_path = nullptr) const;
   /// The contact stays on the face (less face_margin) at every sample.
   bool contactWithinFace(const Eigen::VectorXd& x) const;

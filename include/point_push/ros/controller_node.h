@@ -40,9 +40,9 @@
 #include "point_push/PushStatus.h"
 #include "point_push/PushTo.h"
 #include "point_push/control/feedback_table.h"
-#include "point_push/planning/push_planner.h"
 #include "point_push/control/push_supervisor.h"
 #include "point_push/mechanics/body.h"
+#include "point_push/planning/push_planner.h"
 
 namespace point_push {
 
@@ -50,8 +50,8 @@ struct ControllerNodeParams {
   std::string table_file;  ///< ~table_file: the feedback table (point_push build-table); required
   std::string body_file;   ///< ~body_file: the body YAML the table was built for; required
   double rate = 40.0;      ///< ~rate [Hz] control ticks
-  std::string fixed_frame = "odom";     ///< ~fixed_frame: of the box poses and goals
-  std::string base_frame = "base_link"; ///< ~base_frame: the robot
+  std::string fixed_frame = "odom";      ///< ~fixed_frame: of the box poses and goals
+  std::string base_frame = "base_link";  ///< ~base_frame: the robot
   /// ~tick_timeout [s] wall time without a control tick (a dead /clock under use_sim_time, a
   /// stalled spinner) after which a watchdog publishes a zero cmd_vel and stops the push.
   double tick_timeout = 0.25;
@@ -67,8 +67,8 @@ struct ControllerNodeParams {
   std::string law = "table";
   double replan_period = 0.25;    ///< ~replan_period [s] between re-plans (replan, adaptive)
   double replan_deadline = 0.25;  ///< ~replan_deadline [s] wall-clock limit of one re-plan
-  bool allow_loops = true;        ///< ~allow_loops: plan a loop when no direct approach reaches the goal
-  SupervisorParams supervisor;          ///< the rest (see config/controller.yaml)
+  bool allow_loops = true;  ///< ~allow_loops: plan a loop when no direct approach reaches the goal
+  SupervisorParams supervisor;  ///< the rest (see config/controller.yaml)
   std::string validate() const;
 };
 
@@ -98,8 +98,8 @@ class ControllerNode {
   /// ~goal_topic: sent to push_box through the node's own client.
   void simpleGoal(const geometry_msgs::PoseStamped& msg);
   /// A goal pose in ~fixed_frame: transformed (waiting up to `wait` for tf), or "" and *error.
-  bool goalInFixedFrame(const geometry_msgs::PoseStamped& goal, ros::Duration wait, Eigen::Vector3d* fixed,
-                        double* frame_yaw, std::string* error);
+  bool goalInFixedFrame(const geometry_msgs::PoseStamped& goal, ros::Duration wait,
+                        Eigen::Vector3d* fixed, double* frame_yaw, std::string* error);
   /// Starts a push to `goal` (~fixed_frame); "" or why it is refused. Under mutex_.
   std::string startPush(const Eigen::Vector3d& goal);
   /// The result of the action goal in progress, now.
@@ -114,7 +114,8 @@ class ControllerNode {
   /// Loads and checks a table file: "" or why it is refused. Touches no state the tick uses
   /// (only the body, which never changes), so it runs without the mutex.
   std::string openTable(const std::string& path, std::unique_ptr<FeedbackTable>* table) const;
-  /// The supervisor's law factory for ~law over `table` (null for "table": the thesis's controller).
+  /// The supervisor's law factory for ~law over `table` (null for "table": the thesis's
+  /// controller).
   PushLawFactory lawFactory(const FeedbackTable& table) const;
   /// Logs the control timer's period over the push that just ended (p50, p99, max): a solve on
   /// the worker thread must not stretch it.
@@ -161,10 +162,11 @@ class ControllerNode {
   ros::CallbackQueue table_queue_, watchdog_queue_;
   std::unique_ptr<ros::AsyncSpinner> table_spinner_, watchdog_spinner_;
   ros::WallTimer watchdog_timer_;
-  std::mutex load_mutex_;  ///< one load_table at a time
-  std::mutex mutex_;  ///< callbacks and services vs the tick and the watchdog
-  ros::WallTime last_tick_;   ///< wall time of the last tick (under mutex_)
-  std::vector<double> tick_periods_;  ///< [s] wall time between ticks during the push (under mutex_)
+  std::mutex load_mutex_;    ///< one load_table at a time
+  std::mutex mutex_;         ///< callbacks and services vs the tick and the watchdog
+  ros::WallTime last_tick_;  ///< wall time of the last tick (under mutex_)
+  std::vector<double>
+      tick_periods_;               ///< [s] wall time between ticks during the push (under mutex_)
   bool last_command_zero_ = true;  ///< the last cmd_vel published was zero (under mutex_)
   bool have_box_ = false, box_lost_ = false;
   Eigen::Vector3d box_ = Eigen::Vector3d::Zero();

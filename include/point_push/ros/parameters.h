@@ -32,8 +32,7 @@ std::string checkKnown(const XmlRpc::XmlRpcValue& all, const std::set<std::strin
 std::string readDouble(const XmlRpc::XmlRpcValue& all, const std::string& name, double* value);
 std::string readInt(const XmlRpc::XmlRpcValue& all, const std::string& name, int* value);
 std::string readBool(const XmlRpc::XmlRpcValue& all, const std::string& name, bool* value);
-std::string readString(const XmlRpc::XmlRpcValue& all, const std::string& name,
-                       std::string* value);
+std::string readString(const XmlRpc::XmlRpcValue& all, const std::string& name, std::string* value);
 /// A list of numbers; with size > 0 it must have exactly that many.
 std::string readDoubles(const XmlRpc::XmlRpcValue& all, const std::string& name,
                         std::vector<double>* value, int size = 0);

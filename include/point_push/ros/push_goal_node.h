@@ -18,7 +18,6 @@
 #include <string>
 #include <vector>
 
-
 namespace point_push {
 
 struct PushGoalParams {
@@ -31,7 +30,8 @@ struct PushGoalParams {
   std::string validate() const;
 };
 
-std::string readParameters(const ros::NodeHandle& private_nh, PushGoalParams* params, bool* have_goal);
+std::string readParameters(const ros::NodeHandle& private_nh, PushGoalParams* params,
+                           bool* have_goal);
 
 class PushGoalNode {
  public:

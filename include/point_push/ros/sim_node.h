@@ -27,16 +27,17 @@
 namespace point_push {
 
 struct SimNodeParams {
-  std::string world_file;   ///< ~world_file: the world YAML (config/world.yaml); required
-  std::string body_file;    ///< ~body_file: the body YAML (config/box.yaml); required
-  double rate_factor = 1.0; ///< ~rate_factor: simulated seconds per wall second; 0 = unpaced
-  double odom_rate = 50.0;  ///< ~odom_rate [Hz] odom, tf and ground truth
+  std::string world_file;     ///< ~world_file: the world YAML (config/world.yaml); required
+  std::string body_file;      ///< ~body_file: the body YAML (config/box.yaml); required
+  double rate_factor = 1.0;   ///< ~rate_factor: simulated seconds per wall second; 0 = unpaced
+  double odom_rate = 50.0;    ///< ~odom_rate [Hz] odom, tf and ground truth
   double clock_rate = 200.0;  ///< ~clock_rate [Hz] /clock (and how often cmd_vel is read)
-  double cmd_vel_timeout = 0.5;  ///< ~cmd_vel_timeout [s] no command for this long: stop (as a Kobuki does)
+  double cmd_vel_timeout =
+      0.5;  ///< ~cmd_vel_timeout [s] no command for this long: stop (as a Kobuki does)
   /// ~wait_for_subscribers: before t = 0, wait (up to 30 s of wall time) until `scan` has a
   /// subscriber (rosbag record: the bag then starts at t = 0).
   bool wait_for_subscribers = false;
-  double duration = 0.0;    ///< ~duration [s] of simulated time, then the node exits; 0 = forever
+  double duration = 0.0;  ///< ~duration [s] of simulated time, then the node exits; 0 = forever
   /// ~script: [[duration s, v m/s, omega rad/s], ...] driven from t = 0 instead of cmd_vel (for
   /// recording bags); cmd_vel takes over when it ends.
   std::vector<Eigen::Vector3d> script;
@@ -45,9 +46,9 @@ struct SimNodeParams {
   std::vector<FrictionDisturbance> disturbances;
   /// ~robot_start, ~box_start: [x, y, theta] overriding the world file's (launch arguments).
   std::optional<Eigen::Vector3d> robot_start, box_start;
-  std::string odom_frame = "odom";      ///< ~odom_frame
-  std::string base_frame = "base_link"; ///< ~base_frame
-  std::string laser_frame = "laser";    ///< ~laser_frame
+  std::string odom_frame = "odom";       ///< ~odom_frame
+  std::string base_frame = "base_link";  ///< ~base_frame
+  std::string laser_frame = "laser";     ///< ~laser_frame
   /// "" or "<name>: <what is wrong>" (files are not opened here).
   std::string validate() const;
 };

@@ -19,9 +19,9 @@ namespace point_push {
 
 /// One fixed transform parent -> child.
 struct StaticFrame {
-  std::string parent;  ///< tf2 frame id, not starting with '/'
-  std::string child;   ///< tf2 frame id, not starting with '/', not the parent
-  double x = 0.0, y = 0.0, z = 0.0;           ///< [m] the child's origin in the parent frame
+  std::string parent;                ///< tf2 frame id, not starting with '/'
+  std::string child;                 ///< tf2 frame id, not starting with '/', not the parent
+  double x = 0.0, y = 0.0, z = 0.0;  ///< [m] the child's origin in the parent frame
   double yaw = 0.0, pitch = 0.0, roll = 0.0;  ///< [rad] about z, then y, then x (R = Rz Ry Rx)
 };
 

@@ -26,13 +26,13 @@ struct LaserSpec {
   std::string model = "urg-04lx";  ///< name (the presets' names: urg-04lx, utm-30lx)
   int beams = 682;                 ///< beams per scan, counter-clockwise, centred on x
   double fov = 240.0 * 3.14159265358979323846 / 180.0;  ///< [rad] first to last beam
-  double rate = 10.0;              ///< [Hz] scans per second
-  double range_min = 0.02;         ///< [m]
-  double range_max = 5.6;          ///< [m]
-  double noise_sigma = 0.003;      ///< [m] Gaussian range noise at 0 m
+  double rate = 10.0;                                   ///< [Hz] scans per second
+  double range_min = 0.02;                              ///< [m]
+  double range_max = 5.6;                               ///< [m]
+  double noise_sigma = 0.003;                           ///< [m] Gaussian range noise at 0 m
   double noise_sigma_per_m = 0.00075;  ///< [m/m] its growth with range (6 mm at 4 m)
-  double bias_sigma = 0.002;       ///< [m] std dev of the fixed per-surface bias
-  double quantization = 0.001;     ///< [m] reported resolution; 0 = none
+  double bias_sigma = 0.002;           ///< [m] std dev of the fixed per-surface bias
+  double quantization = 0.001;         ///< [m] reported resolution; 0 = none
   double dropout_probability = 0.002;  ///< [-] a beam that hits something returns NaN
   /// [m] a jump at least this large between neighbouring beams is a depth edge, where ...
   double mixed_pixel_jump = 0.05;
@@ -45,8 +45,8 @@ struct LaserSpec {
   /// The preset of that name, or SimError naming the known ones.
   static LaserSpec preset(const std::string& name);
 
-  double angleMin() const { return -0.5 * fov; }                     ///< [rad] beam 0
-  double angleIncrement() const { return fov / (beams - 1); }       ///< [rad]
+  double angleMin() const { return -0.5 * fov; }               ///< [rad] beam 0
+  double angleIncrement() const { return fov / (beams - 1); }  ///< [rad]
   /// What is wrong ("laser.<field>: ..."), or empty.
   std::string validate() const;
 };
@@ -59,7 +59,8 @@ class LaserNoise {
   /// The ranges the scanner reports. `true_ranges[i]` is the distance to the first surface along
   /// beam i (+inf when the ray hits nothing), `surfaces[i]` that surface's id (>= 0; any value
   /// when nothing is hit): the id selects the surface's fixed bias.
-  std::vector<float> measure(const std::vector<double>& true_ranges, const std::vector<int>& surfaces);
+  std::vector<float> measure(const std::vector<double>& true_ranges,
+                             const std::vector<int>& surfaces);
 
   /// The fixed bias [m] of surface `id` (drawn once per id from N(0, bias_sigma)).
   double bias(int id);

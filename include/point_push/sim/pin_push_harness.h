@@ -16,15 +16,15 @@
 namespace point_push {
 
 struct PinHarnessParams {
-  double timestep = 5e-4;          ///< [s] MuJoCo step
+  double timestep = 5e-4;  ///< [s] MuJoCo step
   /// [m] height of the centre of mass above the support contacts. The planar model has none: the
   /// floor friction then tilts no load between the supports. 1 cm keeps that load transfer (mu h /
   /// half the support spacing, 2 %) below the tolerance of the comparison.
   double com_height = 0.01;
-  double support_radius = 0.005;   ///< [m] spheres standing for the support points
-  double pin_stiffness = 2e5;      ///< [N/m] pin spring; damping is critical for the body's mass
-  double settle_time = 1.0;        ///< [s] the body settles onto its supports before the push
-  std::string validate() const;    ///< what is wrong, or empty
+  double support_radius = 0.005;  ///< [m] spheres standing for the support points
+  double pin_stiffness = 2e5;     ///< [N/m] pin spring; damping is critical for the body's mass
+  double settle_time = 1.0;       ///< [s] the body settles onto its supports before the push
+  std::string validate() const;   ///< what is wrong, or empty
 };
 
 class PinPushHarness {

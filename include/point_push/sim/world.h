@@ -32,32 +32,33 @@ namespace point_push {
 /// A wall or obstacle: a fixed box standing on the floor.
 struct Wall {
   Eigen::Vector2d center = Eigen::Vector2d::Zero();  ///< [m]
-  Eigen::Vector2d size{1.0, 0.1};                     ///< [m] along its own x and y
-  double yaw = 0.0;                                   ///< [rad]
-  double height = 0.5;                                ///< [m]
+  Eigen::Vector2d size{1.0, 0.1};                    ///< [m] along its own x and y
+  double yaw = 0.0;                                  ///< [rad]
+  double height = 0.5;                               ///< [m]
 };
 
 /// The round base. Defaults: a Turtlebot 2 (Kobuki base, 0.165 m radius, about 6.3 kg with its
 /// plates and a laser; 0.7 m/s and 3.14 rad/s rated).
 struct RobotSpec {
-  double radius = 0.165;         ///< [m] bumper radius
-  double mass = 6.3;             ///< [kg]
-  double contact_friction = 0.5; ///< [-] mu_c, bumper-box (atan 0.5 = 0.46 rad, the thesis's 0.45 cone)
-  double max_linear = 0.7;       ///< [m/s] commands are clamped to these ...
-  double max_angular = 3.14;     ///< [rad/s]
-  double max_linear_accel = 1.0; ///< [m/s^2] ... and the wheel servos' reference ramps at these
+  double radius = 0.165;  ///< [m] bumper radius
+  double mass = 6.3;      ///< [kg]
+  double contact_friction =
+      0.5;                  ///< [-] mu_c, bumper-box (atan 0.5 = 0.46 rad, the thesis's 0.45 cone)
+  double max_linear = 0.7;  ///< [m/s] commands are clamped to these ...
+  double max_angular = 3.14;       ///< [rad/s]
+  double max_linear_accel = 1.0;   ///< [m/s^2] ... and the wheel servos' reference ramps at these
   double max_angular_accel = 5.0;  ///< [rad/s^2]
   /// [N] traction of the wheels along the heading (about 0.8 m g): the servo's force limit.
   double max_force = 50.0;
   /// [N] side grip of the wheels (the non-holonomic constraint, as a force-limited servo on zero
   /// lateral velocity).
   double max_lateral_force = 50.0;
-  double max_torque = 8.0;       ///< [N m] about the vertical axis (0.8 m g times half the track)
+  double max_torque = 8.0;  ///< [N m] about the vertical axis (0.8 m g times half the track)
   /// The pushing implement (thesis Sec. 3.3.2): a small round tip on a short rod ahead of the
   /// bumper, at the box's centre-of-mass height. With the bumper itself (its radius about half the
   /// box's face) the contact would roll r * (change of relative heading) along the face, and the
   /// point-contact model's pushing angle could not be realised; the tip rolls only its own radius.
-  double pusher_x = kDefaultPusherX;            ///< [m] the tip's centre ahead of the robot's centre
+  double pusher_x = kDefaultPusherX;  ///< [m] the tip's centre ahead of the robot's centre
   double pusher_radius = kDefaultPusherRadius;  ///< [m]
   /// [s] the wheel servos' time constant (PI: proportional gain m / tau, integral time 5 tau).
   double servo_time_constant = 0.01;
@@ -77,7 +78,7 @@ struct WorldConfig {
   Eigen::Vector3d robot_start = Eigen::Vector3d::Zero();  ///< odom pose
   LaserMount laser;
   Eigen::Vector3d box_start{0.8, 0.0, 0.0};  ///< odom pose of the body frame
-  double box_height = 0.2;    ///< [m] the shell's top, what the laser sees (it starts 3 mm up)
+  double box_height = 0.2;  ///< [m] the shell's top, what the laser sees (it starts 3 mm up)
   /// [m] height of the box's centre of mass. The planar model has none: the floor friction then
   /// tilts no load between the supports; 1.5 cm keeps that load transfer (mu h / half the support
   /// spacing, 3 %) small, and the bumper pushes at this height (no tilting moment).
@@ -89,7 +90,8 @@ struct WorldConfig {
   /// Reads a world YAML (config/world.yaml documents every field); throws FieldError naming the
   /// file and the field.
   static WorldConfig fromYamlFile(const std::string& path);
-  static WorldConfig fromYamlString(const std::string& text, const std::string& origin = "<string>");
+  static WorldConfig fromYamlString(const std::string& text,
+                                    const std::string& origin = "<string>");
   /// What is wrong ("<field>: ..."), or empty.
   std::string validate() const;
 };

@@ -25,7 +25,8 @@ std::string yamlString(const YAML::Node& n, const std::string& field, const std:
 /// A list of exactly `size` finite numbers.
 Eigen::VectorXd yamlNumbers(const YAML::Node& n, const std::string& field, int size);
 /// Throws FieldError naming the first key of the mapping `n` that is not in `known`.
-void yamlRejectUnknown(const YAML::Node& n, const std::set<std::string>& known, const std::string& where);
+void yamlRejectUnknown(const YAML::Node& n, const std::set<std::string>& known,
+                       const std::string& where);
 /// Parses `text`, which must hold at most one YAML document, with no key repeated in any mapping.
 /// A syntax error is a FieldError "<origin>: malformed YAML at line L: ...", a second document
 /// "<origin>: holds 2 YAML documents ...", a repeated key "<origin>: <field>: duplicate key ...".
