@@ -9,6 +9,7 @@
 #   make bench   build, then run the Google Benchmark executables (BENCH_ARGS=... passed on)
 #   make build   install missing Debian packages, then catkin_make in build/ws
 #   make deps    install missing Debian packages (silent when everything is present)
+#   make format  clang-format -i the C++ sources (src/, include/, test/; .clang-format)
 #   make clean   remove build/
 #
 # BUILD=DIR (on the command line) puts everything above in DIR instead of build/: the workspace
@@ -32,8 +33,9 @@ DEB_PACKAGES += libtf2-ros-dev libactionlib-dev
 DEB_PACKAGES += libyaml-cpp-dev libeigen3-dev coinor-libipopt-dev libcgal-dev libmujoco-dev
 # LAPACK (the planner's dense KKT solver: Bunch-Kaufman LDL^T for Ipopt's small systems)
 DEB_PACKAGES += liblapack-dev
-# unit tests and micro-benchmarks; catkin_lint (package_lint_test)
-DEB_PACKAGES += libgtest-dev libbenchmark-dev catkin-lint
+# unit tests and micro-benchmarks; catkin_lint (package_lint_test); clang-format (format_test,
+# make format)
+DEB_PACKAGES += libgtest-dev libbenchmark-dev catkin-lint clang-format
 # the viewer (make demo GUI=1, the launch files' rviz:=true)
 DEB_PACKAGES += rviz
 # figures and scripts (Debian's python3, not whatever python3 is first on PATH)
@@ -76,7 +78,7 @@ CATKIN_MAKE  := $(PYTHON) /usr/bin/catkin_make -C $(WS) \
 SUDO         := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 APT_GET      := $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get -y -q
 
-.PHONY: all deps build test demo figures bench clean
+.PHONY: all deps build test demo figures bench format clean
 
 all: build
 
@@ -240,6 +242,9 @@ bench: build
 	  echo "== $$b"; "$(DEVEL_BIN)/$$b" $(BENCH_ARGS); \
 	done; \
 	[ "$$n" -gt 0 ] || echo "make bench: no benchmarks in test/bench/"
+
+format:
+	cd $(ROOT) && find src include test -name '*.h' -o -name '*.cpp' | xargs clang-format -i
 
 clean:
 	rm -rf $(BUILD)

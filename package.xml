@@ -67,6 +67,8 @@
        built with the package (not only when testing), hence also a build_depend -->
   <build_depend>benchmark</build_depend>
   <test_depend>gtest</test_depend>
+  <!-- format_test: clang-format --dry-run --Werror over the sources -->
+  <test_depend>clang-format</test_depend>
   <!-- test/ros/*.test -->
   <test_depend>rostest</test_depend>
   <!-- `point_push track` and the box tracker test read bags through the rosbag C++ API (no master) -->
