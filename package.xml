@@ -67,7 +67,7 @@
        built with the package (not only when testing), hence also a build_depend -->
   <build_depend>benchmark</build_depend>
   <test_depend>gtest</test_depend>
-  <!-- format_test: clang-format --dry-run --Werror over the sources -->
+  <!-- format_test: clang-format checks the sources (a dry run that fails on a change) -->
   <test_depend>clang-format</test_depend>
   <!-- test/ros/*.test -->
   <test_depend>rostest</test_depend>
