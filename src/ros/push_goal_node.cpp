@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "point_push/PushBoxAction.h"
+#include "point_push/control/push_supervisor.h"
 #include "point_push/ros/conversions.h"
 #include "point_push/ros/parameters.h"
 
@@ -176,11 +177,12 @@ int PushGoalNode::run() {
   const PushBoxResultConstPtr result = client.getResult();
   const bool reached =
       accepted && state == actionlib::SimpleClientGoalState::SUCCEEDED && result && result->reached;
-  // outcome.json keeps the phase names of push_status: DONE (succeeded), STOPPED (aborted or
-  // preempted), none (never accepted).
-  const std::string phase = !accepted                                              ? "none"
-                            : state == actionlib::SimpleClientGoalState::SUCCEEDED ? "DONE"
-                                                                                   : "STOPPED";
+  // outcome.json keeps the phase names of push_status (phaseName): done (succeeded), stopped
+  // (aborted or preempted), none (never accepted).
+  const std::string phase = !accepted ? "none"
+                            : state == actionlib::SimpleClientGoalState::SUCCEEDED
+                                ? phaseName(PushPhase::DONE)
+                                : phaseName(PushPhase::STOPPED);
   std::ostringstream json;
   json << "{\"reached\": " << (reached ? "true" : "false") << ", \"final_error\": ["
        << number(error.x()) << ", " << number(error.y()) << ", " << number(error.z())
