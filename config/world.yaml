@@ -24,6 +24,15 @@ robot:                    # a Turtlebot 2 (Kobuki base)
   # along the face by radius x (change of relative heading): the pushing angle could not be held.
   pusher_x: 0.215         # [m] tip centre ahead of the robot centre (5 cm past the bumper)
   pusher_radius: 0.01     # [m]
+  # The tip's mount: spring-dampers along the rod and vertically (pusher_stiffness 0: the tip fixed
+  # to the base). Rigid, the tip hammers the box at ~100 Hz and, held vertically while the box
+  # stands on four stiff supports, carries a vertical friction force that uses up the friction
+  # cone: the contact slides where Coulomb's law says it sticks (doc/simulation.md).
+  pusher_stiffness: 2000.0          # [N/m] >= 0, along the rod (3 mm under a 6 N push)
+  pusher_damping: 40.0              # [N s/m] > 0 (with a compliant tip, as the next three)
+  pusher_vertical_stiffness: 100.0  # [N/m] the tip's weight is pre-loaded
+  pusher_vertical_damping: 2.0      # [N s/m]
+  pusher_mass: 0.05                 # [kg] the tip and its share of the rod
 
 laser:
   model: urg-04lx         # preset: urg-04lx (682 beams, 240 deg, 10 Hz, 0.02-5.6 m) or utm-30lx

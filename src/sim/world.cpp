@@ -82,6 +82,26 @@ std::string WorldConfig::validate() const {
         std::isfinite(r.pusher_x)))
     return bad("robot.pusher_x", "must put the tip ahead of the bumper by at most 0.2 m",
                r.pusher_x);
+  if (!(r.pusher_stiffness >= 0.0 && std::isfinite(r.pusher_stiffness)))
+    return bad("robot.pusher_stiffness", "must be finite and >= 0 (0: a rigid tip)",
+               r.pusher_stiffness);
+  if (r.pusher_stiffness > 0.0) {
+    const std::pair<const char*, double> mount[] = {
+        {"robot.pusher_damping", r.pusher_damping},
+        {"robot.pusher_vertical_stiffness", r.pusher_vertical_stiffness},
+        {"robot.pusher_vertical_damping", r.pusher_vertical_damping},
+        {"robot.pusher_mass", r.pusher_mass}};
+    for (const auto& [name, value] : mount)
+      if (!(value > 0.0 && std::isfinite(value)))
+        return bad(name, "must be finite and > 0 with a compliant tip", value);
+    // The explicit integrator resolves a spring only well below its Nyquist rate.
+    for (const auto& [name, k] :
+         {std::pair<const char*, double>{"robot.pusher_stiffness", r.pusher_stiffness},
+          {"robot.pusher_vertical_stiffness", r.pusher_vertical_stiffness}})
+      if (std::sqrt(k / r.pusher_mass) * timestep > 0.5)
+        return bad(name, "too stiff for robot.pusher_mass at this timestep (sqrt(k/m) dt > 0.5)",
+                   k);
+  }
   if (!(wall_friction >= 0.0 && std::isfinite(wall_friction)))
     return bad("box.wall_friction", "must be finite and >= 0", wall_friction);
   if (!(support_radius < com_height))
@@ -132,7 +152,12 @@ WorldConfig WorldConfig::fromYamlString(const std::string& text, const std::stri
                                  {"max_torque", &s.max_torque},
                                  {"servo_time_constant", &s.servo_time_constant},
                                  {"pusher_x", &s.pusher_x},
-                                 {"pusher_radius", &s.pusher_radius}};
+                                 {"pusher_radius", &s.pusher_radius},
+                                 {"pusher_stiffness", &s.pusher_stiffness},
+                                 {"pusher_damping", &s.pusher_damping},
+                                 {"pusher_vertical_stiffness", &s.pusher_vertical_stiffness},
+                                 {"pusher_vertical_damping", &s.pusher_vertical_damping},
+                                 {"pusher_mass", &s.pusher_mass}};
       rejectUnknown(r, "robot", numbers, {"start"});
       if (r["start"]) c.robot_start = pose3(r["start"], "robot.start");
       readNumbers(r, "robot", numbers);
@@ -224,6 +249,7 @@ struct World::Impl {
   std::vector<int> support_geoms;  // in the body's support order
   int rx = 0, ry = 0, ryaw = 0;    // robot joints' qpos = dof addresses (slides and hinge: 1 each)
   int box_q = 0, box_v = 0;        // free joint addresses
+  int mount_q = -1, mount_v = -1;  // the tip mount's two slide joints (-1: a rigid tip)
   double v_cmd = 0, w_cmd = 0;     // clamped command
   double v_ref = 0, w_ref = 0;     // ramped reference
   double i_fwd = 0, i_lat = 0, i_yaw = 0;  // servo integrals
@@ -235,6 +261,27 @@ struct World::Impl {
   }
   double robotInertia() const { return 0.5 * c.robot.mass * c.robot.radius * c.robot.radius; }
 };
+
+namespace {
+
+// The opening of the tip's body on its spring-damper mount (empty for a rigid tip).
+std::string pusherMount(const RobotSpec& rs, double zc) {
+  if (!(rs.pusher_stiffness > 0.0)) return "";
+  std::ostringstream x;
+  x.precision(17);
+  const double sag = rs.pusher_mass * 9.81 / rs.pusher_vertical_stiffness;
+  x << "<body name='pusher_mount' pos='0 0 0'>"
+    << "<joint name='pusher_along' type='slide' axis='1 0 0' stiffness='" << rs.pusher_stiffness
+    << "' damping='" << rs.pusher_damping << "' limited='true' range='-0.02 0.02'/>"
+    << "<joint name='pusher_vertical' type='slide' axis='0 0 1' stiffness='"
+    << rs.pusher_vertical_stiffness << "' springref='" << sag << "' damping='"
+    << rs.pusher_vertical_damping << "' limited='true' range='-0.005 0.005'/>"
+    << "<inertial pos='" << rs.pusher_x << " 0 " << zc << "' mass='" << rs.pusher_mass
+    << "' diaginertia='1e-5 1e-5 1e-5'/>";
+  return x.str();
+}
+
+}  // namespace
 
 World::World(const Body& body, const WorldConfig& config) {
   if (const std::string e = config.validate(); !e.empty()) throw SimError("world: " + e);
@@ -276,12 +323,14 @@ World::World(const Body& body, const WorldConfig& config) {
     << "' friction='" << rs.contact_friction
     << " 0 0' priority='2' condim='3' solref='0.004 1' contype='2' conaffinity='2' "
        "group='1' mass='0'/>"
-    // The pushing tip, likewise (its rod is left out: it is above the box's top in a real robot).
-    << "<geom name='pusher' type='sphere' size='" << rs.pusher_radius << "' pos='" << rs.pusher_x
-    << " 0 " << zc << "' friction='" << rs.contact_friction
+    // The pushing tip, likewise (its rod is left out: it is above the box's top in a real robot),
+    // on its mount (RobotSpec::pusher_stiffness): a body on two slide joints, the vertical one's
+    // spring pre-loaded (springref) so that the tip rests at the centre-of-mass height.
+    << pusherMount(rs, zc) << "<geom name='pusher' type='sphere' size='" << rs.pusher_radius
+    << "' pos='" << rs.pusher_x << " 0 " << zc << "' friction='" << rs.contact_friction
     << " 0 0' priority='2' condim='3' solref='0.004 1' contype='2' "
        "conaffinity='2' group='1' mass='0'/>"
-    << "</body>";
+    << (rs.pusher_stiffness > 0.0 ? "</body>" : "") << "</body>";
   const Eigen::Vector2d half = body.footprint() / 2, fc = body.footprintCentre();
   x << "<body name='box' pos='0 0 " << zc << "'><freejoint name='box_free'/>"
     << "<inertial pos='0 0 0' mass='" << body.mass() << "' diaginertia='" << body.inertia() / 2
@@ -317,6 +366,10 @@ World::World(const Body& body, const WorldConfig& config) {
   const int free = mj_name2id(m, mjOBJ_JOINT, "box_free");
   impl_->box_q = m->jnt_qposadr[free];
   impl_->box_v = m->jnt_dofadr[free];
+  if (const int along = mj_name2id(m, mjOBJ_JOINT, "pusher_along"); along >= 0) {
+    impl_->mount_q = m->jnt_qposadr[along];  // the vertical joint follows it
+    impl_->mount_v = m->jnt_dofadr[along];
+  }
   placeRobot(c.robot_start);
   placeBox(c.box_start);
 }
@@ -335,6 +388,8 @@ void World::placeRobot(const Eigen::Vector3d& pose) {
   // Slide and hinge joints: qvel addresses equal qpos addresses for this body (1 dof each).
   const int dof = s.m->jnt_dofadr[s.m->body_jntadr[s.robot_body]];
   for (int k = 0; k < 3; ++k) s.d->qvel[dof + k] = 0.0;
+  if (s.mount_q >= 0)  // the tip at rest on its mount
+    for (int k = 0; k < 2; ++k) s.d->qpos[s.mount_q + k] = 0.0, s.d->qvel[s.mount_v + k] = 0.0;
   s.v_cmd = s.w_cmd = s.v_ref = s.w_ref = s.i_fwd = s.i_lat = s.i_yaw = 0.0;
   mj_forward(s.m, s.d);
 }

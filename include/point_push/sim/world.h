@@ -60,6 +60,19 @@ struct RobotSpec {
   /// point-contact model's pushing angle could not be realised; the tip rolls only its own radius.
   double pusher_x = kDefaultPusherX;  ///< [m] the tip's centre ahead of the robot's centre
   double pusher_radius = kDefaultPusherRadius;  ///< [m]
+  /// The tip's mount: a spring-damper along the rod (x) and a vertical one, so that the tip is
+  /// not held rigidly by the base's stiff wheel servos. Rigid (pusher_stiffness 0), the tip hammers
+  /// the box at about 100 Hz (the normal force swings between 0 and 30 N around the ~6 N of a
+  /// quasi-static push) and, held vertically by the base while the box stands on four stiff
+  /// supports, it takes a vertical friction force that uses up the contact's friction cone: the
+  /// contact slides along the face at the cone's edge where Coulomb's law says it sticks (the
+  /// tangential force of a push at 0.45 rad is a quarter of the normal one), and the realised
+  /// pushing angle falls 10-20 % short of the commanded one.
+  double pusher_stiffness = 2000.0;          ///< [N/m] along the rod (0: the tip fixed to the base)
+  double pusher_damping = 40.0;              ///< [N s/m] along the rod
+  double pusher_vertical_stiffness = 100.0;  ///< [N/m] (the tip's weight is pre-loaded)
+  double pusher_vertical_damping = 2.0;      ///< [N s/m]
+  double pusher_mass = 0.05;                 ///< [kg] the tip and its share of the rod
   /// [s] the wheel servos' time constant (PI: proportional gain m / tau, integral time 5 tau).
   double servo_time_constant = 0.01;
 };
