@@ -85,7 +85,7 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs nav_msgs std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES point_push_mechanics point_push_planning point_push_control point_push_perception point_push_sim
+  LIBRARIES point_push_mechanics point_push_planning point_push_control point_push_perception point_push_sim point_push_campaign
     point_push_ros
   CATKIN_DEPENDS message_runtime roscpp geometry_msgs nav_msgs std_msgs visualization_msgs
     sensor_msgs rosgraph_msgs tf2 tf2_ros std_srvs actionlib actionlib_msgs
@@ -98,7 +98,7 @@ catkin_package(
 # Sources are globbed on purpose (CONFIGURE_DEPENDS re-globs when files come or go), so a
 # new .cpp in an area needs no change here.
 # --------------------------------------------------------------------------------------
-set(POINT_PUSH_AREAS mechanics planning control perception sim)
+set(POINT_PUSH_AREAS mechanics planning control perception sim campaign)
 set(POINT_PUSH_CORE_SOURCES)
 foreach(_area ${POINT_PUSH_AREAS})
   file(GLOB _sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${_area}/*.cpp)
@@ -132,6 +132,8 @@ target_link_libraries(point_push_planning PUBLIC point_push_mechanics PRIVATE Pk
 target_link_libraries(point_push_control PUBLIC point_push_planning point_push_mechanics PRIVATE CGAL::CGAL)
 target_link_libraries(point_push_sim PUBLIC point_push_mechanics point_push_perception PRIVATE ${MUJOCO_LIBRARY})
 target_include_directories(point_push_sim SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
+# The physics-world episodes (campaign/episode.h): the controller's pieces in the MuJoCo world.
+target_link_libraries(point_push_campaign PUBLIC point_push_control point_push_sim point_push_perception)
 add_library(point_push_core INTERFACE)
 foreach(_area ${POINT_PUSH_AREAS})
   target_link_libraries(point_push_core INTERFACE point_push_${_area})
@@ -144,6 +146,7 @@ set(_forbidden_planning "CGAL|gmp|mpfr|mujoco|opencv|point_push_(control|percept
 set(_forbidden_control "mujoco|opencv|point_push_(perception|sim)")
 set(_forbidden_perception "IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|point_push_(mechanics|planning|control|sim)")
 set(_forbidden_sim "IPOPT|ipopt|CGAL|gmp|mpfr|LAPACK|lapack|point_push_(planning|control)")
+set(_forbidden_campaign "IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|opencv")
 foreach(_area ${POINT_PUSH_AREAS})
   get_target_property(_links point_push_${_area} LINK_LIBRARIES)
   foreach(_link ${_links})
@@ -320,7 +323,7 @@ endif()
 # --------------------------------------------------------------------------------------
 # Install
 # --------------------------------------------------------------------------------------
-install(TARGETS point_push_mechanics point_push_planning point_push_control point_push_perception point_push_sim
+install(TARGETS point_push_mechanics point_push_planning point_push_control point_push_perception point_push_sim point_push_campaign
   point_push_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

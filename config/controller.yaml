@@ -36,6 +36,8 @@ goal_position_tolerance: 0.02   # [m] stop within this of the goal position ...
 goal_angle_tolerance: 0.05      # [rad] ... and of its heading (thesis Sec. 4.2)
 final_position_tolerance: 0.05  # [m] pushing only moves the box on: if it crosses the goal line
 final_angle_tolerance: 0.1      # [rad] first, stop; DONE within these, else STOPPED "passed the goal"
+loop_margin: 2.5              # [m] with law replan/adaptive (loops allowed) the goal line does not stop
+                              # the push; the box this much farther from the goal than at the start does
 
 # --- the robot
 pusher_point: [0.215, 0.0]  # [m] centre of the round pushing tip in base_link (config/world.yaml's pusher_x)
@@ -61,4 +63,4 @@ approach_position_tolerance: 0.02  # [m]
 approach_heading_tolerance: 0.03   # [rad]
 contact_speed: 0.05         # [m/s] creeping to the face
 contact_distance: 0.005     # [m] the tip this close to the face: push
-contact_gain: 0.5           # [1/s] pull of the tip onto the contact point while pushing
+contact_gain: 0.15          # [1/s] pull of the tip onto the contact point while pushing

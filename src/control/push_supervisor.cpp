@@ -66,6 +66,7 @@ std::string SupervisorParams::validate() const {
   if (!domain_margin.allFinite() || (domain_margin.array() < 0.0).any())
     return "domain_margin: must be finite and >= 0";
   if (!(contact_gain >= 0.0 && contact_gain <= 20.0)) return "contact_gain: must be in [0, 20] 1/s";
+  if (!(loop_margin > 0.0 && loop_margin <= 100.0)) return "loop_margin: must be in (0, 100] m";
   if (approach_speed > push.limits.max_linear)
     return "approach_speed: must not exceed the base's max_linear";
   if (contact_speed > approach_speed) return "contact_speed: must not exceed approach_speed";
@@ -189,6 +190,9 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
   law_ = std::move(law);
   law_started_ = false;
   last_observed_ = -std::numeric_limits<double>::infinity();
+  may_recross_ = false;
+  before_goal_line_ = true;
+  start_distance_ = (now.box.head<2>() - goal.head<2>()).norm();
   return "";
 }
 
@@ -378,16 +382,33 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
     return true;
   }
   const Eigen::Vector3d rel = poseInGoalFrame(in.box, goal_);
-  if (rel.x() >= 0.0) {
+  // The goal line is judged when the box crosses it: a law that cannot bring the box back (the
+  // table law, re-planning without loops) stops there; one that may (may_recross) goes on, and
+  // is judged again at its next crossing.
+  const bool crossing = rel.x() >= 0.0 && before_goal_line_;
+  before_goal_line_ = rel.x() < 0.0;
+  if (crossing) {
     std::ostringstream s;
     s << "crossed the goal line " << std::abs(rel.y()) << " m and " << std::abs(rel.z())
       << " rad off the goal";
     if (std::abs(rel.y()) <= p_.final_position_tolerance &&
-        std::abs(rel.z()) <= p_.final_angle_tolerance)
+        std::abs(rel.z()) <= p_.final_angle_tolerance) {
       out = brake(out, PushPhase::DONE, s.str() + " (within the final tolerances)", p_.push.limits,
                   dt);
-    else
+      return true;
+    }
+    if (!may_recross_) {
       out = stop(out, PushPhase::STOPPED, "passed the goal: " + s.str());
+      return true;
+    }
+  }
+  // A loop gone astray: the box much farther from the goal than where the push began.
+  if (const double d = (in.box.head<2>() - goal_.head<2>()).norm();
+      d > start_distance_ + p_.loop_margin) {
+    std::ostringstream s;
+    s << "the box is " << d << " m from the goal, more than loop_margin " << p_.loop_margin
+      << " m beyond the " << start_distance_ << " m it started from";
+    out = stop(out, PushPhase::STOPPED, s.str());
     return true;
   }
   if (!law_ && !inDomain(in.box, goal_)) {
@@ -408,6 +429,7 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
   }
   out.phi = d.phi;
   out.inside_table = d.inside_table;
+  may_recross_ = d.may_recross;
   // The law's contact velocity, plus a pull of the pusher point onto the contact point.
   const Eigen::Vector2d v =
       contactVelocity(p_.push.task.speed, in.box.z(), d.phi) +

@@ -117,6 +117,7 @@ PushDecision PlanFollower::step(const Body& body, const PlannerOptions& options,
   // Between solves the plan itself is followed (its segments may be shorter than the period near
   // the goal); past its end, its last angle.
   d.phi = followedAngle(angles_, final_time_, t - solved_at_, p_.task.max_angle);
+  d.may_recross = allow_loops_ && !warm_.empty();  // warm_: the last solve reached the goal
   return d;
 }
 

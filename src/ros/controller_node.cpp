@@ -15,6 +15,7 @@
 #include "point_push/PushStatus.h"
 #include "point_push/control/adaptive_law.h"
 #include "point_push/control/async_replanning_law.h"
+#include "point_push/control/law_factory.h"
 #include "point_push/ros/conversions.h"
 #include "point_push/ros/parameters.h"
 
@@ -96,6 +97,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
                   field("goal_angle_tolerance", &c.goal_angle_tolerance),
                   field("final_position_tolerance", &s.final_position_tolerance),
                   field("final_angle_tolerance", &s.final_angle_tolerance),
+                  field("loop_margin", &s.loop_margin),
                   field("pusher_point", &pusher, 2),
                   field("pusher_radius", &s.pusher_radius),
                   field("max_linear", &c.limits.max_linear),
@@ -148,40 +150,12 @@ std::string ControllerNode::openTable(const std::string& path,
 }
 
 PushLawFactory ControllerNode::lawFactory(const FeedbackTable& table) const {
-  if (params_.law == "table") return nullptr;
-  PushControllerParams push = params_.supervisor.push;
-  push.task = table.info().task;  // as the supervisor: the table's task
-  const int segments = table.info().task.segments;
-  AsyncReplanParams a;
-  a.replan_period = params_.replan_period;
-  a.deadline = params_.replan_deadline;
-  a.allow_loops = params_.allow_loops;
-  AdaptiveLawParams adaptive;
-  adaptive.replan_period = params_.replan_period;
-  adaptive.allow_loops = params_.allow_loops;
-  adaptive.laser_poses = true;   // the tracker's poses, through observe() (boxStateCallback)
-  adaptive.asynchronous = true;  // the tick never waits for Ipopt
-  adaptive.deadline = params_.replan_deadline;
-  const PushPlanner* planner = replanner_.get();
-  const bool is_adaptive = params_.law == "adaptive";
-  return [=, &table](const Eigen::Vector3d& goal, const Eigen::Vector3d& box,
-                     bool in_domain) -> std::unique_ptr<PushLaw> {
-    // Beyond the table the planner bounds the goals (distance, coordinates): a goal it would
-    // refuse is refused now, before the robot moves, not by every re-plan while it pushes.
-    PlanRequest request;
-    request.start = box;
-    request.goal = goal;
-    request.task = push.task;
-    if (const auto problem = PushPlanner::validate(request))
-      throw ControlError("goal: the re-planning law cannot plan from the box to it: " + *problem);
-    // Inside the table's domain the table decides (until the first plan arrives, or until a
-    // disturbance is seen); beyond it the table's hull fallback is no law at all: the re-planning
-    // law from the start (phi = 0 for the few ticks of the first solve).
-    const FeedbackTable* t = in_domain ? &table : nullptr;
-    if (is_adaptive)
-      return std::make_unique<AdaptiveLaw>(*planner, push, goal, segments, adaptive, t);
-    return std::make_unique<AsyncReplanningLaw>(*planner, push, goal, segments, a, t);
-  };
+  LawSettings settings;
+  settings.law = params_.law;
+  settings.replan_period = params_.replan_period;
+  settings.deadline = params_.replan_deadline;
+  settings.allow_loops = params_.allow_loops;
+  return makeLawFactory(settings, *replanner_, table, params_.supervisor.push);
 }
 
 bool ControllerNode::initialize() {

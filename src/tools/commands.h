@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "point_push/mechanics/friction_disturbance.h"
+
 namespace point_push {
 namespace cli {
 
@@ -25,6 +27,9 @@ int runBuildTable(const std::vector<std::string>& args);
 int runTableInfo(const std::vector<std::string>& args);
 int runPush(const std::vector<std::string>& args);
 int runTrack(const std::vector<std::string>& args);
+int runWorldPush(const std::vector<std::string>& args);
+/// --support-friction-scale's I:F[@T0-T1],... (control_command.cpp); throws UsageError.
+std::vector<FrictionDisturbance> parseDisturbances(const std::string& text);
 /// `reproduce planning`: Figs. 3.3-3.6, 3.8, 3.12 and Tables 3.1-3.7 into dir
 /// (planning_figures.cpp).
 int reproducePlanning(const std::string& dir, bool plots);

@@ -98,6 +98,8 @@ const char* kPushHelp =
     "at most 3600 s, --control-period 0.005..1 s in whole 0.005 s steps (the model's RK4 step),\n"
     "--replan/--adaptive 0.005..60 s, friction scales at most up to mu = 100.\n";
 
+}  // namespace
+
 std::vector<FrictionDisturbance> parseDisturbances(const std::string& text) {
   std::vector<FrictionDisturbance> out;
   std::stringstream ss(text);
@@ -128,8 +130,6 @@ std::vector<FrictionDisturbance> parseDisturbances(const std::string& text) {
   }
   return out;
 }
-
-}  // namespace
 
 int runBuildTable(const std::vector<std::string>& args) {
   const Options o(args, {{"body", true},

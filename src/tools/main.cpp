@@ -23,6 +23,7 @@ const char* kUsage =
     "  table-info  check a feedback table file and print what it was built for -> JSON\n"
     "  push        closed-loop (or open-loop) push on the model with a feedback table -> JSON + "
     "CSV\n"
+    "  world-push  one push in the MuJoCo world with the laser tracker and a pushing law -> JSON\n"
     "  track       the laser box tracker on the LaserScans of a bag (no ROS master) -> CSV\n"
     "  stable-map  stable pushing regions around a box pushed by a round robot -> CSV + PNG\n"
     "  fence       equilibria and stable regions of pushing with a curved fence (Sec. 2.3) -> "
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
     if (command == "table-info") return cli::runTableInfo(args);
     if (command == "push") return cli::runPush(args);
     if (command == "track") return cli::runTrack(args);
+    if (command == "world-push") return cli::runWorldPush(args);
     std::cerr << "point_push: unknown command '" << command << "' (see point_push --help)\n";
     return 2;
   } catch (

@@ -117,7 +117,7 @@ TEST(Cli, SteadyPrintsJson) {
 }
 
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* c : {"simulate", "steady", "reproduce"}) {
+  for (const char* c : {"simulate", "steady", "reproduce", "world-push"}) {
     const CliRun r = run(std::string(c) + " --help");
     EXPECT_EQ(r.code, 0) << c;
     EXPECT_NE(r.out.find("usage: point_push " + std::string(c)), std::string::npos) << r.out;
@@ -547,4 +547,21 @@ TEST(Cli, HelpListsEveryReproduceStudy) {
   const std::string line = r.out.substr(r.out.find("reproduce"), 120);
   for (const char* study : {"case-study-1", "curved-fence", "planning", "control"})
     EXPECT_NE(line.find(study), std::string::npos) << study << " in: " << line;
+}
+
+// world-push: one push in the MuJoCo world with the laser tracker; the JSON's error is the
+// world's ground truth. The table law from the thesis's symmetric start delivers within the
+// system tests' 5 cm / 0.1 rad (whole_loop_test pins the laws down; this checks the command).
+TEST(Cli, WorldPushPrintsTheOutcome) {
+  const std::string root = POINT_PUSH_SOURCE_DIR;
+  const std::string world = root + "/config/world.yaml", table = root + "/config/default.table";
+  const std::string base = "world-push --body " + kBox + " --table " + table + " --world " + world;
+  const CliRun r = run(base + " --start -0.9,0.3,0 --law table");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"reached\": true"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"phase\": \"done\""), std::string::npos) << r.out;
+  expectUserError(base + " --start -0.9,0.3,0 --law magic", "--law: must be table, replan or");
+  expectUserError(base, "--start");
+  expectUserError(base + " --start -0.9,0.3,nan", "--start");
+  expectUserError(base + " --start -0.9,0.3,0 --support-friction-scale 9:2", "support 9");
 }

@@ -153,6 +153,8 @@ TEST_F(PushSupervisorTest, EachBadParamIsNamed) {
       {"pusher_radius", [](SupervisorParams& p) { p.pusher_radius = 0.2; }},
       {"domain_margin", [](SupervisorParams& p) { p.domain_margin.y() = -0.1; }},
       {"contact_gain", [](SupervisorParams& p) { p.contact_gain = 25.0; }},
+      {"loop_margin", [](SupervisorParams& p) { p.loop_margin = 0.0; }},
+      {"loop_margin", [](SupervisorParams& p) { p.loop_margin = kNaN; }},
       // Relations between fields.
       {"approach_speed",
        [](SupervisorParams& p) { p.approach_speed = p.push.limits.max_linear + 0.1; }},
@@ -657,11 +659,13 @@ TEST_F(PushSupervisorTest, AbsurdGoalsAreRefusedBeforeTheTableIsLookedUp) {
 // A law with a fixed angle that records what it is given.
 class RecordingLaw : public PushLaw {
  public:
-  explicit RecordingLaw(double phi) : phi_(phi) {}
+  explicit RecordingLaw(double phi, bool may_recross = false)
+      : phi_(phi), may_recross_(may_recross) {}
   PushDecision decide(double t, const Eigen::Vector3d&) override {
     decided.push_back(t);
     PushDecision d;
     d.phi = phi_;
+    d.may_recross = may_recross_;
     return d;
   }
   void observe(double t, const Eigen::Vector3d&) override { observed.push_back(t); }
@@ -671,6 +675,7 @@ class RecordingLaw : public PushLaw {
 
  private:
   double phi_;
+  bool may_recross_;
 };
 
 TEST_F(PushSupervisorTest, AFactorysLawDecidesAndSeesTheMeasuredPoses) {
@@ -773,6 +778,53 @@ TEST_F(PushSupervisorTest, LimitsHoldUnderExtremeInputs) {
   // The inputs were extreme: the limits acted on most ticks, and omega reached its limit.
   EXPECT_GT(limited, 300);
   EXPECT_GT(at_angular_limit, 10);
+}
+
+// A law that may bring the box back across the goal line (a re-planning law with loops) is not
+// stopped when the box crosses it off the goal, nor while the box is beyond it; a crossing within
+// the final tolerances still ends the push (DONE), and so does a crossing for a law that cannot
+// come back. The box farther than loop_margin beyond its start distance stops the push.
+TEST_F(PushSupervisorTest, ALawThatMayRecrossTheGoalLineIsNotStoppedThere) {
+  for (const bool may_recross : {false, true}) {
+    PushSupervisor s(
+        body_, *table_, params_,
+        [&](const Eigen::Vector3d&, const Eigen::Vector3d&, bool) -> std::unique_ptr<PushLaw> {
+          return std::make_unique<RecordingLaw>(0.0, may_recross);
+        });
+    SupervisorInput in = reachPush(s);
+    const double start_distance = (in.box.head<2>() - goal_.head<2>()).norm();
+    auto tick = [&](const Eigen::Vector3d& rel) {
+      in.time += kDt;
+      in.box_stamp = in.time;
+      in.box = fromGoal(rel);
+      in.robot = touching(s, in.box);
+      return s.update(in);
+    };
+    ASSERT_EQ(tick({-0.2, 0.0, 0.0}).phase, PushPhase::PUSH);  // a decision: may_recross known
+    const SupervisorOutput crossed = tick({0.01, 0.3, 0.4});   // crossing 30 cm off
+    if (!may_recross) {
+      EXPECT_EQ(crossed.phase, PushPhase::STOPPED);
+      EXPECT_NE(crossed.reason.find("passed the goal"), std::string::npos) << crossed.reason;
+      continue;
+    }
+    EXPECT_EQ(crossed.phase, PushPhase::PUSH) << crossed.reason;
+    // Beyond the line the pose is not judged as a crossing: 40 cm past, aligned, pushing on.
+    EXPECT_EQ(tick({0.4, 0.01, 0.0}).phase, PushPhase::PUSH);
+    // Back before the line, then a crossing within the final tolerances (4 cm, 0.08 rad): DONE.
+    EXPECT_EQ(tick({-0.3, 0.2, 1.0}).phase, PushPhase::PUSH);
+    const SupervisorOutput done = tick({0.01, 0.04, 0.08});
+    EXPECT_EQ(done.phase, PushPhase::DONE);
+    EXPECT_NE(done.reason.find("within the final tolerances"), std::string::npos) << done.reason;
+    // A new push wandering beyond loop_margin (2.5 m) past its start distance is stopped.
+    in = reachPush(s);
+    const double d0 = (in.box.head<2>() - goal_.head<2>()).norm();
+    ASSERT_NEAR(d0, start_distance, 1e-9);
+    EXPECT_EQ(tick({-(d0 + params_.loop_margin - 0.05), 0.0, 0.0}).phase, PushPhase::PUSH);
+    const SupervisorOutput astray = tick({-(d0 + params_.loop_margin + 0.05), 0.0, 0.0});
+    EXPECT_EQ(astray.phase, PushPhase::STOPPED);
+    EXPECT_NE(astray.reason.find("loop_margin"), std::string::npos) << astray.reason;
+    EXPECT_TRUE(isZero(astray.command));
+  }
 }
 
 }  // namespace

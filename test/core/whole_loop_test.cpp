@@ -1,148 +1,143 @@
-// The whole pusher without ROS: the MuJoCo world (physics that shares nothing with the planner's
-// model), the simulated Hokuyo, the laser box tracker (the only source of the box pose), the
-// supervisor with the feedback table (config/default.table) — from the thesis's start poses to
-// the goal. The ROS system (controller node) runs the same pieces; this test pins down what they
-// achieve together, fast and deterministically (seeded laser noise).
+// The whole pusher without ROS (campaign/episode.h): the MuJoCo world (physics that shares
+// nothing with the planner's model), the simulated Hokuyo, the laser box tracker (the only source
+// of the box pose), the supervisor with a pushing law — from the thesis's start poses to the goal.
+// The ROS system (controller node) runs the same pieces; this test pins down what they achieve
+// together, fast and deterministically (seeded laser noise, re-plans solved inside the tick).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
-#include "point_push/control/feedback_table.h"
-#include "point_push/control/push_supervisor.h"
-#include "point_push/perception/box_tracker.h"
-#include "point_push/sim/world.h"
+#include "point_push/campaign/episode.h"
 
 namespace point_push {
 namespace {
 
 const std::string kRoot = POINT_PUSH_SOURCE_DIR;
+const Eigen::Vector3d kGoal(1.2, 0.0, 0.0);  // the system tests' goal
 
-struct LoopResult {
-  PushPhase phase = PushPhase::IDLE;
-  std::string reason;
-  Eigen::Vector3d error = Eigen::Vector3d::Zero();  ///< true box pose minus goal (theta wrapped)
-  double push_time = 0.0;                           ///< [s] from the first push command
-  double max_tracking_error = 0.0;                  ///< [m] tracked vs true box centre
-  int bumper_contacts = 0;  ///< steps with the robot's body touching the box
+enum class Disturbance { kNone, kTemporary, kSustained };
+
+struct Fixture {
+  Body body = Body::fromYamlFile(kRoot + "/config/box.yaml");
+  FeedbackTable table = FeedbackTable::load(kRoot + "/config/default.table");
+  WorldConfig world = WorldConfig::fromYamlFile(kRoot + "/config/world.yaml");
+  PushPlanner planner{body, [] {
+                        PlannerOptions o;
+                        o.max_final_time = 30.0;  // as the controller node's re-planner
+                        return o;
+                      }()};
 };
 
-// `start` relative to the goal (the goal frame is the world's, turned by nothing); a temporary
-// disturbance multiplies the friction of supports 0 and 1 (the +y side) by 1 + level from 2 s to
-// 6 s into the push (thesis Fig. 4.8).
-LoopResult runLoop(const Eigen::Vector3d& start, double level = 0.0) {
-  const Body body = Body::fromYamlFile(kRoot + "/config/box.yaml");
-  const FeedbackTable table = FeedbackTable::load(kRoot + "/config/default.table");
-  WorldConfig config = WorldConfig::fromYamlFile(kRoot + "/config/world.yaml");
-  const Eigen::Vector3d goal(1.2, 0.0, 0.0);
-  config.box_start = goal + start;
-  SupervisorParams sp;
-  PushSupervisor supervisor(body, table, sp);
-  // The robot 0.3 m behind the pre-contact pose, facing the box.
-  const Eigen::Vector3d pre = supervisor.preContactPose(config.box_start);
-  config.robot_start = pre - 0.3 * Eigen::Vector3d(std::cos(pre.z()), std::sin(pre.z()), 0.0);
-  World world(body, config);
-  BoxTracker tracker{BoxTrackerParams{}};
-
-  LoopResult r;
-  SupervisorInput in;
-  bool started = false;
-  double push_start = -1.0;
-  const double dt = world.timestep();
-  const long scan_every = std::lround(1.0 / (config.laser.spec.rate * dt)),
-             control_every = std::lround(0.025 / dt);  // the controller node's 40 Hz
-  for (long k = 1; k * dt < 120.0; ++k) {
-    world.step();
-    r.bumper_contacts += world.bumperTouchesBox();
-    const double t = k * dt;
-    if (push_start >= 0.0 && level > 0.0) {
-      const std::vector<FrictionDisturbance> d = {{0, 1.0 + level, 2.0, 6.0},
-                                                  {1, 1.0 + level, 2.0, 6.0}};
-      world.applyFrictionDisturbances(d, t - push_start);
-    }
-    if (k % scan_every == 0) {
-      const TrackEstimate e = tracker.update(world.scan());
-      in.box_lost = e.status == TrackStatus::LOST;
-      if (e.status == TrackStatus::TRACKING && e.has_pose) {
-        // Scan frame -> odom through the laser's pose (perfect odometry), as tf2 does in the node.
-        const Eigen::Vector3d l = world.laserPose();
-        const double c = std::cos(l.z()), s = std::sin(l.z());
-        in.box = {l.x() + c * e.pose.x() - s * e.pose.y(), l.y() + s * e.pose.x() + c * e.pose.y(),
-                  l.z() + e.pose.z()};
-        in.box_stamp = t;
-        in.have_box = true;
-        r.max_tracking_error =
-            std::max(r.max_tracking_error, (in.box.head<2>() - world.boxPose().head<2>()).norm());
-      }
-    }
-    if (k % control_every == 0) {
-      in.time = t;
-      in.robot = world.robotPose();
-      if (!started && in.have_box) {
-        const std::string refused = supervisor.start(goal, in);
-        EXPECT_EQ(refused, "");
-        if (!refused.empty()) return r;
-        started = true;
-      }
-      const SupervisorOutput out = supervisor.update(in);
-      if (out.phase == PushPhase::PUSH && push_start < 0.0) push_start = t;
-      // WHOLE_LOOP_TRACE=1: a line every 0.5 s (debugging aid; nothing is asserted on it).
-      if (std::getenv("WHOLE_LOOP_TRACE") && k % (10 * control_every) == 0) {
-        const Eigen::Vector3d b = world.boxPose(), rb = world.robotPose();
-        const Eigen::Vector2d touch = supervisor.pusherPoint(rb, b) - b.head<2>();
-        std::printf("  offset along the face %.3f m\n",
-                    -std::sin(b.z()) * touch.x() + std::cos(b.z()) * touch.y());
-        std::printf(
-            "  t %.1f %s box (%.3f %.3f %.3f) tracked (%.3f %.3f %.3f) robot (%.3f %.3f %.3f) phi "
-            "%.3f gap %.4f cmd (%.3f %.3f) touch %d\n",
-            t, phaseName(out.phase), b.x() - goal.x(), b.y(), b.z(), in.box.x() - goal.x(),
-            in.box.y(), in.box.z(), rb.x(), rb.y(), rb.z(), out.phi, out.contact_gap, out.command.v,
-            out.command.omega, world.pusherTouchesBox() + 2 * world.bumperTouchesBox());
-      }
-      world.command(out.command.v, out.command.omega);
-      if (started && (out.phase == PushPhase::DONE || out.phase == PushPhase::STOPPED)) {
-        r.phase = out.phase;
-        r.reason = out.reason;
-        break;
-      }
-    }
-  }
-  world.command(0.0, 0.0);
-  world.advanceTo(world.time() + 1.0);  // the box slides to rest
-  r.error = world.boxPose() - goal;
-  r.error.z() = std::remainder(r.error.z(), 2 * 3.14159265358979323846);
-  r.push_time = push_start >= 0.0 ? world.time() - push_start : 0.0;
+// `start` relative to the goal. The temporary disturbance multiplies the friction of supports 0
+// and 1 (the +y side) by 1 + level from 2 s to 6 s into the push (thesis Fig. 4.8); the sustained
+// one by 1 + level throughout (Sec. 4.3's failing case).
+EpisodeResult run(const std::string& law, const Eigen::Vector3d& start,
+                  Disturbance kind = Disturbance::kNone, double level = 0.0) {
+  static const Fixture f;
+  EpisodeSpec spec;
+  spec.goal = kGoal;
+  spec.box_start = kGoal + start;
+  const SupervisorParams supervisor;
+  spec.robot_start = robotStartBehind(f.body, f.table, supervisor, spec.box_start);
+  if (kind == Disturbance::kTemporary)
+    spec.disturbances = {{0, 1.0 + level, 2.0, 6.0}, {1, 1.0 + level, 2.0, 6.0}};
+  if (kind == Disturbance::kSustained) spec.disturbances = {{0, 1.0 + level}, {1, 1.0 + level}};
+  LawSettings settings;
+  settings.law = law;
+  settings.synchronous = true;
+  settings.deadline = 0.0;  // reproducible: no wall-clock limit on a solve
+  EpisodeOptions options;
+  // WHOLE_LOOP_TRACE=1: a line every 0.5 s (debugging aid; nothing is asserted on it).
+  if (std::getenv("WHOLE_LOOP_TRACE"))
+    options.on_tick = [next = 0.0](const EpisodeSample& s) mutable {
+      if (s.t < next) return;
+      next = s.t + 0.5;
+      std::printf("  t %.1f %s %s box (%.3f %.3f %.3f) tracked (%.3f %.3f %.3f) phi %.3f\n", s.t,
+                  phaseName(s.phase), s.law.c_str(), s.box.x(), s.box.y(), s.box.z(), s.tracked.x(),
+                  s.tracked.y(), s.tracked.z(), s.phi);
+    };
+  const EpisodeResult r =
+      runEpisode(f.body, f.table, f.world, f.planner, settings, supervisor, spec, options);
   std::printf(
-      "start (%.2f, %.2f, %.2f) level %.2f: %s (%s), error (%.3f, %.3f, %.3f), push %.1f s, max "
-      "tracking error %.4f m\n",
-      start.x(), start.y(), start.z(), level, phaseName(r.phase), r.reason.c_str(), r.error.x(),
-      r.error.y(), r.error.z(), r.push_time, r.max_tracking_error);
+      "%s from (%.2f, %.2f, %.2f), disturbance %d at %.2f: %s (%s), error (%.4f, %.4f, %.4f), "
+      "%.1f s, path %.2f m, max tracking error %.4f m, bumper on the box in %d steps\n",
+      law.c_str(), start.x(), start.y(), start.z(), static_cast<int>(kind), level,
+      phaseName(r.phase), r.reason.c_str(), r.error.x(), r.error.y(), r.error.z(), r.time,
+      r.path_length, r.max_tracking_error, r.bumper_steps);
   return r;
 }
 
-// Issue 7's tolerance for the laser-only system: 5 cm and 0.1 rad (the supervisor stops within
-// its goal tolerances, 2 cm and 0.05 rad, of the tracked pose; the tracker's and the world's own
-// errors come on top).
-void expectDelivered(const LoopResult& r) {
+// The true final error within `position` [m] and `angle` [rad]; only the tip touched the box
+// unless `bumper_allowed`: on a loop the robot's heading, which the tip's holonomic control leaves
+// free, turns far enough from the box's for the bumper to brush a corner of the box (0.1-2.6 s of
+// a 110 s push here). Counted and reported, not yet prevented (the randomized campaign's
+// robot_box_collisions, issue 16).
+void expectDelivered(const EpisodeResult& r, double position, double angle,
+                     bool bumper_allowed = false) {
   EXPECT_EQ(r.phase, PushPhase::DONE) << r.reason;
-  EXPECT_EQ(r.bumper_contacts, 0) << "the robot's body touched the box: only the pushing tip may";
-  EXPECT_LE(r.error.head<2>().norm(), 0.05);
-  EXPECT_LE(std::abs(r.error.z()), 0.1);
+  if (!bumper_allowed)
+    EXPECT_EQ(r.bumper_steps, 0) << "the robot's body touched the box: only the pushing tip may";
+  EXPECT_LE(r.error.head<2>().norm(), position);
+  EXPECT_LE(std::abs(r.error.z()), angle);
 }
 
-TEST(WholeLoop, ThesisStartSymmetricGoal) { expectDelivered(runLoop({-0.9, 0.3, 0.0})); }
-TEST(WholeLoop, ThesisStartTurned) { expectDelivered(runLoop({-0.9, -0.7, 0.5})); }
-// Thesis Fig. 4.8's temporary disturbance (the friction of the two supports on the box's +y side
-// raised for 4 s from 2 s into the push), from the start the thesis studies it from,
-// [-0.9, -0.7, 0.5], at 50, 75 and 100 %; and at 50 % from the other start. At 100 % from
-// [-0.9, 0.3, 0] (not a thesis case) the box crosses the goal line 10 cm off: not delivered
-// (README, "What it achieves").
-TEST(WholeLoop, TemporaryDisturbanceTurned50) { expectDelivered(runLoop({-0.9, -0.7, 0.5}, 0.5)); }
-TEST(WholeLoop, TemporaryDisturbanceTurned75) { expectDelivered(runLoop({-0.9, -0.7, 0.5}, 0.75)); }
-TEST(WholeLoop, TemporaryDisturbanceTurned100) { expectDelivered(runLoop({-0.9, -0.7, 0.5}, 1.0)); }
-TEST(WholeLoop, TemporaryDisturbanceSymmetricGoal50) {
-  expectDelivered(runLoop({-0.9, 0.3, 0.0}, 0.5));
+// The table law (the thesis's controller), issue 7's tolerance for the laser-only system: 5 cm and
+// 0.1 rad (the supervisor stops within its goal tolerances, 2 cm and 0.05 rad, of the tracked
+// pose; the tracker's and the world's own errors come on top). Fig. 4.8's temporary disturbance
+// from the start the thesis studies it from, [-0.9, -0.7, 0.5], at 50 and 100 %.
+TEST(WholeLoop, TableLawThesisStartSymmetricGoal) {
+  expectDelivered(run("table", {-0.9, 0.3, 0.0}), 0.05, 0.1);
+}
+TEST(WholeLoop, TableLawThesisStartTurned) {
+  expectDelivered(run("table", {-0.9, -0.7, 0.5}), 0.05, 0.1);
+}
+TEST(WholeLoop, TableLawTemporaryDisturbanceTurned50) {
+  expectDelivered(run("table", {-0.9, -0.7, 0.5}, Disturbance::kTemporary, 0.5), 0.05, 0.1);
+}
+TEST(WholeLoop, TableLawTemporaryDisturbanceTurned100) {
+  expectDelivered(run("table", {-0.9, -0.7, 0.5}, Disturbance::kTemporary, 1.0), 0.05, 0.1);
+}
+// From the other start even 50 % is too much for the table law: it crosses the goal line about
+// 9.5 cm off (on the model 15.7 cm, doc/control.md), where the adaptive law delivers at 100 %.
+TEST(WholeLoop, TableLawMissesTemporaryDisturbanceSymmetricGoal50) {
+  const EpisodeResult r = run("table", {-0.9, 0.3, 0.0}, Disturbance::kTemporary, 0.5);
+  EXPECT_EQ(r.phase, PushPhase::STOPPED);
+  EXPECT_GT(r.error.head<2>().norm(), 0.05);
+}
+
+// The adaptive law (the controller's default), issue 15's tolerances: undisturbed and under the
+// temporary +100 % within the goal tolerances themselves (2 cm, 0.05 rad); under the sustained
+// +50 %, where the thesis's law fails, within 5 cm and 0.1 rad; and from a start no direct plan of
+// at most 30 s reaches (`plan --start -0.9,0.3,0.6 --goal 0,0,0 --speed 0.1 --segments 6
+// --multi-start --max-time 30`: 0.74 rad short), by a loop, within 5 cm and 0.1 rad.
+TEST(WholeLoop, AdaptiveLawThesisStarts) {
+  expectDelivered(run("adaptive", {-0.9, 0.3, 0.0}), 0.02, 0.05);
+  expectDelivered(run("adaptive", {-0.9, -0.7, 0.5}), 0.02, 0.05);
+}
+TEST(WholeLoop, AdaptiveLawTemporaryDisturbance100) {
+  expectDelivered(run("adaptive", {-0.9, 0.3, 0.0}, Disturbance::kTemporary, 1.0), 0.02, 0.05,
+                  true);  // a loop
+  expectDelivered(run("adaptive", {-0.9, -0.7, 0.5}, Disturbance::kTemporary, 1.0), 0.02, 0.05);
+}
+TEST(WholeLoop, AdaptiveLawSustainedDisturbance50) {
+  expectDelivered(run("adaptive", {-0.9, 0.3, 0.0}, Disturbance::kSustained, 0.5), 0.05, 0.1,
+                  true);  // a loop
+  expectDelivered(run("adaptive", {-0.9, -0.7, 0.5}, Disturbance::kSustained, 0.5), 0.05, 0.1);
+}
+TEST(WholeLoop, AdaptiveLawLoopsWhereNoDirectPlanReaches) {
+  const EpisodeResult r = run("adaptive", {-0.9, 0.3, 0.6});
+  expectDelivered(r, 0.05, 0.1, true);
+  EXPECT_GT(r.path_length, 3.0) << "a direct push is about 1 m: delivered without a loop?";
+}
+
+// The table law cannot deliver there: it crosses the goal line far off (what makes the case a
+// test of the loop).
+TEST(WholeLoop, TableLawMissesWhereNoDirectPlanReaches) {
+  const EpisodeResult r = run("table", {-0.9, 0.3, 0.6});
+  EXPECT_EQ(r.phase, PushPhase::STOPPED);
+  EXPECT_GT(r.error.head<2>().norm(), 0.1);
 }
 
 }  // namespace

@@ -61,16 +61,24 @@ struct SupervisorParams {
   double contact_speed = 0.05;                ///< [m/s] creeping to the face
   double contact_distance = 0.005;            ///< [m] the tip this close to the face: PUSH
   /// [1/s] during the push the pusher point is pulled towards the contact point at this rate
-  /// (on top of the law's contact velocity): it keeps the robot on the face's contact point
-  /// against drift along the face. 0.5: in the MuJoCo world (whole_loop_test, approach with
-  /// acceleration limits) 0, 0.15 and 0.5 deliver both undisturbed thesis starts, only 0.5 also
-  /// both 50 % disturbed ones (worst 4.1 cm off); 1 and 3 fail.
-  double contact_gain = 0.5;
+  /// (on top of the law's contact velocity), against drift along the face. While the contact
+  /// sticks the pull cannot slide the tip back: it turns the push instead, by about
+  /// gain * offset / speed (0.15 rad at 0.5 1/s, 3 cm, 0.1 m/s), which the laws do not know of.
+  /// So it is small: in the MuJoCo world (config/world.yaml's compliant tip, whose contact sticks)
+  /// 0 and 0.15 deliver every thesis case with the adaptive law, 0.5 misses from
+  /// [-0.9, 0.3, 0] under the sustained disturbance (the tip 3 cm off the contact point after a
+  /// minute's loop turns the push by 0.15 rad).
+  double contact_gain = 0.15;
   /// [m], [rad] Pushing can only move the box on: when it crosses the goal line (the line through
   /// the goal across the goal's heading) before it is within push.goal_*_tolerance, the robot
   /// stops; DONE if the box is then within these, else STOPPED ("passed the goal").
   double final_position_tolerance = 0.05;
   double final_angle_tolerance = 0.1;
+  /// [m] A law that may bring the box back across the goal line (PushDecision::may_recross: a
+  /// re-planning law with loops) is not stopped there; the push stops when the box is farther
+  /// than this beyond its distance to the goal at the start (a loop gone astray). A loop at
+  /// |phi| <= 0.45 turns the box on a circle of about 1 m radius.
+  double loop_margin = 2.5;
   /// The table's domain: the bounding box of its samples (goal frame) grown by these margins
   /// [m, m, rad]. Inside it and outside the samples' convex hull the law uses the hull fallback
   /// (reported: inside_table = false); outside it the robot stops.
@@ -174,6 +182,9 @@ class PushSupervisor {
   double law_t0_ = 0.0;           ///< [s] when the law's push began (its first decision)
   bool law_started_ = false;
   double last_observed_ = -std::numeric_limits<double>::infinity();  ///< [s] law time
+  bool may_recross_ = false;      ///< the law's last decision (PushDecision::may_recross)
+  bool before_goal_line_ = true;  ///< the box was short of the goal line at the last update
+  double start_distance_ = 0.0;   ///< [m] box to goal when the push was started
 };
 
 }  // namespace point_push

@@ -1,0 +1,39 @@
+// The pushing law of one push, by name (the controller's ~law, the episode runner's --law): one
+// place that turns "table", "replan" or "adaptive" and their settings into a PushLawFactory for
+// PushSupervisor, so that the controller node and the ROS-free physics-world runs
+// (campaign/episode.h) push with the same law.
+#pragma once
+
+#include <string>
+
+#include "point_push/control/feedback_table.h"
+#include "point_push/control/push_controller.h"
+#include "point_push/control/push_supervisor.h"
+#include "point_push/planning/push_planner.h"
+
+namespace point_push {
+
+struct LawSettings {
+  /// "table" (the thesis's feedback table, within its domain), "replan" (Ipopt re-planning,
+  /// AsyncReplanningLaw) or "adaptive" (AdaptiveLaw on laser poses: friction estimated online,
+  /// then re-planning on the estimate).
+  std::string law = "adaptive";
+  double replan_period = 0.25;  ///< [s] between re-plans
+  double deadline = 0.25;       ///< [s] wall-clock limit of one re-plan (0: none, with synchronous)
+  bool allow_loops = true;      ///< plan a loop when no direct approach reaches the goal
+  /// Solve each re-plan inside the control step instead of on the worker thread: for runs faster
+  /// than real time (the episode runner), where a wall-clock solve would arrive late in simulated
+  /// time. The robot runs false.
+  bool synchronous = false;
+  std::string validate() const;  ///< what is wrong ("<name>: ..."), or empty
+};
+
+/// The supervisor's factory for `settings.law` (null for "table": the supervisor's own table law,
+/// which bounds goals by the table's domain). Keeps references to `planner` (the nominal body, its
+/// options) and `table`. `push` is the supervisor's push parameters; its task is replaced by the
+/// table's. The factory throws ControlError for a goal the planner would refuse (distance,
+/// coordinates), before the robot moves. Throws ControlError for invalid settings.
+PushLawFactory makeLawFactory(const LawSettings& settings, const PushPlanner& planner,
+                              const FeedbackTable& table, PushControllerParams push);
+
+}  // namespace point_push

@@ -1,0 +1,156 @@
+#include "point_push/campaign/episode.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+#include "point_push/control/adaptive_law.h"
+#include "point_push/util/error.h"
+
+namespace point_push {
+
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+// `pose` in the goal's frame, the heading wrapped to (-pi, pi].
+Eigen::Vector3d inGoalFrame(const Eigen::Vector3d& pose, const Eigen::Vector3d& goal) {
+  const double c = std::cos(goal.z()), s = std::sin(goal.z());
+  const Eigen::Vector2d d = pose.head<2>() - goal.head<2>();
+  return {c * d.x() + s * d.y(), -s * d.x() + c * d.y(),
+          std::remainder(pose.z() - goal.z(), kTwoPi)};
+}
+
+}  // namespace
+
+std::string EpisodeSpec::validate() const {
+  if (!finite3(goal)) return "goal: must be finite";
+  if (!finite3(box_start)) return "box_start: must be finite";
+  if (!finite3(robot_start)) return "robot_start: must be finite";
+  if (!(time_limit > 0.0 && time_limit <= 3600.0)) return "time_limit: must be in (0, 3600] s";
+  if (!(control_period >= 0.005 && control_period <= 0.2))
+    return "control_period: must be in [0.005, 0.2] s";
+  return "";
+}
+
+bool EpisodeResult::delivered(double position, double angle) const {
+  return !refused && error.allFinite() && error.head<2>().norm() <= position &&
+         std::abs(error.z()) <= angle;
+}
+
+Eigen::Vector3d robotStartBehind(const Body& body, const FeedbackTable& table,
+                                 const SupervisorParams& supervisor, const Eigen::Vector3d& box,
+                                 double distance) {
+  const Eigen::Vector3d pre = PushSupervisor(body, table, supervisor).preContactPose(box);
+  return pre - distance * Eigen::Vector3d(std::cos(pre.z()), std::sin(pre.z()), 0.0);
+}
+
+std::string lawInUse(const PushLaw* law, const std::string& fallback) {
+  if (const auto* adaptive = dynamic_cast<const AdaptiveLaw*>(law))
+    return "adaptive: " + adaptive->status().phase;
+  return law ? law->name() : fallback;
+}
+
+EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
+                         const WorldConfig& world_config, const PushPlanner& planner,
+                         const LawSettings& law, const SupervisorParams& supervisor_params,
+                         const EpisodeSpec& spec, const EpisodeOptions& options) {
+  if (const std::string bad = spec.validate(); !bad.empty()) throw SimError("episode: " + bad);
+  for (const FrictionDisturbance& d : spec.disturbances)
+    if (const std::string bad = d.validate(body.supports().size()); !bad.empty())
+      throw SimError("episode: disturbance: " + bad);
+  WorldConfig config = world_config;
+  config.box_start = spec.box_start;
+  config.robot_start = spec.robot_start;
+  World world(body, config);
+  BoxTracker tracker{BoxTrackerParams{}};
+  PushSupervisor supervisor(body, table, supervisor_params,
+                            makeLawFactory(law, planner, table, supervisor_params.push));
+
+  EpisodeResult r;
+  SupervisorInput in;
+  bool started = false;
+  double start_time = 0.0, push_start = -1.0;
+  const double dt = world.timestep();
+  const long scan_every = std::max(1L, std::lround(1.0 / (config.laser.spec.rate * dt))),
+             control_every = std::max(1L, std::lround(spec.control_period / dt));
+  Eigen::Vector3d last_robot = world.robotPose();
+  const std::string fallback = law.law;
+  for (long k = 1; k * dt <= spec.time_limit; ++k) {
+    world.step();
+    r.bumper_steps += world.bumperTouchesBox();
+    const double t = world.time();
+    if (push_start >= 0.0 && !spec.disturbances.empty())
+      world.applyFrictionDisturbances(spec.disturbances, t - push_start);
+    if (k % scan_every == 0) {
+      const TrackEstimate e = tracker.update(world.scan());
+      in.box_lost = e.status == TrackStatus::LOST;
+      if (e.status == TrackStatus::TRACKING && e.has_pose) {
+        // Scan frame -> odom through the laser's pose (perfect odometry), as tf2 does in the node.
+        const Eigen::Vector3d l = world.laserPose();
+        const double c = std::cos(l.z()), s = std::sin(l.z());
+        in.box = {l.x() + c * e.pose.x() - s * e.pose.y(), l.y() + s * e.pose.x() + c * e.pose.y(),
+                  l.z() + e.pose.z()};
+        in.box_stamp = t;
+        in.have_box = true;
+        r.max_tracking_error =
+            std::max(r.max_tracking_error, (in.box.head<2>() - world.boxPose().head<2>()).norm());
+        // The node feeds the law the matched poses (box_state: TRACKING and matched).
+        if (e.matched) supervisor.observe(t, in.box);
+      }
+    }
+    if (k % control_every != 0) continue;
+    in.time = t;
+    in.robot = world.robotPose();
+    r.path_length += (in.robot.head<2>() - last_robot.head<2>()).norm();
+    last_robot = in.robot;
+    if (!started) {
+      if (!in.have_box) continue;
+      const std::string refused = supervisor.start(spec.goal, in);
+      if (!refused.empty()) {
+        r.refused = true;
+        r.reason = refused;
+        r.error = inGoalFrame(world.boxPose(), spec.goal);
+        return r;
+      }
+      started = true;
+      start_time = t;
+    }
+    const SupervisorOutput out = supervisor.update(in);
+    if (out.phase == PushPhase::PUSH && push_start < 0.0) push_start = t;
+    EpisodeSample sample;
+    sample.t = t;
+    sample.box = world.boxPose();
+    sample.tracked = in.box;
+    sample.robot = in.robot;
+    sample.phase = out.phase;
+    sample.phi = out.phi;
+    sample.law = lawInUse(supervisor.law(), fallback);
+    if (const auto* adaptive = dynamic_cast<const AdaptiveLaw*>(supervisor.law()))
+      sample.friction_excess = adaptive->status().estimate;
+    sample.pusher_touches = world.pusherTouchesBox();
+    if (options.on_tick) options.on_tick(sample);
+    r.phase = out.phase;
+    r.final_law = sample.law;
+    if (options.keep_samples) r.samples.push_back(std::move(sample));
+    world.command(out.command.v, out.command.omega);
+    if (out.phase == PushPhase::DONE || out.phase == PushPhase::STOPPED) {
+      r.reason = out.reason;
+      break;
+    }
+  }
+  if (r.phase != PushPhase::DONE && r.phase != PushPhase::STOPPED)
+    r.reason = started ? "time limit" : "no box pose from the tracker";
+  r.time = started ? world.time() - start_time : 0.0;
+  r.push_time = push_start >= 0.0 ? world.time() - push_start : 0.0;
+  // The base brakes and the box slides to rest (1 s of simulated time).
+  world.command(0.0, 0.0);
+  world.advanceTo(world.time() + 1.0);
+  r.error = inGoalFrame(world.boxPose(), spec.goal);
+  return r;
+}
+
+}  // namespace point_push

@@ -1,0 +1,75 @@
+#include "point_push/control/law_factory.h"
+
+#include <cmath>
+#include <memory>
+
+#include "point_push/control/adaptive_law.h"
+#include "point_push/control/async_replanning_law.h"
+#include "point_push/control/replanning_law.h"
+
+namespace point_push {
+
+std::string LawSettings::validate() const {
+  if (law != "table" && law != "replan" && law != "adaptive")
+    return "law: must be table, replan or adaptive (got '" + law + "')";
+  if (!(replan_period >= 0.025 && replan_period <= 60.0))
+    return "replan_period: must be in [0.025, 60] s";
+  if (!(deadline >= 0.0 && deadline <= 10.0) || (!synchronous && deadline == 0.0))
+    return "deadline: must be in (0, 10] s (0, no limit, only with synchronous solves)";
+  return "";
+}
+
+PushLawFactory makeLawFactory(const LawSettings& settings, const PushPlanner& planner,
+                              const FeedbackTable& table, PushControllerParams push) {
+  if (const std::string bad = settings.validate(); !bad.empty())
+    throw ControlError("law settings: " + bad);
+  if (settings.law == "table") return nullptr;
+  push.task = table.info().task;  // as the supervisor: the table's task
+  const int segments = push.task.segments;
+  AsyncReplanParams async;
+  async.replan_period = settings.replan_period;
+  async.deadline = settings.deadline;
+  async.allow_loops = settings.allow_loops;
+  async.wait_for_solve = settings.synchronous;
+  AdaptiveLawParams adaptive;
+  adaptive.replan_period = settings.replan_period;
+  adaptive.allow_loops = settings.allow_loops;
+  adaptive.laser_poses = true;  // the tracker's poses, through PushSupervisor::observe
+  adaptive.asynchronous = !settings.synchronous;
+  adaptive.deadline = settings.deadline > 0.0 ? settings.deadline : adaptive.deadline;
+  const bool is_adaptive = settings.law == "adaptive";
+  return [=, &planner, &table](const Eigen::Vector3d& goal, const Eigen::Vector3d& box,
+                               bool in_domain) -> std::unique_ptr<PushLaw> {
+    // Beyond the table the planner bounds the goals (distance, coordinates): a goal it would
+    // refuse is refused now, before the robot moves, not by every re-plan while it pushes.
+    PlanRequest request;
+    request.start = box;
+    request.goal = goal;
+    request.task = push.task;
+    if (const auto problem = PushPlanner::validate(request))
+      throw ControlError("goal: the re-planning law cannot plan from the box to it: " + *problem);
+    // Inside the table's domain the table decides (until the first plan arrives, or until a
+    // disturbance is seen); beyond it the table's hull fallback is no law at all: the re-planning
+    // law from the start (phi = 0 for the few ticks of the first solve).
+    const FeedbackTable* t = in_domain ? &table : nullptr;
+    if (is_adaptive) {
+      // The table law is the adaptive law's undisturbed phase only where it can deliver: from a
+      // start no direct plan (t_f within the planner's limit, the table's 30 s) brings within the
+      // goal tolerances, the table's interpolation cannot either, and the law re-plans (with
+      // loops) from the start. One solve per goal, before the robot moves.
+      if (t && settings.allow_loops) {
+        const PlanResult direct = planner.plan(request);
+        const bool reaches =
+            direct.success ||
+            (direct.status != PlanStatus::kInvalidRequest &&
+             direct.terminal_error.head<2>().norm() <= push.goal_position_tolerance &&
+             std::abs(direct.terminal_error.z()) <= push.goal_angle_tolerance);
+        if (!reaches) t = nullptr;
+      }
+      return std::make_unique<AdaptiveLaw>(planner, push, goal, segments, adaptive, t);
+    }
+    return std::make_unique<AsyncReplanningLaw>(planner, push, goal, segments, async, t);
+  };
+}
+
+}  // namespace point_push

@@ -1,0 +1,151 @@
+// point_push world-push: one push in the MuJoCo world, the controller's pieces without ROS
+// (campaign/episode.h): the simulated Hokuyo, the laser tracker, the supervisor and a pushing law.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "cli.h"
+#include "commands.h"
+#include "point_push/campaign/episode.h"
+
+namespace point_push {
+namespace cli {
+namespace {
+
+const char* kWorldPushHelp =
+    "usage: point_push world-push --body B.yaml --table T.table --world W.yaml --start DX,DY,DTH\n"
+    "                             [--goal X,Y,THETA] [--law table|replan|adaptive]\n"
+    "                             [--robot X,Y,THETA] [--support-friction-scale I:F[@T0-T1],...]\n"
+    "                             [--seed S] [--max-time T] [--replan-period DT] [--loops yes|no]\n"
+    "                             [--trace F.csv]\n"
+    "\n"
+    "One push in the physics world (MuJoCo; config/world.yaml), with the box seen only through\n"
+    "the simulated laser and the box tracker, and the supervisor driving the robot with the law\n"
+    "the controller node would run (~law) — deterministic (seeded laser noise; each re-plan is\n"
+    "solved inside its control tick) and faster than real time. Prints one JSON line:\n"
+    "{\"reached\": .., \"final_error\": [dx, dy, dtheta], \"time\": .., \"push_time\": ..,\n"
+    " \"path_length\": .., \"phase\": .., \"reason\": .., \"law\": .., \"max_tracking_error\": "
+    "..,\n"
+    " \"bumper_steps\": ..}\n"
+    "final_error is the box's true pose 1 s after the end, in the goal frame; reached: within\n"
+    "0.05 m and 0.1 rad (the system tests' tolerance).\n"
+    "\n"
+    "  --start DX,DY,DTH       the box's start relative to the goal, in the goal frame (the\n"
+    "                          thesis's starts: -0.9,0.3,0 and -0.9,-0.7,0.5)\n"
+    "  --goal X,Y,THETA        the goal in the world (default 1.2,0,0, the system tests')\n"
+    "  --law L                 table (the thesis's), replan or adaptive (default)\n"
+    "  --robot X,Y,THETA       robot start (default: 0.3 m behind the pre-contact pose)\n"
+    "  --support-friction-scale I:F[@T0-T1],...  as push's; times from the push's start\n"
+    "  --seed S                the laser noise's seed (default: the world file's)\n"
+    "  --max-time T            [s] simulated time limit (default 180)\n"
+    "  --replan-period DT      [s] between re-plans (default 0.25, the node's)\n"
+    "  --loops yes|no          plan loops when no direct approach reaches the goal (default yes)\n"
+    "  --trace F.csv           every control tick: t, true and tracked box, robot, phase, phi,\n"
+    "                          law, friction excess\n";
+
+Eigen::Vector3d fromGoalFrame(const Eigen::Vector3d& rel, const Eigen::Vector3d& goal) {
+  const double c = std::cos(goal.z()), s = std::sin(goal.z());
+  return {goal.x() + c * rel.x() - s * rel.y(), goal.y() + s * rel.x() + c * rel.y(),
+          goal.z() + rel.z()};
+}
+
+}  // namespace
+
+int runWorldPush(const std::vector<std::string>& args) {
+  const Options o(args, {{"body", true},
+                         {"table", true},
+                         {"world", true},
+                         {"start", true},
+                         {"goal", true},
+                         {"law", true},
+                         {"robot", true},
+                         {"support-friction-scale", true},
+                         {"seed", true},
+                         {"max-time", true},
+                         {"replan-period", true},
+                         {"loops", true},
+                         {"trace", true},
+                         {"help", false}});
+  if (o.has("help")) {
+    std::cout << kWorldPushHelp;
+    return 0;
+  }
+  const Body body = Body::fromYamlFile(o.text("body"));
+  const FeedbackTable table = FeedbackTable::load(o.text("table"));
+  table.checkBuiltFor(body);
+  WorldConfig world = WorldConfig::fromYamlFile(o.text("world"));
+  const auto start = o.optionalList("start", 3);
+  if (!start) throw UsageError("missing required option --start (see --help)");
+  requirePose("start", *start);
+  EpisodeSpec spec;
+  spec.goal = o.optionalList("goal", 3).value_or(Eigen::VectorXd(spec.goal));
+  requirePose("goal", spec.goal);
+  spec.box_start = fromGoalFrame(*start, spec.goal);
+  LawSettings law;
+  law.law = o.optionalText("law").value_or(law.law);
+  law.synchronous = true;
+  law.deadline = 0.0;  // deterministic: no wall-clock limit on a solve
+  law.replan_period = o.optionalNumber("replan-period").value_or(law.replan_period);
+  if (const auto loops = o.optionalText("loops")) {
+    if (*loops != "yes" && *loops != "no") throw UsageError("--loops: must be yes or no");
+    law.allow_loops = *loops == "yes";
+  }
+  if (const std::string bad = law.validate(); !bad.empty()) throw UsageError("--" + bad);
+  if (const auto seed = o.optionalNumber("seed")) {
+    if (!(*seed >= 0 && *seed == std::floor(*seed) && *seed < 9e15))
+      throw UsageError("--seed: must be a whole number >= 0");
+    world.seed = static_cast<std::uint64_t>(*seed);
+  }
+  spec.time_limit = o.optionalNumber("max-time").value_or(spec.time_limit);
+  requireRange("max-time", spec.time_limit, 1.0, kMaxDuration, "s");
+  spec.disturbances = parseDisturbances(o.optionalText("support-friction-scale").value_or(""));
+  const SupervisorParams supervisor;
+  if (const auto robot = o.optionalList("robot", 3)) {
+    requirePose("robot", *robot);
+    spec.robot_start = *robot;
+  } else {
+    spec.robot_start = robotStartBehind(body, table, supervisor, spec.box_start);
+  }
+  PlannerOptions options;
+  options.max_final_time = 30.0;  // as the controller node's re-planner
+  const PushPlanner planner(body, options);
+
+  std::unique_ptr<AtomicFile> trace;
+  if (const auto path = o.optionalText("trace")) {
+    trace = std::make_unique<AtomicFile>(*path);
+    trace->stream() << "t,x,y,theta,tracked_x,tracked_y,tracked_theta,robot_x,robot_y,robot_theta,"
+                       "phase,phi,law,friction_excess,touch\n";
+  }
+  EpisodeOptions eo;
+  double next_progress = 10.0;
+  eo.on_tick = [&](const EpisodeSample& s) {
+    if (trace) {
+      std::ostream& f = trace->stream();
+      f << csvNumber(s.t);
+      for (const Eigen::Vector3d* v : {&s.box, &s.tracked, &s.robot})
+        for (int i = 0; i < 3; ++i) f << ',' << csvNumber((*v)(i));
+      f << ',' << phaseName(s.phase) << ',' << csvNumber(s.phi) << ',' << s.law << ','
+        << csvNumber(s.friction_excess) << ',' << s.pusher_touches << '\n';
+    }
+    if (s.t >= next_progress) {
+      std::fprintf(stderr, "world-push: t %.0f s, %s, %s\n", s.t, phaseName(s.phase),
+                   s.law.c_str());
+      next_progress += 10.0;
+    }
+  };
+  const EpisodeResult r = runEpisode(body, table, world, planner, law, supervisor, spec, eo);
+  if (trace) trace->commit();
+  std::cout << "{\"reached\": " << (r.delivered() ? "true" : "false") << ", \"final_error\": ["
+            << jsonNumber(r.error.x()) << ", " << jsonNumber(r.error.y()) << ", "
+            << jsonNumber(r.error.z()) << "], \"time\": " << jsonNumber(r.time)
+            << ", \"push_time\": " << jsonNumber(r.push_time)
+            << ", \"path_length\": " << jsonNumber(r.path_length)
+            << ", \"phase\": " << jsonString(phaseName(r.phase))
+            << ", \"reason\": " << jsonString(r.reason) << ", \"law\": " << jsonString(r.final_law)
+            << ", \"max_tracking_error\": " << jsonNumber(r.max_tracking_error)
+            << ", \"bumper_steps\": " << r.bumper_steps << "}" << std::endl;
+  return r.refused ? 1 : 0;
+}
+
+}  // namespace cli
+}  // namespace point_push
