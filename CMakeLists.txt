@@ -285,19 +285,33 @@ if(CATKIN_ENABLE_TESTING)
   # ROS layer tests, test/ros/<name>_test.cpp -> target <name>_test. With a
   # test/ros/<name>.test beside it, a rostest (it starts a master and the nodes that the
   # .test launches; the gtest executable is its test node, with its own main() calling
-  # ros::init); without, a plain gtest of the ROS layer that needs no master (conversions).
+  # ros::init); with scenario files test/ros/<name>_<scenario>.test instead, one rostest per
+  # scenario on the one executable (system_push_*.test); without, a plain gtest of the ROS
+  # layer that needs no master (conversions).
   # Both write JUnit XML to the test results directory (see the Makefile's test target).
   find_package(rostest REQUIRED)
   file(GLOB POINT_PUSH_ROS_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/*_test.cpp)
   foreach(_src ${POINT_PUSH_ROS_TEST_SOURCES})
     get_filename_component(_name ${_src} NAME_WE)
     string(REGEX REPLACE "_test$" "" _base ${_name})
+    file(GLOB _scenarios RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+      ${PROJECT_SOURCE_DIR}/test/ros/${_base}_*.test)
     if(EXISTS ${PROJECT_SOURCE_DIR}/test/ros/${_base}.test)
       add_rostest_gtest(${_name} test/ros/${_base}.test ${_src})
       if(NOT TARGET ${_name})
         message(FATAL_ERROR "gtest not found: install libgtest-dev (make deps)")
       endif()
       target_link_libraries(${_name} point_push_ros)
+    elseif(_scenarios)
+      list(POP_FRONT _scenarios _first)
+      add_rostest_gtest(${_name} ${_first} ${_src})
+      if(NOT TARGET ${_name})
+        message(FATAL_ERROR "gtest not found: install libgtest-dev (make deps)")
+      endif()
+      target_link_libraries(${_name} point_push_ros)
+      foreach(_scenario ${_scenarios})
+        add_rostest(${_scenario} DEPENDENCIES ${_name})
+      endforeach()
     else()
       catkin_add_gtest(${_name} ${_src} WORKING_DIRECTORY ${POINT_PUSH_SOURCE_DIR})
       if(NOT TARGET ${_name})

@@ -14,13 +14,15 @@ fixed_frame: odom           # frame of box_pose, of goals (push_box transforms i
 base_frame: base_link       # the robot (tf2: fixed_frame -> base_frame)
 
 # --- the pushing law (doc/control.md, "The pushing laws")
-law: table                  # table: the thesis's feedback table (Sec. 4.2), goals only within its
-                            #   domain; replan: Ipopt re-plans from every measured pose (beyond the
-                            #   thesis), on a worker thread, the table deciding until the first plan;
-                            # adaptive: the table law until the friction estimate from the tracked
-                            #   poses is confident of a one-sided disturbance, then re-planning on
-                            #   the estimated body (Sec. 4.4's future work). replan and adaptive
-                            #   accept goals beyond the table's domain (a loop when needed).
+law: adaptive               # adaptive (default): the table law until the friction estimate from the
+                            #   tracked poses is confident of a one-sided disturbance, then
+                            #   re-planning on the estimated body (Sec. 4.4's future work); from a
+                            #   start no direct plan reaches, re-planning with loops at once;
+                            # table: the thesis's feedback table (Sec. 4.2), goals only within its
+                            #   domain, stops at the goal line;
+                            # replan: Ipopt re-plans from every measured pose (beyond the thesis),
+                            #   on a worker thread, the table deciding until the first plan.
+                            # replan and adaptive accept goals beyond the table's domain.
 replan_period: 0.25         # [s] between re-plans (replan, adaptive); in [0.025, 60]
 replan_deadline: 0.25       # [s] wall-clock limit of one re-plan; a late answer is not used; in (0, 10]
 allow_loops: true           # plan a loop when no direct approach of <= 30 s reaches the goal

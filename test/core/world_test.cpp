@@ -164,15 +164,53 @@ TEST(World, TheRobotPushesTheBox) {
     EXPECT_FALSE(w.bumperTouchesBox());
     max_gap = std::max(max_gap, w.boxPose().x() - 0.15 - w.robotPose().x() - 0.225);
   }
-  // Mean speed over the last second: the robot's (MuJoCo's stiff contact chatters at about
-  // 100 Hz, +-8 % in the box's instantaneous speed, but the bumper never leaves the face by more
-  // than 0.1 mm).
+  // Mean speed over the last second: the robot's. On its compliant mount the tip stays on the
+  // face (a rigid one, held by the stiff wheel servos, hammered it at about 100 Hz, touching in
+  // about half the steps).
   EXPECT_NEAR(w.boxPose().x() - before.x(), 0.1, 1e-3);
-  EXPECT_GT(touching, steps / 4);
+  EXPECT_GT(touching, steps * 95 / 100);
   EXPECT_LT(max_gap, 1e-4);
   // A centred push on a symmetric box: it turns and drifts sideways by less than 1 mrad / 1 mm.
   EXPECT_NEAR(w.boxPose().z(), 0.0, 1e-3);
   EXPECT_NEAR(w.boxPose().y(), 0.0, 1e-3);
+}
+
+// Pushing at 0.4 rad off the face normal needs a tangential contact force of about a fifth of the
+// normal one (the quasi-static push of the thesis's box), well inside mu_c = 0.5: Coulomb's law
+// says the contact sticks, and the tip stays where it touched the face. It does on the compliant
+// mount; the rigid tip, hammering the face and taking a vertical friction force, slides.
+double tipSlideAlongTheFace(double pusher_stiffness) {
+  WorldConfig c;
+  c.robot.pusher_stiffness = pusher_stiffness;
+  c.box_start = {0.215 + 0.01 + 0.15 + 0.002, 0.0, 0.0};  // 2 mm gap
+  World w(Body::thesisBox(), c);
+  const double phi = 0.4, speed = 0.1, d = c.robot.pusher_x;
+  // The tip's velocity (world) from the base's (v, omega): v h + d omega h_perp; so for a wanted
+  // tip velocity u, v = u.h and omega = u.h_perp / d (the offset point of a unicycle).
+  auto tipAlongFace = [&] {
+    const Eigen::Vector3d r = w.robotPose(), b = w.boxPose();
+    const Eigen::Vector2d tip =
+        r.head<2>() + d * Eigen::Vector2d(std::cos(r.z()), std::sin(r.z())) - b.head<2>();
+    return -std::sin(b.z()) * tip.x() + std::cos(b.z()) * tip.y();
+  };
+  double y0 = 0.0;
+  while (w.time() < 5.0) {
+    const Eigen::Vector3d r = w.robotPose(), b = w.boxPose();
+    const Eigen::Vector2d u = speed * Eigen::Vector2d(std::cos(b.z() + phi), std::sin(b.z() + phi));
+    const Eigen::Vector2d h(std::cos(r.z()), std::sin(r.z())), hp(-h.y(), h.x());
+    w.command(u.dot(h), u.dot(hp) / d);
+    w.advanceTo(w.time() + 0.025);
+    if (y0 == 0.0 && w.time() >= 1.0) y0 = tipAlongFace();  // after the first touch
+  }
+  return tipAlongFace() - y0;
+}
+
+TEST(World, TheTipSticksToTheFaceWhereCoulombSaysItSticks) {
+  // Over 4 s (0.4 m of push): the round tip rolls its radius times the change of relative heading
+  // (0.01 m x < 0.2 rad: 2 mm); beyond that (3 mm) the contact slid. Measured: 1.3 mm on the
+  // mount, 14 mm with the rigid tip (1 cm: its failure, clear of both).
+  EXPECT_LT(std::abs(tipSlideAlongTheFace(2000.0)), 0.003);
+  EXPECT_GT(std::abs(tipSlideAlongTheFace(0.0)), 0.01);
 }
 
 }  // namespace

@@ -64,7 +64,7 @@ struct ControllerNodeParams {
   /// ~law: the pushing law (config/controller.yaml): "table" (the thesis's feedback table, within
   /// its domain), "replan" (Ipopt re-planning on a worker thread), "adaptive" (friction
   /// estimation, then re-planning).
-  std::string law = "table";
+  std::string law = "adaptive";
   double replan_period = 0.25;    ///< ~replan_period [s] between re-plans (replan, adaptive)
   double replan_deadline = 0.25;  ///< ~replan_deadline [s] wall-clock limit of one re-plan
   bool allow_loops = true;  ///< ~allow_loops: plan a loop when no direct approach reaches the goal
