@@ -1,5 +1,6 @@
 #include "point_push/campaign/episode.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,7 +13,7 @@ namespace point_push {
 
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
+constexpr double kPi = 3.14159265358979323846, kTwoPi = 2 * kPi;
 
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 
@@ -31,6 +32,8 @@ std::string EpisodeSpec::validate() const {
   if (!finite3(box_start)) return "box_start: must be finite";
   if (!finite3(robot_start)) return "robot_start: must be finite";
   if (!(time_limit > 0.0 && time_limit <= 3600.0)) return "time_limit: must be in (0, 3600] s";
+  if (!(search_turn_rate >= 0.0 && search_turn_rate <= 3.0))
+    return "search_turn_rate: must be in [0, 3] rad/s";
   if (!(control_period >= 0.005 && control_period <= 0.2))
     return "control_period: must be in [0.005, 0.2] s";
   return "";
@@ -65,7 +68,10 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
   WorldConfig config = world_config;
   config.box_start = spec.box_start;
   config.robot_start = spec.robot_start;
-  World world(body, config);
+  if (spec.world_body && (spec.world_body->footprint() != body.footprint() ||
+                          spec.world_body->contact() != body.contact()))
+    throw SimError("episode: world_body: must have the controller's footprint and contact");
+  World world(spec.world_body ? *spec.world_body : body, config);
   BoxTracker tracker{BoxTrackerParams{}};
   PushSupervisor supervisor(body, table, supervisor_params,
                             makeLawFactory(law, planner, table, supervisor_params.push));
@@ -79,9 +85,16 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
              control_every = std::max(1L, std::lround(spec.control_period / dt));
   Eigen::Vector3d last_robot = world.robotPose();
   const std::string fallback = law.law;
+  double off_the_box = 0.0;  // [s] of the current push stretch with the tip off the box
   for (long k = 1; k * dt <= spec.time_limit; ++k) {
     world.step();
     r.bumper_steps += world.bumperTouchesBox();
+    if (r.phase == PushPhase::PUSH && !world.pusherTouchesBox()) {
+      off_the_box += dt;
+      r.max_push_without_contact = std::max(r.max_push_without_contact, off_the_box);
+    } else {
+      off_the_box = 0.0;
+    }
     const double t = world.time();
     if (push_start >= 0.0 && !spec.disturbances.empty())
       world.applyFrictionDisturbances(spec.disturbances, t - push_start);
@@ -108,7 +121,12 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
     r.path_length += (in.robot.head<2>() - last_robot.head<2>()).norm();
     last_robot = in.robot;
     if (!started) {
-      if (!in.have_box) continue;
+      if (!in.have_box) {
+        // Searching: one turn in place at most, then standing until the time limit.
+        const bool turning = spec.search_turn_rate > 0.0 && t * spec.search_turn_rate < 2 * kPi;
+        world.command(0.0, turning ? spec.search_turn_rate : 0.0);
+        continue;
+      }
       const std::string refused = supervisor.start(spec.goal, in);
       if (!refused.empty()) {
         r.refused = true;

@@ -191,7 +191,10 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
   law_started_ = false;
   last_observed_ = -std::numeric_limits<double>::infinity();
   may_recross_ = false;
-  before_goal_line_ = true;
+  // A box that starts beyond the goal line has not crossed it: only a crossing from before the
+  // line is judged (a re-planning law brings such a box round; the table's domain ends short of
+  // the line).
+  before_goal_line_ = poseInGoalFrame(now.box, goal).x() < 0.0;
   start_distance_ = (now.box.head<2>() - goal.head<2>()).norm();
   return "";
 }

@@ -28,6 +28,7 @@ int runTableInfo(const std::vector<std::string>& args);
 int runPush(const std::vector<std::string>& args);
 int runTrack(const std::vector<std::string>& args);
 int runWorldPush(const std::vector<std::string>& args);
+int runCampaign(const std::vector<std::string>& args);
 /// --support-friction-scale's I:F[@T0-T1],... (control_command.cpp); throws UsageError.
 std::vector<FrictionDisturbance> parseDisturbances(const std::string& text);
 /// `reproduce planning`: Figs. 3.3-3.6, 3.8, 3.12 and Tables 3.1-3.7 into dir

@@ -24,6 +24,7 @@ const char* kUsage =
     "  push        closed-loop (or open-loop) push on the model with a feedback table -> JSON + "
     "CSV\n"
     "  world-push  one push in the MuJoCo world with the laser tracker and a pushing law -> JSON\n"
+    "  campaign    randomized pushes in the MuJoCo world: the delivery rate -> JSON lines\n"
     "  track       the laser box tracker on the LaserScans of a bag (no ROS master) -> CSV\n"
     "  stable-map  stable pushing regions around a box pushed by a round robot -> CSV + PNG\n"
     "  fence       equilibria and stable regions of pushing with a curved fence (Sec. 2.3) -> "
@@ -64,6 +65,7 @@ int main(int argc, char** argv) {
     if (command == "push") return cli::runPush(args);
     if (command == "track") return cli::runTrack(args);
     if (command == "world-push") return cli::runWorldPush(args);
+    if (command == "campaign") return cli::runCampaign(args);
     std::cerr << "point_push: unknown command '" << command << "' (see point_push --help)\n";
     return 2;
   } catch (

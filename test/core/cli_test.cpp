@@ -565,3 +565,31 @@ TEST(Cli, WorldPushPrintsTheOutcome) {
   expectUserError(base + " --start -0.9,0.3,nan", "--start");
   expectUserError(base + " --start -0.9,0.3,0 --support-friction-scale 9:2", "support 9");
 }
+
+// campaign: the episodes are drawn from the seed (the same seed, the same lines, byte for byte)
+// and the summary counts what the episode lines say. Two short episodes (20 s of simulated time
+// each): the runner, not the rate (issue 16's campaign figures are in doc/control.md).
+TEST(Cli, CampaignIsReproducibleAndItsSummaryAddsUp) {
+  const std::string root = POINT_PUSH_SOURCE_DIR;
+  const std::string base = "campaign --body " + kBox + " --table " + root +
+                           "/config/default.table --world " + root +
+                           "/config/world.yaml --episodes 2 --seed 3 --time-limit 20";
+  const CliRun a = run(base), b = run(base);
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  std::vector<std::string> lines;
+  std::istringstream in(a.out);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 3u) << a.out;
+  int delivered = 0;
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NE(lines[i].find("\"episode\": " + std::to_string(i)), std::string::npos) << lines[i];
+    delivered += lines[i].find("\"delivered\": true") != std::string::npos;
+  }
+  EXPECT_NE(lines[2].find("\"episodes\": 2, \"delivered\": " + std::to_string(delivered)),
+            std::string::npos)
+      << lines[2];
+  EXPECT_NE(a.err.find("campaign: episode 2/2"), std::string::npos) << a.err;  // progress
+  expectUserError(base + " --episodes 0", "--episodes");
+  expectUserError(base + " --law magic", "--law");
+}

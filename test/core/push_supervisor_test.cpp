@@ -815,6 +815,17 @@ TEST_F(PushSupervisorTest, ALawThatMayRecrossTheGoalLineIsNotStoppedThere) {
     const SupervisorOutput done = tick({0.01, 0.04, 0.08});
     EXPECT_EQ(done.phase, PushPhase::DONE);
     EXPECT_NE(done.reason.find("within the final tolerances"), std::string::npos) << done.reason;
+    // A push whose box starts beyond the goal line has not crossed it.
+    {
+      PushSupervisor beyond(
+          body_, *table_, params_,
+          [&](const Eigen::Vector3d&, const Eigen::Vector3d&, bool) -> std::unique_ptr<PushLaw> {
+            return std::make_unique<RecordingLaw>(0.0, false);
+          });
+      const Eigen::Vector3d past = fromGoal({0.3, 0.4, 2.0});
+      const Run r = drive(beyond, behind(beyond, past), past, PushPhase::PUSH);
+      EXPECT_EQ(r.outputs.back().phase, PushPhase::PUSH) << r.outputs.back().reason;
+    }
     // A new push wandering beyond loop_margin (2.5 m) past its start distance is stopped.
     in = reachPush(s);
     const double d0 = (in.box.head<2>() - goal_.head<2>()).norm();

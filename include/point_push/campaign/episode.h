@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,12 @@ struct EpisodeSpec {
   /// Support-friction disturbances, times [s] from the push's start (the first PUSH tick), as
   /// the thesis's Sec. 4.3 states them.
   std::vector<FrictionDisturbance> disturbances;
+  /// The body the world simulates, if not the controller's: a box whose mass and friction the
+  /// controller does not know (the campaign's hidden bodies). Same footprint and contact.
+  std::optional<Body> world_body;
+  /// [rad/s] before the box is tracked the robot turns in place at this rate, for at most one
+  /// turn, to bring the box into the laser's view (0: it stands; the thesis's starts face the box).
+  double search_turn_rate = 0.0;
   double time_limit = 180.0;  ///< [s] simulated, from the start; then the episode ends undelivered
   double control_period = 0.025;  ///< [s] the controller node's 40 Hz tick
   std::string validate() const;   ///< what is wrong, or empty
@@ -53,11 +60,14 @@ struct EpisodeResult {
   bool refused = false;               ///< start() refused the goal (reason says why)
   /// True final box pose minus the goal, in the goal frame [dx, dy, dtheta], after 1 s at rest.
   Eigen::Vector3d error = Eigen::Vector3d::Zero();
-  double time = 0.0;                   ///< [s] from the goal's acceptance to the end
-  double push_time = 0.0;              ///< [s] from the first PUSH tick to the end
-  double path_length = 0.0;            ///< [m] the robot's
-  double max_tracking_error = 0.0;     ///< [m] tracked vs true box centre
-  int bumper_steps = 0;                ///< world steps with the robot's body touching the box
+  double time = 0.0;                ///< [s] from the goal's acceptance to the end
+  double push_time = 0.0;           ///< [s] from the first PUSH tick to the end
+  double path_length = 0.0;         ///< [m] the robot's
+  double max_tracking_error = 0.0;  ///< [m] tracked vs true box centre
+  int bumper_steps = 0;             ///< world steps with the robot's body touching the box
+  /// [s] the longest stretch of the push phase with the tip off the box (driving toward the goal
+  /// without pushing it)
+  double max_push_without_contact = 0.0;
   std::string final_law;               ///< the law in use at the end
   std::vector<EpisodeSample> samples;  ///< every control tick, with EpisodeOptions::keep_samples
   /// Within `position` [m] and `angle` [rad] of the goal (true pose).
