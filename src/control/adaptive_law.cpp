@@ -1,5 +1,6 @@
 #include "point_push/control/adaptive_law.h"
 
+#include <chrono>
 #include <cmath>
 
 namespace point_push {
@@ -10,6 +11,8 @@ std::string AdaptiveLawParams::validate() const {
   if (!(dead_band >= 0.0) || !std::isfinite(dead_band)) return "dead_band: must be >= 0";
   if (asynchronous && !(deadline > 0.0 && deadline <= 60.0))
     return "deadline: must be in (0, 60] s";
+  if (check_direct && !(probe_time_limit > 0.0 && probe_time_limit <= 60.0))
+    return "probe_time_limit: must be in (0, 60] s";
   if (const std::string bad = laser_estimator.validate(); laser_poses && !bad.empty())
     return "laser_estimator." + bad;
   if (const std::string bad = gate.validate(); laser_poses && !bad.empty()) return "gate." + bad;
@@ -53,14 +56,62 @@ AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams&
                                  : nullptr),
       gate_(params_.gate),
       replanning_(table == nullptr),
-      body_(planner.body()) {}
+      body_(planner.body()),
+      p_(p),
+      goal_(goal) {}
+
+AdaptiveLaw::~AdaptiveLaw() {
+  if (probe_.valid()) {
+    *probe_cancel_ = true;
+    probe_.wait();
+  }
+}
+
+void AdaptiveLaw::checkDirect(const Eigen::Vector3d& box) {
+  auto reaches = [&](const PlanResult& r) {
+    return r.success || (r.status != PlanStatus::kInvalidRequest &&
+                         r.status != PlanStatus::kCancelled && r.status != PlanStatus::kDeadline &&
+                         r.terminal_error.head<2>().norm() <= p_.goal_position_tolerance &&
+                         std::abs(r.terminal_error.z()) <= p_.goal_angle_tolerance);
+  };
+  if (!probe_.valid()) {
+    PlanRequest request;
+    request.start = box;
+    request.goal = goal_;
+    request.task = p_.task;
+    PlannerOptions options = planner_.options();
+    if (!params_.asynchronous) {
+      direct_checked_ = true;
+      if (!reaches(PushPlanner(planner_.body(), options).plan(request))) replanning_ = true;
+      return;
+    }
+    options.time_limit = params_.probe_time_limit;
+    probe_cancel_ = std::make_shared<std::atomic<bool>>(false);
+    probe_ = std::async(std::launch::async,
+                        [body = planner_.body(), options, request, cancel = probe_cancel_] {
+                          return PushPlanner(body, options).plan(request, cancel.get());
+                        });
+    return;
+  }
+  if (probe_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+  const PlanResult r = probe_.get();
+  direct_checked_ = true;
+  // A solve stopped by its time limit says nothing: the table law goes on.
+  if (r.status != PlanStatus::kDeadline && !reaches(r)) replanning_ = true;
+}
 
 void AdaptiveLaw::reset() {
   if (table_law_) table_law_->reset();
   follower_.reset();
   if (async_) async_->reset();
   estimator_.reset();
-  if (laser_) laser_->reset();  // keeps its rate table: it depends on the body and speed only
+  if (laser_) laser_->reset();
+  if (probe_.valid()) {
+    *probe_cancel_ = true;
+    probe_.wait();
+    probe_ = {};
+  }
+  direct_checked_ = false;  // keeps its rate table: it depends on the body and speed only
   gate_.reset();
   replanning_ = table_law_ == nullptr;
   last_phi_ = 0.0;
@@ -97,6 +148,7 @@ PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
     c = std::abs(estimator_.estimate()) < params_.dead_band ? 0.0 : estimator_.estimate();
     if (c != 0.0) replanning_ = true;
   }
+  if (params_.check_direct && !replanning_ && !direct_checked_) checkDirect(box);
   PushDecision d;
   if (!replanning_) {
     d = table_law_->decide(t, box);

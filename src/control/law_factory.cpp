@@ -37,6 +37,7 @@ PushLawFactory makeLawFactory(const LawSettings& settings, const PushPlanner& pl
   adaptive.laser_poses = true;  // the tracker's poses, through PushSupervisor::observe
   adaptive.asynchronous = !settings.synchronous;
   adaptive.deadline = settings.deadline > 0.0 ? settings.deadline : adaptive.deadline;
+  adaptive.check_direct = settings.allow_loops;
   const bool is_adaptive = settings.law == "adaptive";
   return [=, &planner, &table](const Eigen::Vector3d& goal, const Eigen::Vector3d& box,
                                bool in_domain) -> std::unique_ptr<PushLaw> {
@@ -54,18 +55,9 @@ PushLawFactory makeLawFactory(const LawSettings& settings, const PushPlanner& pl
     const FeedbackTable* t = in_domain ? &table : nullptr;
     if (is_adaptive) {
       // The table law is the adaptive law's undisturbed phase only where it can deliver: from a
-      // start no direct plan (t_f within the planner's limit, the table's 30 s) brings within the
-      // goal tolerances, the table's interpolation cannot either, and the law re-plans (with
-      // loops) from the start. One solve per goal, before the robot moves.
-      if (t && settings.allow_loops) {
-        const PlanResult direct = planner.plan(request);
-        const bool reaches =
-            direct.success ||
-            (direct.status != PlanStatus::kInvalidRequest &&
-             direct.terminal_error.head<2>().norm() <= push.goal_position_tolerance &&
-             std::abs(direct.terminal_error.z()) <= push.goal_angle_tolerance);
-        if (!reaches) t = nullptr;
-      }
+      // start no direct plan brings within the goal tolerances, the table's interpolation cannot
+      // either, and the law re-plans (with loops) from the start. The law checks at its first
+      // decision, on its own thread on the robot: no solve while the goal is accepted.
       return std::make_unique<AdaptiveLaw>(planner, push, goal, segments, adaptive, t);
     }
     return std::make_unique<AsyncReplanningLaw>(planner, push, goal, segments, async, t);

@@ -15,6 +15,8 @@
 // alone does not reach). status() is what a node publishes: estimate, confidence, phase.
 #pragma once
 
+#include <atomic>
+#include <future>
 #include <memory>
 #include <string>
 
@@ -44,8 +46,14 @@ struct AdaptiveLawParams {
   /// law (or phi = 0 without a table) decides. Off: each re-plan is solved inside decide(), which
   /// keeps model runs reproducible.
   bool asynchronous = false;
-  double deadline = 0.25;        ///< [s] with asynchronous: wall-clock limit of one re-plan
-  std::string validate() const;  ///< what is wrong, or empty
+  double deadline = 0.25;  ///< [s] with asynchronous: wall-clock limit of one re-plan
+  /// With a table: at the first decide(), one direct plan (the planner's t_f limit) from the box
+  /// to the goal; if it does not come within the goal tolerances the table cannot deliver from
+  /// there either, and the law re-plans (with loops) from then on. With asynchronous the solve
+  /// runs on its own thread (the table law decides meanwhile), limited to probe_time_limit.
+  bool check_direct = false;
+  double probe_time_limit = 1.0;  ///< [s] wall clock, of that solve
+  std::string validate() const;   ///< what is wrong, or empty
 };
 
 /// What the adaptive law is doing, for a node to publish.
@@ -81,8 +89,13 @@ class AdaptiveLaw : public PushLaw {
   /// non-finite pose or a time that does not increase.
   void observe(double t, const Eigen::Vector3d& box) override;
   AdaptiveLawStatus status() const;
+  /// Cancels the direct-plan check if it is still running, and waits for its thread.
+  ~AdaptiveLaw() override;
 
  private:
+  /// check_direct: starts the solve, or takes its answer (switching to re-planning if it does not
+  /// reach the goal).
+  void checkDirect(const Eigen::Vector3d& box);
   const PushPlanner& planner_;
   AdaptiveLawParams params_;
   std::unique_ptr<TableLaw> table_law_;  ///< null without a table
@@ -95,6 +108,11 @@ class AdaptiveLaw : public PushLaw {
   double last_phi_ = 0.0;
   double excess_ = 0.0;  ///< the excess body_ was built with
   Body body_;
+  PushControllerParams p_;
+  Eigen::Vector3d goal_;
+  bool direct_checked_ = false;
+  std::shared_ptr<std::atomic<bool>> probe_cancel_;
+  std::future<PlanResult> probe_;  ///< the direct-plan check in flight (asynchronous)
 };
 
 }  // namespace point_push
