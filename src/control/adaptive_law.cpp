@@ -105,13 +105,13 @@ void AdaptiveLaw::reset() {
   follower_.reset();
   if (async_) async_->reset();
   estimator_.reset();
-  if (laser_) laser_->reset();
+  if (laser_) laser_->reset();  // keeps its rate table: it depends on the body and speed only
   if (probe_.valid()) {
     *probe_cancel_ = true;
     probe_.wait();
     probe_ = {};
   }
-  direct_checked_ = false;  // keeps its rate table: it depends on the body and speed only
+  direct_checked_ = false;
   gate_.reset();
   replanning_ = table_law_ == nullptr;
   last_phi_ = 0.0;
