@@ -1027,14 +1027,15 @@ TrackEstimate BoxTracker::update(const Scan& scan) {
 
   const Segmentation seg = segmentScan(scan, params_);
   std::vector<BoxCandidate> cands = findBoxes(scan, seg, params_);
-  cands.erase(std::remove_if(cands.begin(), cands.end(),
-                             [&](const BoxCandidate& c) {
-                               return c.pose.x() < params_.search_x_min ||
-                                      c.pose.x() > params_.search_x_max ||
-                                      c.pose.y() < params_.search_y_min ||
-                                      c.pose.y() > params_.search_y_max;
-                             }),
-              cands.end());
+  // The search region bounds where a box is looked for: new tracks start only inside it. A
+  // confirmed track follows its box out of it (a robot driving round the box it pushes has it
+  // beside the laser, less than search_x_min ahead).
+  std::vector<bool> outside(cands.size());
+  for (std::size_t k = 0; k < cands.size(); ++k) {
+    const Eigen::Vector3d& p = cands[k].pose;
+    outside[k] = p.x() < params_.search_x_min || p.x() > params_.search_x_max ||
+                 p.y() < params_.search_y_min || p.y() > params_.search_y_max;
+  }
 
   // Association: the confirmed and best supported tracks choose first, each its nearest gated
   // candidate (a candidate serves one track).
@@ -1050,7 +1051,7 @@ TrackEstimate BoxTracker::update(const Scan& scan) {
     double best = std::numeric_limits<double>::infinity();
     Eigen::Vector3d z;
     for (std::size_t k = 0; k < cands.size(); ++k) {
-      if (used[k]) continue;
+      if (used[k] || (outside[k] && !t.confirmed)) continue;
       const BoxCandidate& c = cands[k];
       Eigen::Vector3d pred;
       double var[3];
@@ -1119,7 +1120,7 @@ TrackEstimate BoxTracker::update(const Scan& scan) {
   // Candidates no track took start tentative tracks, the best supported first.
   std::vector<std::size_t> fresh;
   for (std::size_t k = 0; k < cands.size(); ++k)
-    if (!used[k]) fresh.push_back(k);
+    if (!used[k] && !outside[k]) fresh.push_back(k);
   std::sort(fresh.begin(), fresh.end(), [&](std::size_t l, std::size_t r) {
     return cands[l].points != cands[r].points ? cands[l].points > cands[r].points
                                               : cands[l].residual < cands[r].residual;

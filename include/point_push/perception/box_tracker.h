@@ -128,7 +128,8 @@ struct BoxTrackerParams {
   double split_distance = 0.03;
   int min_segment_points = 4;  ///< a line segment needs at least this many points
 
-  // --- search region (box centre, scan frame): only candidates inside are taken
+  // --- search region (box centre, scan frame): new tracks start only inside it; a confirmed
+  // track follows its box out of it
   double search_x_min = 0.2;   ///< [m]
   double search_x_max = 3.0;   ///< [m]
   double search_y_min = -1.5;  ///< [m]
