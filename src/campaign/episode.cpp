@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <memory>
 
 #include "point_push/control/adaptive_law.h"
@@ -13,17 +11,9 @@ namespace point_push {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846, kTwoPi = 2 * kPi;
+constexpr double kPi = 3.14159265358979323846;
 
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
-
-// `pose` in the goal's frame, the heading wrapped to (-pi, pi].
-Eigen::Vector3d inGoalFrame(const Eigen::Vector3d& pose, const Eigen::Vector3d& goal) {
-  const double c = std::cos(goal.z()), s = std::sin(goal.z());
-  const Eigen::Vector2d d = pose.head<2>() - goal.head<2>();
-  return {c * d.x() + s * d.y(), -s * d.x() + c * d.y(),
-          std::remainder(pose.z() - goal.z(), kTwoPi)};
-}
 
 }  // namespace
 
@@ -103,10 +93,7 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
       in.box_lost = e.status == TrackStatus::LOST;
       if (e.status == TrackStatus::TRACKING && e.has_pose) {
         // Scan frame -> odom through the laser's pose (perfect odometry), as tf2 does in the node.
-        const Eigen::Vector3d l = world.laserPose();
-        const double c = std::cos(l.z()), s = std::sin(l.z());
-        in.box = {l.x() + c * e.pose.x() - s * e.pose.y(), l.y() + s * e.pose.x() + c * e.pose.y(),
-                  l.z() + e.pose.z()};
+        in.box = composePose(world.laserPose(), e.pose);
         in.box_stamp = t;
         in.have_box = true;
         r.max_tracking_error =
@@ -131,7 +118,7 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
       if (!refused.empty()) {
         r.refused = true;
         r.reason = refused;
-        r.error = inGoalFrame(world.boxPose(), spec.goal);
+        r.error = poseInGoalFrame(world.boxPose(), spec.goal);
         return r;
       }
       started = true;
@@ -167,7 +154,7 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
   // The base brakes and the box slides to rest (1 s of simulated time).
   world.command(0.0, 0.0);
   world.advanceTo(world.time() + 1.0);
-  r.error = inGoalFrame(world.boxPose(), spec.goal);
+  r.error = poseInGoalFrame(world.boxPose(), spec.goal);
   return r;
 }
 

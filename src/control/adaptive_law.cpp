@@ -69,10 +69,9 @@ AdaptiveLaw::~AdaptiveLaw() {
 
 void AdaptiveLaw::checkDirect(const Eigen::Vector3d& box) {
   auto reaches = [&](const PlanResult& r) {
-    return r.success || (r.status != PlanStatus::kInvalidRequest &&
-                         r.status != PlanStatus::kCancelled && r.status != PlanStatus::kDeadline &&
-                         r.terminal_error.head<2>().norm() <= p_.goal_position_tolerance &&
-                         std::abs(r.terminal_error.z()) <= p_.goal_angle_tolerance);
+    return r.success ||
+           (r.status != PlanStatus::kInvalidRequest && r.status != PlanStatus::kCancelled &&
+            r.status != PlanStatus::kDeadline && withinGoalTolerances(r.terminal_error, p_));
   };
   if (!probe_.valid()) {
     PlanRequest request;

@@ -30,12 +30,16 @@ Eigen::Vector3d poseInGoalFrame(const Eigen::Vector3d& box, const Eigen::Vector3
           std::remainder(box(2) - goal(2), 2 * M_PI)};
 }
 
-namespace {
+Eigen::Vector3d composePose(const Eigen::Vector3d& frame, const Eigen::Vector3d& local) {
+  const double c = std::cos(frame(2)), s = std::sin(frame(2));
+  return {frame.x() + c * local.x() - s * local.y(), frame.y() + s * local.x() + c * local.y(),
+          frame.z() + local.z()};
+}
+
 bool withinGoalTolerances(const Eigen::Vector3d& rel, const PushControllerParams& p) {
   return rel.head<2>().norm() <= p.goal_position_tolerance &&
          std::abs(rel(2)) <= p.goal_angle_tolerance;
 }
-}  // namespace
 
 bool atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal,
             const PushControllerParams& p) {

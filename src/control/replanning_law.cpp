@@ -49,10 +49,7 @@ PlanResult solveReplan(const ReplanQuery& q, const std::atomic<bool>* cancel) {
   // A loop around the goal only when no direct approach (the options' own t_f limit) comes
   // within the goal tolerances — on `body`, nor on the `optimistic` body if one is given: the
   // loop is a commitment.
-  auto nearMiss = [&](const PlanResult& x) {
-    return x.terminal_error.head<2>().norm() <= q.p.goal_position_tolerance &&
-           std::abs(x.terminal_error(2)) <= q.p.goal_angle_tolerance;
-  };
+  auto nearMiss = [&](const PlanResult& x) { return withinGoalTolerances(x.terminal_error, q.p); };
   if (in_loop && !plan.success && !stopped(plan)) plan = solve(q.body, o);
   if (!plan.success && !stopped(plan) && !nearMiss(plan) && q.allow_loops &&
       o.max_final_time > 0.0) {

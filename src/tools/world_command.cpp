@@ -43,12 +43,6 @@ const char* kWorldPushHelp =
     "  --trace F.csv           every control tick: t, true and tracked box, robot, phase, phi,\n"
     "                          law, friction excess\n";
 
-Eigen::Vector3d fromGoalFrame(const Eigen::Vector3d& rel, const Eigen::Vector3d& goal) {
-  const double c = std::cos(goal.z()), s = std::sin(goal.z());
-  return {goal.x() + c * rel.x() - s * rel.y(), goal.y() + s * rel.x() + c * rel.y(),
-          goal.z() + rel.z()};
-}
-
 }  // namespace
 
 int runWorldPush(const std::vector<std::string>& args) {
@@ -80,7 +74,7 @@ int runWorldPush(const std::vector<std::string>& args) {
   EpisodeSpec spec;
   spec.goal = o.optionalList("goal", 3).value_or(Eigen::VectorXd(spec.goal));
   requirePose("goal", spec.goal);
-  spec.box_start = fromGoalFrame(*start, spec.goal);
+  spec.box_start = composePose(spec.goal, *start);
   LawSettings law;
   law.law = o.optionalText("law").value_or(law.law);
   law.synchronous = true;

@@ -90,10 +90,7 @@ WorldRun runWorld(const Eigen::Vector3d& start, double excess, double max_push,
       in.box_lost = e.status == TrackStatus::LOST;
       if (push_start >= 0.0) ++r.scans;
       if (e.status == TrackStatus::TRACKING && e.has_pose) {
-        const Eigen::Vector3d l = world.laserPose();
-        const double c = std::cos(l.z()), s = std::sin(l.z());
-        in.box = {l.x() + c * e.pose.x() - s * e.pose.y(), l.y() + s * e.pose.x() + c * e.pose.y(),
-                  l.z() + e.pose.z()};
+        in.box = composePose(world.laserPose(), e.pose);  // scan frame -> odom
         in.box_stamp = t;
         in.have_box = true;
         if (push_start >= 0.0 && e.matched) {

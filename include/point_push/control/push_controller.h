@@ -41,6 +41,13 @@ struct PushControllerParams {
 /// The box pose (x, y, theta) in the goal's frame, theta wrapped to (-pi, pi].
 Eigen::Vector3d poseInGoalFrame(const Eigen::Vector3d& box, const Eigen::Vector3d& goal);
 
+/// A pose given in `frame`'s coordinates (x, y, theta), in the frame `frame` is given in: the
+/// inverse of poseInGoalFrame, theta not wrapped.
+Eigen::Vector3d composePose(const Eigen::Vector3d& frame, const Eigen::Vector3d& local);
+
+/// A pose error (relative pose, or a plan's terminal error) within both of p's goal tolerances.
+bool withinGoalTolerances(const Eigen::Vector3d& rel, const PushControllerParams& p);
+
 /// Within both of p's goal tolerances: the laws' and the supervisor's common stop (Sec. 4.2).
 bool atGoal(const Eigen::Vector3d& box, const Eigen::Vector3d& goal, const PushControllerParams& p);
 
