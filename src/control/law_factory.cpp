@@ -19,6 +19,12 @@ std::string LawSettings::validate() const {
   return "";
 }
 
+PlannerOptions replannerOptions() {
+  PlannerOptions o;
+  o.max_final_time = 30.0;
+  return o;
+}
+
 PushLawFactory makeLawFactory(const LawSettings& settings, const PushPlanner& planner,
                               const FeedbackTable& table, PushControllerParams push) {
   if (const std::string bad = settings.validate(); !bad.empty())

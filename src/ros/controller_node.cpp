@@ -171,11 +171,7 @@ bool ControllerNode::initialize() {
     ROS_FATAL_STREAM("bad parameter " << ns << "/table_file: " << e);
     return false;
   }
-  {
-    PlannerOptions options;
-    options.max_final_time = 30.0;  // as the table's plans; a loop gets the automatic limit
-    replanner_ = std::make_unique<PushPlanner>(*body_, options);
-  }
+  replanner_ = std::make_unique<PushPlanner>(*body_, replannerOptions());
   try {
     supervisor_ =
         std::make_unique<PushSupervisor>(*body_, *table_, params_.supervisor, lawFactory(*table_));

@@ -110,32 +110,23 @@ int runCampaign(const std::vector<std::string>& args) {
     std::cout << kCampaignHelp;
     return 0;
   }
-  const Body body = Body::fromYamlFile(o.text("body"));
-  const FeedbackTable table = FeedbackTable::load(o.text("table"));
-  table.checkBuiltFor(body);
-  WorldConfig world = WorldConfig::fromYamlFile(o.text("world"));
+  WorldRunInputs in = readWorldRunInputs(o);
+  const Body& body = in.body;
+  const FeedbackTable& table = in.table;
+  WorldConfig& world = in.world;
+  const LawSettings& law = in.law;
+  const PushPlanner& planner = in.planner;
   CampaignParams params;
   const double episodes = o.optionalNumber("episodes").value_or(params.episodes);
   if (!(episodes >= 1 && episodes <= 100000 && episodes == std::floor(episodes)))
     throw UsageError("--episodes: must be a whole number in [1, 100000]");
   params.episodes = static_cast<int>(episodes);
-  const double seed = o.optionalNumber("seed").value_or(1.0);
-  if (!(seed >= 0 && seed == std::floor(seed) && seed < 9e15))
-    throw UsageError("--seed: must be a whole number >= 0");
-  params.seed = static_cast<std::uint64_t>(seed);
+  params.seed = in.seed.value_or(1);
   params.time_limit = o.optionalNumber("time-limit").value_or(params.time_limit);
   requireRange("time-limit", params.time_limit, 1.0, kMaxDuration, "s");
-  LawSettings law;
-  law.law = o.optionalText("law").value_or(law.law);
-  law.synchronous = true;
-  law.deadline = 0.0;  // deterministic
-  if (const std::string bad = law.validate(); !bad.empty()) throw UsageError("--" + bad);
   const std::optional<std::string> out = o.optionalText("out");
   if (out) makeDirectory(*out);
   world.walls = campaignRoom(params);
-  PlannerOptions options;
-  options.max_final_time = 30.0;  // as the controller node's re-planner
-  const PushPlanner planner(body, options);
   const SupervisorParams supervisor;
 
   std::vector<EpisodeOutcome> outcomes;

@@ -2,10 +2,15 @@
 // thrown as cli::UsageError (or the core's BodyError / PathError) and reported by main().
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "point_push/control/feedback_table.h"
+#include "point_push/control/law_factory.h"
 #include "point_push/mechanics/friction_disturbance.h"
+#include "point_push/sim/world.h"
 
 namespace point_push {
 namespace cli {
@@ -29,6 +34,19 @@ int runPush(const std::vector<std::string>& args);
 int runTrack(const std::vector<std::string>& args);
 int runWorldPush(const std::vector<std::string>& args);
 int runCampaign(const std::vector<std::string>& args);
+class Options;
+/// What world-push and campaign read alike (world_command.cpp): --body, --table (checked against
+/// the body), --world, --seed (a whole number >= 0), --law, and the controller node's re-planner
+/// over the body. Throws UsageError (or the core's errors) naming what is wrong.
+struct WorldRunInputs {
+  Body body;
+  FeedbackTable table;
+  WorldConfig world;
+  std::optional<std::uint64_t> seed;
+  LawSettings law;  ///< deterministic: solved inside the tick, no wall-clock limit
+  PushPlanner planner;
+};
+WorldRunInputs readWorldRunInputs(const Options& o);
 /// --support-friction-scale's I:F[@T0-T1],... (control_command.cpp); throws UsageError.
 std::vector<FrictionDisturbance> parseDisturbances(const std::string& text);
 /// `reproduce planning`: Figs. 3.3-3.6, 3.8, 3.12 and Tables 3.1-3.7 into dir

@@ -45,6 +45,26 @@ const char* kWorldPushHelp =
 
 }  // namespace
 
+WorldRunInputs readWorldRunInputs(const Options& o) {
+  Body body = Body::fromYamlFile(o.text("body"));
+  FeedbackTable table = FeedbackTable::load(o.text("table"));
+  table.checkBuiltFor(body);
+  WorldConfig world = WorldConfig::fromYamlFile(o.text("world"));
+  std::optional<std::uint64_t> seed;
+  if (const auto s = o.optionalNumber("seed")) {
+    if (!(*s >= 0 && *s == std::floor(*s) && *s < 9e15))
+      throw UsageError("--seed: must be a whole number >= 0");
+    seed = static_cast<std::uint64_t>(*s);
+  }
+  LawSettings law;
+  law.law = o.optionalText("law").value_or(law.law);
+  law.synchronous = true;
+  law.deadline = 0.0;  // deterministic: no wall-clock limit on a solve
+  if (const std::string bad = law.validate(); !bad.empty()) throw UsageError("--" + bad);
+  PushPlanner planner(body, replannerOptions());
+  return {std::move(body), std::move(table), std::move(world), seed, law, std::move(planner)};
+}
+
 int runWorldPush(const std::vector<std::string>& args) {
   const Options o(args, {{"body", true},
                          {"table", true},
@@ -64,10 +84,11 @@ int runWorldPush(const std::vector<std::string>& args) {
     std::cout << kWorldPushHelp;
     return 0;
   }
-  const Body body = Body::fromYamlFile(o.text("body"));
-  const FeedbackTable table = FeedbackTable::load(o.text("table"));
-  table.checkBuiltFor(body);
-  WorldConfig world = WorldConfig::fromYamlFile(o.text("world"));
+  WorldRunInputs in = readWorldRunInputs(o);
+  const Body& body = in.body;
+  const FeedbackTable& table = in.table;
+  WorldConfig& world = in.world;
+  if (in.seed) world.seed = *in.seed;
   const auto start = o.optionalList("start", 3);
   if (!start) throw UsageError("missing required option --start (see --help)");
   requirePose("start", *start);
@@ -75,21 +96,13 @@ int runWorldPush(const std::vector<std::string>& args) {
   spec.goal = o.optionalList("goal", 3).value_or(Eigen::VectorXd(spec.goal));
   requirePose("goal", spec.goal);
   spec.box_start = composePose(spec.goal, *start);
-  LawSettings law;
-  law.law = o.optionalText("law").value_or(law.law);
-  law.synchronous = true;
-  law.deadline = 0.0;  // deterministic: no wall-clock limit on a solve
+  LawSettings& law = in.law;
   law.replan_period = o.optionalNumber("replan-period").value_or(law.replan_period);
   if (const auto loops = o.optionalText("loops")) {
     if (*loops != "yes" && *loops != "no") throw UsageError("--loops: must be yes or no");
     law.allow_loops = *loops == "yes";
   }
   if (const std::string bad = law.validate(); !bad.empty()) throw UsageError("--" + bad);
-  if (const auto seed = o.optionalNumber("seed")) {
-    if (!(*seed >= 0 && *seed == std::floor(*seed) && *seed < 9e15))
-      throw UsageError("--seed: must be a whole number >= 0");
-    world.seed = static_cast<std::uint64_t>(*seed);
-  }
   spec.time_limit = o.optionalNumber("max-time").value_or(spec.time_limit);
   requireRange("max-time", spec.time_limit, 1.0, kMaxDuration, "s");
   spec.disturbances = parseDisturbances(o.optionalText("support-friction-scale").value_or(""));
@@ -100,9 +113,7 @@ int runWorldPush(const std::vector<std::string>& args) {
   } else {
     spec.robot_start = robotStartBehind(body, table, supervisor, spec.box_start);
   }
-  PlannerOptions options;
-  options.max_final_time = 30.0;  // as the controller node's re-planner
-  const PushPlanner planner(body, options);
+  const PushPlanner& planner = in.planner;
 
   std::unique_ptr<AtomicFile> trace;
   if (const auto path = o.optionalText("trace")) {

@@ -23,11 +23,7 @@ struct Fixture {
   Body body = Body::fromYamlFile(kRoot + "/config/box.yaml");
   FeedbackTable table = FeedbackTable::load(kRoot + "/config/default.table");
   WorldConfig world = WorldConfig::fromYamlFile(kRoot + "/config/world.yaml");
-  PushPlanner planner{body, [] {
-                        PlannerOptions o;
-                        o.max_final_time = 30.0;  // as the controller node's re-planner
-                        return o;
-                      }()};
+  PushPlanner planner{body, replannerOptions()};  // the controller node's re-planner
 };
 
 // `start` relative to the goal. The temporary disturbance multiplies the friction of supports 0

@@ -28,6 +28,11 @@ struct LawSettings {
   std::string validate() const;  ///< what is wrong ("<name>: ..."), or empty
 };
 
+/// The re-planning laws' planner options: direct approaches within the table's 30 s t_f limit (a
+/// loop gets the planner's automatic limit, solveReplan). The controller node's and the
+/// physics-world runs' re-planner.
+PlannerOptions replannerOptions();
+
 /// The supervisor's factory for `settings.law` (null for "table": the supervisor's own table law,
 /// which bounds goals by the table's domain). Keeps references to `planner` (the nominal body, its
 /// options) and `table`. `push` is the supervisor's push parameters; its task is replaced by the
