@@ -61,6 +61,8 @@ find_package(LAPACK REQUIRED)
 # (src/control/feedback_table.cpp). CGAL::CGAL brings GMP and MPFR (the exact fallback of the
 # Exact_predicates_inexact_constructions_kernel's filtered predicates) and -frounding-math.
 find_package(CGAL 5.5 REQUIRED)
+# OMPL (Debian's libompl-dev 1.5): the approach planner's RRT-Connect (src/planning/approach_planner.cpp).
+find_package(ompl REQUIRED)
 # MuJoCo 2.2 (Debian libmujoco-dev) has neither a CMake config nor a .pc file: the library and
 # its headers directly. Used by the simulated world (src/sim/), behind pimpls.
 find_library(MUJOCO_LIBRARY NAMES mujoco REQUIRED)
@@ -126,7 +128,9 @@ target_link_libraries(point_push_mechanics PUBLIC ${POINT_PUSH_YAML_TARGET})
 # PRIVATE: Ipopt is the planner's implementation detail (no Ipopt type in a public header), so
 # neither its include path nor -DHAVE_CSTDDEF reaches the planner's users; LAPACK is the dense
 # KKT solver's (src/planning/dense_kkt_solver.cpp).
-target_link_libraries(point_push_planning PUBLIC point_push_mechanics PRIVATE PkgConfig::IPOPT LAPACK::LAPACK)
+# OMPL is the approach planner's (src/planning/approach_planner.cpp; no OMPL type in its header).
+target_link_libraries(point_push_planning PUBLIC point_push_mechanics PRIVATE PkgConfig::IPOPT LAPACK::LAPACK ${OMPL_LIBRARIES})
+target_include_directories(point_push_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 # PRIVATE likewise: CGAL is the feedback table's detail (pimpl; checked below), so -frounding-math
 # stays on the control sources.
 target_link_libraries(point_push_control PUBLIC point_push_planning point_push_mechanics PRIVATE CGAL::CGAL)
@@ -141,11 +145,11 @@ endforeach()
 
 # The layering, checked at configure time: each area's direct links against what it must not
 # use (the link options above make the declared links the used ones).
-set(_forbidden_mechanics "IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|opencv|point_push_(planning|control|perception|sim)")
+set(_forbidden_mechanics "ompl|IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|opencv|point_push_(planning|control|perception|sim)")
 set(_forbidden_planning "CGAL|gmp|mpfr|mujoco|opencv|point_push_(control|perception|sim)")
 set(_forbidden_control "mujoco|opencv|point_push_(perception|sim)")
-set(_forbidden_perception "IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|point_push_(mechanics|planning|control|sim)")
-set(_forbidden_sim "IPOPT|ipopt|CGAL|gmp|mpfr|LAPACK|lapack|point_push_(planning|control)")
+set(_forbidden_perception "ompl|IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|point_push_(mechanics|planning|control|sim)")
+set(_forbidden_sim "ompl|IPOPT|ipopt|CGAL|gmp|mpfr|LAPACK|lapack|point_push_(planning|control)")
 set(_forbidden_campaign "IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|opencv")
 foreach(_area ${POINT_PUSH_AREAS})
   get_target_property(_links point_push_${_area} LINK_LIBRARIES)

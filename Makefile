@@ -29,8 +29,8 @@ DEB_PACKAGES += catkin ros-core-dev
 DEB_PACKAGES += libtf2-ros-dev libactionlib-dev
 # core library: YAML configuration, linear algebra, the planner's NLP solver (Ipopt 3.11),
 # the feedback table's Delaunay triangulation (CGAL 5.5, header-only; it depends on libgmp-dev
-# and libmpfr-dev, which it needs), the simulated world (MuJoCo 2.2)
-DEB_PACKAGES += libyaml-cpp-dev libeigen3-dev coinor-libipopt-dev libcgal-dev libmujoco-dev
+# and libmpfr-dev, which it needs), the simulated world (MuJoCo 2.2), the approach planner (OMPL 1.5)
+DEB_PACKAGES += libyaml-cpp-dev libeigen3-dev coinor-libipopt-dev libcgal-dev libmujoco-dev libompl-dev
 # LAPACK (the planner's dense KKT solver: Bunch-Kaufman LDL^T for Ipopt's small systems)
 DEB_PACKAGES += liblapack-dev
 # unit tests and micro-benchmarks; catkin_lint (package_lint_test); clang-format (format_test,

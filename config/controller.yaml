@@ -54,10 +54,23 @@ box_timeout: 0.25           # [s] a box pose older than this stops the robot: th
                             # within 0.275 s (one 40 Hz tick later). Poses come every 0.1 s (10 Hz
                             # scans); 0.25 rides out one scan the tracker could not place (0.2 s
                             # gave false stops in the simulated system: a pose 0.23 s old)
-contact_loss_distance: 0.04 # [m] while pushing, the tip this far short of the face: contact lost, stop
+contact_loss_distance: 0.04 # [m] while pushing, the tip this far short of the face ...
+contact_loss_offset: 0.06   # [m] ... or this far along it from the contact point (the box knocked aside) ...
+contact_loss_timeout: 0.2   # [s] ... for this long: contact lost; back off and approach the box again
+max_recontacts: 3           # re-approaches per push; the next loss ends the goal (aborted)
+back_off_speed: 0.1         # [m/s] backing straight away from the box
+back_off_timeout: 5.0       # [s] not clear of the box by then: stop
 domain_margin: [0.1, 0.1, 0.2]  # [m, m, rad] the table's domain: its samples' bounding box grown by this
 
-# --- approach
+# --- approach: a path round the box and the map's walls (OMPL RRT-Connect, shortcut), followed by
+# turning on the spot at its corners; the pushed face chosen for the goal (a symmetric box)
+map_file: ''                # a YAML whose walls (config/world.yaml's schema) are the map; '': open floor
+robot_radius: 0.165         # [m] bumper; the approach keeps max(this, tip reach) + approach_margin off
+approach_margin: 0.05       # [m] obstacles (the follower cuts corners by at most ~1.5 cm)
+approach_corner_tolerance: 0.03  # [m] a path corner counts as reached this near
+approach_blind_timeout: 30.0     # [s] the box out of the laser's view while going round it: go on
+                                 # with its last pose this long; wait at the pre-contact pose for it
+choose_face: true           # a box symmetric under a quarter/half turn: push the face that suits the goal
 approach_standoff: 0.12     # [m] pre-contact pose: the tip this far behind the contact point
 approach_speed: 0.2         # [m/s]
 approach_angular_speed: 0.8 # [rad/s]

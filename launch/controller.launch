@@ -8,6 +8,7 @@
   <arg name="cmd_vel" default="cmd_vel" doc="the base's velocity topic"/>
   <arg name="law" default="" doc="the pushing law: table, replan or adaptive (empty: config/controller.yaml's)"/>
   <arg name="overlay" default="" doc="optional YAML loaded after config/controller.yaml"/>
+  <arg name="map_file" default="" doc="the walls the approach goes round (a world file's walls); empty: config/controller.yaml's"/>
   <arg name="node_name" default="controller"/>
 
   <node pkg="point_push" type="controller_node" name="$(arg node_name)" output="screen" clear_params="true">
@@ -16,6 +17,7 @@
     <param name="table_file" value="$(arg table_file)"/>
     <param name="body_file" value="$(arg body_file)"/>
     <param if="$(eval law != '')" name="law" value="$(arg law)"/>
+    <param if="$(eval map_file != '')" name="map_file" value="$(arg map_file)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel)"/>
   </node>
 </launch>

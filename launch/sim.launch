@@ -42,6 +42,7 @@
   <include file="$(find point_push)/launch/controller.launch">
     <arg name="law" value="$(arg law)"/>
     <arg name="body_file" value="$(arg body_file)"/>
+    <arg name="map_file" value="$(arg world_file)"/>
   </include>
   <node if="$(arg push)" pkg="point_push" type="push_goal_node" name="push_goal" output="screen"
         launch-prefix="$(eval find('point_push') + '/scripts/end_roslaunch_after.sh' if exit_when_done else '')">

@@ -129,7 +129,7 @@ EpisodeOutcome judge(const EpisodeDraw& draw, const EpisodeResult& result, const
   o.heading_error = std::remainder(result.error.z(), period);
   o.delivered =
       !result.refused && result.error.head<2>().norm() <= 0.05 && std::abs(o.heading_error) <= 0.1;
-  o.contact_lost = result.reason.find("contact lost") != std::string::npos;
+  o.contact_lost = result.recontacts > 0 || result.reason.find("contact lost") != std::string::npos;
   o.drove_without_contact = result.max_push_without_contact > 0.3;
   o.robot_box_collision = result.bumper_steps > 0;
   return o;

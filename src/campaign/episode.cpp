@@ -41,6 +41,12 @@ Eigen::Vector3d robotStartBehind(const Body& body, const FeedbackTable& table,
   return pre - distance * Eigen::Vector3d(std::cos(pre.z()), std::sin(pre.z()), 0.0);
 }
 
+std::vector<Obstacle> mapOf(const std::vector<Wall>& walls) {
+  std::vector<Obstacle> map;
+  for (const Wall& w : walls) map.push_back({w.center, w.size, w.yaw});
+  return map;
+}
+
 std::string lawInUse(const PushLaw* law, const std::string& fallback) {
   if (const auto* adaptive = dynamic_cast<const AdaptiveLaw*>(law))
     return "adaptive: " + adaptive->status().phase;
@@ -63,8 +69,12 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
     throw SimError("episode: world_body: must have the controller's footprint and contact");
   World world(spec.world_body ? *spec.world_body : body, config);
   BoxTracker tracker{BoxTrackerParams{}};
-  PushSupervisor supervisor(body, table, supervisor_params,
-                            makeLawFactory(law, planner, table, supervisor_params.push));
+  // The robot knows its room: the approach goes round the world's walls (as the node's
+  // ~map_file), with the world's bumper radius.
+  SupervisorParams params = supervisor_params;
+  params.map = mapOf(config.walls);
+  params.robot_radius = config.robot.radius;
+  PushSupervisor supervisor(body, table, params, makeLawFactory(law, planner, table, params.push));
 
   EpisodeResult r;
   SupervisorInput in;
@@ -78,7 +88,10 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
   double off_the_box = 0.0;  // [s] of the current push stretch with the tip off the box
   for (long k = 1; k * dt <= spec.time_limit; ++k) {
     world.step();
-    r.bumper_steps += world.bumperTouchesBox();
+    if (world.bumperTouchesBox()) {
+      ++r.bumper_steps;
+      r.approach_bumper_steps += r.phase != PushPhase::PUSH;
+    }
     if (r.phase == PushPhase::PUSH && !world.pusherTouchesBox()) {
       off_the_box += dt;
       r.max_push_without_contact = std::max(r.max_push_without_contact, off_the_box);
@@ -139,6 +152,8 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
     sample.pusher_touches = world.pusherTouchesBox();
     if (options.on_tick) options.on_tick(sample);
     r.phase = out.phase;
+    r.recontacts = out.recontacts;
+    r.realignments = out.realignments;
     r.final_law = sample.law;
     if (options.keep_samples) r.samples.push_back(std::move(sample));
     world.command(out.command.v, out.command.omega);

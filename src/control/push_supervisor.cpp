@@ -37,8 +37,15 @@ const char* phaseName(PushPhase phase) {
       return "done";
     case PushPhase::STOPPED:
       return "stopped";
+    case PushPhase::BACK_OFF:
+      return "back_off";
   }
   return "?";
+}
+
+bool isMoving(PushPhase phase) {
+  return phase == PushPhase::APPROACH || phase == PushPhase::CONTACT || phase == PushPhase::PUSH ||
+         phase == PushPhase::BACK_OFF;
 }
 
 std::string SupervisorParams::validate() const {
@@ -54,7 +61,15 @@ std::string SupervisorParams::validate() const {
       {"contact_speed", contact_speed},
       {"contact_distance", contact_distance},
       {"final_position_tolerance", final_position_tolerance},
-      {"final_angle_tolerance", final_angle_tolerance}};
+      {"final_angle_tolerance", final_angle_tolerance},
+      {"contact_loss_offset", contact_loss_offset},
+      {"contact_loss_timeout", contact_loss_timeout},
+      {"back_off_speed", back_off_speed},
+      {"back_off_timeout", back_off_timeout},
+      {"robot_radius", robot_radius},
+      {"approach_corner_tolerance", approach_corner_tolerance},
+      {"approach_blind_timeout", approach_blind_timeout},
+      {"bumper_margin", bumper_margin}};
   for (const auto& [name, v] : positive) {
     if (!(v > 0.0 && std::isfinite(v))) {
       std::ostringstream s;
@@ -67,6 +82,17 @@ std::string SupervisorParams::validate() const {
     return "domain_margin: must be finite and >= 0";
   if (!(contact_gain >= 0.0 && contact_gain <= 20.0)) return "contact_gain: must be in [0, 20] 1/s";
   if (!(loop_margin > 0.0 && loop_margin <= 100.0)) return "loop_margin: must be in (0, 100] m";
+  if (!(approach_margin >= 0.0 && approach_margin <= 1.0))
+    return "approach_margin: must be in [0, 1] m";
+  if (max_recontacts < 0 || max_recontacts > 100) return "max_recontacts: must be in [0, 100]";
+  if (max_realignments < 0 || max_realignments > 1000)
+    return "max_realignments: must be in [0, 1000]";
+  if (back_off_speed > push.limits.max_linear)
+    return "back_off_speed: must not exceed the base's max_linear";
+  if (const std::string e = approach_planner.validate(); !e.empty()) return "approach_planner." + e;
+  for (size_t i = 0; i < map.size(); ++i)
+    if (const std::string e = map[i].validate(); !e.empty())
+      return "map[" + std::to_string(i) + "]: " + e;
   if (approach_speed > push.limits.max_linear)
     return "approach_speed: must not exceed the base's max_linear";
   if (contact_speed > approach_speed) return "contact_speed: must not exceed approach_speed";
@@ -80,6 +106,11 @@ SupervisorParams runningTask(SupervisorParams p, const FeedbackTable& table) {
   p.push.task = table.info().task;
   return p;
 }
+// The params, validated before the approach planner is built from them.
+const SupervisorParams& checked(const SupervisorParams& p) {
+  if (const std::string e = p.validate(); !e.empty()) throw ControlError(e);
+  return p;
+}
 }  // namespace
 
 PushSupervisor::PushSupervisor(const Body& body, const FeedbackTable& table,
@@ -87,8 +118,8 @@ PushSupervisor::PushSupervisor(const Body& body, const FeedbackTable& table,
     : body_(body),
       table_(table),
       p_(runningTask(params, table)),
-      law_factory_(std::move(law_factory)) {
-  if (const std::string e = p_.validate(); !e.empty()) throw ControlError(e);
+      law_factory_(std::move(law_factory)),
+      planner_(checked(p_).map, p_.approach_planner) {
   const auto n = body.contactFaceNormal();
   if (!n) throw ControlError("body: the contact is at a corner; the supervisor pushes on a face");
   normal_ = *n;
@@ -100,6 +131,95 @@ PushSupervisor::PushSupervisor(const Body& body, const FeedbackTable& table,
   }
   domain_min_ -= params.domain_margin;
   domain_max_ += params.domain_margin;
+  symmetry_ = p_.choose_face ? body.rotationalSymmetry() : 2 * kPi;
+  // The heading limit, on the body at rest at the origin: the tip on the contact point, the base
+  // turned by psi from the face's normal; the first psi (1 mrad steps) at which the bumper comes
+  // within bumper_margin of the footprint, on the nearer side.
+  const Obstacle footprint = boxObstacle(Eigen::Vector3d::Zero());
+  const double normal_heading = std::atan2(normal_.y(), normal_.x());
+  const Eigen::Vector2d tip = body.contact() - p_.pusher_radius * normal_;
+  push_heading_limit_ = kPi / 2;
+  for (const double side : {-1.0, 1.0})
+    for (double psi = 0.0; psi < push_heading_limit_; psi += 1e-3) {
+      const Eigen::Vector2d centre =
+          tip - rotation(normal_heading + side * psi) * p_.push.pusher_point;
+      if (distanceToObstacle(centre, footprint) < p_.robot_radius + p_.bumper_margin) {
+        push_heading_limit_ = std::max(0.0, psi - 1e-3);
+        break;
+      }
+    }
+}
+
+double PushSupervisor::approachClearance() const {
+  return std::max(p_.robot_radius, p_.push.pusher_point.norm() + p_.pusher_radius) +
+         p_.approach_margin;
+}
+
+Obstacle PushSupervisor::boxObstacle(const Eigen::Vector3d& box) const {
+  return {box.head<2>() + rotation(box.z()) * body_.footprintCentre(), body_.footprint(), box.z()};
+}
+
+double PushSupervisor::boxClearance(const Eigen::Vector3d& box) const {
+  // The pre-contact pose must stay reachable: with a short standoff it is nearer the box than
+  // the clearance (1 mm inside it, so that pose itself counts as clear).
+  const double at_pre_contact =
+      distanceToObstacle(Eigen::Vector2d(preContactPose(box).head<2>()), boxObstacle(box));
+  return std::min(approachClearance(), at_pre_contact - 1e-3);
+}
+
+bool PushSupervisor::robotClear(const Eigen::Vector2d& position, const Eigen::Vector3d& box) const {
+  return planner_.mapDistance(position) >= approachClearance() &&
+         distanceToObstacle(position, boxObstacle(box)) >= boxClearance(box);
+}
+
+Eigen::Vector3d PushSupervisor::canonicalBox(const Eigen::Vector3d& box) const {
+  if (symmetry_ >= 2 * kPi - 1e-9 || !box.allFinite()) return box;
+  Eigen::Vector3d b = box;
+  b.z() += symmetry_ * std::round((heading_ref_ - box.z()) / symmetry_);
+  return b;
+}
+
+std::string PushSupervisor::chooseFace(const Eigen::Vector3d& box, const Eigen::Vector3d& goal,
+                                       Eigen::Vector3d* chosen_box,
+                                       Eigen::Vector3d* chosen_goal) const {
+  const int n = static_cast<int>(std::lround(2 * kPi / symmetry_));
+  double best = std::numeric_limits<double>::infinity();
+  bool best_in_domain = false;
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3d b(box.x(), box.y(), wrap(box.z() + k * symmetry_));
+    // A face whose pre-contact pose is in a wall cannot be pushed from.
+    if (planner_.mapDistance(preContactPose(b).head<2>()) < approachClearance()) continue;
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Vector3d g(goal.x(), goal.y(), wrap(goal.z() + j * symmetry_));
+      const Eigen::Vector3d rel = poseInGoalFrame(b, g);
+      const bool in_domain = inDomain(b, g);
+      // Least turn, least sideways offset, and the box short of the goal line (a push carries
+      // it forward).
+      const double cost =
+          std::abs(rel.z()) + std::abs(std::atan2(rel.y(), -rel.x())) + (rel.x() > 0.0 ? kPi : 0.0);
+      if ((in_domain && !best_in_domain) || (in_domain == best_in_domain && cost < best)) {
+        best = cost;
+        best_in_domain = in_domain;
+        *chosen_box = b;
+        *chosen_goal = g;
+      }
+    }
+  }
+  if (!std::isfinite(best))
+    return n == 1 ? "the pre-contact pose is within the robot's clearance of the map's walls"
+                  : "no face of the box can be pushed from: every pre-contact pose is within the "
+                    "robot's clearance of the map's walls";
+  return "";
+}
+
+BaseCommand PushSupervisor::unicycle(double v, double omega, const Eigen::Vector3d& robot,
+                                     double dt) const {
+  // Within the acceleration limits as well: (v, omega) as the tip centre's velocity, which
+  // baseCommand maps back to (v, omega) and ramps from the previous command.
+  const Eigen::Vector2d& b = p_.push.pusher_point;
+  const Eigen::Vector2d tip_velocity =
+      rotation(robot.z()) * Eigen::Vector2d(v - omega * b.y(), omega * b.x());
+  return movePusher(tip_velocity, robot, robot, dt);
 }
 
 bool PushSupervisor::inDomain(const Eigen::Vector3d& box, const Eigen::Vector3d& goal) const {
@@ -142,8 +262,11 @@ BaseCommand PushSupervisor::movePusher(const Eigen::Vector2d& velocity,
   return baseCommand(velocity, robot.z(), p_.push, previous_, dt);
 }
 
-std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorInput& now) {
-  if (!goal.allFinite()) return "goal: must be finite";
+std::string PushSupervisor::start(const Eigen::Vector3d& given_goal,
+                                  const SupervisorInput& given_now) {
+  if (!given_goal.allFinite()) return "goal: must be finite";
+  SupervisorInput now = given_now;
+  Eigen::Vector3d goal = given_goal;
   if (!now.have_box) return "no box pose yet: is the tracker running and the box in view?";
   if (now.box_lost) return "the tracker has lost the box";
   if (!now.box.allFinite()) return "the box pose is not finite";
@@ -153,6 +276,8 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
       << " s)";
     return s.str();
   }
+  if (const std::string e = chooseFace(given_now.box, given_goal, &now.box, &goal); !e.empty())
+    return e;
   // The domain is checked before the table is looked up: a goal far outside it (1e300 m) would
   // reach the table's exact-arithmetic hull fallback with numbers it cannot represent.
   const bool in_domain = inDomain(now.box, goal);
@@ -177,8 +302,7 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
   if (in_domain) decide(table_, p_.push, now.box, goal, &cursor);
   // A goal given while the robot moves (a preemption) keeps the last command and its time: the
   // new goal's first commands ramp from it within the acceleration limits, as the rest do.
-  const bool moving = phase_ == PushPhase::APPROACH || phase_ == PushPhase::CONTACT ||
-                      phase_ == PushPhase::PUSH || previous_.v != 0.0 || previous_.omega != 0.0;
+  const bool moving = isMoving(phase_) || previous_.v != 0.0 || previous_.omega != 0.0;
   goal_ = goal;
   phase_ = PushPhase::APPROACH;
   reason_.clear();
@@ -196,6 +320,13 @@ std::string PushSupervisor::start(const Eigen::Vector3d& goal, const SupervisorI
   // the line).
   before_goal_line_ = poseInGoalFrame(now.box, goal).x() < 0.0;
   start_distance_ = (now.box.head<2>() - goal.head<2>()).norm();
+  heading_ref_ = now.box.z();
+  seen_box_ = now.box;
+  seen_time_ = now.time;
+  path_ = ApproachPath{};
+  recontacts_ = 0;
+  realignments_ = 0;
+  loss_since_ = std::numeric_limits<double>::quiet_NaN();
   return "";
 }
 
@@ -206,7 +337,7 @@ void PushSupervisor::observe(double stamp, const Eigen::Vector3d& box) {
   const double t = stamp - law_t0_;
   if (t < 0.0 || t <= last_observed_) return;  // before the push began, or seen already
   last_observed_ = t;
-  law_->observe(t, box);
+  law_->observe(t, canonicalBox(box));
 }
 
 void PushSupervisor::cancel(const std::string& reason) {
@@ -254,10 +385,15 @@ SupervisorOutput PushSupervisor::brake(SupervisorOutput out, PushPhase phase,
   return out;
 }
 
-SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
+SupervisorOutput PushSupervisor::update(const SupervisorInput& given) {
+  SupervisorInput in = given;
+  in.box = canonicalBox(given.box);
+  if (in.box.allFinite() && in.have_box) heading_ref_ = in.box.z();
   SupervisorOutput out;
   out.phase = phase_;
   out.reason = reason_;
+  out.recontacts = recontacts_;
+  out.realignments = realignments_;
   // baseCommand skips its acceleration limit for dt = 0: two updates at one time may not change
   // the command at all (1 us lets it move by the limit's 1e-6 share only).
   const double dt = have_previous_time_ ? std::max(1e-6, in.time - previous_time_) : 0.05;
@@ -279,6 +415,19 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
   // Safety first, in every moving phase.
   if (!std::isfinite(in.time) || !in.robot.allFinite())
     return stop(out, PushPhase::STOPPED, "robot pose not finite");
+  box_fresh_ =
+      in.have_box && !in.box_lost && in.box.allFinite() && in.time - in.box_stamp <= p_.box_timeout;
+  if (box_fresh_) {
+    seen_box_ = in.box;
+    seen_time_ = in.time;
+  } else if ((phase_ == PushPhase::APPROACH || phase_ == PushPhase::BACK_OFF) &&
+             in.time - seen_time_ <= p_.approach_blind_timeout) {
+    // Out of the laser's view while going round it: the box has not been touched since.
+    in.have_box = true;
+    in.box_lost = false;
+    in.box = seen_box_;
+    in.box_stamp = in.time;
+  }
   if (!in.have_box) return stop(out, PushPhase::STOPPED, "no box pose");
   if (in.box_lost) return stop(out, PushPhase::STOPPED, "box lost by the tracker");
   if (!in.box.allFinite()) return stop(out, PushPhase::STOPPED, "box pose not finite");
@@ -298,6 +447,7 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
   if (phase_ == PushPhase::APPROACH && approachStep(in, out, dt, &cmd)) return out;
   if (phase_ == PushPhase::CONTACT && contactStep(in, out, dt, &cmd)) return out;
   if (phase_ == PushPhase::PUSH && pushStep(in, out, dt, &cmd)) return out;
+  if (phase_ == PushPhase::BACK_OFF && backOffStep(in, out, dt, &cmd)) return out;
   // Never a non-finite or over-limit command.
   if (!std::isfinite(cmd.v) || !std::isfinite(cmd.omega))
     return stop(out, PushPhase::STOPPED, "non-finite command");
@@ -308,6 +458,8 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& in) {
   out.command = cmd;
   out.phase = phase_;
   out.reason = reason_;
+  out.recontacts = recontacts_;
+  out.realignments = realignments_;
   return out;
 }
 
@@ -320,35 +472,108 @@ bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& o
       contactPoint(in.box) - pusherPoint(in.robot, in.box) - out.contact_gap * n;
   if (std::abs(wrap(std::atan2(n.y(), n.x()) - in.robot.z())) <= p_.approach_heading_tolerance &&
       off.norm() <= p_.approach_position_tolerance && out.contact_gap >= -p_.contact_distance &&
-      out.contact_gap <= p_.approach_standoff + p_.approach_position_tolerance) {
+      out.contact_gap <= p_.approach_standoff + p_.approach_position_tolerance && box_fresh_) {
     phase_ = PushPhase::CONTACT;
     return false;
   }
   const Eigen::Vector3d target = preContactPose(in.box);
-  const Eigen::Vector2d to = target.head<2>() - in.robot.head<2>();
+  const Eigen::Vector2d position = in.robot.head<2>();
+  // A path round the box and the walls (approach_planner.h), planned again when the box has moved
+  // (the pre-contact pose with it) or the robot has left the path by the margin it was planned
+  // with.
+  bool replan = path_.points.size() < 2 || (in.box.head<2>() - path_box_.head<2>()).norm() > 0.02 ||
+                std::abs(wrap(in.box.z() - path_box_.z())) > 0.03;
+  if (!replan) {
+    const size_t c = std::min(path_corner_, path_.points.size() - 1);
+    const Eigen::Vector2d a = path_.points[c - 1], b = path_.points[c];
+    const double l2 = (b - a).squaredNorm();
+    const double t = l2 > 0.0 ? std::clamp((position - a).dot(b - a) / l2, 0.0, 1.0) : 0.0;
+    replan = (a + t * (b - a) - position).norm() > std::max(p_.approach_margin, 0.01);
+  }
+  if (replan) {
+    if (!robotClear(position, in.box)) {
+      // Too near the box or a wall to plan from (a lost contact, a box pushed towards the robot):
+      // back clear first.
+      phase_ = PushPhase::BACK_OFF;
+      back_off_start_ = in.time;
+      back_off_to_standoff_ = false;
+      return false;
+    }
+    ApproachPath p = planner_.plan(position, target.head<2>(), {boxObstacle(in.box)},
+                                   approachClearance(), boxClearance(in.box));
+    if (!p.found) {
+      out = stop(out, PushPhase::STOPPED, p.message);
+      return true;
+    }
+    path_ = std::move(p);
+    path_box_ = in.box;
+    path_corner_ = 1;
+  }
+  // Small moves of the box between plans: the path ends at the pre-contact pose of now.
+  path_.points.back() = target.head<2>();
+  while (path_corner_ + 1 < path_.points.size() &&
+         (path_.points[path_corner_] - position).norm() <= p_.approach_corner_tolerance)
+    ++path_corner_;
+  const bool last = path_corner_ + 1 >= path_.points.size();
+  const Eigen::Vector2d to = path_.points[path_corner_] - position;
   const double distance = to.norm();
-  BaseCommand go;
-  if (distance > p_.approach_position_tolerance) {
-    // Turn towards the pre-contact point, then drive to it steering (a unicycle go-to-point).
+  double v = 0.0, omega = 0.0;
+  if (!last || distance > p_.approach_position_tolerance) {
+    // Turn towards the corner, then drive to it steering (a unicycle go-to-point). It drives only
+    // while within 0.15 rad of the bearing, so it stays within about 1.5 cm of the path's straight
+    // pieces; it slows to the corner (v <= distance) and turns there on the spot.
     const double bearing = wrap(std::atan2(to.y(), to.x()) - in.robot.z());
-    go.omega = clampAbs(2.0 * bearing, p_.approach_angular_speed);
-    go.v = std::abs(bearing) > 0.3
-               ? 0.0
-               : std::min(p_.approach_speed, 1.0 * distance) * std::cos(bearing);
+    omega = clampAbs(2.0 * bearing, p_.approach_angular_speed);
+    v = std::abs(bearing) > 0.15 ? 0.0
+                                 : std::min(p_.approach_speed, 1.0 * distance) * std::cos(bearing);
   } else {
     const double error = wrap(target.z() - in.robot.z());
     if (std::abs(error) <= p_.approach_heading_tolerance) {
+      if (!box_fresh_) {  // facing the box: wait until the tracker has it again
+        *cmd = rampToZero(p_.push.limits, dt);
+        return false;
+      }
       phase_ = PushPhase::CONTACT;
+      path_ = ApproachPath{};
       return false;
     }
-    go.omega = clampAbs(2.0 * error, p_.approach_angular_speed);
+    omega = clampAbs(2.0 * error, p_.approach_angular_speed);
   }
-  // Within the acceleration limits as well: the go-to-point's (v, omega) as the tip centre's
-  // velocity, which baseCommand maps back to (v, omega) and ramps from the previous command.
-  const Eigen::Vector2d& b = p_.push.pusher_point;
-  const Eigen::Vector2d tip_velocity =
-      rotation(in.robot.z()) * Eigen::Vector2d(go.v - go.omega * b.y(), go.omega * b.x());
-  *cmd = movePusher(tip_velocity, in.robot, in.box, dt);
+  *cmd = unicycle(v, omega, in.robot, dt);
+  return false;
+}
+
+bool PushSupervisor::backOffStep(const SupervisorInput& in, SupervisorOutput& out, double dt,
+                                 BaseCommand* cmd) {
+  const Eigen::Vector2d position = in.robot.head<2>();
+  // After a lost contact, back to the standoff (from there the robot is usually lined up again);
+  // else only clear of the box.
+  if (robotClear(position, in.box) &&
+      (!back_off_to_standoff_ || out.contact_gap >= p_.approach_standoff)) {
+    // Clear: approach again (a new path from here), from a standstill.
+    phase_ = PushPhase::APPROACH;
+    path_ = ApproachPath{};
+    *cmd = rampToZero(p_.push.limits, dt);
+    return false;
+  }
+  if (in.time - back_off_start_ > p_.back_off_timeout) {
+    std::ostringstream s;
+    s << "could not back clear of the box within back_off_timeout " << p_.back_off_timeout << " s";
+    out = stop(out, PushPhase::STOPPED, s.str());
+    return true;
+  }
+  // Straight along the heading, the way that leaves the box (backwards when it is in front).
+  const Eigen::Vector2d heading(std::cos(in.robot.z()), std::sin(in.robot.z()));
+  const Obstacle box = boxObstacle(in.box);
+  const double ahead = distanceToObstacle(Eigen::Vector2d(position + 0.05 * heading), box),
+               behind = distanceToObstacle(Eigen::Vector2d(position - 0.05 * heading), box);
+  const double direction = behind >= ahead ? -1.0 : 1.0;
+  // Never into a wall: the bumper must keep off the map.
+  if (planner_.mapDistance(position + direction * 0.05 * heading) < p_.robot_radius + 0.01) {
+    out = stop(out, PushPhase::STOPPED, "cannot back clear of the box: a wall is in the way");
+    return true;
+  }
+  *cmd = unicycle(direction * p_.back_off_speed, 0.0, in.robot, dt);
   return false;
 }
 
@@ -373,11 +598,34 @@ bool PushSupervisor::contactStep(const SupervisorInput& in, SupervisorOutput& ou
 
 bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, double dt,
                               BaseCommand* cmd) {
-  if (out.contact_gap > p_.contact_loss_distance) {
-    std::ostringstream s;
-    s << "contact lost (the tip " << out.contact_gap << " m short of the face)";
-    out = stop(out, PushPhase::STOPPED, s.str());
-    return true;
+  // Contact lost: the tip short of the face, or off the contact point along it, for
+  // contact_loss_timeout. Back off and approach again (the law goes on where it was), up to
+  // max_recontacts times.
+  const Eigen::Vector2d n = rotation(in.box.z()) * normal_;
+  const double offset =
+      (contactPoint(in.box) - pusherPoint(in.robot, in.box) - out.contact_gap * n).norm();
+  if (out.contact_gap > p_.contact_loss_distance || offset > p_.contact_loss_offset) {
+    if (!std::isfinite(loss_since_)) loss_since_ = in.time;
+    if (in.time - loss_since_ >= p_.contact_loss_timeout) {
+      std::ostringstream s;
+      s << "contact lost (the tip " << out.contact_gap << " m short of the face, " << offset
+        << " m along it from the contact point)";
+      loss_since_ = std::numeric_limits<double>::quiet_NaN();
+      if (recontacts_ >= p_.max_recontacts) {
+        s << " after " << recontacts_ << " re-approaches (max_recontacts " << p_.max_recontacts
+          << ")";
+        out = stop(out, PushPhase::STOPPED, s.str());
+        return true;
+      }
+      ++recontacts_;
+      out.recontacts = recontacts_;
+      phase_ = PushPhase::BACK_OFF;
+      back_off_start_ = in.time;
+      back_off_to_standoff_ = true;
+      return false;
+    }
+  } else {
+    loss_since_ = std::numeric_limits<double>::quiet_NaN();
   }
   // Goal first, then the domain, and only then the table (see start()).
   if (atGoal(in.box, goal_, p_.push)) {
@@ -413,6 +661,25 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
       << " m beyond the " << start_distance_ << " m it started from";
     out = stop(out, PushPhase::STOPPED, s.str());
     return true;
+  }
+  // The bumper swinging towards the box (the heading's lag in a tight turn): back off and line up
+  // again.
+  if (std::abs(wrap(in.robot.z() - std::atan2(n.y(), n.x()))) > push_heading_limit_) {
+    if (realignments_ >= p_.max_realignments) {
+      std::ostringstream s;
+      s << "the base turned more than " << push_heading_limit_
+        << " rad off the face's normal (its bumper would touch the box) after " << realignments_
+        << " re-alignments (max_realignments " << p_.max_realignments << ")";
+      out = stop(out, PushPhase::STOPPED, s.str());
+      return true;
+    }
+    ++realignments_;
+    out.realignments = realignments_;
+    phase_ = PushPhase::BACK_OFF;
+    back_off_start_ = in.time;
+    back_off_to_standoff_ = true;
+    loss_since_ = std::numeric_limits<double>::quiet_NaN();
+    return false;
   }
   if (!law_ && !inDomain(in.box, goal_)) {
     out = stop(out, PushPhase::STOPPED, "the box left the feedback table's domain");

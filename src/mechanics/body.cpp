@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -240,6 +241,32 @@ std::string Body::canonicalDescription() const {
     os << " (" << n(s.position.x()) << ' ' << n(s.position.y()) << ' ' << n(s.mu) << ' '
        << n(s.normal_force) << ')';
   return os.str();
+}
+
+double Body::rotationalSymmetry() const {
+  constexpr double kPi = 3.14159265358979323846;
+  const double tol = 1e-9 * footprint_.maxCoeff();
+  if (footprint_centre_.norm() > tol) return 2 * kPi;
+  // Each support turned by `a` lands on a support with the same mu (and the spec's weight).
+  auto invariant = [&](double a) {
+    const double c = std::cos(a), s = std::sin(a);
+    for (const SupportSpec& p : specs_) {
+      const Eigen::Vector2d q(c * p.position.x() - s * p.position.y(),
+                              s * p.position.x() + c * p.position.y());
+      const bool found = std::any_of(specs_.begin(), specs_.end(), [&](const SupportSpec& o) {
+        const bool same_weight =
+            o.weight.has_value() == p.weight.has_value() &&
+            (!p.weight || std::abs(*o.weight - *p.weight) <= 1e-12 * std::abs(*p.weight));
+        return (o.position - q).norm() <= tol && std::abs(o.mu - p.mu) <= 1e-12 * p.mu &&
+               same_weight;
+      });
+      if (!found) return false;
+    }
+    return true;
+  };
+  if (std::abs(footprint_.x() - footprint_.y()) <= tol && invariant(kPi / 2)) return kPi / 2;
+  if (invariant(kPi)) return kPi;
+  return 2 * kPi;
 }
 
 Eigen::Vector2d Body::frictionCentre() const {

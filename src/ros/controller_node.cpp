@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "point_push/PushStatus.h"
+#include "point_push/campaign/episode.h"
 #include "point_push/control/adaptive_law.h"
 #include "point_push/control/async_replanning_law.h"
 #include "point_push/control/law_factory.h"
@@ -45,6 +46,8 @@ uint8_t phaseCode(PushPhase p) {
       return PushStatus::DONE;
     case PushPhase::STOPPED:
       return PushStatus::STOPPED;
+    case PushPhase::BACK_OFF:
+      return PushStatus::BACK_OFF;
   }
   return PushStatus::STOPPED;
 }
@@ -83,6 +86,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
       readFields(privateParameters(private_nh),
                  {field("table_file", &p->table_file),
                   field("body_file", &p->body_file),
+                  field("map_file", &p->map_file),
                   field("rate", &p->rate),
                   field("tick_timeout", &p->tick_timeout),
                   field("transform_timeout", &p->transform_timeout),
@@ -106,6 +110,16 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
                   field("max_angular_accel", &c.limits.max_angular_accel),
                   field("box_timeout", &s.box_timeout),
                   field("contact_loss_distance", &s.contact_loss_distance),
+                  field("contact_loss_offset", &s.contact_loss_offset),
+                  field("contact_loss_timeout", &s.contact_loss_timeout),
+                  field("max_recontacts", &s.max_recontacts),
+                  field("back_off_speed", &s.back_off_speed),
+                  field("back_off_timeout", &s.back_off_timeout),
+                  field("robot_radius", &s.robot_radius),
+                  field("approach_margin", &s.approach_margin),
+                  field("approach_corner_tolerance", &s.approach_corner_tolerance),
+                  field("approach_blind_timeout", &s.approach_blind_timeout),
+                  field("choose_face", &s.choose_face),
                   field("approach_standoff", &s.approach_standoff),
                   field("approach_speed", &s.approach_speed),
                   field("approach_angular_speed", &s.approach_angular_speed),
@@ -118,6 +132,13 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
   if (!error.empty()) return error;
   if (!pusher.empty()) c.pusher_point = {pusher[0], pusher[1]};
   if (!margin.empty()) s.domain_margin = {margin[0], margin[1], margin[2]};
+  if (!p->map_file.empty()) {
+    try {
+      s.map = mapOf(WorldConfig::fromYamlFile(p->map_file).walls);
+    } catch (const Error& e) {
+      return std::string("map_file: ") + e.what();
+    }
+  }
   return p->validate();
 }
 
@@ -317,15 +338,13 @@ void ControllerNode::tick(const ros::TimerEvent&) {
   std::lock_guard<std::mutex> lock(mutex_);
   const ros::WallTime now = ros::WallTime::now();
   const PushPhase before = supervisor_->phase();
-  if (before == PushPhase::APPROACH || before == PushPhase::CONTACT || before == PushPhase::PUSH)
-    tick_periods_.push_back((now - last_tick_).toSec());
+  if (isMoving(before)) tick_periods_.push_back((now - last_tick_).toSec());
   last_tick_ = now;
   SupervisorInput in;
   std::string tf_error;
   const bool have_robot = inputs(&in, &tf_error);
   if (!have_robot) {
-    if (supervisor_->phase() != PushPhase::IDLE && supervisor_->phase() != PushPhase::DONE &&
-        supervisor_->phase() != PushPhase::STOPPED) {
+    if (isMoving(supervisor_->phase())) {
       ROS_WARN_STREAM("stopping: " << tf_error);
     }
     in.robot = Eigen::Vector3d::Constant(
@@ -354,6 +373,7 @@ void ControllerNode::tick(const ros::TimerEvent&) {
   s.reason = (!have_robot && out.phase == PushPhase::STOPPED) ? tf_error : out.reason;
   s.command = cmd;
   s.law = params_.law;
+  s.recontacts = out.recontacts;
   if (const auto* adaptive = dynamic_cast<const AdaptiveLaw*>(supervisor_->law())) {
     const AdaptiveLawStatus st = adaptive->status();
     s.law = "adaptive: " + st.phase;
@@ -592,6 +612,7 @@ void ControllerNode::serveActionGoal(const SupervisorOutput& out, const PushStat
   f.law = status.law;
   f.friction_excess = status.friction_excess;
   f.friction_confidence = status.friction_confidence;
+  f.recontacts = out.recontacts;
   a.handle.publishFeedback(f);
 }
 
@@ -612,7 +633,7 @@ bool ControllerNode::loadTable(LoadTable::Request& request, LoadTable::Response&
   std::lock_guard<std::mutex> one_load(load_mutex_);
   const auto running = [this] {
     const PushPhase p = supervisor_->phase();
-    return p == PushPhase::APPROACH || p == PushPhase::CONTACT || p == PushPhase::PUSH;
+    return isMoving(p);
   };
   const auto refuse = [&response](const std::string& why) {
     response.success = false;

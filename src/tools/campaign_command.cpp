@@ -77,7 +77,11 @@ std::string episodeJson(const EpisodeOutcome& o) {
     << ", \"law\": " << jsonString(r.final_law)
     << ", \"contact_lost\": " << (o.contact_lost ? "true" : "false")
     << ", \"drove_without_contact\": " << (o.drove_without_contact ? "true" : "false")
-    << ", \"robot_box_collision\": " << (o.robot_box_collision ? "true" : "false") << "}";
+    << ", \"robot_box_collision\": " << (o.robot_box_collision ? "true" : "false")
+    << ", \"bumper_steps\": " << o.result.bumper_steps
+    << ", \"approach_bumper_steps\": " << o.result.approach_bumper_steps
+    << ", \"recontacts\": " << o.result.recontacts
+    << ", \"realignments\": " << o.result.realignments << "}";
   return s.str();
 }
 

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -371,7 +372,10 @@ TEST_F(PushSupervisorTest, LostBoxStops) {
   EXPECT_TRUE(isZero(out.command));
 }
 
-TEST_F(PushSupervisorTest, LostContactStops) {
+// The box 10 cm away from the tip for contact_loss_timeout: lost. Without re-contacts allowed
+// the robot stops at once.
+TEST_F(PushSupervisorTest, LostContactStopsWithoutRecontacts) {
+  params_.max_recontacts = 0;
   PushSupervisor s(body_, *table_, params_);
   SupervisorInput in = reachPush(s);
   const Eigen::Vector2d n = rot(in.box.z()) * Eigen::Vector2d(1.0, 0.0);
@@ -382,16 +386,73 @@ TEST_F(PushSupervisorTest, LostContactStops) {
   in.box.head<2>() = at.head<2>() + 0.03 * n;
   SupervisorOutput out = s.update(in);
   ASSERT_EQ(out.phase, PushPhase::PUSH) << out.reason;
-  // 10 cm away from the tip: the contact is lost.
-  in.time += kDt;
-  in.box_stamp = in.time;
+  // 10 cm away from the tip: pushing on until the timeout (0.2 s: 4 ticks of 0.05 s), then lost.
   in.box.head<2>() = at.head<2>() + 0.1 * n;
+  const double lost_at = in.time + kDt;
+  for (in.time = lost_at; in.time < lost_at + params_.contact_loss_timeout - 1e-9; in.time += kDt) {
+    in.box_stamp = in.time;
+    ASSERT_EQ(s.update(in).phase, PushPhase::PUSH) << in.time - lost_at;
+  }
+  in.box_stamp = in.time;
   out = s.update(in);
   EXPECT_EQ(out.phase, PushPhase::STOPPED);
   EXPECT_NE(out.reason.find("contact lost"), std::string::npos) << out.reason;
+  EXPECT_NE(out.reason.find("max_recontacts 0"), std::string::npos) << out.reason;
   EXPECT_NEAR(out.contact_gap, 0.1,
               params_.contact_distance + 1e-9);  // it was <= 5 mm short before
   EXPECT_TRUE(isZero(out.command));
+}
+
+// The box knocked 10 cm sideways (along the face; the tip still behind it): the contact is lost,
+// the robot backs off, approaches the box where it is now, and pushes again; after
+// max_recontacts re-approaches the next loss stops it.
+TEST_F(PushSupervisorTest, LostContactBacksOffAndApproachesAgain) {
+  params_.max_recontacts = 2;
+  PushSupervisor s(body_, *table_, params_);
+  SupervisorInput in = reachPush(s);
+  Eigen::Vector3d robot = in.robot, box = in.box;
+  double t = in.time;
+  for (int knock = 1; knock <= 3; ++knock) {
+    const Eigen::Vector2d side = rot(box.z()) * Eigen::Vector2d(0.0, 1.0);
+    box.head<2>() += 0.1 * side;
+    std::vector<PushPhase> phases;
+    SupervisorOutput out;
+    double previous_v = INFINITY;
+    for (int k = 0; k < 2000; ++k) {
+      t += kDt;
+      out = s.update(input(t, robot, box));
+      if (phases.empty() || phases.back() != out.phase) phases.push_back(out.phase);
+      // Backing off: the command ramps down from the push and on to reversing, within the limits.
+      if (out.phase == PushPhase::BACK_OFF) {
+        EXPECT_LE(out.command.v, previous_v + 1e-12) << k;
+        EXPECT_GE(out.command.v, -params_.back_off_speed - 1e-12) << k;
+        previous_v = out.command.v;
+      }
+      // Never nearer the box than the approach's clearance once backed off (the tip's disc).
+      if (out.phase == PushPhase::APPROACH) {
+        const Eigen::Vector2d c = rot(box.z()) * body_.footprintCentre() + box.head<2>();
+        const double d =
+            distanceToObstacle(robot.head<2>(), Obstacle{c, body_.footprint(), box.z()});
+        EXPECT_GE(d, s.approachClearance() - 0.02) << knock << " tick " << k;
+      }
+      if (out.phase == PushPhase::STOPPED || (phases.size() > 2 && out.phase == PushPhase::PUSH))
+        break;
+      robot = integrate(robot, out.command, kDt);
+    }
+    if (knock <= params_.max_recontacts) {
+      ASSERT_EQ(out.phase, PushPhase::PUSH) << knock << ": " << out.reason;
+      EXPECT_EQ(out.recontacts, knock);
+      ASSERT_GE(phases.size(), 3u);
+      EXPECT_EQ(phases[0], PushPhase::PUSH);      // until the timeout
+      EXPECT_EQ(phases[1], PushPhase::BACK_OFF);  // then back
+      EXPECT_NE(std::find(phases.begin(), phases.end(), PushPhase::CONTACT), phases.end());
+    } else {
+      EXPECT_EQ(out.phase, PushPhase::STOPPED);
+      EXPECT_NE(out.reason.find("after 2 re-approaches (max_recontacts 2)"), std::string::npos)
+          << out.reason;
+      EXPECT_TRUE(isZero(out.command));
+    }
+  }
 }
 
 TEST_F(PushSupervisorTest, CancelStops) {
@@ -474,11 +535,15 @@ TEST_F(PushSupervisorTest, FromALinedUpPoseItPushesWithoutBackingUp) {
           << short_of_face << " tick " << k;
     }
   }
+  // Touching the box there, it first backs clear of it (its disc within the approach clearance).
   PushSupervisor s(body_, *table_, params_);
   const Run r = drive(s, touching(s, box(), 0.05), box(), PushPhase::PUSH);
   ASSERT_EQ(r.outputs.back().phase, PushPhase::PUSH) << r.outputs.back().reason;
-  EXPECT_EQ(r.outputs.front().phase, PushPhase::APPROACH);
-  EXPECT_GT(r.outputs.size(), 40u);  // turn, drive back, turn, creep 12 cm: several seconds
+  EXPECT_EQ(r.outputs.front().phase, PushPhase::BACK_OFF);
+  EXPECT_TRUE(std::any_of(r.outputs.begin(), r.outputs.end(), [](const SupervisorOutput& o) {
+    return o.phase == PushPhase::APPROACH;
+  }));
+  EXPECT_GT(r.outputs.size(), 40u);  // back, turn, drive, turn, creep 12 cm: several seconds
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -745,6 +810,11 @@ TEST_F(PushSupervisorTest, AFactoryCanRefuseAGoalAndTheDomainDoesNotBoundIt) {
 
 TEST_F(PushSupervisorTest, LimitsHoldUnderExtremeInputs) {
   params_.contact_gain = 20.0;  // the largest validate() allows
+  // The box jumps between poses here: no face choice (it follows the heading continuously) and
+  // no contact loss for the tip placed 0.3 m along the face.
+  params_.choose_face = false;
+  params_.contact_loss_offset = 1.0;
+  params_.robot_radius = 0.01;  // and no bumper to swing into the box at the turned headings
   PushSupervisor s(body_, *table_, params_);
   SupervisorInput in = reachPush(s);
   const BaseLimits& lim = params_.push.limits;
@@ -780,11 +850,78 @@ TEST_F(PushSupervisorTest, LimitsHoldUnderExtremeInputs) {
   EXPECT_GT(at_angular_limit, 10);
 }
 
+// The bumper's heading limit for the default robot (tip 0.215 m ahead, radius 0.01 m; bumper
+// 0.165 m + 1 cm margin) at the middle of the 0.3 m face: at psi the base's centre is
+// 0.215 cos(psi) + 0.01 behind the face and 0.215 sin(psi) < 0.15 aside, so that is its distance
+// to the footprint: 0.175 m at psi = acos(0.165 / 0.215) = 0.696 rad. Turned beyond it while
+// pushing, the robot backs off and lines up again.
+TEST_F(PushSupervisorTest, RealignsBeforeTheBumperSwingsIntoTheBox) {
+  PushSupervisor s(body_, *table_, params_);
+  EXPECT_NEAR(s.pushHeadingLimit(), std::acos(0.165 / 0.215), 2e-3);  // the 1 mrad scan
+  SupervisorInput in = reachPush(s);
+  in.time += kDt;
+  in.box_stamp = in.time;
+  in.robot = touching(s, in.box, 0.0, s.pushHeadingLimit() - 0.01);
+  SupervisorOutput out = s.update(in);
+  EXPECT_EQ(out.phase, PushPhase::PUSH) << out.reason;
+  in.time += kDt;
+  in.box_stamp = in.time;
+  in.robot = touching(s, in.box, 0.0, -(s.pushHeadingLimit() + 0.01));
+  out = s.update(in);
+  EXPECT_EQ(out.phase, PushPhase::BACK_OFF) << out.reason;
+  EXPECT_EQ(out.realignments, 1);
+  EXPECT_EQ(out.recontacts, 0);
+}
+
+// The approach from in front of the box (on the goal side, facing it): round the box, never
+// nearer than the approach clearance (less the follower's 1.5 cm), to the pre-contact pose.
+TEST_F(PushSupervisorTest, ApproachesFromInFrontAroundTheBox) {
+  PushSupervisor s(body_, *table_, params_);
+  const Eigen::Vector3d b = box();
+  const Eigen::Vector2d n = rot(b.z()) * Eigen::Vector2d(1.0, 0.0);
+  Eigen::Vector3d robot;
+  robot.head<2>() = b.head<2>() + 0.8 * n;
+  robot.z() = std::atan2(-n.y(), -n.x());  // facing the box
+  const Run r = drive(s, robot, b, PushPhase::PUSH, 4000);
+  ASSERT_EQ(r.outputs.back().phase, PushPhase::PUSH) << r.outputs.back().reason;
+  const Obstacle footprint{b.head<2>(), body_.footprint(), b.z()};
+  double nearest = INFINITY;
+  for (size_t k = 0; k < r.inputs.size(); ++k)
+    if (r.outputs[k].phase == PushPhase::APPROACH)
+      nearest = std::min(nearest, distanceToObstacle(r.inputs[k].robot.head<2>(), footprint));
+  EXPECT_GE(nearest, s.approachClearance() - 0.015);
+  EXPECT_LT(nearest, s.approachClearance() + 0.1);  // it went round, close by
+}
+
+// A square box with symmetric supports is pushed from the face that suits the goal: a goal
+// straight ahead of the box's +y face is pushed from the -y face, to the goal heading turned
+// by the same quarter turn; a body without the symmetry keeps its face.
+TEST_F(PushSupervisorTest, ChoosesTheFaceThatSuitsTheGoal) {
+  EXPECT_DOUBLE_EQ(body_.rotationalSymmetry(), M_PI / 2);
+  PushSupervisor s(body_, *table_, params_);
+  const Eigen::Vector3d b(0.0, 0.0, 0.0), goal(0.0, 1.0, 0.0);
+  ASSERT_EQ(s.start(goal, input(1.0, {-1.0, -1.0, 0.0}, b)), "");
+  EXPECT_NEAR(std::remainder(s.canonicalBox(b).z() - M_PI / 2, 2 * M_PI), 0.0, 1e-12);
+  EXPECT_NEAR(std::remainder(s.goal().z() - M_PI / 2, 2 * M_PI), 0.0, 1e-12);
+  // The pre-contact pose is behind the -y face, facing +y.
+  const Eigen::Vector3d pre = s.preContactPose(s.canonicalBox(b));
+  EXPECT_LT(pre.y(), -0.3);
+  EXPECT_NEAR(pre.x(), 0.0, 1e-9);
+  // The tracker's heading may come a quarter turn off: read as the same face.
+  EXPECT_NEAR(s.canonicalBox({0.0, 0.0, 0.02 - M_PI / 2}).z(), M_PI / 2 + 0.02, 1e-12);
+  const Body lopsided = body_.withSupports({{{0.1, 0.1}, 0.3, {}},
+                                            {{0.1, -0.1}, 0.3, {}},
+                                            {{-0.1, 0.1}, 0.3, {}},
+                                            {{-0.1, -0.1}, 0.5, {}}});
+  EXPECT_DOUBLE_EQ(lopsided.rotationalSymmetry(), 2 * M_PI);
+}
+
 // A law that may bring the box back across the goal line (a re-planning law with loops) is not
 // stopped when the box crosses it off the goal, nor while the box is beyond it; a crossing within
 // the final tolerances still ends the push (DONE), and so does a crossing for a law that cannot
 // come back. The box farther than loop_margin beyond its start distance stops the push.
 TEST_F(PushSupervisorTest, ALawThatMayRecrossTheGoalLineIsNotStoppedThere) {
+  params_.choose_face = false;  // the box jumps by up to 1 rad between ticks here
   for (const bool may_recross : {false, true}) {
     PushSupervisor s(
         body_, *table_, params_,

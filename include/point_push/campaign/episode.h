@@ -65,6 +65,9 @@ struct EpisodeResult {
   double path_length = 0.0;         ///< [m] the robot's
   double max_tracking_error = 0.0;  ///< [m] tracked vs true box centre
   int bumper_steps = 0;             ///< world steps with the robot's body touching the box
+  int approach_bumper_steps = 0;    ///< ... of them outside the push (approach, back-off, contact)
+  int recontacts = 0;               ///< re-approaches after a lost contact
+  int realignments = 0;             ///< re-approaches to line the base up again (the bumper)
   /// [s] the longest stretch of the push phase with the tip off the box (driving toward the goal
   /// without pushing it)
   double max_push_without_contact = 0.0;
@@ -81,7 +84,8 @@ struct EpisodeOptions {
 };
 
 /// Runs one episode: `world` configures the room, the robot and the laser (its box_start and
-/// robot_start are replaced by the spec's). Throws SimError / ControlError for invalid input.
+/// robot_start are replaced by the spec's); the supervisor's map is the world's walls and its
+/// robot_radius the world's robot's. Throws SimError / ControlError for invalid input.
 EpisodeResult runEpisode(const Body& body, const FeedbackTable& table, const WorldConfig& world,
                          const PushPlanner& planner, const LawSettings& law,
                          const SupervisorParams& supervisor, const EpisodeSpec& spec,
@@ -92,6 +96,9 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table, const Wor
 Eigen::Vector3d robotStartBehind(const Body& body, const FeedbackTable& table,
                                  const SupervisorParams& supervisor, const Eigen::Vector3d& box,
                                  double distance = 0.3);
+
+/// Walls (a world file's) as the approach's map (SupervisorParams::map).
+std::vector<Obstacle> mapOf(const std::vector<Wall>& walls);
 
 /// The law's name for logs ("adaptive: table" while the adaptive law follows the table).
 std::string lawInUse(const PushLaw* law, const std::string& fallback);

@@ -1,7 +1,9 @@
-// What the controller node does between a goal and the motors, ROS-free: the approach to the
-// contact point, the push with the feedback law (push_controller.h, thesis ch. 4), the stop at the
-// goal — and every safety stop (a stale or lost box pose, lost contact, the box outside the
-// table's domain, a cancel, a non-finite pose). One update per control tick: inputs are the robot
+// What the controller node does between a goal and the motors, ROS-free: the choice of the face to
+// push (a symmetric box), the approach to the contact point round the box and the map's walls
+// (planning/approach_planner.h), the push with the feedback law (push_controller.h, thesis
+// ch. 4), backing off and re-approaching when the contact is lost, the stop at the goal — and
+// every safety stop (a stale or lost box pose, contact lost too often, the box outside the table's
+// domain, a cancel, a non-finite pose). One update per control tick: inputs are the robot
 // and box poses in one fixed frame, the output a base command that is always finite and within
 // the limits. Unit-tested without ROS, and run in the MuJoCo world with the laser tracker
 // (whole_loop_test.cpp); the controller node (ros/controller_node.h) wraps it.
@@ -12,11 +14,13 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "point_push/control/feedback_table.h"
 #include "point_push/control/push_controller.h"
 #include "point_push/control/push_law.h"
 #include "point_push/mechanics/body.h"
+#include "point_push/planning/approach_planner.h"
 
 namespace point_push {
 
@@ -27,8 +31,11 @@ enum class PushPhase {
   PUSH,      ///< pushing with the feedback law
   DONE,      ///< the box is at the goal: stopped
   STOPPED,   ///< a safety stop (reason says which): stopped until the next goal
+  BACK_OFF,  ///< the contact was lost (or the robot stands too near the box): backing clear of it
 };
 const char* phaseName(PushPhase phase);
+/// A phase in which the robot drives (APPROACH, CONTACT, PUSH, BACK_OFF).
+bool isMoving(PushPhase phase);
 
 /// Makes the pushing law of one push (the controller's ~law): called by start() with the goal and
 /// the box pose (fixed frame) and whether the box is inside the feedback table's domain for the
@@ -50,8 +57,44 @@ struct SupervisorParams {
   /// simulated system under load: a pose 0.23 s old). With the controller's 40 Hz tick the base
   /// gets its zero command within 0.275 s of the last pose (issue 7: within 0.3 s).
   double box_timeout = 0.25;
-  /// [m] during the push, the tip this much short of the face (the contact is lost) stops it.
+  /// [s] During the approach and the back-off the laser may lose the box (it looks ahead; the
+  /// path goes round the box): the robot goes on with the last pose the tracker gave (the box
+  /// stands still until it is pushed) for at most this long, and waits at the pre-contact pose
+  /// until the box is tracked again before it creeps to it.
+  double approach_blind_timeout = 30.0;
+  /// [m] during the push, the tip this much short of the face ...
   double contact_loss_distance = 0.04;
+  /// [m] ... or this far along the face from the contact point (the box knocked sideways) ...
+  double contact_loss_offset = 0.06;
+  /// [s] ... for this long: the contact is lost. The robot backs off and approaches the box
+  /// again, up to max_recontacts times; the next loss stops it.
+  double contact_loss_timeout = 0.2;
+  int max_recontacts = 3;
+  double back_off_speed = 0.1;    ///< [m/s] backing off (straight, away from the box)
+  double back_off_timeout = 5.0;  ///< [s] not clear of the box by then: stopped
+  /// The approach keeps a disc round the robot off the box and the map: the bumper's radius or
+  /// the tip's reach (|pusher_point| + pusher_radius), whichever is larger, plus approach_margin
+  /// (room for the path follower's corner cutting, at most about 1.5 cm, and the tracker's noise).
+  double robot_radius = 0.165;    ///< [m] the base's bumper (config/world.yaml's robot.radius)
+  double approach_margin = 0.05;  ///< [m]
+  /// [m] a path corner counts as reached this near; the follower then turns to the next one
+  double approach_corner_tolerance = 0.03;
+  /// [m] While pushing, the base's heading follows the tip's path with a lag (the tip is a point
+  /// ahead of the wheel axis: the heading turns towards the tip's velocity at speed /
+  /// |pusher_point| per radian), so where the box turns fast (a loop) the bumper swings towards the
+  /// box's face. Before it comes within this distance of the footprint (with the tip at the contact
+  /// point; pushHeadingLimit()) the robot backs off and approaches again, lined up — a
+  /// re-alignment, up to max_realignments times a push.
+  double bumper_margin = 0.01;
+  int max_realignments = 20;
+  /// The fixed obstacles the approach goes round (walls; empty: open floor), fixed frame.
+  std::vector<Obstacle> map;
+  ApproachPlannerParams approach_planner;
+  /// A box whose footprint and supports are symmetric under a quarter or half turn
+  /// (Body::rotationalSymmetry) is pushed from the face, and to the equivalent goal heading,
+  /// that suits the goal best: inside the table's domain first, then the least turn and
+  /// sideways offset; faces whose pre-contact pose is in a wall are not used.
+  bool choose_face = true;
   double approach_standoff =
       0.12;                     ///< [m] the pre-contact pose: the tip this far behind the contact
   double approach_speed = 0.2;  ///< [m/s] driving to it
@@ -107,6 +150,8 @@ struct SupervisorOutput {
   double phi = 0.0;               ///< [rad] the law's pushing angle (PUSH)
   bool inside_table = false;      ///< the table interpolated (PUSH); false: its hull fallback
   double contact_gap = 0.0;  ///< [m] pusher point to the face along its normal (> 0: short of it)
+  int recontacts = 0;        ///< re-approaches after a lost contact in this push so far
+  int realignments = 0;      ///< re-approaches because the bumper swung towards the box
 };
 
 class PushSupervisor {
@@ -121,8 +166,9 @@ class PushSupervisor {
                  PushLawFactory law_factory = nullptr);
 
   /// Starts pushing to `goal` (box pose, fixed frame). Returns "" or why it is refused: a non-
-  /// finite goal, no box pose yet or a stale one, or the box outside the table's domain for this
-  /// goal. On refusal the state is unchanged.
+  /// finite goal, no box pose yet or a stale one, the box outside the table's domain for this
+  /// goal, or no face whose pre-contact pose is clear of the map. On refusal the state is
+  /// unchanged. With a symmetric body (choose_face) goal() is the equivalent goal pushed to.
   std::string start(const Eigen::Vector3d& goal, const SupervisorInput& now);
   /// Stops at once (STOPPED with `reason`; the next command is zero, even while braking at the
   /// goal).
@@ -138,6 +184,16 @@ class PushSupervisor {
   /// factory).
   const PushLaw* law() const { return law_.get(); }
   const Eigen::Vector3d& goal() const { return goal_; }
+  /// The approach's current path (fixed frame; empty outside APPROACH or before the first plan).
+  const std::vector<Eigen::Vector2d>& approachPath() const { return path_.points; }
+  /// [rad] the largest heading of the base off the face's normal at which the bumper stays
+  /// bumper_margin off the footprint with the tip at the contact point (either side).
+  double pushHeadingLimit() const { return push_heading_limit_; }
+  /// [m] the disc the approach keeps off the map (and, where the pre-contact pose allows, the box).
+  double approachClearance() const;
+  /// The box pose as the supervisor reads it: the heading turned by the body's symmetry to the
+  /// face chosen at start() (unchanged for a body without symmetry).
+  Eigen::Vector3d canonicalBox(const Eigen::Vector3d& box) const;
   /// The pushing tip's point facing the box's contact face (where it touches the face it pushes),
   /// the contact point, the pre-contact robot pose; all in the fixed frame.
   Eigen::Vector2d pusherPoint(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const;
@@ -158,6 +214,17 @@ class PushSupervisor {
   bool approachStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
   bool contactStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
   bool pushStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
+  bool backOffStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
+  /// The box's footprint as an obstacle; the clearance kept from it (the approach clearance, or
+  /// less where the pre-contact pose is nearer the box); whether the robot's disc is clear.
+  Obstacle boxObstacle(const Eigen::Vector3d& box) const;
+  double boxClearance(const Eigen::Vector3d& box) const;
+  bool robotClear(const Eigen::Vector2d& position, const Eigen::Vector3d& box) const;
+  /// The face (box heading + k symmetry) and goal heading (+ j symmetry) start() pushes with.
+  std::string chooseFace(const Eigen::Vector3d& box, const Eigen::Vector3d& goal,
+                         Eigen::Vector3d* chosen_box, Eigen::Vector3d* chosen_goal) const;
+  /// A unicycle command (v, omega) as a base command within the acceleration limits.
+  BaseCommand unicycle(double v, double omega, const Eigen::Vector3d& robot, double dt) const;
   double gap(const Eigen::Vector3d& robot, const Eigen::Vector3d& box) const;
   /// The base command that moves the pushing tip with `velocity` (fixed frame).
   BaseCommand movePusher(const Eigen::Vector2d& velocity, const Eigen::Vector3d& robot,
@@ -185,6 +252,21 @@ class PushSupervisor {
   bool may_recross_ = false;      ///< the law's last decision (PushDecision::may_recross)
   bool before_goal_line_ = true;  ///< the box was short of the goal line at the last update
   double start_distance_ = 0.0;   ///< [m] box to goal when the push was started
+  double symmetry_ = 0.0;         ///< [rad] body_.rotationalSymmetry() (2 pi: none, or not used)
+  double heading_ref_ = 0.0;      ///< [rad] the canonical box heading at the last update
+  ApproachPlanner planner_;
+  ApproachPath path_;  ///< the approach's path, from the robot to the pre-contact pose
+  Eigen::Vector3d path_box_ = Eigen::Vector3d::Zero();  ///< the box pose it was planned for
+  size_t path_corner_ = 1;                              ///< the path corner being driven to
+  int recontacts_ = 0;
+  int realignments_ = 0;
+  double push_heading_limit_ = 0.0;
+  double loss_since_ = std::numeric_limits<double>::quiet_NaN();  ///< [s] contact short since
+  double back_off_start_ = 0.0;                                   ///< [s]
+  bool back_off_to_standoff_ = false;  ///< backing off a lost contact (to the standoff)
+  bool box_fresh_ = false;             ///< this update's box pose is the tracker's, fresh
+  Eigen::Vector3d seen_box_ = Eigen::Vector3d::Zero();  ///< the last fresh box pose (canonical)
+  double seen_time_ = -std::numeric_limits<double>::infinity();  ///< [s] its update's time
 };
 
 }  // namespace point_push

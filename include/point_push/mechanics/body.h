@@ -107,6 +107,12 @@ class Body {
   /// Friction centre: the N_i mu_i weighted mean of the support positions [m], body frame.
   Eigen::Vector2d frictionCentre() const;
 
+  /// [rad] The smallest turn about the centre of mass (pi/2, pi, or 2 pi: none) that maps the
+  /// footprint and the supports (positions and mu) onto themselves. Turned by it, the body is the
+  /// same body pushed on another face: a square box with symmetric supports may be pushed from
+  /// any of its four faces with one feedback table.
+  double rotationalSymmetry() const;
+
   /// Inward unit normal of the footprint face that holds the contact point, or nullopt at a corner.
   std::optional<Eigen::Vector2d> contactFaceNormal() const;
 

@@ -49,7 +49,10 @@ namespace point_push {
 struct ControllerNodeParams {
   std::string table_file;  ///< ~table_file: the feedback table (point_push build-table); required
   std::string body_file;   ///< ~body_file: the body YAML the table was built for; required
-  double rate = 40.0;      ///< ~rate [Hz] control ticks
+  /// ~map_file: a YAML whose `walls` (config/world.yaml's schema: the world file in simulation)
+  /// the approach goes round; empty: open floor
+  std::string map_file;
+  double rate = 40.0;                    ///< ~rate [Hz] control ticks
   std::string fixed_frame = "odom";      ///< ~fixed_frame: of the box poses and goals
   std::string base_frame = "base_link";  ///< ~base_frame: the robot
   /// ~tick_timeout [s] wall time without a control tick (a dead /clock under use_sim_time, a
