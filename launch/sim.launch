@@ -14,6 +14,8 @@
   <arg name="robot_start" default="[-0.398, -1.081, 0.5]"
        doc="robot start in odom (default: 0.3 m behind the pre-contact pose of the default box start)"/>
   <arg name="friction_disturbance" default="[]" doc="[[support, scale, t_start, t_end], ...] (config/sim.yaml)"/>
+  <arg name="box_knocks" default="[]" doc="[[after, dx, dy, turn], ...]: the box knocked aside once the tip has touched it for after s"/>
+  <arg name="controller_overlay" default="" doc="optional YAML loaded after config/controller.yaml"/>
   <arg name="rate_factor" default="1.0" doc="simulated seconds per wall second"/>
   <arg name="push" default="true" doc="send the goal (push_goal node) and report the outcome"/>
   <arg name="exit_when_done" default="false"
@@ -34,6 +36,7 @@
     <rosparam param="robot_start" subst_value="true">$(arg robot_start)</rosparam>
     <rosparam param="box_start" subst_value="true">$(arg box_start)</rosparam>
     <rosparam param="friction_disturbance" subst_value="true">$(arg friction_disturbance)</rosparam>
+    <rosparam param="box_knocks" subst_value="true">$(arg box_knocks)</rosparam>
   </node>
   <include file="$(find point_push)/launch/box_tracker.launch"/>
   <include file="$(find point_push)/launch/planner.launch">
@@ -43,6 +46,7 @@
     <arg name="law" value="$(arg law)"/>
     <arg name="body_file" value="$(arg body_file)"/>
     <arg name="map_file" value="$(arg world_file)"/>
+    <arg name="overlay" value="$(arg controller_overlay)"/>
   </include>
   <node if="$(arg push)" pkg="point_push" type="push_goal_node" name="push_goal" output="screen"
         launch-prefix="$(eval find('point_push') + '/scripts/end_roslaunch_after.sh' if exit_when_done else '')">

@@ -68,6 +68,7 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
                           spec.world_body->contact() != body.contact()))
     throw SimError("episode: world_body: must have the controller's footprint and contact");
   World world(spec.world_body ? *spec.world_body : body, config);
+  KnockScript knocks(spec.knocks);
   BoxTracker tracker{BoxTrackerParams{}};
   // The robot knows its room: the approach goes round the world's walls (as the node's
   // ~map_file), with the world's bumper radius.
@@ -88,6 +89,7 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
   double off_the_box = 0.0;  // [s] of the current push stretch with the tip off the box
   for (long k = 1; k * dt <= spec.time_limit; ++k) {
     world.step();
+    knocks.update(world);
     if (world.bumperTouchesBox()) {
       ++r.bumper_steps;
       r.approach_bumper_steps += r.phase != PushPhase::PUSH;

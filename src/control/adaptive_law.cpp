@@ -118,6 +118,21 @@ void AdaptiveLaw::reset() {
   body_ = planner_.body();
 }
 
+void AdaptiveLaw::resume() {
+  if (table_law_) table_law_->reset();
+  follower_.reset();
+  if (async_) async_->reset();
+  estimator_.reset();
+  if (laser_) laser_->reset();
+  if (probe_.valid()) {
+    *probe_cancel_ = true;
+    probe_.wait();
+    probe_ = {};
+  }
+  direct_checked_ = false;
+  last_phi_ = 0.0;
+}
+
 void AdaptiveLaw::observe(double t, const Eigen::Vector3d& box) {
   if (!laser_) throw ControlError("adaptive law: observe() needs laser_poses");
   if (laser_->measure(t, box)) gate_.update(laser_->estimate());

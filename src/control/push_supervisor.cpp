@@ -85,6 +85,8 @@ std::string SupervisorParams::validate() const {
   if (!(approach_margin >= 0.0 && approach_margin <= 1.0))
     return "approach_margin: must be in [0, 1] m";
   if (max_recontacts < 0 || max_recontacts > 100) return "max_recontacts: must be in [0, 100]";
+  if (!(heading_guard_band >= 0.0 && heading_guard_band <= 1.0))
+    return "heading_guard_band: must be in [0, 1] rad";
   if (max_realignments < 0 || max_realignments > 1000)
     return "max_realignments: must be in [0, 1000]";
   if (back_off_speed > push.limits.max_linear)
@@ -324,6 +326,8 @@ std::string PushSupervisor::start(const Eigen::Vector3d& given_goal,
   seen_box_ = now.box;
   seen_time_ = now.time;
   path_ = ApproachPath{};
+  arrived_ = false;
+  paused_ = false;
   recontacts_ = 0;
   realignments_ = 0;
   loss_since_ = std::numeric_limits<double>::quiet_NaN();
@@ -478,17 +482,29 @@ bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& o
   }
   const Eigen::Vector3d target = preContactPose(in.box);
   const Eigen::Vector2d position = in.robot.head<2>();
-  // A path round the box and the walls (approach_planner.h), planned again when the box has moved
-  // (the pre-contact pose with it) or the robot has left the path by the margin it was planned
-  // with.
-  bool replan = path_.points.size() < 2 || (in.box.head<2>() - path_box_.head<2>()).norm() > 0.02 ||
-                std::abs(wrap(in.box.z() - path_box_.z())) > 0.03;
+  // A path round the box and the walls (approach_planner.h), planned again only when the one it
+  // follows no longer holds: the box (the tracker's pose, with its noise) has moved so that the
+  // rest of the path, ending at the pre-contact pose of now, is not clear of it any more, or the
+  // robot has left the path by more than half the margin it was planned with. (Planning again at
+  // every small move would switch between ways round the box.)
+  bool replan = path_.points.size() < 2;
   if (!replan) {
     const size_t c = std::min(path_corner_, path_.points.size() - 1);
     const Eigen::Vector2d a = path_.points[c - 1], b = path_.points[c];
     const double l2 = (b - a).squaredNorm();
     const double t = l2 > 0.0 ? std::clamp((position - a).dot(b - a) / l2, 0.0, 1.0) : 0.0;
-    replan = (a + t * (b - a) - position).norm() > std::max(p_.approach_margin, 0.01);
+    replan = (a + t * (b - a) - position).norm() > std::max(p_.approach_margin / 2, 0.01);
+    const std::vector<Obstacle> box = {boxObstacle(in.box)};
+    const double clearance = approachClearance(), box_clearance = boxClearance(in.box);
+    std::vector<Eigen::Vector2d> rest(path_.points.begin() + static_cast<long>(c),
+                                      path_.points.end());
+    rest.back() = target.head<2>();
+    for (size_t i = 1; i < rest.size() && !replan; ++i)
+      replan = !planner_.clear(rest[i - 1], rest[i], box, clearance, box_clearance);
+    // From the robot to its corner: the follower's deviation allowed.
+    replan =
+        replan || !planner_.clear(position, rest.front(), box, clearance - p_.approach_margin / 2,
+                                  box_clearance - p_.approach_margin / 2);
   }
   if (replan) {
     if (!robotClear(position, in.box)) {
@@ -506,7 +522,6 @@ bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& o
       return true;
     }
     path_ = std::move(p);
-    path_box_ = in.box;
     path_corner_ = 1;
   }
   // Small moves of the box between plans: the path ends at the pre-contact pose of now.
@@ -517,8 +532,13 @@ bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& o
   const bool last = path_corner_ + 1 >= path_.points.size();
   const Eigen::Vector2d to = path_.points[path_corner_] - position;
   const double distance = to.norm();
+  // Arrived: turn to the face there, unless the pre-contact pose (with the tracker's noise on the
+  // box's heading, a centimetre or so at this lever) moves off by three tolerances. Without the
+  // hysteresis the robot would turn back and forth towards a point a tolerance away.
+  if (last && distance <= p_.approach_position_tolerance) arrived_ = true;
+  if (!last || distance > 3 * p_.approach_position_tolerance) arrived_ = false;
   double v = 0.0, omega = 0.0;
-  if (!last || distance > p_.approach_position_tolerance) {
+  if (!arrived_) {
     // Turn towards the corner, then drive to it steering (a unicycle go-to-point). It drives only
     // while within 0.15 rad of the bearing, so it stays within about 1.5 cm of the path's straight
     // pieces; it slows to the corner (v <= distance) and turns there on the spot.
@@ -535,6 +555,7 @@ bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& o
       }
       phase_ = PushPhase::CONTACT;
       path_ = ApproachPath{};
+      arrived_ = false;
       return false;
     }
     omega = clampAbs(2.0 * error, p_.approach_angular_speed);
@@ -553,6 +574,7 @@ bool PushSupervisor::backOffStep(const SupervisorInput& in, SupervisorOutput& ou
     // Clear: approach again (a new path from here), from a standstill.
     phase_ = PushPhase::APPROACH;
     path_ = ApproachPath{};
+    arrived_ = false;
     *cmd = rampToZero(p_.push.limits, dt);
     return false;
   }
@@ -581,6 +603,9 @@ bool PushSupervisor::contactStep(const SupervisorInput& in, SupervisorOutput& ou
                                  BaseCommand* cmd) {
   if (out.contact_gap <= p_.contact_distance) {
     phase_ = PushPhase::PUSH;
+    // Back at the box after a back-off: the law goes on from where the box is now.
+    if (law_ && law_started_ && paused_) law_->resume();
+    paused_ = false;
     return false;
   }
   if (out.contact_gap > p_.approach_standoff + 0.1) {
@@ -622,6 +647,7 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
       phase_ = PushPhase::BACK_OFF;
       back_off_start_ = in.time;
       back_off_to_standoff_ = true;
+      paused_ = true;
       return false;
     }
   } else {
@@ -678,6 +704,7 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
     phase_ = PushPhase::BACK_OFF;
     back_off_start_ = in.time;
     back_off_to_standoff_ = true;
+    paused_ = true;
     loss_since_ = std::numeric_limits<double>::quiet_NaN();
     return false;
   }
@@ -696,6 +723,19 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
     }
   } else {
     d = decide(table_, p_.push, in.box, goal_, &cursor_);
+  }
+  // The heading guard: the base's heading off the face's normal is about the pushing angle plus
+  // its lag behind the tip's turning path, on the same side (a centred push at phi turns the box
+  // away from phi). Within heading_guard_band of pushHeadingLimit() the angle on that side is
+  // scaled down, to 0 at the limit, so the base lines up again as it pushes. Only for a law that
+  // re-plans from where the box is (may_recross: it loops, where the lag is largest, and plans
+  // again from where this put the box); a direct law's angles are left as they are (the table's
+  // are the thesis's optimal feedback), and the re-alignment above guards the bumper.
+  const double psi = wrap(in.robot.z() - std::atan2(n.y(), n.x()));
+  if (d.may_recross && d.phi * psi > 0.0 && p_.heading_guard_band > 0.0) {
+    const double into =
+        (std::abs(psi) - (push_heading_limit_ - p_.heading_guard_band)) / p_.heading_guard_band;
+    d.phi *= 1.0 - std::clamp(into, 0.0, 1.0);
   }
   out.phi = d.phi;
   out.inside_table = d.inside_table;

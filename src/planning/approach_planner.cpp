@@ -154,6 +154,17 @@ ApproachPlanner::ApproachPlanner(std::vector<Obstacle> map, const ApproachPlanne
     }
 }
 
+bool ApproachPlanner::clear(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                            const std::vector<Obstacle>& moving, double clearance,
+                            double box_clearance) const {
+  box_clearance = std::min(box_clearance, clearance);
+  for (const Obstacle& o : map_)
+    if (distanceToObstacle(a, b, o) < clearance) return false;
+  for (const Obstacle& o : moving)
+    if (distanceToObstacle(a, b, o) < box_clearance) return false;
+  return true;
+}
+
 double ApproachPlanner::mapDistance(const Eigen::Vector2d& p) const {
   double d = std::numeric_limits<double>::infinity();
   for (const Obstacle& o : map_) d = std::min(d, distanceToObstacle(p, o));
@@ -179,11 +190,7 @@ ApproachPath ApproachPlanner::plan(const Eigen::Vector2d& start, const Eigen::Ve
     return "";
   };
   auto clear = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    for (const Obstacle& o : map_)
-      if (distanceToObstacle(a, b, o) < clearance) return false;
-    for (const Obstacle& o : moving)
-      if (distanceToObstacle(a, b, o) < box_clearance) return false;
-    return true;
+    return this->clear(a, b, moving, clearance, box_clearance);
   };
   for (const auto& [name, p] : {std::pair<const char*, Eigen::Vector2d>{"start", start},
                                 std::pair<const char*, Eigen::Vector2d>{"goal", goal}}) {

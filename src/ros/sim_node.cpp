@@ -6,6 +6,7 @@
 #include <ros/console.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/LaserScan.h>
+#include <std_msgs/UInt64.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <cmath>
@@ -83,7 +84,7 @@ std::string SimNodeParams::validate() const {
 std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) {
   const XmlRpc::XmlRpcValue all = privateParameters(private_nh);
   std::vector<double> robot_start, box_start;
-  std::vector<std::vector<double>> disturbances, script;
+  std::vector<std::vector<double>> disturbances, script, knocks;
   const auto rows = [](const std::string& name, int width, const std::string& shape,
                        std::vector<std::vector<double>>* value) {
     return ParameterField{name, [=](const XmlRpc::XmlRpcValue& all) {
@@ -100,7 +101,8 @@ std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) 
        field("laser_frame", &p->laser_frame), field("robot_start", &robot_start, 3),
        field("box_start", &box_start, 3),
        rows("friction_disturbance", 4, "[support, scale, t_start, t_end]", &disturbances),
-       rows("script", 3, "[duration, v, omega]", &script)});
+       rows("script", 3, "[duration, v, omega]", &script),
+       rows("box_knocks", 4, "[after, dx, dy, turn]", &knocks)});
   if (!error.empty()) return error;
   if (!robot_start.empty())
     p->robot_start = Eigen::Vector3d(robot_start[0], robot_start[1], robot_start[2]);
@@ -114,6 +116,12 @@ std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) 
                "]: needs a support index >= 0, scale >= 0, t_end >= t_start";
       p->disturbances.push_back({static_cast<int>(d[0]), d[1], d[2], d[3]});
     }
+  }
+  for (size_t i = 0; i < knocks.size(); ++i) {
+    const BoxKnock k{knocks[i][0], {knocks[i][1], knocks[i][2]}, knocks[i][3]};
+    if (const std::string e = k.validate(); !e.empty())
+      return "box_knocks[" + std::to_string(i) + "]: " + e;
+    p->knocks.push_back(k);
   }
   if (all.hasMember("script")) {
     p->script.clear();
@@ -139,6 +147,7 @@ bool SimNode::initialize() {
     if (params_.robot_start) config.robot_start = *params_.robot_start;
     if (params_.box_start) config.box_start = *params_.box_start;
     world_ = std::make_unique<World>(*body_, config);
+    knock_script_ = std::make_unique<KnockScript>(params_.knocks);
     for (size_t i = 0; i < params_.disturbances.size(); ++i)
       if (const std::string e = params_.disturbances[i].validate(body_->supports().size());
           !e.empty())
@@ -154,6 +163,7 @@ bool SimNode::initialize() {
   scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 10);
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
   truth_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("ground_truth/box_pose", 10);
+  bumper_pub_ = nh_.advertise<std_msgs::UInt64>("ground_truth/bumper_steps", 10);
   marker_pub_ = private_nh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
   cmd_sub_ = nh_.subscribe("cmd_vel", 10, &SimNode::commandCallback, this);
   const LaserMount& l = world_->config().laser;
@@ -202,6 +212,9 @@ void SimNode::publishState(const ros::Time& stamp) {
   truth.pose.position.y = b.y();
   truth.pose.orientation = yawToQuaternion(b.z());
   truth_pub_.publish(truth);
+  std_msgs::UInt64 bumper;
+  bumper.data = bumper_steps_;
+  bumper_pub_.publish(bumper);
 }
 
 void SimNode::publishScan(const ros::Time& stamp) {
@@ -298,6 +311,10 @@ void SimNode::run() {
       world_->applyFrictionDisturbances(params_.disturbances, k * dt);
     }
     world_->step();
+    bumper_steps_ += world_->bumperTouchesBox();
+    if (knock_script_->update(*world_))
+      ROS_INFO_STREAM("box knock " << knock_script_->done() << " of " << params_.knocks.size()
+                                   << ": the box is now at " << world_->boxPose().transpose());
     const ros::Time stamp(k * dt);
     if (k % odom_every == 0 || k % scan_every == 0) publishState(stamp);
     if (k % scan_every == 0) publishScan(stamp);

@@ -546,4 +546,30 @@ Scan World::scan() {
   return out;
 }
 
+std::string BoxKnock::validate() const {
+  if (!(after >= 0.0 && after <= 3600.0)) return "after: must be in [0, 3600] s";
+  if (!offset.allFinite() || offset.norm() > 10.0) return "offset: must be finite, at most 10 m";
+  if (!(std::abs(turn) <= 10.0)) return "turn: must be finite, at most 10 rad";
+  return "";
+}
+
+KnockScript::KnockScript(std::vector<BoxKnock> knocks) : knocks_(std::move(knocks)) {
+  for (size_t i = 0; i < knocks_.size(); ++i)
+    if (const std::string e = knocks_[i].validate(); !e.empty())
+      throw SimError("box knock " + std::to_string(i) + ": " + e);
+}
+
+bool KnockScript::update(World& world) {
+  if (next_ >= knocks_.size()) return false;
+  if (world.pusherTouchesBox()) touching_ += world.timestep();
+  if (touching_ < knocks_[next_].after) return false;
+  const BoxKnock& k = knocks_[next_++];
+  const Eigen::Vector3d b = world.boxPose();
+  const double c = std::cos(b.z()), s = std::sin(b.z());
+  world.placeBox({b.x() + c * k.offset.x() - s * k.offset.y(),
+                  b.y() + s * k.offset.x() + c * k.offset.y(), b.z() + k.turn});
+  touching_ = 0.0;
+  return true;
+}
+
 }  // namespace point_push

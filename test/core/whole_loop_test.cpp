@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 
 #include "point_push/campaign/episode.h"
 
@@ -29,17 +30,20 @@ struct Fixture {
 // `start` relative to the goal. The temporary disturbance multiplies the friction of supports 0
 // and 1 (the +y side) by 1 + level from 2 s to 6 s into the push (thesis Fig. 4.8); the sustained
 // one by 1 + level throughout (Sec. 4.3's failing case).
+// `change` may alter the episode and the supervisor's parameters (a start in front, knocks).
 EpisodeResult run(const std::string& law, const Eigen::Vector3d& start,
-                  Disturbance kind = Disturbance::kNone, double level = 0.0) {
+                  Disturbance kind = Disturbance::kNone, double level = 0.0,
+                  const std::function<void(EpisodeSpec&, SupervisorParams&)>& change = {}) {
   static const Fixture f;
   EpisodeSpec spec;
   spec.goal = kGoal;
   spec.box_start = kGoal + start;
-  const SupervisorParams supervisor;
+  SupervisorParams supervisor;
   spec.robot_start = robotStartBehind(f.body, f.table, supervisor, spec.box_start);
   if (kind == Disturbance::kTemporary)
     spec.disturbances = {{0, 1.0 + level, 2.0, 6.0}, {1, 1.0 + level, 2.0, 6.0}};
   if (kind == Disturbance::kSustained) spec.disturbances = {{0, 1.0 + level}, {1, 1.0 + level}};
+  if (change) change(spec, supervisor);
   LawSettings settings;
   settings.law = law;
   settings.synchronous = true;
@@ -65,18 +69,17 @@ EpisodeResult run(const std::string& law, const Eigen::Vector3d& start,
   return r;
 }
 
-// The true final error within `position` [m] and `angle` [rad]; only the tip touched the box
-// unless `bumper_allowed`: on a loop the robot's heading, which the tip's holonomic control leaves
-// free, turns far enough from the box's for the bumper to brush a corner of the box (0.1-2.6 s of
-// a 110 s push here). Counted and reported, not yet prevented (the randomized campaign's
-// robot_box_collisions, issue 16).
+// The true final error within `position` [m] and `angle` [rad] (the heading modulo
+// `heading_period`: the square box with symmetric supports is the same box a quarter turn on, and
+// the supervisor pushes the face that suits the goal); only the tip touched the box — on a loop the
+// base's heading lags behind the tip's path, and the supervisor lines it up again before the
+// bumper would reach the box (PushSupervisor::pushHeadingLimit).
 void expectDelivered(const EpisodeResult& r, double position, double angle,
-                     bool bumper_allowed = false) {
+                     double heading_period = 2 * M_PI) {
   EXPECT_EQ(r.phase, PushPhase::DONE) << r.reason;
-  if (!bumper_allowed)
-    EXPECT_EQ(r.bumper_steps, 0) << "the robot's body touched the box: only the pushing tip may";
+  EXPECT_EQ(r.bumper_steps, 0) << "the robot's body touched the box: only the pushing tip may";
   EXPECT_LE(r.error.head<2>().norm(), position);
-  EXPECT_LE(std::abs(r.error.z()), angle);
+  EXPECT_LE(std::abs(std::remainder(r.error.z(), heading_period)), angle);
 }
 
 // The table law (the thesis's controller), issue 7's tolerance for the laser-only system: 5 cm and
@@ -113,19 +116,53 @@ TEST(WholeLoop, AdaptiveLawThesisStarts) {
   expectDelivered(run("adaptive", {-0.9, -0.7, 0.5}), 0.02, 0.05);
 }
 TEST(WholeLoop, AdaptiveLawTemporaryDisturbance100) {
-  expectDelivered(run("adaptive", {-0.9, 0.3, 0.0}, Disturbance::kTemporary, 1.0), 0.02, 0.05,
-                  true);  // a loop
+  expectDelivered(run("adaptive", {-0.9, 0.3, 0.0}, Disturbance::kTemporary, 1.0), 0.02,
+                  0.05);  // a loop
   expectDelivered(run("adaptive", {-0.9, -0.7, 0.5}, Disturbance::kTemporary, 1.0), 0.02, 0.05);
 }
 TEST(WholeLoop, AdaptiveLawSustainedDisturbance50) {
-  expectDelivered(run("adaptive", {-0.9, 0.3, 0.0}, Disturbance::kSustained, 0.5), 0.05, 0.1,
-                  true);  // a loop
+  expectDelivered(run("adaptive", {-0.9, 0.3, 0.0}, Disturbance::kSustained, 0.5), 0.05,
+                  0.1);  // a loop
   expectDelivered(run("adaptive", {-0.9, -0.7, 0.5}, Disturbance::kSustained, 0.5), 0.05, 0.1);
 }
 TEST(WholeLoop, AdaptiveLawLoopsWhereNoDirectPlanReaches) {
   const EpisodeResult r = run("adaptive", {-0.9, 0.3, 0.6});
-  expectDelivered(r, 0.05, 0.1, true);
+  expectDelivered(r, 0.05, 0.1);
   EXPECT_GT(r.path_length, 3.0) << "a direct push is about 1 m: delivered without a loop?";
+}
+
+// Issue 16 (the rostests system_push_front, _knocked and _recontact_limit run the same in real
+// time): the campaign's tolerance, 5 cm and 0.1 rad, the heading modulo a quarter turn.
+// The robot in front of the box on the goal side, facing it: round the box, body never on it.
+TEST(WholeLoop, FromInFrontOfTheBox) {
+  const EpisodeResult r =
+      run("adaptive", {-0.9, 0.3, 0.0}, Disturbance::kNone, 0.0,
+          [](EpisodeSpec& spec, SupervisorParams&) {
+            spec.robot_start = {spec.box_start.x() + 0.7, spec.box_start.y(), M_PI};
+          });
+  expectDelivered(r, 0.05, 0.1, M_PI / 2);
+  EXPECT_GT(r.path_length, 2.0) << "round the box: the straight way is through it";
+}
+// Knocked 10 cm along its contact face 3 s into the push: back off, re-approach, deliver.
+TEST(WholeLoop, KnockedAsideMidPush) {
+  const EpisodeResult r = run("adaptive", {-0.9, 0.3, 0.0}, Disturbance::kNone, 0.0,
+                              [](EpisodeSpec& spec, SupervisorParams&) {
+                                spec.knocks = {{3.0, {0.0, 0.1}, 0.0}};
+                              });
+  expectDelivered(r, 0.05, 0.1, M_PI / 2);
+  EXPECT_EQ(r.recontacts, 1);
+}
+// With one re-approach allowed, the second knock ends the push with the limit named.
+TEST(WholeLoop, TheLostContactAfterTheLastReapproachEnds) {
+  const EpisodeResult r = run("adaptive", {-0.9, 0.3, 0.0}, Disturbance::kNone, 0.0,
+                              [](EpisodeSpec& spec, SupervisorParams& supervisor) {
+                                spec.knocks = {{3.0, {0.0, 0.1}, 0.0}, {3.0, {0.0, -0.1}, 0.0}};
+                                supervisor.max_recontacts = 1;
+                              });
+  EXPECT_EQ(r.phase, PushPhase::STOPPED);
+  EXPECT_NE(r.reason.find("after 1 re-approaches (max_recontacts 1)"), std::string::npos)
+      << r.reason;
+  EXPECT_EQ(r.recontacts, 1);
 }
 
 // The table law cannot deliver there: it crosses the goal line far off (what makes the case a

@@ -30,6 +30,7 @@ struct EpisodeSpec {
   /// Support-friction disturbances, times [s] from the push's start (the first PUSH tick), as
   /// the thesis's Sec. 4.3 states them.
   std::vector<FrictionDisturbance> disturbances;
+  std::vector<BoxKnock> knocks;  ///< scripted knocks of the box (sim/world.h)
   /// The body the world simulates, if not the controller's: a box whose mass and friction the
   /// controller does not know (the campaign's hidden bodies). Same footprint and contact.
   std::optional<Body> world_body;

@@ -78,6 +78,10 @@ class AdaptiveLaw : public PushLaw {
               const FeedbackTable* table = nullptr);
   PushDecision decide(double t, const Eigen::Vector3d& box) override;
   void reset() override;
+  /// Plans and the estimator's window are dropped (the window would span the pause), the direct
+  /// reach from the box's new pose is checked again (check_direct); a disturbance once seen and
+  /// the body re-planned on are kept.
+  void resume() override;
   std::string name() const override { return "adaptive"; }
   /// The current estimate of the one-sided friction excess c (0 until a fit), and whether the law
   /// has left the table phase.

@@ -26,6 +26,11 @@ class PushLaw {
   virtual void observe(double t, const Eigen::Vector3d& box) { (void)t, (void)box; }
   /// Forgets what the law learned or planned: the next decide() starts a new push.
   virtual void reset() = 0;
+  /// The push goes on after a pause (the supervisor backed off and approached again: the box
+  /// stood, and may have been knocked elsewhere), on the same clock. What the law planned is of
+  /// the box before the pause; by default it is all forgotten (reset()). A law that learned about
+  /// the body keeps that (AdaptiveLaw).
+  virtual void resume() { reset(); }
   /// A short name for logs and tables ("table", "open-loop", "replan", "adaptive").
   virtual std::string name() const = 0;
 };

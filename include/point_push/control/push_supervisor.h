@@ -87,6 +87,10 @@ struct SupervisorParams {
   /// re-alignment, up to max_realignments times a push.
   double bumper_margin = 0.01;
   int max_realignments = 20;
+  /// [rad] The heading guard: within this of pushHeadingLimit() the pushing angle of a law that
+  /// may loop (PushDecision::may_recross) on the side the base has turned to is scaled down (to 0
+  /// at the limit), which turns the base back as it pushes; 0: off (re-alignments only).
+  double heading_guard_band = 0.2;
   /// The fixed obstacles the approach goes round (walls; empty: open floor), fixed frame.
   std::vector<Obstacle> map;
   ApproachPlannerParams approach_planner;
@@ -255,16 +259,17 @@ class PushSupervisor {
   double symmetry_ = 0.0;         ///< [rad] body_.rotationalSymmetry() (2 pi: none, or not used)
   double heading_ref_ = 0.0;      ///< [rad] the canonical box heading at the last update
   ApproachPlanner planner_;
-  ApproachPath path_;  ///< the approach's path, from the robot to the pre-contact pose
-  Eigen::Vector3d path_box_ = Eigen::Vector3d::Zero();  ///< the box pose it was planned for
-  size_t path_corner_ = 1;                              ///< the path corner being driven to
+  ApproachPath path_;       ///< the approach's path, from the robot to the pre-contact pose
+  size_t path_corner_ = 1;  ///< the path corner being driven to
+  bool arrived_ = false;    ///< at the pre-contact position: turning to the face
   int recontacts_ = 0;
   int realignments_ = 0;
   double push_heading_limit_ = 0.0;
   double loss_since_ = std::numeric_limits<double>::quiet_NaN();  ///< [s] contact short since
   double back_off_start_ = 0.0;                                   ///< [s]
   bool back_off_to_standoff_ = false;  ///< backing off a lost contact (to the standoff)
-  bool box_fresh_ = false;             ///< this update's box pose is the tracker's, fresh
+  bool paused_ = false;     ///< the push was left for a back-off: the law resumes at the next PUSH
+  bool box_fresh_ = false;  ///< this update's box pose is the tracker's, fresh
   Eigen::Vector3d seen_box_ = Eigen::Vector3d::Zero();  ///< the last fresh box pose (canonical)
   double seen_time_ = -std::numeric_limits<double>::infinity();  ///< [s] its update's time
 };

@@ -63,6 +63,10 @@ class ApproachPlanner {
                     const std::vector<Obstacle>& moving, double clearance,
                     double box_clearance) const;
 
+  /// Whether the straight motion a-b keeps the disc `clearance` off the map and `box_clearance`
+  /// off `moving` (as plan()'s checks; box_clearance is capped at clearance).
+  bool clear(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+             const std::vector<Obstacle>& moving, double clearance, double box_clearance) const;
   /// [m] the distance from p to the nearest map obstacle (infinity for an empty map).
   double mapDistance(const Eigen::Vector2d& p) const;
   const std::vector<Obstacle>& map() const { return map_; }

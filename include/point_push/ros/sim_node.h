@@ -15,6 +15,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -44,6 +45,10 @@ struct SimNodeParams {
   /// ~friction_disturbance: [[support, scale, t_start s, t_end s], ...]: support i's floor friction
   /// multiplied by scale between the (simulated) times (thesis Sec. 4.3's disturbances).
   std::vector<FrictionDisturbance> disturbances;
+  /// ~box_knocks: [[after s, dx m, dy m, turn rad], ...]: the box moved by (dx, dy) in its frame
+  /// and turned, once the pushing tip has touched it for `after` s since the previous knock
+  /// (sim/world.h's BoxKnock: a box knocked aside mid-push).
+  std::vector<BoxKnock> knocks;
   /// ~robot_start, ~box_start: [x, y, theta] overriding the world file's (launch arguments).
   std::optional<Eigen::Vector3d> robot_start, box_start;
   std::string odom_frame = "odom";       ///< ~odom_frame
@@ -74,7 +79,9 @@ class SimNode {
   SimNodeParams params_;
   std::unique_ptr<Body> body_;
   std::unique_ptr<World> world_;
-  ros::Publisher clock_pub_, scan_pub_, odom_pub_, truth_pub_, marker_pub_;
+  std::unique_ptr<KnockScript> knock_script_;
+  ros::Publisher clock_pub_, scan_pub_, odom_pub_, truth_pub_, marker_pub_, bumper_pub_;
+  std::uint64_t bumper_steps_ = 0;  ///< world steps with the robot's body touching the box
   ros::Subscriber cmd_sub_;
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;

@@ -165,4 +165,31 @@ class World {
   std::unique_ptr<Impl> impl_;
 };
 
+/// A scripted world event: the box moved by `offset` [m] in its own frame (x along its heading)
+/// and turned by `turn` [rad], at rest, once the pushing tip has touched it for `after` [s] (world
+/// time, counted since the previous knock or the start) — a box knocked aside mid-push, at a
+/// point of the push that does not depend on how long the approach took.
+struct BoxKnock {
+  double after = 1.0;
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+  double turn = 0.0;
+  std::string validate() const;  ///< what is wrong, or empty
+};
+
+/// Runs a list of knocks on a world, in order.
+class KnockScript {
+ public:
+  /// Throws SimError naming the first invalid knock.
+  explicit KnockScript(std::vector<BoxKnock> knocks);
+  /// Call after each World::step(): counts the tip's touching time and knocks the box when due.
+  /// True when it knocked in this call.
+  bool update(World& world);
+  size_t done() const { return next_; }  ///< knocks so far
+
+ private:
+  std::vector<BoxKnock> knocks_;
+  size_t next_ = 0;
+  double touching_ = 0.0;  ///< [s] since the previous knock
+};
+
 }  // namespace point_push
