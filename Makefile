@@ -121,7 +121,9 @@ build: deps
 
 # --------------------------------------------------------------------------------------
 # test: `catkin_make run_tests` exits 0 even when tests fail, so the verdict (and the
-# exit status) comes from catkin_test_results; zero tests is a failure too.
+# exit status) comes from catkin_test_results; zero tests is a failure too. The gtests (no
+# master, no real-time world) run JOBS at a time; the rostests one at a time after them, on an
+# otherwise quiet machine (their MuJoCo world runs in real time).
 # The "N passed, N failed" line (and the list of failed tests) counts <testcase> elements
 # in the result XML ourselves: catkin 0.8.10's catkin_test_results counts every gtest
 # >= 1.10 test twice (the <testsuites> root and its <testsuite> children both carry
@@ -186,7 +188,8 @@ test: build
 	@echo "make test: catkin_make install into $(INSTALL_SHOWN) (for install_test; log: $(INSTALL_SHOWN).log)"
 	@rm -rf $(INSTALL)
 	@$(CATKIN_MAKE) install/fast > $(INSTALL).log 2>&1 || { tail -30 $(INSTALL).log >&2; exit 1; }
-	$(CATKIN_MAKE) run_tests -j1
+	$(CATKIN_MAKE) run_tests_point_push_gtest -j$(JOBS)
+	$(CATKIN_MAKE) run_tests_point_push_rostest -j1
 	@rc=0; catkin_test_results $(TEST_RESULTS) > /dev/null || rc=$$?; \
 	src=0; $(PYTHON) -c "$$TEST_SUMMARY_PY" $(TEST_RESULTS) || src=$$?; \
 	[ "$$rc" -eq 0 ] && [ "$$src" -eq 0 ]

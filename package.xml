@@ -30,9 +30,9 @@
        core links GMP and MPFR, hence the exec_depend. -->
   <build_depend>libcgal-dev</build_depend>
   <exec_depend>libcgal-dev</exec_depend>
-  <!-- OMPL: the approach planner's RRT-Connect, private to the core as CGAL is. -->
-  <build_depend>libompl-dev</build_depend>
-  <exec_depend>libompl-dev</exec_depend>
+  <!-- OMPL (rosdep key ompl; Debian libompl-dev): the approach planner's RRT-Connect, private to the core as CGAL is. -->
+  <build_depend>ompl</build_depend>
+  <exec_depend>ompl</exec_depend>
   <depend>rosbag</depend>
   <depend>sensor_msgs</depend>
   <!-- the simulated world: MuJoCo 2.2 (Debian libmujoco-dev) -->
