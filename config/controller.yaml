@@ -60,6 +60,10 @@ contact_loss_timeout: 0.2   # [s] ... for this long: contact lost; back off and 
 max_recontacts: 3           # re-approaches per push; the next loss ends the goal (aborted)
 back_off_speed: 0.1         # [m/s] backing straight away from the box
 back_off_timeout: 5.0       # [s] not clear of the box by then: stop
+bumper_margin: 0.01         # [m] while pushing, the base's heading lags the tip's path: past the heading
+                            # at which the bumper comes this near the box, back off and line up again
+max_realignments: 20        # ... at most this often a push
+heading_guard_band: 0.2     # [rad] a looping law's angle is scaled down this near that heading
 domain_margin: [0.1, 0.1, 0.2]  # [m, m, rad] the table's domain: its samples' bounding box grown by this
 
 # --- approach: a path round the box and the map's walls (OMPL RRT-Connect, shortcut), followed by
@@ -71,6 +75,8 @@ approach_corner_tolerance: 0.03  # [m] a path corner counts as reached this near
 approach_blind_timeout: 30.0     # [s] the box out of the laser's view while going round it: go on
                                  # with its last pose this long; wait at the pre-contact pose for it
 choose_face: true           # a box symmetric under a quarter/half turn: push the face that suits the goal
+search_turn_rate: 0.0       # [rad/s] > 0: a goal with the box out of view turns the robot in place (one
+                            # turn at most) until the tracker has it; 0: such a goal is refused
 approach_standoff: 0.12     # [m] pre-contact pose: the tip this far behind the contact point
 approach_speed: 0.2         # [m/s]
 approach_angular_speed: 0.8 # [rad/s]

@@ -8,6 +8,7 @@ uint8 PUSH=3      # pushing with the feedback table
 uint8 DONE=4      # the box is at the goal: stopped
 uint8 STOPPED=5   # a safety stop or a cancel: stopped until the next push_to (reason says why)
 uint8 BACK_OFF=6  # the contact was lost (or the robot stood too near the box): backing clear of it
+uint8 SEARCH=7    # the goal came with the box out of view: turning in place until it is tracked
 
 uint8 TABLE_INTERPOLATED=0  # the pose is inside the table's samples: phi interpolated
 uint8 TABLE_FALLBACK=1      # outside their hull, inside the domain: phi from the hull's nearest face

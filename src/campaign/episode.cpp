@@ -11,8 +11,6 @@ namespace point_push {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 }  // namespace
@@ -75,6 +73,7 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
   SupervisorParams params = supervisor_params;
   params.map = mapOf(config.walls);
   params.robot_radius = config.robot.radius;
+  params.search_turn_rate = spec.search_turn_rate;
   PushSupervisor supervisor(body, table, params, makeLawFactory(law, planner, table, params.push));
 
   EpisodeResult r;
@@ -123,12 +122,9 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
     r.path_length += (in.robot.head<2>() - last_robot.head<2>()).norm();
     last_robot = in.robot;
     if (!started) {
-      if (!in.have_box) {
-        // Searching: one turn in place at most, then standing until the time limit.
-        const bool turning = spec.search_turn_rate > 0.0 && t * spec.search_turn_rate < 2 * kPi;
-        world.command(0.0, turning ? spec.search_turn_rate : 0.0);
-        continue;
-      }
+      // Without a search turn the robot stands until the tracker has the box; with one, the
+      // supervisor turns it (SEARCH).
+      if (!in.have_box && spec.search_turn_rate == 0.0) continue;
       const std::string refused = supervisor.start(spec.goal, in);
       if (!refused.empty()) {
         r.refused = true;

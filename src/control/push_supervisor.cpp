@@ -39,13 +39,15 @@ const char* phaseName(PushPhase phase) {
       return "stopped";
     case PushPhase::BACK_OFF:
       return "back_off";
+    case PushPhase::SEARCH:
+      return "search";
   }
   return "?";
 }
 
 bool isMoving(PushPhase phase) {
   return phase == PushPhase::APPROACH || phase == PushPhase::CONTACT || phase == PushPhase::PUSH ||
-         phase == PushPhase::BACK_OFF;
+         phase == PushPhase::BACK_OFF || phase == PushPhase::SEARCH;
 }
 
 std::string SupervisorParams::validate() const {
@@ -84,6 +86,8 @@ std::string SupervisorParams::validate() const {
   if (!(loop_margin > 0.0 && loop_margin <= 100.0)) return "loop_margin: must be in (0, 100] m";
   if (!(approach_margin >= 0.0 && approach_margin <= 1.0))
     return "approach_margin: must be in [0, 1] m";
+  if (!(search_turn_rate >= 0.0 && search_turn_rate <= push.limits.max_angular))
+    return "search_turn_rate: must be in [0, max_angular] rad/s";
   if (max_recontacts < 0 || max_recontacts > 100) return "max_recontacts: must be in [0, 100]";
   if (!(heading_guard_band >= 0.0 && heading_guard_band <= 1.0))
     return "heading_guard_band: must be in [0, 1] rad";
@@ -267,6 +271,27 @@ BaseCommand PushSupervisor::movePusher(const Eigen::Vector2d& velocity,
 std::string PushSupervisor::start(const Eigen::Vector3d& given_goal,
                                   const SupervisorInput& given_now) {
   if (!given_goal.allFinite()) return "goal: must be finite";
+  const bool fresh = given_now.have_box && !given_now.box_lost && given_now.box.allFinite() &&
+                     given_now.time - given_now.box_stamp <= p_.box_timeout;
+  if (!fresh && p_.search_turn_rate > 0.0) {
+    // Not in view: turn in place until the tracker has it (update()), then begin as below.
+    const bool moving = isMoving(phase_) || previous_.v != 0.0 || previous_.omega != 0.0;
+    if (!moving) {
+      previous_ = BaseCommand{};
+      have_previous_time_ = false;
+    }
+    law_.reset();
+    search_goal_ = given_goal;
+    search_start_ = given_now.time;
+    phase_ = PushPhase::SEARCH;
+    reason_.clear();
+    return "";
+  }
+  return begin(given_goal, given_now);
+}
+
+std::string PushSupervisor::begin(const Eigen::Vector3d& given_goal,
+                                  const SupervisorInput& given_now) {
   SupervisorInput now = given_now;
   Eigen::Vector3d goal = given_goal;
   if (!now.have_box) return "no box pose yet: is the tracker running and the box in view?";
@@ -419,6 +444,32 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& given) {
   // Safety first, in every moving phase.
   if (!std::isfinite(in.time) || !in.robot.allFinite())
     return stop(out, PushPhase::STOPPED, "robot pose not finite");
+  if (phase_ == PushPhase::SEARCH) {
+    const bool found = in.have_box && !in.box_lost && in.box.allFinite() &&
+                       in.time - in.box_stamp <= p_.box_timeout;
+    if (!found) {
+      if (in.time - search_start_ > 2 * kPi / p_.search_turn_rate) {
+        std::ostringstream s;
+        s << "the box was not found in one turn in place (search_turn_rate "
+          << p_.search_turn_rate << " rad/s)";
+        return stop(out, PushPhase::STOPPED, s.str());
+      }
+      // On the spot, towards the rate within the acceleration limits.
+      const BaseLimits& lim = p_.push.limits;
+      BaseCommand c;
+      c.v = previous_.v - clampAbs(previous_.v, lim.max_linear_accel * dt);
+      c.omega = previous_.omega +
+                clampAbs(p_.search_turn_rate - previous_.omega, lim.max_angular_accel * dt);
+      previous_ = c;
+      out.command = c;
+      return out;
+    }
+    if (const std::string e = begin(search_goal_, given); !e.empty())
+      return stop(out, PushPhase::STOPPED, "the box was found, but the goal is refused: " + e);
+    in.box = canonicalBox(given.box);
+    heading_ref_ = in.box.z();
+    out.phase = phase_;
+  }
   box_fresh_ =
       in.have_box && !in.box_lost && in.box.allFinite() && in.time - in.box_stamp <= p_.box_timeout;
   if (box_fresh_) {

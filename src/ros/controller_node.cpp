@@ -48,6 +48,8 @@ uint8_t phaseCode(PushPhase p) {
       return PushStatus::STOPPED;
     case PushPhase::BACK_OFF:
       return PushStatus::BACK_OFF;
+    case PushPhase::SEARCH:
+      return PushStatus::SEARCH;
   }
   return PushStatus::STOPPED;
 }
@@ -120,6 +122,10 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
                   field("approach_corner_tolerance", &s.approach_corner_tolerance),
                   field("approach_blind_timeout", &s.approach_blind_timeout),
                   field("choose_face", &s.choose_face),
+                  field("search_turn_rate", &s.search_turn_rate),
+                  field("bumper_margin", &s.bumper_margin),
+                  field("max_realignments", &s.max_realignments),
+                  field("heading_guard_band", &s.heading_guard_band),
                   field("approach_standoff", &s.approach_standoff),
                   field("approach_speed", &s.approach_speed),
                   field("approach_angular_speed", &s.approach_angular_speed),

@@ -873,6 +873,47 @@ TEST_F(PushSupervisorTest, RealignsBeforeTheBumperSwingsIntoTheBox) {
   EXPECT_EQ(out.recontacts, 0);
 }
 
+// With search_turn_rate, a goal given while the box is out of view is accepted: the robot turns in
+// place (v = 0, omega ramping to the rate) until a fresh pose comes, then approaches; one turn
+// without one stops it. Without (the default) such a goal is refused (StartRefusals).
+TEST_F(PushSupervisorTest, SearchesForABoxOutOfView) {
+  params_.search_turn_rate = 0.3;
+  PushSupervisor s(body_, *table_, params_);
+  SupervisorInput in = input(1.0, behind(s, box()), box());
+  in.have_box = false;
+  ASSERT_EQ(s.start(goal_, in), "");
+  EXPECT_EQ(s.phase(), PushPhase::SEARCH);
+  SupervisorOutput out;
+  for (int k = 0; k < 40; ++k) {
+    in.time += kDt;
+    out = s.update(in);
+    ASSERT_EQ(out.phase, PushPhase::SEARCH) << out.reason;
+    EXPECT_EQ(out.command.v, 0.0);
+    EXPECT_GE(out.command.omega, 0.0);
+    EXPECT_LE(out.command.omega, 0.3 + 1e-12);
+  }
+  EXPECT_NEAR(out.command.omega, 0.3, 1e-9);  // ramped up within 2 s (3.5 rad/s^2)
+  in.time += kDt;
+  in.have_box = true;
+  in.box_stamp = in.time;
+  out = s.update(in);
+  EXPECT_EQ(out.phase, PushPhase::APPROACH) << out.reason;
+  // Not found within one turn (2 pi / 0.3 = 21 s): stopped, zero command.
+  PushSupervisor lost(body_, *table_, params_);
+  in.have_box = false;
+  ASSERT_EQ(lost.start(goal_, in), "");
+  const double t0 = in.time;
+  while (in.time < t0 + 2 * M_PI / 0.3 - kDt) {
+    in.time += kDt;
+    ASSERT_EQ(lost.update(in).phase, PushPhase::SEARCH);
+  }
+  in.time += 2 * kDt;
+  out = lost.update(in);
+  EXPECT_EQ(out.phase, PushPhase::STOPPED);
+  EXPECT_NE(out.reason.find("not found in one turn"), std::string::npos) << out.reason;
+  EXPECT_TRUE(isZero(out.command));
+}
+
 // The approach from in front of the box (on the goal side, facing it): round the box, never
 // nearer than the approach clearance (less the follower's 1.5 cm), to the pre-contact pose.
 TEST_F(PushSupervisorTest, ApproachesFromInFrontAroundTheBox) {

@@ -34,8 +34,9 @@ struct EpisodeSpec {
   /// The body the world simulates, if not the controller's: a box whose mass and friction the
   /// controller does not know (the campaign's hidden bodies). Same footprint and contact.
   std::optional<Body> world_body;
-  /// [rad/s] before the box is tracked the robot turns in place at this rate, for at most one
-  /// turn, to bring the box into the laser's view (0: it stands; the thesis's starts face the box).
+  /// [rad/s] the supervisor's search_turn_rate: the goal is given at once, and while the box is
+  /// not tracked the robot turns in place at this rate, one turn at most (0: the goal is given
+  /// once the tracker has the box; the thesis's starts face it).
   double search_turn_rate = 0.0;
   double time_limit = 180.0;  ///< [s] simulated, from the start; then the episode ends undelivered
   double control_period = 0.025;  ///< [s] the controller node's 40 Hz tick

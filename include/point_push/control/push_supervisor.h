@@ -32,9 +32,10 @@ enum class PushPhase {
   DONE,      ///< the box is at the goal: stopped
   STOPPED,   ///< a safety stop (reason says which): stopped until the next goal
   BACK_OFF,  ///< the contact was lost (or the robot stands too near the box): backing clear of it
+  SEARCH,    ///< the goal came with the box out of view: turning in place until it is tracked
 };
 const char* phaseName(PushPhase phase);
-/// A phase in which the robot drives (APPROACH, CONTACT, PUSH, BACK_OFF).
+/// A phase in which the robot drives (APPROACH, CONTACT, PUSH, BACK_OFF, SEARCH).
 bool isMoving(PushPhase phase);
 
 /// Makes the pushing law of one push (the controller's ~law): called by start() with the goal and
@@ -57,6 +58,10 @@ struct SupervisorParams {
   /// simulated system under load: a pose 0.23 s old). With the controller's 40 Hz tick the base
   /// gets its zero command within 0.275 s of the last pose (issue 7: within 0.3 s).
   double box_timeout = 0.25;
+  /// [rad/s] A goal given while the box is not in view (no fresh pose from the tracker): the robot
+  /// turns in place at this rate until the tracker has the box, for one turn at most, then
+  /// begins as start() would have; 0: such a goal is refused.
+  double search_turn_rate = 0.0;
   /// [s] During the approach and the back-off the laser may lose the box (it looks ahead; the
   /// path goes round the box): the robot goes on with the last pose the tracker gave (the box
   /// stands still until it is pushed) for at most this long, and waits at the pre-contact pose
@@ -170,7 +175,7 @@ class PushSupervisor {
                  PushLawFactory law_factory = nullptr);
 
   /// Starts pushing to `goal` (box pose, fixed frame). Returns "" or why it is refused: a non-
-  /// finite goal, no box pose yet or a stale one, the box outside the table's domain for this
+  /// finite goal, no box pose yet or a stale one (with search_turn_rate > 0: accepted, SEARCH), the box outside the table's domain for this
   /// goal, or no face whose pre-contact pose is clear of the map. On refusal the state is
   /// unchanged. With a symmetric body (choose_face) goal() is the equivalent goal pushed to.
   std::string start(const Eigen::Vector3d& goal, const SupervisorInput& now);
@@ -215,6 +220,8 @@ class PushSupervisor {
   BaseCommand rampToZero(const BaseLimits& lim, double dt) const;
   /// One phase's part of update(): true when `out` is final (a stop); else *cmd is the phase's
   /// command, or the phase has handed over to the next (phase_ changed, *cmd untouched).
+  /// start() once the box is in view.
+  std::string begin(const Eigen::Vector3d& goal, const SupervisorInput& now);
   bool approachStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
   bool contactStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
   bool pushStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
@@ -267,6 +274,8 @@ class PushSupervisor {
   double push_heading_limit_ = 0.0;
   double loss_since_ = std::numeric_limits<double>::quiet_NaN();  ///< [s] contact short since
   double back_off_start_ = 0.0;                                   ///< [s]
+  Eigen::Vector3d search_goal_ = Eigen::Vector3d::Zero();  ///< the goal given while searching
+  double search_start_ = 0.0;                               ///< [s]
   bool back_off_to_standoff_ = false;  ///< backing off a lost contact (to the standoff)
   bool paused_ = false;     ///< the push was left for a back-off: the law resumes at the next PUSH
   bool box_fresh_ = false;  ///< this update's box pose is the tracker's, fresh
