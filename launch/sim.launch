@@ -16,6 +16,8 @@
   <arg name="friction_disturbance" default="[]" doc="[[support, scale, t_start, t_end], ...] (config/sim.yaml)"/>
   <arg name="box_knocks" default="[]" doc="[[after, dx, dy, turn], ...]: the box knocked aside once the tip has touched it for after s"/>
   <arg name="controller_overlay" default="" doc="optional YAML loaded after config/controller.yaml"/>
+  <arg name="episode_seed" default="-1" doc="&gt;= 0: the campaign episode of this seed (starts, hidden body, disturbance; use world_file:=config/campaign_world.yaml)"/>
+  <arg name="episode" default="0" doc="the episode's index"/>
   <arg name="rate_factor" default="1.0" doc="simulated seconds per wall second"/>
   <arg name="push" default="true" doc="send the goal (push_goal node) and report the outcome"/>
   <arg name="exit_when_done" default="false"
@@ -37,6 +39,8 @@
     <rosparam param="box_start" subst_value="true">$(arg box_start)</rosparam>
     <rosparam param="friction_disturbance" subst_value="true">$(arg friction_disturbance)</rosparam>
     <rosparam param="box_knocks" subst_value="true">$(arg box_knocks)</rosparam>
+    <param name="episode_seed" value="$(arg episode_seed)"/>
+    <param name="episode" value="$(arg episode)"/>
   </node>
   <include file="$(find point_push)/launch/box_tracker.launch"/>
   <include file="$(find point_push)/launch/planner.launch">

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "point_push/campaign/campaign.h"
 #include "point_push/ros/conversions.h"
 #include "point_push/ros/parameters.h"
 #include "point_push/util/yaml_fields.h"
@@ -49,6 +50,8 @@ geometry_msgs::TransformStamped transform(const std::string& parent, const std::
 }  // namespace
 
 std::string SimNodeParams::validate() const {
+  if (episode_seed < -1) return "episode_seed: must be >= 0 (-1: off)";
+  if (episode < 0 || episode > 100000) return "episode: must be in [0, 100000]";
   if (world_file.empty()) return "world_file: required (the world YAML, e.g. config/world.yaml)";
   if (body_file.empty()) return "body_file: required (the body YAML, e.g. config/box.yaml)";
   if (!(rate_factor >= 0.0 && std::isfinite(rate_factor)))
@@ -102,7 +105,8 @@ std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) 
        field("box_start", &box_start, 3),
        rows("friction_disturbance", 4, "[support, scale, t_start, t_end]", &disturbances),
        rows("script", 3, "[duration, v, omega]", &script),
-       rows("box_knocks", 4, "[after, dx, dy, turn]", &knocks)});
+       rows("box_knocks", 4, "[after, dx, dy, turn]", &knocks),
+       field("episode_seed", &p->episode_seed), field("episode", &p->episode)});
   if (!error.empty()) return error;
   if (!robot_start.empty())
     p->robot_start = Eigen::Vector3d(robot_start[0], robot_start[1], robot_start[2]);
@@ -146,7 +150,24 @@ bool SimNode::initialize() {
     WorldConfig config = WorldConfig::fromYamlFile(params_.world_file);
     if (params_.robot_start) config.robot_start = *params_.robot_start;
     if (params_.box_start) config.box_start = *params_.box_start;
-    world_ = std::make_unique<World>(*body_, config);
+    const Body* simulated = body_.get();
+    if (params_.episode_seed >= 0) {
+      CampaignParams campaign;
+      campaign.seed = static_cast<std::uint64_t>(params_.episode_seed);
+      const EpisodeDraw d = drawEpisode(campaign, params_.episode, *body_);
+      config.box_start = d.spec.box_start;
+      config.robot_start = d.spec.robot_start;
+      world_body_ = std::make_unique<Body>(*d.spec.world_body);
+      simulated = world_body_.get();
+      touch_disturbances_ = d.spec.disturbances;
+      params_.disturbances.clear();
+      ROS_INFO_STREAM("campaign episode "
+                      << params_.episode << " of seed " << params_.episode_seed << ": box "
+                      << d.spec.box_start.transpose() << ", goal " << d.spec.goal.transpose()
+                      << ", robot " << d.spec.robot_start.transpose() << ", mass x" << d.mass_scale
+                      << ", " << d.spec.disturbances.size() << " disturbed supports");
+    }
+    world_ = std::make_unique<World>(*simulated, config);
     knock_script_ = std::make_unique<KnockScript>(params_.knocks);
     for (size_t i = 0; i < params_.disturbances.size(); ++i)
       if (const std::string e = params_.disturbances[i].validate(body_->supports().size());
@@ -309,6 +330,11 @@ void SimNode::run() {
       // Every support's friction from all the disturbances on it at once (composed, as the model
       // runner does): entry by entry, an inactive entry after an active one reset the support.
       world_->applyFrictionDisturbances(params_.disturbances, k * dt);
+    }
+    if (!touch_disturbances_.empty()) {
+      if (first_touch_ < 0.0 && world_->pusherTouchesBox()) first_touch_ = t_before;
+      if (first_touch_ >= 0.0)
+        world_->applyFrictionDisturbances(touch_disturbances_, k * dt - first_touch_);
     }
     world_->step();
     bumper_steps_ += world_->bumperTouchesBox();

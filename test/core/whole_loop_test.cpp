@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <functional>
 
+#include "point_push/campaign/campaign.h"
 #include "point_push/campaign/episode.h"
 
 namespace point_push {
@@ -163,6 +164,23 @@ TEST(WholeLoop, TheLostContactAfterTheLastReapproachEnds) {
   EXPECT_NE(r.reason.find("after 1 re-approaches (max_recontacts 1)"), std::string::npos)
       << r.reason;
   EXPECT_EQ(r.recontacts, 1);
+}
+
+// The ROS-level campaign's world file is config/world.yaml in the campaign's room.
+TEST(WholeLoop, TheCampaignWorldFileIsTheCampaignsRoom) {
+  const WorldConfig campaign = WorldConfig::fromYamlFile(kRoot + "/config/campaign_world.yaml");
+  const WorldConfig world = WorldConfig::fromYamlFile(kRoot + "/config/world.yaml");
+  const std::vector<Wall> room = campaignRoom(CampaignParams{});
+  ASSERT_EQ(campaign.walls.size(), room.size());
+  for (size_t i = 0; i < room.size(); ++i) {
+    EXPECT_NEAR((campaign.walls[i].center - room[i].center).norm(), 0.0, 1e-12) << i;
+    EXPECT_NEAR((campaign.walls[i].size - room[i].size).norm(), 0.0, 1e-12) << i;
+  }
+  EXPECT_EQ(campaign.robot.radius, world.robot.radius);
+  EXPECT_EQ(campaign.robot.pusher_x, world.robot.pusher_x);
+  EXPECT_EQ(campaign.robot.pusher_stiffness, world.robot.pusher_stiffness);
+  EXPECT_EQ(campaign.laser.spec.model, world.laser.spec.model);
+  EXPECT_EQ(campaign.timestep, world.timestep);
 }
 
 // The table law cannot deliver there: it crosses the goal line far off (what makes the case a

@@ -16,6 +16,9 @@
 //   ~min_recontacts           the push re-approached at least this often (default 0)
 //   ~expect_aborted           the goal must end aborted instead, with ~expect_message in its
 //                             text and cmd_vel zero from then on (default false)
+//   ~episode_seed, ~episode   a campaign episode (the sim node's, drawn alike from
+//                             campaign/campaign.h with ~body_file): its goal replaces ~goal and
+//                             the heading period is the footprint's symmetry (default -1: off)
 // The tolerances are the for the scenario, stated in the .test beside it.
 #include <actionlib/client/simple_action_client.h>
 #include <geometry_msgs/PoseStamped.h>
@@ -32,6 +35,7 @@
 
 #include "point_push/PushBoxAction.h"
 #include "point_push/PushStatus.h"
+#include "point_push/campaign/campaign.h"
 
 namespace {
 
@@ -54,6 +58,19 @@ TEST(SystemPush, DeliversTheBox) {
   const int min_recontacts = pnh.param("min_recontacts", 0);
   const bool expect_aborted = pnh.param("expect_aborted", false);
   const std::string expect_message = pnh.param("expect_message", std::string());
+  double heading_period_used = heading_period;
+  if (const int seed = pnh.param("episode_seed", -1); seed >= 0) {
+    const point_push::Body body =
+        point_push::Body::fromYamlFile(pnh.param("body_file", std::string()));
+    point_push::CampaignParams campaign;
+    campaign.seed = static_cast<std::uint64_t>(seed);
+    const point_push::EpisodeDraw d =
+        point_push::drawEpisode(campaign, pnh.param("episode", 0), body);
+    goal = {d.spec.goal.x(), d.spec.goal.y(), d.spec.goal.z()};
+    heading_period_used = point_push::symmetryPeriod(body);
+    std::printf("system push: campaign episode %d of seed %d, goal (%.3f, %.3f, %.3f)\n", d.index,
+                seed, goal[0], goal[1], goal[2]);
+  }
   point_push::PushStatus status;
   bool have_status = false;
   geometry_msgs::PoseStamped truth;
@@ -131,7 +148,8 @@ TEST(SystemPush, DeliversTheBox) {
   const double co = std::cos(goal[2]), si = std::sin(goal[2]);
   const double ex = truth.pose.position.x - goal[0], ey = truth.pose.position.y - goal[1];
   const double dx = co * ex + si * ey, dy = -si * ex + co * ey;  // in the goal frame
-  const double dtheta = std::remainder(yawOf(truth.pose.orientation) - goal[2], heading_period);
+  const double dtheta =
+      std::remainder(yawOf(truth.pose.orientation) - goal[2], heading_period_used);
   std::printf(
       "system push: %s (%s), law %s, true error (%.4f, %.4f, %.4f) after %.1f s, %d "
       "re-approaches, %llu bumper steps\n",

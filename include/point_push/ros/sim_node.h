@@ -49,6 +49,14 @@ struct SimNodeParams {
   /// and turned, once the pushing tip has touched it for `after` s since the previous knock
   /// (sim/world.h's BoxKnock: a box knocked aside mid-push).
   std::vector<BoxKnock> knocks;
+  /// ~episode_seed (>= 0), ~episode: the campaign's episode (campaign/campaign.h, drawEpisode: the
+  /// same as `point_push campaign --seed S` draws for index `episode`): the box's and the robot's
+  /// starts, the hidden body (mass, each support's mu) and the friction disturbance, timed from the
+  /// tip's first touch of the box (the campaign's, from the push's first tick); these replace
+  /// robot_start, box_start and friction_disturbance. The world file should be the campaign's room
+  /// (config/campaign_world.yaml). -1: off.
+  int episode_seed = -1;
+  int episode = 0;
   /// ~robot_start, ~box_start: [x, y, theta] overriding the world file's (launch arguments).
   std::optional<Eigen::Vector3d> robot_start, box_start;
   std::string odom_frame = "odom";       ///< ~odom_frame
@@ -80,6 +88,9 @@ class SimNode {
   std::unique_ptr<Body> body_;
   std::unique_ptr<World> world_;
   std::unique_ptr<KnockScript> knock_script_;
+  std::unique_ptr<Body> world_body_;  ///< the episode's hidden body (episode mode)
+  std::vector<FrictionDisturbance> touch_disturbances_;  ///< timed from the first touch
+  double first_touch_ = -1.0;  ///< [s] world time of the tip's first touch
   ros::Publisher clock_pub_, scan_pub_, odom_pub_, truth_pub_, marker_pub_, bumper_pub_;
   std::uint64_t bumper_steps_ = 0;  ///< world steps with the robot's body touching the box
   ros::Subscriber cmd_sub_;
