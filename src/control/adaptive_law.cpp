@@ -163,6 +163,11 @@ PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
     if (c != 0.0) replanning_ = true;
   }
   if (params_.check_direct && !replanning_ && !direct_checked_) checkDirect(box);
+  // The table law cannot bring a box back that has crossed the goal line off the goal (the
+  // supervisor lets it cross only for a law that may loop, and judges the crossing): with loops
+  // the law re-plans from there.
+  const bool crossed = poseInGoalFrame(box, goal_).x() >= 0.0;
+  if (!replanning_ && params_.allow_loops && crossed) replanning_ = true;
   PushDecision d;
   if (!replanning_) {
     d = table_law_->decide(t, box);
@@ -181,6 +186,8 @@ PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
       if (!async_->following()) d = table_law_ ? table_law_->decide(t, box) : PushDecision{};
     }
   }
+  // With loops the law brings back whatever crosses the line (above), in either phase.
+  d.may_recross = d.may_recross || params_.allow_loops;
   last_phi_ = d.phi;
   if (laser_) laser_->command(t, d.phi);
   return d;

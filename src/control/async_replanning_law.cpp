@@ -180,6 +180,7 @@ PushDecision AsyncPlanFollower::step(const Body& body, const PlannerOptions& opt
   }
   d.phi = followedAngle(angles_, final_time_, t - plan_t0_, p_.task.max_angle);
   d.may_recross = params_.allow_loops && plan_reached_;
+  d.replanned = true;
   return d;
 }
 

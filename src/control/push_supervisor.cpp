@@ -778,12 +778,12 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
   // The heading guard: the base's heading off the face's normal is about the pushing angle plus
   // its lag behind the tip's turning path, on the same side (a centred push at phi turns the box
   // away from phi). Within heading_guard_band of pushHeadingLimit() the angle on that side is
-  // scaled down, to 0 at the limit, so the base lines up again as it pushes. Only for a law that
-  // re-plans from where the box is (may_recross: it loops, where the lag is largest, and plans
-  // again from where this put the box); a direct law's angles are left as they are (the table's
-  // are the thesis's optimal feedback), and the re-alignment above guards the bumper.
+  // scaled down, to 0 at the limit, so the base lines up again as it pushes. Only for an angle
+  // from a plan made again from where the box is (PushDecision::replanned: it loops, where the lag
+  // is largest, and plans again from where this put the box); a table's angles are left as they
+  // are (the thesis's optimal feedback), and the re-alignment above guards the bumper.
   const double psi = wrap(in.robot.z() - std::atan2(n.y(), n.x()));
-  if (d.may_recross && d.phi * psi > 0.0 && p_.heading_guard_band > 0.0) {
+  if (d.replanned && d.phi * psi > 0.0 && p_.heading_guard_band > 0.0) {
     const double into =
         (std::abs(psi) - (push_heading_limit_ - p_.heading_guard_band)) / p_.heading_guard_band;
     d.phi *= 1.0 - std::clamp(into, 0.0, 1.0);

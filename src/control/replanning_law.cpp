@@ -115,6 +115,7 @@ PushDecision PlanFollower::step(const Body& body, const PlannerOptions& options,
   // the goal); past its end, its last angle.
   d.phi = followedAngle(angles_, final_time_, t - solved_at_, p_.task.max_angle);
   d.may_recross = allow_loops_ && !warm_.empty();  // warm_: the last solve reached the goal
+  d.replanned = true;
   return d;
 }
 

@@ -56,10 +56,13 @@ struct PushDecision {
   double phi = 0.0;           ///< [rad] pushing angle in the box frame, clamped
   bool inside_table = false;  ///< the table interpolated (false: its hull fallback was used)
   bool clamped = false;       ///< the table's angle exceeded max_angle
-  /// The law follows a plan to the goal and may plan loops (a re-planning law with allow_loops):
-  /// a box that crosses the goal line off the goal can still be brought back, so the supervisor
-  /// does not stop it there.
+  /// The law may bring back a box that crosses the goal line off the goal (a re-planning law with
+  /// allow_loops; the adaptive law with loops, which then re-plans), so the supervisor does not
+  /// stop it there.
   bool may_recross = false;
+  /// The angle comes from a plan the law makes again from where the box is (a re-planning law):
+  /// the supervisor's heading guard may trim it (push_supervisor.h); a table's angle it leaves.
+  bool replanned = false;
 };
 
 /// The feedback law: phi = u(pose of the box relative to the goal).

@@ -92,9 +92,9 @@ struct SupervisorParams {
   /// re-alignment, up to max_realignments times a push.
   double bumper_margin = 0.01;
   int max_realignments = 20;
-  /// [rad] The heading guard: within this of pushHeadingLimit() the pushing angle of a law that
-  /// may loop (PushDecision::may_recross) on the side the base has turned to is scaled down (to 0
-  /// at the limit), which turns the base back as it pushes; 0: off (re-alignments only).
+  /// [rad] The heading guard: within this of pushHeadingLimit() a re-planned pushing angle
+  /// (PushDecision::replanned) on the side the base has turned to is scaled down (to 0 at the
+  /// limit), which turns the base back as it pushes; 0: off (re-alignments only).
   double heading_guard_band = 0.2;
   /// The fixed obstacles the approach goes round (walls; empty: open floor), fixed frame.
   std::vector<Obstacle> map;
