@@ -724,15 +724,18 @@ TEST_F(PushSupervisorTest, AbsurdGoalsAreRefusedBeforeTheTableIsLookedUp) {
 // A law with a fixed angle that records what it is given.
 class RecordingLaw : public PushLaw {
  public:
-  explicit RecordingLaw(double phi, bool may_recross = false)
-      : phi_(phi), may_recross_(may_recross) {}
+  explicit RecordingLaw(double phi, bool may_recross = false, bool replanned = false)
+      : phi_(phi), may_recross_(may_recross), replanned_(replanned) {}
   PushDecision decide(double t, const Eigen::Vector3d&) override {
     decided.push_back(t);
     PushDecision d;
     d.phi = phi_;
     d.may_recross = may_recross_;
+    d.replanned = replanned_;
     return d;
   }
+  void resume() override { ++resumed; }
+  int resumed = 0;
   void observe(double t, const Eigen::Vector3d&) override { observed.push_back(t); }
   void reset() override {}
   std::string name() const override { return "recording"; }
@@ -740,8 +743,37 @@ class RecordingLaw : public PushLaw {
 
  private:
   double phi_;
-  bool may_recross_;
+  bool may_recross_, replanned_;
 };
+
+// The heading guard (issue 16): a re-planned angle of 0.4 rad, with the base turned to the same
+// side by psi within heading_guard_band (0.2 rad) of pushHeadingLimit(), is scaled by
+// 1 - (psi - (limit - band)) / band; on the other side, or from a table (not re-planned), it is
+// left as it is.
+TEST_F(PushSupervisorTest, TheHeadingGuardTrimsOnlyReplannedAnglesNearTheLimit) {
+  for (const bool replanned : {true, false}) {
+    PushSupervisor s(
+        body_, *table_, params_,
+        [&](const Eigen::Vector3d&, const Eigen::Vector3d&, bool) -> std::unique_ptr<PushLaw> {
+          return std::make_unique<RecordingLaw>(0.4, true, replanned);
+        });
+    SupervisorInput in = reachPush(s);
+    const double limit = s.pushHeadingLimit(), band = params_.heading_guard_band;
+    struct Case {
+      double psi, phi;
+    };
+    const double inside = limit - band / 4;  // three quarters into the band
+    for (const Case c : {Case{0.1, 0.4}, Case{inside, replanned ? 0.1 : 0.4}, Case{-inside, 0.4},
+                         Case{limit - band - 0.01, 0.4}}) {
+      in.time += kDt;
+      in.box_stamp = in.time;
+      in.robot = touching(s, in.box, 0.0, c.psi);
+      const SupervisorOutput out = s.update(in);
+      ASSERT_EQ(out.phase, PushPhase::PUSH) << out.reason;
+      EXPECT_NEAR(out.phi, c.phi, 1e-9) << "psi " << c.psi << ", replanned " << replanned;
+    }
+  }
+}
 
 TEST_F(PushSupervisorTest, AFactorysLawDecidesAndSeesTheMeasuredPoses) {
   RecordingLaw* law = nullptr;
