@@ -6,6 +6,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "point_push/campaign/campaign.h"
 #include "point_push/campaign/episode.h"
 
 namespace point_push {
@@ -28,7 +29,8 @@ const char* kWorldPushHelp =
     "..,\n"
     " \"bumper_steps\": ..}\n"
     "final_error is the box's true pose 1 s after the end, in the goal frame; reached: within\n"
-    "0.05 m and 0.1 rad (the system tests' tolerance).\n"
+    "0.05 m and 0.1 rad (the system tests' tolerance), the heading modulo the footprint's\n"
+    "symmetry (the campaign's judge: a square box may be pushed to its goal on any face).\n"
     "\n"
     "  --start DX,DY,DTH       the box's start relative to the goal, in the goal frame (the\n"
     "                          thesis's starts: -0.9,0.3,0 and -0.9,-0.7,0.5)\n"
@@ -140,7 +142,10 @@ int runWorldPush(const std::vector<std::string>& args) {
   };
   const EpisodeResult r = runEpisode(body, table, world, planner, law, supervisor, spec, eo);
   if (trace) trace->commit();
-  std::cout << "{\"reached\": " << (r.delivered() ? "true" : "false") << ", \"final_error\": ["
+  // The heading modulo the footprint's symmetry, as the campaign judges (campaign.h's judge()).
+  const EpisodeDraw as_given{};
+  const bool reached = judge(as_given, r, body).delivered;
+  std::cout << "{\"reached\": " << (reached ? "true" : "false") << ", \"final_error\": ["
             << jsonNumber(r.error.x()) << ", " << jsonNumber(r.error.y()) << ", "
             << jsonNumber(r.error.z()) << "], \"time\": " << jsonNumber(r.time)
             << ", \"push_time\": " << jsonNumber(r.push_time)
