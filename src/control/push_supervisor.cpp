@@ -450,8 +450,8 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& given) {
     if (!found) {
       if (in.time - search_start_ > 2 * kPi / p_.search_turn_rate) {
         std::ostringstream s;
-        s << "the box was not found in one turn in place (search_turn_rate "
-          << p_.search_turn_rate << " rad/s)";
+        s << "the box was not found in one turn in place (search_turn_rate " << p_.search_turn_rate
+          << " rad/s)";
         return stop(out, PushPhase::STOPPED, s.str());
       }
       // On the spot, towards the rate within the acceleration limits.

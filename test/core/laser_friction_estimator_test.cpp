@@ -351,7 +351,12 @@ class TrackedAdaptiveLaw : public PushLaw {
       return stop;
     }
     const PushDecision d = law_.decide(t, pose_);
-    if (law_.replanning() && std::isnan(detected_at_)) detected_at_ = t;
+    if (law_.replanning() && std::isnan(detected_at_)) {
+      detected_at_ = t;
+      // The law also re-plans once the (tracked) box is past the goal line (the goal is the
+      // origin here): the table cannot bring it back. That is not the estimator's doing.
+      past_the_line_ = pose_.x() >= 0.0;
+    }
     return d;
   }
   void reset() override {
@@ -361,9 +366,12 @@ class TrackedAdaptiveLaw : public PushLaw {
     heading_noise_ = kHeadingSigma * normal_(rng_);
     have_ = false;
     detected_at_ = NAN;
+    past_the_line_ = false;
   }
   std::string name() const override { return "tracked " + law_.name(); }
   double detectedAt() const { return detected_at_; }
+  /// The switch to re-planning came with the box past the goal line, not from the estimator.
+  bool pastTheLine() const { return past_the_line_; }
 
  private:
   AdaptiveLaw& law_;
@@ -375,6 +383,7 @@ class TrackedAdaptiveLaw : public PushLaw {
   double next_scan_ = 0.0, heading_noise_ = 0.0, detected_at_ = NAN;
   Eigen::Vector3d pose_ = Eigen::Vector3d::Zero();
   bool have_ = false;
+  bool past_the_line_ = false;
 };
 
 class TrackedModelRuns : public ::testing::Test {
@@ -398,22 +407,26 @@ class TrackedModelRuns : public ::testing::Test {
 };
 
 // No disturbance: in none of 20 seeded runs (10 from each thesis start, each the whole push to
-// the goal at the robot's 40 Hz) does the law leave the table phase.
+// the goal at the robot's 40 Hz) does the estimator's gate open, and the law leaves the table
+// phase only where the tracked box has passed the goal line at the end of the push (the law then
+// re-plans to bring it back; AdaptiveLaw::decide).
 TEST_F(TrackedModelRuns, NoiseAloneNeverLeavesTheTablePhase) {
   int switched = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     TrackedAdaptiveLaw tracked(law, seed);
     const ClosedLoopRun run =
         runClosedLoop(box, starts[seed % 2], Eigen::Vector3d::Zero(), p, {}, tracked, 60.0, 0.025);
-    EXPECT_TRUE(std::isnan(tracked.detectedAt()))
-        << "seed " << seed << " left the table phase at " << tracked.detectedAt() << " s, estimate "
-        << law.estimate();
+    EXPECT_FALSE(law.status().disturbance_seen)
+        << "seed " << seed << ": the gate opened, estimate " << law.estimate();
+    EXPECT_TRUE(std::isnan(tracked.detectedAt()) || tracked.pastTheLine())
+        << "seed " << seed << " left the table phase at " << tracked.detectedAt()
+        << " s before the goal line, estimate " << law.estimate();
     EXPECT_GT(run.time, 10.0) << "seed " << seed << ": a whole push";
     switched += !std::isnan(tracked.detectedAt());
-    EXPECT_EQ(law.status().phase, "table");
-    EXPECT_FALSE(law.status().disturbance_seen);
+    EXPECT_TRUE(law.status().phase == "table" || tracked.pastTheLine()) << "seed " << seed;
   }
-  std::printf("undisturbed, 20 runs with tracker noise: %d left the table phase\n", switched);
+  std::printf("undisturbed, 20 runs with tracker noise: %d re-planned past the goal line\n",
+              switched);
 }
 
 // The thesis's sustained disturbance (+50 % on the two +y supports from the start): in all of 20

@@ -175,9 +175,10 @@ class PushSupervisor {
                  PushLawFactory law_factory = nullptr);
 
   /// Starts pushing to `goal` (box pose, fixed frame). Returns "" or why it is refused: a non-
-  /// finite goal, no box pose yet or a stale one (with search_turn_rate > 0: accepted, SEARCH), the box outside the table's domain for this
-  /// goal, or no face whose pre-contact pose is clear of the map. On refusal the state is
-  /// unchanged. With a symmetric body (choose_face) goal() is the equivalent goal pushed to.
+  /// finite goal, no box pose yet or a stale one (with search_turn_rate > 0: accepted, SEARCH), the
+  /// box outside the table's domain for this goal, or no face whose pre-contact pose is clear of
+  /// the map. On refusal the state is unchanged. With a symmetric body (choose_face) goal() is the
+  /// equivalent goal pushed to.
   std::string start(const Eigen::Vector3d& goal, const SupervisorInput& now);
   /// Stops at once (STOPPED with `reason`; the next command is zero, even while braking at the
   /// goal).
@@ -275,7 +276,7 @@ class PushSupervisor {
   double loss_since_ = std::numeric_limits<double>::quiet_NaN();  ///< [s] contact short since
   double back_off_start_ = 0.0;                                   ///< [s]
   Eigen::Vector3d search_goal_ = Eigen::Vector3d::Zero();  ///< the goal given while searching
-  double search_start_ = 0.0;                               ///< [s]
+  double search_start_ = 0.0;                              ///< [s]
   bool back_off_to_standoff_ = false;  ///< backing off a lost contact (to the standoff)
   bool paused_ = false;     ///< the push was left for a back-off: the law resumes at the next PUSH
   bool box_fresh_ = false;  ///< this update's box pose is the tracker's, fresh
