@@ -1,6 +1,6 @@
 # The randomized campaign's world (campaign/campaign.h, `point_push campaign`): config/world.yaml
 # in the campaign's 12 m x 12 m room (campaignRoom(): walls at +-6 m, 0.1 m thick), for the
-# ROS-level episodes (test/ros/system_push_campaign.test, scripts/ros_campaign.sh) and as the
+# ROS-level episodes (test/ros/campaign_episode.test, scripts/ros_campaign.sh) and as the
 # controller's map_file there. Keep it config/world.yaml with these walls
 # (whole_loop_test checks the walls against campaignRoom()).
 # The simulated world (sim node, `point_push world-bench`, the world tests): a MuJoCo 2.2 world of

@@ -63,7 +63,8 @@ back_off_timeout: 5.0       # [s] not clear of the box by then: stop
 bumper_margin: 0.01         # [m] while pushing, the base's heading lags the tip's path: past the heading
                             # at which the bumper comes this near the box, back off and line up again
 max_realignments: 20        # ... at most this often a push
-heading_guard_band: 0.2     # [rad] a looping law's angle is scaled down this near that heading
+heading_guard_band: 0.2     # [rad] a re-planned angle is scaled down this near that heading ...
+heading_guard_distance: 0.5 # [m] ... while the box is farther than this from the goal
 domain_margin: [0.1, 0.1, 0.2]  # [m, m, rad] the table's domain: its samples' bounding box grown by this
 
 # --- approach: a path round the box and the map's walls (OMPL RRT-Connect, shortcut), followed by
@@ -72,8 +73,10 @@ map_file: ''                # a YAML whose walls (config/world.yaml's schema) ar
 robot_radius: 0.165         # [m] bumper; the approach keeps max(this, tip reach) + approach_margin off
 approach_margin: 0.05       # [m] obstacles (the follower cuts corners by at most ~1.5 cm)
 approach_corner_tolerance: 0.03  # [m] a path corner counts as reached this near
-approach_blind_timeout: 30.0     # [s] the box out of the laser's view while going round it: go on
-                                 # with its last pose this long; wait at the pre-contact pose for it
+approach_blind_timeout: 0.0      # [s] > 0: the box out of the laser's view while going round it, go
+                                 # on with its last pose this long and wait at the pre-contact pose
+                                 # for it (config/campaign.yaml: 30); 0: a lost or stale box stops
+                                 # the approach too (the safety stops' contract)
 choose_face: true           # a box symmetric under a quarter/half turn: push the face that suits the goal
 search_turn_rate: 0.0       # [rad/s] > 0: a goal with the box out of view turns the robot in place (one
                             # turn at most) until the tracker has it; 0: such a goal is refused

@@ -1,6 +1,6 @@
 #!/bin/sh
 # The randomized campaign on ROS, a few episodes (issue 16, item 4): each episode is one run of
-# test/ros/system_push_campaign.test (its own master; the sim node draws the episode as
+# test/ros/campaign_episode.test (its own master; the sim node draws the episode as
 # `point_push campaign --seed S` does, the controller node pushes it through the push_box action,
 # in real time) and prints one JSON line; a summary line last. Episode i here is episode i of
 # `point_push campaign --seed S`, so the two can be compared one by one.
@@ -29,7 +29,7 @@ i=$first
 last=$((first + episodes))
 while [ "$i" -lt "$last" ]; do
   echo "ros_campaign: episode $i of seed $seed ($((i - first + 1))/$episodes)" >&2
-  log=$(rostest point_push system_push_campaign.test episode_seed:="$seed" episode:="$i" --text 2>&1)
+  log=$(rostest point_push campaign_episode.test episode_seed:="$seed" episode:="$i" --text 2>&1)
   result=$(printf '%s\n' "$log" | grep 'system push: [A-Z]* (' | tail -n 1 | sed 's/^.*system push: //')
   if printf '%s\n' "$log" | grep -q 'RESULT: SUCCESS'; then ok=true; else ok=false; fi
   [ -n "$result" ] || ok=false

@@ -70,7 +70,6 @@ std::string SupervisorParams::validate() const {
       {"back_off_timeout", back_off_timeout},
       {"robot_radius", robot_radius},
       {"approach_corner_tolerance", approach_corner_tolerance},
-      {"approach_blind_timeout", approach_blind_timeout},
       {"bumper_margin", bumper_margin}};
   for (const auto& [name, v] : positive) {
     if (!(v > 0.0 && std::isfinite(v))) {
@@ -89,8 +88,12 @@ std::string SupervisorParams::validate() const {
   if (!(search_turn_rate >= 0.0 && search_turn_rate <= push.limits.max_angular))
     return "search_turn_rate: must be in [0, max_angular] rad/s";
   if (max_recontacts < 0 || max_recontacts > 100) return "max_recontacts: must be in [0, 100]";
+  if (!(approach_blind_timeout >= 0.0 && approach_blind_timeout <= 600.0))
+    return "approach_blind_timeout: must be in [0, 600] s";
   if (!(heading_guard_band >= 0.0 && heading_guard_band <= 1.0))
     return "heading_guard_band: must be in [0, 1] rad";
+  if (!(heading_guard_distance >= 0.0 && heading_guard_distance <= 100.0))
+    return "heading_guard_distance: must be in [0, 100] m";
   if (max_realignments < 0 || max_realignments > 1000)
     return "max_realignments: must be in [0, 1000]";
   if (back_off_speed > push.limits.max_linear)
@@ -476,7 +479,7 @@ SupervisorOutput PushSupervisor::update(const SupervisorInput& given) {
     seen_box_ = in.box;
     seen_time_ = in.time;
   } else if ((phase_ == PushPhase::APPROACH || phase_ == PushPhase::BACK_OFF) &&
-             in.time - seen_time_ <= p_.approach_blind_timeout) {
+             p_.approach_blind_timeout > 0.0 && in.time - seen_time_ <= p_.approach_blind_timeout) {
     // Out of the laser's view while going round it: the box has not been touched since.
     in.have_box = true;
     in.box_lost = false;
@@ -699,7 +702,13 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
       back_off_start_ = in.time;
       back_off_to_standoff_ = true;
       paused_ = true;
-      return false;
+      // Stop, then back off: zero at once (the pose it pushed by cannot be trusted, as for the
+      // safety stops); the back-off ramps from rest from the next update on.
+      previous_ = BaseCommand{};
+      out.command = BaseCommand{};
+      out.phase = phase_;
+      out.reason.clear();
+      return true;
     }
   } else {
     loss_since_ = std::numeric_limits<double>::quiet_NaN();
@@ -783,7 +792,11 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
   // is largest, and plans again from where this put the box); a table's angles are left as they
   // are (the thesis's optimal feedback), and the re-alignment above guards the bumper.
   const double psi = wrap(in.robot.z() - std::atan2(n.y(), n.x()));
-  if (d.replanned && d.phi * psi > 0.0 && p_.heading_guard_band > 0.0) {
+  // Not on the way in to the goal (within heading_guard_distance): there the plan's angle is
+  // followed as planned, for the goal's sake (the guard's trimmed loops came in 4 cm off in the
+  // rostests), and the re-alignment alone keeps the bumper off.
+  const bool guarded = out.distance_to_goal > p_.heading_guard_distance;
+  if (d.replanned && guarded && d.phi * psi > 0.0 && p_.heading_guard_band > 0.0) {
     const double into =
         (std::abs(psi) - (push_heading_limit_ - p_.heading_guard_band)) / p_.heading_guard_band;
     d.phi *= 1.0 - std::clamp(into, 0.0, 1.0);

@@ -126,6 +126,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
                   field("bumper_margin", &s.bumper_margin),
                   field("max_realignments", &s.max_realignments),
                   field("heading_guard_band", &s.heading_guard_band),
+                  field("heading_guard_distance", &s.heading_guard_distance),
                   field("approach_standoff", &s.approach_standoff),
                   field("approach_speed", &s.approach_speed),
                   field("approach_angular_speed", &s.approach_angular_speed),

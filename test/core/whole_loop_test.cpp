@@ -144,11 +144,12 @@ TEST(WholeLoop, FromInFrontOfTheBox) {
   expectDelivered(r, 0.05, 0.1, M_PI / 2);
   EXPECT_GT(r.path_length, 2.0) << "round the box: the straight way is through it";
 }
-// Knocked 10 cm along its contact face 3 s into the push: back off, re-approach, deliver.
+// Knocked 10 cm along its contact face (towards -y) 3 s into the push: back off, re-approach,
+// deliver.
 TEST(WholeLoop, KnockedAsideMidPush) {
   const EpisodeResult r = run("adaptive", {-0.9, 0.3, 0.0}, Disturbance::kNone, 0.0,
                               [](EpisodeSpec& spec, SupervisorParams&) {
-                                spec.knocks = {{3.0, {0.0, 0.1}, 0.0}};
+                                spec.knocks = {{3.0, {0.0, -0.1}, 0.0}};
                               });
   expectDelivered(r, 0.05, 0.1, M_PI / 2);
   EXPECT_EQ(r.recontacts, 1);

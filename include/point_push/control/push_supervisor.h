@@ -96,6 +96,9 @@ struct SupervisorParams {
   /// (PushDecision::replanned) on the side the base has turned to is scaled down (to 0 at the
   /// limit), which turns the base back as it pushes; 0: off (re-alignments only).
   double heading_guard_band = 0.2;
+  /// [m] ... while the box is farther than this from the goal: coming in to the goal the plan's
+  /// angle is followed as planned (precision), and re-alignment alone guards the bumper.
+  double heading_guard_distance = 0.5;
   /// The fixed obstacles the approach goes round (walls; empty: open floor), fixed frame.
   std::vector<Obstacle> map;
   ApproachPlannerParams approach_planner;
