@@ -564,9 +564,7 @@ bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& o
     if (!robotClear(position, in.box)) {
       // Too near the box or a wall to plan from (a lost contact, a box pushed towards the robot):
       // back clear first.
-      phase_ = PushPhase::BACK_OFF;
-      back_off_start_ = in.time;
-      back_off_to_standoff_ = false;
+      backOff(in.time, false);
       return false;
     }
     ApproachPath p = planner_.plan(position, target.head<2>(), {boxObstacle(in.box)},
@@ -616,6 +614,15 @@ bool PushSupervisor::approachStep(const SupervisorInput& in, SupervisorOutput& o
   }
   *cmd = unicycle(v, omega, in.robot, dt);
   return false;
+}
+
+void PushSupervisor::backOff(double time, bool from_push) {
+  phase_ = PushPhase::BACK_OFF;
+  back_off_start_ = time;
+  // From the push: back to the standoff, and the law resumes at the next PUSH.
+  back_off_to_standoff_ = from_push;
+  paused_ = paused_ || from_push;
+  loss_since_ = std::numeric_limits<double>::quiet_NaN();
 }
 
 bool PushSupervisor::backOffStep(const SupervisorInput& in, SupervisorOutput& out, double dt,
@@ -698,10 +705,7 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
       }
       ++recontacts_;
       out.recontacts = recontacts_;
-      phase_ = PushPhase::BACK_OFF;
-      back_off_start_ = in.time;
-      back_off_to_standoff_ = true;
-      paused_ = true;
+      backOff(in.time, true);
       // Stop, then back off: zero at once (the pose it pushed by cannot be trusted, as for the
       // safety stops); the back-off ramps from rest from the next update on.
       previous_ = BaseCommand{};
@@ -761,11 +765,7 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
     }
     ++realignments_;
     out.realignments = realignments_;
-    phase_ = PushPhase::BACK_OFF;
-    back_off_start_ = in.time;
-    back_off_to_standoff_ = true;
-    paused_ = true;
-    loss_since_ = std::numeric_limits<double>::quiet_NaN();
+    backOff(in.time, true);
     return false;
   }
   if (!law_ && !inDomain(in.box, goal_)) {

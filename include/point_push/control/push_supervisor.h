@@ -229,6 +229,9 @@ class PushSupervisor {
   bool approachStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
   bool contactStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
   bool pushStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
+  /// Enters BACK_OFF at `time`: from the push (a lost contact, a re-alignment) or from the
+  /// approach (too near the box to plan from).
+  void backOff(double time, bool from_push);
   bool backOffStep(const SupervisorInput& in, SupervisorOutput& out, double dt, BaseCommand* cmd);
   /// The box's footprint as an obstacle; the clearance kept from it (the approach clearance, or
   /// less where the pre-contact pose is nearer the box); whether the robot's disc is clear.
