@@ -1,5 +1,6 @@
 // point_push campaign: randomized episodes in the physics world (campaign/campaign.h), one JSON
 // line each and a summary line last.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,7 +18,7 @@ namespace {
 const char* kCampaignHelp =
     "usage: point_push campaign --body B.yaml --table T.table --world W.yaml [--episodes N]\n"
     "                           [--seed S] [--law table|replan|adaptive] [--out DIR]\n"
-    "                           [--time-limit T]\n"
+    "                           [--time-limit T] [--only I,J,..]\n"
     "\n"
     "Randomized pushes in the physics world (MuJoCo, the simulated laser, the box tracker, the\n"
     "supervisor and the law; as world-push, deterministic and faster than real time). Each\n"
@@ -49,9 +50,12 @@ const char* kCampaignHelp =
     "  --episodes N       default 100\n"
     "  --seed S           default 1; episode i is the same in every campaign of seed S\n"
     "  --law L            default adaptive (the controller's)\n"
-    "  --out DIR          per-episode paths (episode_NNN.csv: t, box and robot poses, phase every\n"
-    "                     0.1 s), summary.json and campaign.png (the paths coloured by outcome)\n"
-    "  --time-limit T     [s] simulated, per episode (default 240)\n";
+    "  --out DIR          per-episode paths (episode_NNN.csv every 0.1 s: t, box and robot poses,\n"
+    "                     phase, the law's pushing angle phi, the law in use, its friction\n"
+    "                     estimate), summary.json and campaign.png (paths coloured by outcome)\n"
+    "  --time-limit T     [s] simulated, per episode (default 240)\n"
+    "  --only I,J,..      run only these episodes (the JSON's 0-based \"episode\" numbers, each\n"
+    "                     below --episodes): a missed episode rerun alone, as in the campaign\n";
 
 std::string vec(const Eigen::Vector3d& v) {
   return "[" + jsonNumber(v.x()) + ", " + jsonNumber(v.y()) + ", " + jsonNumber(v.z()) + "]";
@@ -113,6 +117,7 @@ int runCampaign(const std::vector<std::string>& args) {
                          {"law", true},
                          {"out", true},
                          {"time-limit", true},
+                         {"only", true},
                          {"help", false}});
   if (o.has("help")) {
     std::cout << kCampaignHelp;
@@ -132,6 +137,19 @@ int runCampaign(const std::vector<std::string>& args) {
   params.seed = in.seed.value_or(1);
   params.time_limit = o.optionalNumber("time-limit").value_or(params.time_limit);
   requireRange("time-limit", params.time_limit, 1.0, kMaxDuration, "s");
+  // --only: episode i draws from the seed and i alone, so a subset is the campaign's episodes.
+  std::vector<int> indices;
+  if (const auto only = o.optionalNumbers("only")) {
+    for (const double x : *only) {
+      if (!(x >= 0 && x < params.episodes && x == std::floor(x)))
+        throw UsageError("--only: episode numbers must be whole numbers in [0, --episodes)");
+      if (std::find(indices.begin(), indices.end(), static_cast<int>(x)) != indices.end())
+        throw UsageError("--only: episode " + std::to_string(static_cast<int>(x)) + " given twice");
+      indices.push_back(static_cast<int>(x));
+    }
+  } else {
+    for (int i = 0; i < params.episodes; ++i) indices.push_back(i);
+  }
   const std::optional<std::string> out = o.optionalText("out");
   if (out) makeDirectory(*out);
   world.walls = campaignRoom(params);
@@ -139,7 +157,9 @@ int runCampaign(const std::vector<std::string>& args) {
 
   std::vector<EpisodeOutcome> outcomes;
   const auto began = std::chrono::steady_clock::now();
-  for (int i = 0; i < params.episodes; ++i) {
+  const int n = static_cast<int>(indices.size());
+  for (int done = 0; done < n; ++done) {
+    const int i = indices[done];
     const EpisodeDraw draw = drawEpisode(params, i, body);
     WorldConfig w = world;
     w.seed = draw.seed;
@@ -149,7 +169,7 @@ int runCampaign(const std::vector<std::string>& args) {
       char name[32];
       std::snprintf(name, sizeof name, "/episode_%03d.csv", i);
       path = std::make_unique<AtomicFile>(*out + name);
-      path->stream() << "t,x,y,theta,robot_x,robot_y,robot_theta,phase\n";
+      path->stream() << "t,x,y,theta,robot_x,robot_y,robot_theta,phase,phi,law,friction_excess\n";
       eo.on_tick = [&, next = 0.0](const EpisodeSample& s) mutable {
         if (s.t < next) return;
         next = s.t + 0.1;
@@ -157,7 +177,8 @@ int runCampaign(const std::vector<std::string>& args) {
         f << csvNumber(s.t);
         for (const Eigen::Vector3d* v : {&s.box, &s.robot})
           for (int k = 0; k < 3; ++k) f << ',' << csvNumber((*v)(k));
-        f << ',' << phaseName(s.phase) << '\n';
+        f << ',' << phaseName(s.phase) << ',' << csvNumber(s.phi) << ',' << s.law << ','
+          << csvNumber(s.friction_excess) << '\n';
       };
     }
     const EpisodeResult r = runEpisode(body, table, w, planner, law, supervisor, draw.spec, eo);
@@ -166,9 +187,12 @@ int runCampaign(const std::vector<std::string>& args) {
     std::cout << episodeJson(outcomes.back()) << std::endl;
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
-    std::fprintf(stderr, "campaign: episode %d/%d %s (%s), %.0f s elapsed, about %.0f s left\n",
-                 i + 1, params.episodes, outcomes.back().delivered ? "delivered" : "missed",
-                 r.reason.c_str(), elapsed, elapsed / (i + 1) * (params.episodes - i - 1));
+    // 1-based progress; the JSON's "episode" (0-based) names it for --only.
+    std::fprintf(stderr,
+                 "campaign: episode %d/%d (\"episode\": %d) %s (%s), %.0f s elapsed, about %.0f s "
+                 "left\n",
+                 done + 1, n, i, outcomes.back().delivered ? "delivered" : "missed",
+                 r.reason.c_str(), elapsed, elapsed / (done + 1) * (n - done - 1));
   }
   const CampaignSummary summary = summarize(outcomes);
   std::cout << summaryJson(summary) << std::endl;

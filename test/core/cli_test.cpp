@@ -590,6 +590,14 @@ TEST(Cli, CampaignIsReproducibleAndItsSummaryAddsUp) {
             std::string::npos)
       << lines[2];
   EXPECT_NE(a.err.find("campaign: episode 2/2"), std::string::npos) << a.err;  // progress
+  // --only reruns an episode alone: the same line as in the whole campaign (it draws from the
+  // seed and its index only), and a summary of that one episode.
+  const CliRun only = run(base + " --only 1");
+  ASSERT_EQ(only.code, 0) << only.err;
+  EXPECT_EQ(only.out.substr(0, only.out.find('\n')), lines[1]);
+  EXPECT_NE(only.out.find("\"episodes\": 1, "), std::string::npos) << only.out;
+  expectUserError(base + " --only 2", "--only");
+  expectUserError(base + " --only 0,0", "--only");
   expectUserError(base + " --episodes 0", "--episodes");
   expectUserError(base + " --law magic", "--law");
 }
