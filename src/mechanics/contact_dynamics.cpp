@@ -236,7 +236,10 @@ ContactState ContactDynamics::rolledStart(double disturbance, double v) const {
   return s;  // robot at the origin, heading 0
 }
 
-ContactState ContactDynamics::initialForPath(const Eigen::Vector3d& pose, const PusherPath& path) {
+ContactState ContactDynamics::initialForPath(const Eigen::Vector3d& pose, const PusherPath& path,
+                                             double penetration_tolerance, Penetration* report) {
+  if (!(penetration_tolerance >= 0.0 && std::isfinite(penetration_tolerance)))
+    throw PathError("pusher path: the penetration tolerance must be finite and >= 0");
   Eigen::Vector2d p, v, a;
   path.evaluate(path.startTime(), p, v, a);
   const Eigen::Vector2d w =
@@ -250,15 +253,26 @@ ContactState ContactDynamics::initialForPath(const Eigen::Vector3d& pose, const 
     const double dist = n.dot(w) - (std::abs(n.x()) > 0.5 ? half.x() : half.y());
     if (dist > best) best = dist, best_n = n;
   }
-  if (best < p_.pusher_radius - 1e-6) {
+  const double depth = p_.pusher_radius - best;
+  if (depth > penetration_tolerance + 1e-6) {
     std::ostringstream os;
-    os << "pusher path: the tip starts inside the body (penetration " << p_.pusher_radius - best
-       << " m at t = " << path.startTime() << " s)";
+    os << "pusher path: the tip starts inside the body (penetration " << depth
+       << " m at t = " << path.startTime() << " s; the tolerance is " << penetration_tolerance
+       << " m)";
     throw PathError(os.str());
   }
   selectFace(best_n);
   ContactState s = ContactState::Zero();
   s.head<3>() = pose;
+  // Within the tolerance: the body moved away from the tip, so that the tip touches the face.
+  Penetration pen;
+  pen.time = path.startTime();
+  if (depth > 0.0) {
+    pen.depth = depth;
+    pen.body_shift = -depth * (rotation(pose(2)) * best_n);
+    s.head<2>() += pen.body_shift;
+  }
+  if (report) *report = pen;
   s.segment<2>(si::kPx) = p;
   return s;
 }

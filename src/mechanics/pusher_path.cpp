@@ -50,7 +50,7 @@ void PusherPath::evaluate(double t, Eigen::Vector2d& p, Eigen::Vector2d& v,
   a = A * m_[i] + B * m_[i + 1];
 }
 
-PusherPath PusherPath::fromCsv(const std::string& path) {
+PusherPath PusherPath::fromCsv(const std::string& path, PathLogReport* report) {
   std::ifstream in(path);
   if (!in) throw PathError(path + ": cannot be read");
   std::string line;
@@ -59,9 +59,13 @@ PusherPath PusherPath::fromCsv(const std::string& path) {
       std::remove_if(line.begin(), line.end(), [](char ch) { return ch == ' ' || ch == '\r'; }),
       line.end());
   if (line != "t,x,y") throw PathError(path + ":1: header must be 't,x,y' (got '" + line + "')");
+  PathLogReport r;
   std::vector<double> t;
   std::vector<Eigen::Vector2d> p;
-  int lineno = 1;
+  int lineno = 1, previous_line = 0;
+  double run_start = 0.0;  // [s] when the position of the last sample kept was first logged
+  bool held = false;       // the last line read repeated the last sample kept (dropped)
+  double held_time = 0.0;  // [s] its time
   while (std::getline(in, line)) {
     ++lineno;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -84,13 +88,48 @@ PusherPath PusherPath::fromCsv(const std::string& path) {
       ++k;
     }
     if (k != 3) throw PathError(path + ":" + std::to_string(lineno) + ": expected 3 columns t,x,y");
-    if (!t.empty() && !(vals[0] > t.back()))
+    ++r.samples;
+    const Eigen::Vector2d position(vals[1], vals[2]);
+    const double last_time = held ? held_time : (t.empty() ? -INFINITY : t.back());
+    if (!t.empty() && vals[0] == last_time) {
+      if (position == p.back()) {  // the same line again
+        ++r.duplicates;
+        continue;
+      }
+      throw PathError(path + ":" + std::to_string(lineno) + ": a second position at time " +
+                      std::to_string(vals[0]) + " s (line " + std::to_string(previous_line) +
+                      " has another)");
+    }
+    if (!t.empty() && !(vals[0] > last_time))
       throw PathError(path + ":" + std::to_string(lineno) + ": time " + std::to_string(vals[0]) +
                       " s is not after the previous line's (out of time order)");
+    previous_line = lineno;
+    if (!t.empty() && position == p.back()) {  // the position held: a repeat, or a standstill
+      held = true;
+      held_time = vals[0];
+      ++r.repeats;
+      continue;
+    }
+    if (held && held_time - run_start >= kHoldTime) {  // it stood: its last sample is kept too
+      t.push_back(held_time);
+      p.push_back(p.back());
+      --r.repeats;
+    }
+    held = false;
     t.push_back(vals[0]);
-    p.emplace_back(vals[1], vals[2]);
+    p.push_back(position);
+    run_start = vals[0];
+  }
+  if (held) {  // the log ends standing: the path lasts as long as the log
+    t.push_back(held_time);
+    p.push_back(p.back());
+    --r.repeats;
   }
   if (t.size() < 2) throw PathError(path + ": at least 2 samples are needed");
+  for (size_t i = 1; i < t.size(); ++i)
+    if (t[i] - t[i - 1] > r.largest_gap)
+      r.largest_gap = t[i] - t[i - 1], r.largest_gap_time = t[i - 1];
+  if (report) *report = r;
   return PusherPath(std::move(t), std::move(p));
 }
 

@@ -20,8 +20,8 @@ const char* kSimulateHelp =
     "                           [--contact X,Y] [--start X,Y,THETA] [--contact-friction MU]\n"
     "                           [--pusher-radius R] [--dt DT]\n"
     "       point_push simulate --body B.yaml --pusher-path P.csv [--pusher-radius R]\n"
-    "                           [--contact-friction MU] [--start X,Y,THETA] [--dt DT] --out "
-    "traj.csv\n"
+    "                           [--contact-friction MU] [--start X,Y,THETA] [--dt DT]\n"
+    "                           [--penetration-tolerance D] --out traj.csv\n"
     "\n"
     "Pushes the body (YAML, see config/box.yaml) and writes its motion as CSV.\n"
     "First form: the contact moves at speed V [m/s] in the direction PHI [rad] fixed in the body\n"
@@ -30,6 +30,17 @@ const char* kSimulateHelp =
     "the contact is perfectly rough and fixed on the body. Second form: a round pusher tip of\n"
     "radius R [m] follows the logged path P.csv (header t,x,y; world frame), the body starts at "
     "rest.\n"
+    "A real log is replayed as it is logged: a line repeated is dropped, and so are a\n"
+    "zero-order-hold logger's repeats of a position (a run of one position shorter than 0.1 s;\n"
+    "a longer one is a standstill); two positions at one time or times out of order are refused.\n"
+    "A tip that starts up to D inside the body (motion capture puts a touching tip a fraction of\n"
+    "a millimetre inside the face) is taken as touching: the body is moved out along the face's\n"
+    "normal. Deeper, or deeper than D at any time of the replay, is refused (exit 2, nothing\n"
+    "written). The second form prints one JSON line:\n"
+    "{\"initial_penetration\": [m], \"initial_penetration_time\": [s], \"body_shift\": [dx, dy],\n"
+    " \"max_penetration\": [m], \"max_penetration_time\": [s], \"samples\": .., \"duplicates\": "
+    "..,\n"
+    " \"repeats\": .., \"largest_gap\": [s], \"largest_gap_time\": [s]}\n"
     "\n"
     "  --body B.yaml          body description (required)\n"
     "  --contact X,Y          pushing contact in the body frame [m] (default: the body file's)\n"
@@ -37,7 +48,8 @@ const char* kSimulateHelp =
     "  --speed V              pushing speed [m/s] > 0\n"
     "  --angle PHI            pushing direction in the body frame [rad]\n"
     "  --duration T           simulated time [s] > 0\n"
-    "  --pusher-path P.csv    logged pusher path, strictly increasing t\n"
+    "  --pusher-path P.csv    logged pusher path, t not decreasing\n"
+    "  --penetration-tolerance D  [m] with --pusher-path (default 0.001)\n"
     "  --pusher-radius R      radius of the pusher tip [m] >= 0 (default 0: a sharp point)\n"
     "  --contact-friction MU  pusher-object friction coefficient >= 0 or 'inf' (default inf);\n"
     "                         when given, the contact may slide and separate\n"
@@ -109,6 +121,7 @@ int runSimulate(const std::vector<std::string>& args) {
                          {"angle", true},
                          {"duration", true},
                          {"pusher-path", true},
+                         {"penetration-tolerance", true},
                          {"pusher-radius", true},
                          {"contact-friction", true},
                          {"dt", true},
@@ -140,13 +153,44 @@ int runSimulate(const std::vector<std::string>& args) {
     } catch (const FileError& e) {
       throw UsageError(e.what());
     }
-    const PusherPath path = PusherPath::fromCsv(*path_file);
+    const double tolerance = o.optionalNumber("penetration-tolerance").value_or(0.001);
+    requireRange("penetration-tolerance", tolerance, 0.0, 0.1, "m");
+    PathLogReport log;
+    const PusherPath path = PusherPath::fromCsv(*path_file, &log);
     requireOutputSteps("pusher-path", path.endTime() - path.startTime(), dt);
     ContactDynamics dyn(body, cp);
-    const ContactState s0 = dyn.initialForPath(start, path);
+    ContactDynamics::Penetration initial;
+    const ContactState s0 = dyn.initialForPath(start, path, tolerance, &initial);
     const ContactResult r = dyn.simulate(pathPush(path), s0, path.startTime(),
                                          path.endTime() - path.startTime(), dt, false);
+    // A momentary penetration is resolved by the contact model (its constraint is stabilised
+    // towards the face); one beyond the tolerance means the log moved the tip through the body.
+    double deepest = 0.0, deepest_time = path.startTime();
+    for (const ContactSample& s : r.samples)
+      if (s.mode != ContactMode::Separated && -s.gap > deepest)
+        deepest = -s.gap, deepest_time = s.t;
+    if (deepest > tolerance + 1e-6) {
+      std::ostringstream e;
+      e << "--pusher-path: the tip is " << deepest << " m inside the body at t = " << deepest_time
+        << " s (--penetration-tolerance " << tolerance << " m)";
+      throw UsageError(e.str());
+    }
     writeContactCsv(out, r);
+    if (initial.depth > 0.0)
+      std::cerr << "point_push simulate: the tip starts " << initial.depth
+                << " m inside the body at t = " << initial.time
+                << " s: taken as touching, the body moved out by " << initial.depth << " m\n";
+    std::cout << "{\"initial_penetration\": " << jsonNumber(initial.depth)
+              << ", \"initial_penetration_time\": " << jsonNumber(initial.time)
+              << ", \"body_shift\": [" << jsonNumber(initial.body_shift.x()) << ", "
+              << jsonNumber(initial.body_shift.y())
+              << "], \"max_penetration\": " << jsonNumber(std::max(deepest, initial.depth))
+              << ", \"max_penetration_time\": "
+              << jsonNumber(deepest > initial.depth ? deepest_time : initial.time)
+              << ", \"samples\": " << log.samples << ", \"duplicates\": " << log.duplicates
+              << ", \"repeats\": " << log.repeats
+              << ", \"largest_gap\": " << jsonNumber(log.largest_gap)
+              << ", \"largest_gap_time\": " << jsonNumber(log.largest_gap_time) << "}" << std::endl;
     if (!r.end_reason.empty())
       std::cerr << "point_push simulate: push ended early: " << r.end_reason << "\n";
     return 0;

@@ -104,6 +104,41 @@ TEST(Cli, SimulateReplaysAPusherPath) {
   EXPECT_NE(csv.find("\n2,"), std::string::npos) << csv;  // ran to the end of the path
 }
 
+// A real log's tip starts a fraction of a millimetre inside the face (motion capture): within
+// --penetration-tolerance (default 1 mm) it is taken as touching and reported, the body moved out
+// along the face's normal (the back face's, -x: 0.5 mm towards +x); 5 mm is refused, naming the
+// penetration and the time, and nothing is written.
+TEST(Cli, SimulateAcceptsASmallInitialPenetration) {
+  // config/box.yaml: back face at x = -0.15; a 5 mm tip touches with its centre at x = -0.155.
+  const std::string path =
+      writeTemp("pen.csv", "t,x,y\n2,-0.1545,0\n3,-0.1045,0\n3,-0.1045,0\n4,-0.0545,0\n");
+  const std::string out = temp("pen_out.csv");
+  const CliRun r = run("simulate --body " + kBox + " --pusher-path " + path +
+                       " --pusher-radius 0.005 --contact-friction 0.5 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(jsonNumber(r.out, "initial_penetration"), 0.0005, 1e-9) << r.out;
+  EXPECT_EQ(jsonNumber(r.out, "initial_penetration_time"), 2.0);
+  EXPECT_NE(r.out.find("\"body_shift\": [0.0005, 0]"), std::string::npos) << r.out;
+  EXPECT_EQ(jsonNumber(r.out, "duplicates"), 1.0);
+  EXPECT_NE(r.err.find("0.0005 m inside the body at t = 2 s"), std::string::npos) << r.err;
+  // The box was pushed: 0.1 m in 2 s (the tip's travel), within 1 mm (the contact's slide).
+  const std::string csv = slurp(out);
+  const std::string last = csv.substr(csv.rfind('\n', csv.size() - 2) + 1);
+  EXPECT_NEAR(std::stod(last.substr(last.find(',') + 1)), 0.1005, 1e-3) << last;
+
+  const std::string deep = writeTemp("deep.csv", "t,x,y\n2,-0.15,0\n3,-0.1,0\n");
+  const std::string none = temp("deep_out.csv");
+  expectUserError(
+      "simulate --body " + kBox + " --pusher-path " + deep + " --pusher-radius 0.005 --out " + none,
+      "penetration 0.005 m at t = 2 s", none);
+  expectUserError("simulate --body " + kBox + " --pusher-path " + path +
+                      " --pusher-radius 0.005 --penetration-tolerance 0.0001 --out " + none,
+                  "penetration 0.0005 m at t = 2 s", none);
+  expectUserError("simulate --body " + kBox + " --pusher-path " + path +
+                      " --penetration-tolerance -1 --out " + none,
+                  "--penetration-tolerance", none);
+}
+
 // steady prints the library's numbers (10 significant digits are printed: 1e-8 relative).
 TEST(Cli, SteadyPrintsJson) {
   const CliRun r = run("steady --body " + kBox + " --speed 0.5 --angle 0.5");

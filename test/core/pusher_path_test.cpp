@@ -70,4 +70,42 @@ TEST(PusherPath, MalformedFilesNameTheLine) {
   expectError("t,x,y\n0,0,0\n", "at least 2");
   expectError("", "empty");
   EXPECT_THROW(PusherPath::fromCsv("/nonexistent.csv"), PathError);
+  expectError("t,x,y\n0,0,0\n1,0.1,0\n1,0.2,0\n", "a second position at time");
+  expectError("t,x,y\n0,0,0\n1,0.1,0\n1,0.2,0\n", "line 3 has another");
+}
+
+// A real log as motion capture writes it: a line written twice, and a zero-order-hold logger that
+// repeats the last position until a new one arrives. The repeats are dropped (a spline through
+// them would stop and jump); a run of one position for at least kHoldTime is the pusher standing,
+// and its end is kept. The path then is the one through the positions at the times they were
+// first logged, to the last line's time.
+TEST(PusherPath, RepeatedSamplesOfARealLogAreDropped) {
+  PathLogReport r;
+  const PusherPath zoh = PusherPath::fromCsv(
+      writeTemp("path_zoh.csv",
+                "t,x,y\n0,0,0\n0.01,0,0\n0.02,0.002,0\n0.02,0.002,0\n0.03,0.002,0\n"
+                "0.04,0.004,0\n0.05,0.004,0\n0.06,0.006,0\n"),
+      &r);
+  EXPECT_EQ(r.samples, 8);
+  EXPECT_EQ(r.duplicates, 1);  // 0.02 twice
+  EXPECT_EQ(r.repeats, 3);     // 0.01, 0.03, 0.05
+  EXPECT_NEAR(r.largest_gap, 0.02, 1e-12);
+  const PusherPath clean({0.0, 0.02, 0.04, 0.06},
+                         {Eigen::Vector2d(0, 0), Eigen::Vector2d(0.002, 0),
+                          Eigen::Vector2d(0.004, 0), Eigen::Vector2d(0.006, 0)});
+  for (double t = 0.0; t <= 0.06; t += 0.005) {
+    Eigen::Vector2d p, v, a, q, w, b;
+    zoh.evaluate(t, p, v, a);
+    clean.evaluate(t, q, w, b);
+    EXPECT_EQ(p, q) << t;  // the same knots: the same spline, bit for bit
+  }
+  // Standing for 0.2 s (>= kHoldTime): the stand is kept, start and end; and a log that ends
+  // standing lasts to its last line.
+  const PusherPath stand = PusherPath::fromCsv(
+      writeTemp("path_stand.csv", "t,x,y\n0,0,0\n0.1,0,0\n0.2,0,0\n0.3,0.01,0\n0.4,0.01,0\n"), &r);
+  EXPECT_EQ(r.repeats, 1);  // 0.1; 0.2 ends the stand, 0.4 ends the log
+  EXPECT_DOUBLE_EQ(stand.endTime(), 0.4);
+  Eigen::Vector2d p, v, a;
+  stand.evaluate(0.2, p, v, a);
+  EXPECT_NEAR(p.x(), 0.0, 1e-15);
 }

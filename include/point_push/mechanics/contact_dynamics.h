@@ -97,9 +97,19 @@ class ContactDynamics {
   /// Initial state for a body-fixed push: object at pose, already moving with the contact at
   /// speed v in direction phi, omega = 0; pusher tip touching the face at body.contact().
   ContactState initialBodyFixed(const Eigen::Vector3d& pose, double v, double phi) const;
+  /// How far a logged path's tip started inside the body (initialForPath).
+  struct Penetration {
+    double depth = 0.0;                                    ///< [m] 0: the tip started outside
+    double time = 0.0;                                     ///< [s] the path's start
+    Eigen::Vector2d body_shift = Eigen::Vector2d::Zero();  ///< [m] world frame
+  };
   /// Initial state for a logged path: object at rest at pose, the face chosen as the one the
-  /// pusher tip is nearest to. Throws PathError if the tip starts inside the body.
-  ContactState initialForPath(const Eigen::Vector3d& pose, const PusherPath& path);
+  /// pusher tip is nearest to. A tip that starts up to `penetration_tolerance` [m] inside that face
+  /// (motion capture puts a touching tip a fraction of a millimetre inside) is taken as touching:
+  /// the body is moved out along the face's normal by the penetration, which *report gets. Throws
+  /// PathError (naming the penetration and the time) if the tip starts deeper inside.
+  ContactState initialForPath(const Eigen::Vector3d& pose, const PusherPath& path,
+                              double penetration_tolerance = 0.0, Penetration* report = nullptr);
   /// Initial state for a round robot at the origin heading +x, touching the face at
   /// body.contact() after the body has been rolled without slip around the robot by
   /// `disturbance` [rad] (Sec. 2.6: the face turns by the disturbance and the contact moves

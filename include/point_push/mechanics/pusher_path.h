@@ -11,13 +11,30 @@
 
 namespace point_push {
 
+/// What PusherPath::fromCsv did to a real log before fitting the spline.
+struct PathLogReport {
+  int samples = 0;     ///< data lines read
+  int duplicates = 0;  ///< lines dropped: the previous line again (same time and position)
+  /// Lines dropped as a zero-order-hold logger's repeats: the previous position again, at a later
+  /// time, within a run shorter than kHoldTime (a run that long is a standstill, and its last
+  /// sample is kept as well).
+  int repeats = 0;
+  double largest_gap = 0.0;       ///< [s] the longest interval between the samples kept ...
+  double largest_gap_time = 0.0;  ///< [s] ... and when it began
+};
+
 class PusherPath {
  public:
   /// Samples must have strictly increasing, finite times and finite positions (>= 2 samples).
   PusherPath(std::vector<double> t, std::vector<Eigen::Vector2d> p);
 
-  /// Reads a CSV with header `t,x,y` ([s], [m], [m]); throws PathError naming the line.
-  static PusherPath fromCsv(const std::string& path);
+  /// Reads a CSV with header `t,x,y` ([s], [m], [m]); throws PathError naming the line. Real logs
+  /// are cleaned first (reported in *report): a repeated line is dropped, and so are a
+  /// zero-order-hold logger's repeats of a position (a spline through them would stop and jump);
+  /// two different positions at one time, or a time before the previous line's, are refused.
+  static PusherPath fromCsv(const std::string& path, PathLogReport* report = nullptr);
+  /// [s] a run of one position that lasts this long is the pusher standing, not a logger's repeats
+  static constexpr double kHoldTime = 0.1;
 
   double startTime() const { return t_.front(); }
   double endTime() const { return t_.back(); }
