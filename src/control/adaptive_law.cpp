@@ -9,6 +9,7 @@ std::string AdaptiveLawParams::validate() const {
   if (!(replan_period > 0.0) || !std::isfinite(replan_period))
     return "replan_period: must be > 0 [s]";
   if (!(dead_band >= 0.0) || !std::isfinite(dead_band)) return "dead_band: must be >= 0";
+  if (!(loop_lead_in >= 0.0 && loop_lead_in <= 10.0)) return "loop_lead_in: must be in [0, 10] m";
   if (asynchronous && !(deadline > 0.0 && deadline <= 60.0))
     return "deadline: must be in (0, 60] s";
   if (check_direct && !(probe_time_limit > 0.0 && probe_time_limit <= 60.0))
@@ -35,6 +36,7 @@ AsyncReplanParams asyncParams(const AdaptiveLawParams& a) {
   r.replan_period = a.replan_period;
   r.allow_loops = a.allow_loops;
   r.deadline = a.deadline;
+  r.loop_lead_in = a.loop_lead_in;
   return r;
 }
 
@@ -46,7 +48,8 @@ AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams&
     : planner_(planner),
       params_(checked(params, p, segments)),
       table_law_(table ? std::make_unique<TableLaw>(*table, p, goal) : nullptr),
-      follower_(p, goal, segments, params_.replan_period, params_.allow_loops),
+      follower_(p, goal, segments, params_.replan_period, params_.allow_loops,
+                params_.loop_lead_in),
       async_(params_.asynchronous
                  ? std::make_unique<AsyncPlanFollower>(p, goal, segments, asyncParams(params_))
                  : nullptr),

@@ -13,6 +13,7 @@ std::string AsyncReplanParams::validate() const {
     return "stale_position_tolerance: must be > 0 [m]";
   if (!(stale_angle_tolerance > 0.0) || !std::isfinite(stale_angle_tolerance))
     return "stale_angle_tolerance: must be > 0 [rad]";
+  if (!(loop_lead_in >= 0.0 && loop_lead_in <= 10.0)) return "loop_lead_in: must be in [0, 10] m";
   return "";
 }
 
@@ -167,10 +168,10 @@ PushDecision AsyncPlanFollower::step(const Body& body, const PlannerOptions& opt
     // Warm start: the plan being followed, from now on.
     std::vector<double> warm;
     if (plan_reached_) warm = shiftedWarmStart(angles_, final_time_, t - plan_t0_);
-    submit(
-        ReplanQuery{body, optimistic ? std::optional<Body>(*optimistic) : std::nullopt, options, p_,
-                    pose, goal_, segments_, params_.allow_loops, std::move(warm), params_.deadline},
-        now, t);
+    submit(ReplanQuery{body, optimistic ? std::optional<Body>(*optimistic) : std::nullopt, options,
+                       p_, pose, goal_, segments_, params_.allow_loops, std::move(warm),
+                       params_.deadline, params_.loop_lead_in},
+           now, t);
     requested_at_ = t;
     resolve_now_ = false;
     if (params_.wait_for_solve) {

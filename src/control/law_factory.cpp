@@ -16,6 +16,7 @@ std::string LawSettings::validate() const {
     return "replan_period: must be in [0.025, 60] s";
   if (!(deadline >= 0.0 && deadline <= 10.0) || (!synchronous && deadline == 0.0))
     return "deadline: must be in (0, 10] s (0, no limit, only with synchronous solves)";
+  if (!(loop_lead_in >= 0.0 && loop_lead_in <= 10.0)) return "loop_lead_in: must be in [0, 10] m";
   return "";
 }
 
@@ -36,10 +37,12 @@ PushLawFactory makeLawFactory(const LawSettings& settings, const PushPlanner& pl
   async.replan_period = settings.replan_period;
   async.deadline = settings.deadline;
   async.allow_loops = settings.allow_loops;
+  async.loop_lead_in = settings.loop_lead_in;
   async.wait_for_solve = settings.synchronous;
   AdaptiveLawParams adaptive;
   adaptive.replan_period = settings.replan_period;
   adaptive.allow_loops = settings.allow_loops;
+  adaptive.loop_lead_in = settings.loop_lead_in;
   adaptive.laser_poses = true;  // the tracker's poses, through PushSupervisor::observe
   adaptive.asynchronous = !settings.synchronous;
   adaptive.deadline = settings.deadline > 0.0 ? settings.deadline : adaptive.deadline;

@@ -27,12 +27,20 @@ PlanResult solveReplan(const ReplanQuery& q, const std::atomic<bool>* cancel) {
     opt->time_limit = left;
     return true;
   };
+  // A loop comes round to a lead-in pose loop_lead_in behind the goal, on its heading, rather than
+  // to the goal itself: the direct solves, tried first at every re-plan, take over as soon as the
+  // goal is reachable, and from behind it, lined up, it is (a time-optimal loop onto the goal would
+  // end in a turn, where a body unlike the model comes in off in heading and loops again).
+  PlanRequest lead_in = r;
+  lead_in.goal.head<2>() -=
+      q.loop_lead_in * Eigen::Vector2d(std::cos(q.goal.z()), std::sin(q.goal.z()));
   auto solve = [&](const Body& body, PlannerOptions opt) {
     PlanResult none;
     none.status = PlanStatus::kDeadline;
     none.message =
         "deadline: the re-plan's budget of " + std::to_string(q.deadline) + " s is spent";
-    return budget(&opt) ? PushPlanner(body, opt).plan(r, cancel) : none;
+    const bool loop = !(opt.max_final_time > 0.0);
+    return budget(&opt) ? PushPlanner(body, opt).plan(loop ? lead_in : r, cancel) : none;
   };
   // Inside a loop (the plan followed is longer than the direct limit) the loop is re-planned
   // first, one solve instead of three; a faster direct approach that has appeared near it would
@@ -75,14 +83,17 @@ std::vector<double> shiftedWarmStart(const std::vector<double>& angles, double f
 }
 
 PlanFollower::PlanFollower(const PushControllerParams& p, const Eigen::Vector3d& goal, int segments,
-                           double replan_period, bool allow_loops)
+                           double replan_period, bool allow_loops, double loop_lead_in)
     : p_(p),
       goal_(goal),
       segments_(segments),
       replan_period_(replan_period),
-      allow_loops_(allow_loops) {
+      allow_loops_(allow_loops),
+      loop_lead_in_(loop_lead_in) {
   if (segments < 1 || !(replan_period > 0.0))
     throw ControlError("replanning law: needs segments >= 1 and a period > 0");
+  if (!(loop_lead_in >= 0.0 && loop_lead_in <= 10.0))
+    throw ControlError("replanning law: loop_lead_in must be in [0, 10] m");
 }
 
 void PlanFollower::reset() {
@@ -98,11 +109,12 @@ PushDecision PlanFollower::step(const Body& body, const PlannerOptions& options,
   d.at_goal = atGoal(pose, goal_, p_);
   d.inside_table = true;
   if (t - solved_at_ >= replan_period_ - 1e-9) {
-    ReplanQuery q{body,      optimistic ? std::optional<Body>(*optimistic) : std::nullopt,
-                  options,   p_,
-                  pose,      goal_,
-                  segments_, allow_loops_,
-                  warm_};
+    ReplanQuery q{body,         optimistic ? std::optional<Body>(*optimistic) : std::nullopt,
+                  options,      p_,
+                  pose,         goal_,
+                  segments_,    allow_loops_,
+                  warm_,        0.0,
+                  loop_lead_in_};
     const PlanResult plan = solveReplan(q);
     solved_at_ = t;
     angles_ = plan.angles;

@@ -72,6 +72,8 @@ std::string ControllerNodeParams::validate() const {
     return "replan_period: must be in [0.025, 60] s" + got(replan_period);
   if (!(replan_deadline > 0.0 && replan_deadline <= 10.0))
     return "replan_deadline: must be in (0, 10] s" + got(replan_deadline);
+  if (!(loop_lead_in >= 0.0 && loop_lead_in <= 10.0))
+    return "loop_lead_in: must be in [0, 10] m" + got(loop_lead_in);
   for (const auto& [name, f] : {std::pair<std::string, std::string>{"fixed_frame", fixed_frame},
                                 {"base_frame", base_frame}}) {
     if (f.empty()) return name + ": must not be empty";
@@ -97,6 +99,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
                   field("replan_period", &p->replan_period),
                   field("replan_deadline", &p->replan_deadline),
                   field("allow_loops", &p->allow_loops),
+                  field("loop_lead_in", &p->loop_lead_in),
                   field("fixed_frame", &p->fixed_frame),
                   field("base_frame", &p->base_frame),
                   field("goal_position_tolerance", &c.goal_position_tolerance),
@@ -183,6 +186,7 @@ PushLawFactory ControllerNode::lawFactory(const FeedbackTable& table) const {
   settings.replan_period = params_.replan_period;
   settings.deadline = params_.replan_deadline;
   settings.allow_loops = params_.allow_loops;
+  settings.loop_lead_in = params_.loop_lead_in;
   return makeLawFactory(settings, *replanner_, table, params_.supervisor.push);
 }
 

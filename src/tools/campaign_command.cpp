@@ -18,7 +18,7 @@ namespace {
 const char* kCampaignHelp =
     "usage: point_push campaign --body B.yaml --table T.table --world W.yaml [--episodes N]\n"
     "                           [--seed S] [--law table|replan|adaptive] [--out DIR]\n"
-    "                           [--time-limit T] [--only I,J,..]\n"
+    "                           [--time-limit T] [--only I,J,..] [--loop-lead-in L]\n"
     "\n"
     "Randomized pushes in the physics world (MuJoCo, the simulated laser, the box tracker, the\n"
     "supervisor and the law; as world-push, deterministic and faster than real time). Each\n"
@@ -55,7 +55,8 @@ const char* kCampaignHelp =
     "                     estimate), summary.json and campaign.png (paths coloured by outcome)\n"
     "  --time-limit T     [s] simulated, per episode (default 240)\n"
     "  --only I,J,..      run only these episodes (the JSON's 0-based \"episode\" numbers, each\n"
-    "                     below --episodes): a missed episode rerun alone, as in the campaign\n";
+    "                     below --episodes): a missed episode rerun alone, as in the campaign\n"
+    "  --loop-lead-in L   [m] as world-push's (default 0.5; 0: the law before loops had one)\n";
 
 std::string vec(const Eigen::Vector3d& v) {
   return "[" + jsonNumber(v.x()) + ", " + jsonNumber(v.y()) + ", " + jsonNumber(v.z()) + "]";
@@ -118,6 +119,7 @@ int runCampaign(const std::vector<std::string>& args) {
                          {"out", true},
                          {"time-limit", true},
                          {"only", true},
+                         {"loop-lead-in", true},
                          {"help", false}});
   if (o.has("help")) {
     std::cout << kCampaignHelp;

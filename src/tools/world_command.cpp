@@ -18,7 +18,7 @@ const char* kWorldPushHelp =
     "                             [--goal X,Y,THETA] [--law table|replan|adaptive]\n"
     "                             [--robot X,Y,THETA] [--support-friction-scale I:F[@T0-T1],...]\n"
     "                             [--seed S] [--max-time T] [--replan-period DT] [--loops yes|no]\n"
-    "                             [--trace F.csv]\n"
+    "                             [--loop-lead-in L] [--trace F.csv]\n"
     "\n"
     "One push in the physics world (MuJoCo; config/world.yaml), with the box seen only through\n"
     "the simulated laser and the box tracker, and the supervisor driving the robot with the law\n"
@@ -42,6 +42,9 @@ const char* kWorldPushHelp =
     "  --max-time T            [s] simulated time limit (default 180)\n"
     "  --replan-period DT      [s] between re-plans (default 0.25, the node's)\n"
     "  --loops yes|no          plan loops when no direct approach reaches the goal (default yes)\n"
+    "  --loop-lead-in L        [m] a loop comes round to the pose L behind the goal, lined up,\n"
+    "                          and the direct approach takes over (default 0.5, the node's\n"
+    "                          ~loop_lead_in; 0: loops onto the goal)\n"
     "  --trace F.csv           every control tick: t, true and tracked box, robot, phase, phi,\n"
     "                          law, friction excess\n";
 
@@ -62,6 +65,8 @@ WorldRunInputs readWorldRunInputs(const Options& o) {
   law.law = o.optionalText("law").value_or(law.law);
   law.synchronous = true;
   law.deadline = 0.0;  // deterministic: no wall-clock limit on a solve
+  law.loop_lead_in = o.optionalNumber("loop-lead-in").value_or(law.loop_lead_in);
+  requireRange("loop-lead-in", law.loop_lead_in, 0.0, 10.0, "m");
   if (const std::string bad = law.validate(); !bad.empty()) throw UsageError("--" + bad);
   PushPlanner planner(body, replannerOptions());
   return {std::move(body), std::move(table), std::move(world), seed, law, std::move(planner)};
@@ -80,6 +85,7 @@ int runWorldPush(const std::vector<std::string>& args) {
                          {"max-time", true},
                          {"replan-period", true},
                          {"loops", true},
+                         {"loop-lead-in", true},
                          {"trace", true},
                          {"help", false}});
   if (o.has("help")) {

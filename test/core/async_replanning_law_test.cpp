@@ -269,6 +269,26 @@ TEST(AsyncReplanningLaw, TheDeadlineStopsASolveAndItsAnswerIsNotUsed) {
   EXPECT_EQ(d.phi, TableLaw(f.table, f.p, f.goal).decide(0.0, f.start).phi);
 }
 
+// A loop planned with a lead-in (ReplanQuery::loop_lead_in) ends at the pose that far behind the
+// goal on its heading, within the planner's goal tolerances (2 cm, 0.05 rad); without one, at the
+// goal. From 0.3 m past the goal line, no direct approach exists: both are loops (t_f beyond the
+// options' 30 s direct limit).
+TEST(SolveReplan, ALoopComesRoundToItsLeadIn) {
+  Fixture f;
+  for (const double lead_in : {0.0, 0.5}) {
+    ReplanQuery q{f.box, std::nullopt, f.options, f.p, Eigen::Vector3d(0.3, 0.2, 0.6), f.goal,
+                  6,     true,         {}};
+    q.loop_lead_in = lead_in;
+    const PlanResult loop = solveReplan(q);
+    ASSERT_TRUE(loop.success) << lead_in << ": " << loop.message;
+    EXPECT_GT(loop.final_time, 30.0) << lead_in;
+    EXPECT_NEAR(loop.final_pose.x(), f.goal.x() - lead_in, 0.02) << lead_in;
+    EXPECT_NEAR(loop.final_pose.y(), f.goal.y(), 0.02) << lead_in;
+    EXPECT_NEAR(std::remainder(loop.final_pose.z() - f.goal.z(), 2 * M_PI), 0.0, 0.05) << lead_in;
+  }
+  EXPECT_THROW(PlanFollower(f.p, f.goal, 6, 0.25, true, -0.1), ControlError);
+}
+
 // With wait_for_solve (and no deadline) the law is ReplanningLaw on the model: from the thesis's
 // start [-0.9, -0.7, 0.5] under the temporary disturbance of push_controller_test (+25 % on the
 // +y side, 2-6 s) both deliver, along the same path, in the same number of steps. The one

@@ -32,6 +32,7 @@ namespace point_push {
 struct AdaptiveLawParams {
   double replan_period = 0.25;  ///< [s] between Ipopt solves once replanning
   bool allow_loops = true;      ///< as ReplanningLaw's
+  double loop_lead_in = 0.0;    ///< [m] ReplanQuery::loop_lead_in
   /// Estimates |c| below this are taken as none (friction_estimator.h; c = 0.05 is 5 % more
   /// friction on one side): the table law stays in charge, and no body is rebuilt for noise.
   double dead_band = 0.05;

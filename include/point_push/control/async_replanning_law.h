@@ -54,6 +54,7 @@ struct AsyncReplanParams {
   /// solve's 20-60 ms by millimetres.
   double stale_position_tolerance = 0.01;
   double stale_angle_tolerance = 0.025;
+  double loop_lead_in = 0.0;     ///< [m] ReplanQuery::loop_lead_in
   std::string validate() const;  ///< what is wrong, or empty
 };
 

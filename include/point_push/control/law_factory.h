@@ -21,6 +21,9 @@ struct LawSettings {
   double replan_period = 0.25;  ///< [s] between re-plans
   double deadline = 0.25;       ///< [s] wall-clock limit of one re-plan (0: none, with synchronous)
   bool allow_loops = true;      ///< plan a loop when no direct approach reaches the goal
+  /// [m] a loop comes round to the pose this far behind the goal, lined up with it, and the direct
+  /// approach takes over from there (ReplanQuery::loop_lead_in; 0: loops onto the goal)
+  double loop_lead_in = 0.5;
   /// Solve each re-plan inside the control step instead of on the worker thread: for runs faster
   /// than real time (the episode runner), where a wall-clock solve would arrive late in simulated
   /// time. The robot runs false.

@@ -37,6 +37,9 @@ struct ReplanQuery {
   /// [s] wall-clock budget of the whole re-plan, over all its planner calls (0: none). Past it the
   /// answer has status kDeadline.
   double deadline = 0.0;
+  /// [m] a loop is planned to the pose this far behind the goal on its heading (solveReplan);
+  /// 0: to the goal
+  double loop_lead_in = 0.0;
 };
 
 /// The re-plan itself (direct first; a loop only when no direct approach comes within the goal
@@ -60,7 +63,7 @@ class PlanFollower {
  public:
   /// Throws BodyError for segments < 1 or a period that is not > 0.
   PlanFollower(const PushControllerParams& p, const Eigen::Vector3d& goal, int segments,
-               double replan_period, bool allow_loops);
+               double replan_period, bool allow_loops, double loop_lead_in = 0.0);
   /// The decision at t for `pose`, re-planned on `body` with `options` when due. A loop is planned
   /// only when no direct approach comes within the goal tolerances on `body`, nor on `optimistic`
   /// if given (the nominal body, for a disturbance that may end any moment).
@@ -74,6 +77,7 @@ class PlanFollower {
   int segments_;
   double replan_period_;
   bool allow_loops_;
+  double loop_lead_in_;
   double solved_at_ = -std::numeric_limits<double>::infinity();
   std::vector<double>
       angles_;  ///< the last solve's plan (or closest-approach plan), followed until the next

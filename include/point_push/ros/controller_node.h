@@ -40,6 +40,7 @@
 #include "point_push/PushStatus.h"
 #include "point_push/PushTo.h"
 #include "point_push/control/feedback_table.h"
+#include "point_push/control/law_factory.h"
 #include "point_push/control/push_supervisor.h"
 #include "point_push/mechanics/body.h"
 #include "point_push/planning/push_planner.h"
@@ -71,6 +72,8 @@ struct ControllerNodeParams {
   double replan_period = 0.25;    ///< ~replan_period [s] between re-plans (replan, adaptive)
   double replan_deadline = 0.25;  ///< ~replan_deadline [s] wall-clock limit of one re-plan
   bool allow_loops = true;  ///< ~allow_loops: plan a loop when no direct approach reaches the goal
+  /// ~loop_lead_in [m]: a loop comes round to the pose this far behind the goal (LawSettings')
+  double loop_lead_in = LawSettings{}.loop_lead_in;
   SupervisorParams supervisor;  ///< the rest (see config/controller.yaml)
   std::string validate() const;
 };
