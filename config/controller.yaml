@@ -26,9 +26,11 @@ law: adaptive               # adaptive (default): the table law until the fricti
 replan_period: 0.25         # [s] between re-plans (replan, adaptive); in [0.025, 60]
 replan_deadline: 0.25       # [s] wall-clock limit of one re-plan; a late answer is not used; in (0, 10]
 allow_loops: true           # plan a loop when no direct approach of <= 30 s reaches the goal
-loop_lead_in: 0.5           # [m] a loop comes round to the pose this far behind the goal, lined up
+loop_lead_in: 0.0           # [m] a loop comes round to the pose this far behind the goal, lined up
                             # with it; the direct approach takes over from there; 0: onto the goal
-                            # itself; in [0, 10]
+                            # itself; in [0, 10]. 0.5 delivers more of the randomized campaign but
+                            # less precisely from the thesis's start A under Fig. 4.8's disturbance
+                            # (doc/control.md, "The randomized campaign")
 
 # --- goals: the actionlib server push_box (point_push/PushBoxAction)
 transform_timeout: 1.0      # [s] a push_box goal in another frame waits this long for its
