@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "../real_rectangles.h"
+#include "point_push/ros/conversions.h"
 
 namespace {
 
@@ -33,10 +34,6 @@ using namespace point_push::real_rectangles;
 
 constexpr double kBeamDelay = 0.05031;  // [s] this bag's beam time offset (README, score_track.py)
 constexpr int kScans = 219;             // in datmo_parallel.bag (rosbag info)
-
-double yaw(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
-}
 
 TEST(RealTrackingReplay, PosesInTheRobotsFrameMatchTheMotionCapture) {
   ros::NodeHandle nh;
@@ -52,7 +49,7 @@ TEST(RealTrackingReplay, PosesInTheRobotsFrameMatchTheMotionCapture) {
   auto poses = [&](std::vector<Pose>* v) {
     return [v](const geometry_msgs::PoseStamped::ConstPtr& m) {
       v->push_back({m->header.stamp.toSec(), m->pose.position.x, m->pose.position.y,
-                    yaw(m->pose.orientation)});
+                    quaternionToYaw(m->pose.orientation)});
     };
   };
   ros::Subscriber ego = nh.subscribe<geometry_msgs::PoseStamped>("ego_pose", 500, poses(&r.ego));
@@ -61,7 +58,7 @@ TEST(RealTrackingReplay, PosesInTheRobotsFrameMatchTheMotionCapture) {
       "box_pose", 100, [&](const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
         EXPECT_EQ(m->header.frame_id, "ego_pose");
         tracked[key(m->header.stamp)] = {m->pose.pose.position.x, m->pose.pose.position.y,
-                                         yaw(m->pose.pose.orientation)};
+                                         quaternionToYaw(m->pose.pose.orientation)};
       });
   // Until 3 s (wall) after the last scan, or 90 s: the bag plays for about 18 s.
   const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(90.0);
