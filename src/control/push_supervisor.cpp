@@ -96,6 +96,7 @@ std::string SupervisorParams::validate() const {
     return "heading_guard_distance: must be in [0, 100] m";
   if (max_realignments < 0 || max_realignments > 1000)
     return "max_realignments: must be in [0, 1000]";
+  if (near_miss_loops < 0 || near_miss_loops > 100) return "near_miss_loops: must be in [0, 100]";
   if (back_off_speed > push.limits.max_linear)
     return "back_off_speed: must not exceed the base's max_linear";
   if (const std::string e = approach_planner.validate(); !e.empty()) return "approach_planner." + e;
@@ -358,6 +359,7 @@ std::string PushSupervisor::begin(const Eigen::Vector3d& given_goal,
   paused_ = false;
   recontacts_ = 0;
   realignments_ = 0;
+  near_misses_ = 0;
   loss_since_ = std::numeric_limits<double>::quiet_NaN();
   return "";
 }
@@ -732,8 +734,11 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
     std::ostringstream s;
     s << "crossed the goal line " << std::abs(rel.y()) << " m and " << std::abs(rel.z())
       << " rad off the goal";
-    if (std::abs(rel.y()) <= p_.final_position_tolerance &&
-        std::abs(rel.z()) <= p_.final_angle_tolerance) {
+    const bool within_final = std::abs(rel.y()) <= p_.final_position_tolerance &&
+                              std::abs(rel.z()) <= p_.final_angle_tolerance;
+    if (within_final && may_recross_ && near_misses_ < p_.near_miss_loops) {
+      ++near_misses_;  // round again for the goal tolerances
+    } else if (within_final) {
       out = brake(out, PushPhase::DONE, s.str() + " (within the final tolerances)", p_.push.limits,
                   dt);
       return true;

@@ -128,6 +128,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
                   field("search_turn_rate", &s.search_turn_rate),
                   field("bumper_margin", &s.bumper_margin),
                   field("max_realignments", &s.max_realignments),
+                  field("near_miss_loops", &s.near_miss_loops),
                   field("heading_guard_band", &s.heading_guard_band),
                   field("heading_guard_distance", &s.heading_guard_distance),
                   field("approach_standoff", &s.approach_standoff),

@@ -56,7 +56,7 @@ const char* kCampaignHelp =
     "  --time-limit T     [s] simulated, per episode (default 240)\n"
     "  --only I,J,..      run only these episodes (the JSON's 0-based \"episode\" numbers, each\n"
     "                     below --episodes): a missed episode rerun alone, as in the campaign\n"
-    "  --loop-lead-in L   [m] as world-push's (default 0, the node's)\n";
+    "  --loop-lead-in L   [m] as world-push's (default 0.5, the node's)\n";
 
 std::string vec(const Eigen::Vector3d& v) {
   return "[" + jsonNumber(v.x()) + ", " + jsonNumber(v.y()) + ", " + jsonNumber(v.z()) + "]";

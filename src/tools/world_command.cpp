@@ -43,8 +43,8 @@ const char* kWorldPushHelp =
     "  --replan-period DT      [s] between re-plans (default 0.25, the node's)\n"
     "  --loops yes|no          plan loops when no direct approach reaches the goal (default yes)\n"
     "  --loop-lead-in L        [m] a loop comes round to the pose L behind the goal, lined up,\n"
-    "                          and the direct approach takes over (default 0, the node's\n"
-    "                          ~loop_lead_in: loops onto the goal)\n"
+    "                          and the direct approach takes over (default 0.5, the node's\n"
+    "                          ~loop_lead_in; 0: loops onto the goal)\n"
     "  --trace F.csv           every control tick: t, true and tracked box, robot, phase, phi,\n"
     "                          law, friction excess\n";
 

@@ -156,6 +156,7 @@ TEST_F(PushSupervisorTest, EachBadParamIsNamed) {
       {"contact_gain", [](SupervisorParams& p) { p.contact_gain = 25.0; }},
       {"loop_margin", [](SupervisorParams& p) { p.loop_margin = 0.0; }},
       {"loop_margin", [](SupervisorParams& p) { p.loop_margin = kNaN; }},
+      {"near_miss_loops", [](SupervisorParams& p) { p.near_miss_loops = -1; }},
       // Relations between fields.
       {"approach_speed",
        [](SupervisorParams& p) { p.approach_speed = p.push.limits.max_linear + 0.1; }},
@@ -991,8 +992,9 @@ TEST_F(PushSupervisorTest, ChoosesTheFaceThatSuitsTheGoal) {
 
 // A law that may bring the box back across the goal line (a re-planning law with loops) is not
 // stopped when the box crosses it off the goal, nor while the box is beyond it; a crossing within
-// the final tolerances still ends the push (DONE), and so does a crossing for a law that cannot
-// come back. The box farther than loop_margin beyond its start distance stops the push.
+// the final tolerances is taken round again near_miss_loops times and then ends the push (DONE);
+// a crossing for a law that cannot come back ends it at once. The box farther than loop_margin
+// beyond its start distance stops the push.
 TEST_F(PushSupervisorTest, ALawThatMayRecrossTheGoalLineIsNotStoppedThere) {
   params_.choose_face = false;  // the box jumps by up to 1 rad between ticks here
   for (const bool may_recross : {false, true}) {
@@ -1020,7 +1022,12 @@ TEST_F(PushSupervisorTest, ALawThatMayRecrossTheGoalLineIsNotStoppedThere) {
     EXPECT_EQ(crossed.phase, PushPhase::PUSH) << crossed.reason;
     // Beyond the line the pose is not judged as a crossing: 40 cm past, aligned, pushing on.
     EXPECT_EQ(tick({0.4, 0.01, 0.0}).phase, PushPhase::PUSH);
-    // Back before the line, then a crossing within the final tolerances (4 cm, 0.08 rad): DONE.
+    // Back before the line, then a crossing within the final tolerances (4 cm, 0.08 rad) but not
+    // the goal's: taken round again near_miss_loops (1) times, and DONE at the next one.
+    ASSERT_EQ(params_.near_miss_loops, 1);
+    EXPECT_EQ(tick({-0.3, 0.2, 1.0}).phase, PushPhase::PUSH);
+    const SupervisorOutput near_miss = tick({0.01, 0.04, 0.08});
+    EXPECT_EQ(near_miss.phase, PushPhase::PUSH) << near_miss.reason;
     EXPECT_EQ(tick({-0.3, 0.2, 1.0}).phase, PushPhase::PUSH);
     const SupervisorOutput done = tick({0.01, 0.04, 0.08});
     EXPECT_EQ(done.phase, PushPhase::DONE);

@@ -22,11 +22,9 @@ struct LawSettings {
   double deadline = 0.25;       ///< [s] wall-clock limit of one re-plan (0: none, with synchronous)
   bool allow_loops = true;      ///< plan a loop when no direct approach reaches the goal
   /// [m] a loop comes round to the pose this far behind the goal, lined up with it, and the direct
-  /// approach takes over from there (ReplanQuery::loop_lead_in; 0: loops onto the goal). Off by
-  /// default: 0.5 m delivers more of the campaign's episodes (doc/control.md, "The randomized
-  /// campaign"), but ends the thesis's Fig. 4.8 case from A 3 cm and 0.06-0.08 rad off at its
-  /// goal-line crossing, outside that case's 2 cm and 0.05 rad.
-  double loop_lead_in = 0.0;
+  /// approach takes over from there (ReplanQuery::loop_lead_in; 0: loops onto the goal, which
+  /// ends in a turn: a body unlike the model comes in off in heading and loops again).
+  double loop_lead_in = 0.5;
   /// Solve each re-plan inside the control step instead of on the worker thread: for runs faster
   /// than real time (the episode runner), where a wall-clock solve would arrive late in simulated
   /// time. The robot runs false.

@@ -129,6 +129,11 @@ struct SupervisorParams {
   /// stops; DONE if the box is then within these, else STOPPED ("passed the goal").
   double final_position_tolerance = 0.05;
   double final_angle_tolerance = 0.1;
+  /// A law that may bring the box back (PushDecision::may_recross) aims for the goal tolerances:
+  /// a crossing within the final tolerances but outside push.goal_*_tolerance is taken round
+  /// again, up to this many times a push, before it is accepted as DONE (0: at once, as for a law
+  /// that cannot come back).
+  int near_miss_loops = 1;
   /// [m] A law that may bring the box back across the goal line (PushDecision::may_recross: a
   /// re-planning law with loops) is not stopped there; the push stops when the box is farther
   /// than this beyond its distance to the goal at the start (a loop gone astray). A loop at
@@ -278,6 +283,7 @@ class PushSupervisor {
   bool arrived_ = false;    ///< at the pre-contact position: turning to the face
   int recontacts_ = 0;
   int realignments_ = 0;
+  int near_misses_ = 0;  ///< crossings within the final tolerances taken round again
   double push_heading_limit_ = 0.0;
   double loss_since_ = std::numeric_limits<double>::quiet_NaN();  ///< [s] contact short since
   double back_off_start_ = 0.0;                                   ///< [s]
