@@ -44,6 +44,8 @@ laser:
   # rate: 10.0            # [Hz]
   # range_min: 0.02       # [m]
   # range_max: 5.6        # [m]
+  # sweep: false          # true: beams one after the other over one mirror turn per scan, stamped
+                          # at the first (doc/perception.md, "The laser's sweep and the de-skew")
   noise_sigma: 0.003      # [m] Gaussian range noise: sigma = noise_sigma + noise_sigma_per_m * r
   noise_sigma_per_m: 0.00075  # [m/m] (real URG bags: about 3-6 mm at 1-4 m)
   bias_sigma: 0.002       # [m] fixed per-surface bias, drawn once per surface

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include "point_push/util/error.h"
 
@@ -114,6 +115,13 @@ EpisodeDraw drawEpisode(const CampaignParams& p, int index, const Body& body) {
   return d;
 }
 
+double nearestRankPercentile(std::vector<double> values, double q) {
+  if (values.empty()) throw std::invalid_argument("nearestRankPercentile: no values");
+  std::sort(values.begin(), values.end());
+  const size_t k = static_cast<size_t>(std::ceil(q * values.size()));
+  return values[std::min(values.size() - 1, k == 0 ? 0 : k - 1)];
+}
+
 double symmetryPeriod(const Body& body) {
   const Eigen::Vector2d f = body.footprint();
   return std::abs(f.x() - f.y()) <= 1e-9 * f.maxCoeff() ? kPi / 2 : kPi;
@@ -150,11 +158,7 @@ CampaignSummary summarize(const std::vector<EpisodeOutcome>& outcomes) {
     paths.push_back(o.result.path_length);
   }
   // Nearest-rank percentiles over every episode, delivered or not.
-  auto percentile = [](std::vector<double> v, double q) {
-    std::sort(v.begin(), v.end());
-    const size_t k = static_cast<size_t>(std::ceil(q * v.size()));
-    return v[std::min(v.size() - 1, k == 0 ? 0 : k - 1)];
-  };
+  auto percentile = nearestRankPercentile;
   s.rate = static_cast<double>(s.delivered) / s.episodes;
   s.median_error = percentile(errors, 0.5);
   s.p95_error = percentile(errors, 0.95);

@@ -103,11 +103,16 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
     if (push_start >= 0.0 && !spec.disturbances.empty())
       world.applyFrictionDisturbances(spec.disturbances, t - push_start);
     if (k % scan_every == 0) {
-      const TrackEstimate e = tracker.update(world.scan());
+      Scan scan = world.scan();
+      // With a swept laser, the laser's pose at the stamp and its motion over the sweep (perfect
+      // odometry), as the node takes them from tf.
+      const Eigen::Vector3d laser = world.laserPoseAt(scan.stamp);
+      scan.sensor_velocity = sensorVelocity(laser, world.laserPose(), t - scan.stamp);
+      const TrackEstimate e = tracker.update(scan);
       in.box_lost = e.status == TrackStatus::LOST;
       if (e.status == TrackStatus::TRACKING && e.has_pose) {
         // Scan frame -> odom through the laser's pose (perfect odometry), as tf2 does in the node.
-        in.box = composePose(world.laserPose(), e.pose);
+        in.box = composePose(laser, e.pose);
         in.box_stamp = t;
         in.have_box = true;
         r.max_tracking_error =

@@ -193,9 +193,21 @@ const char* toString(TrackStatus status) {
 // Segmentation: returns to points, points to clusters (breakpoints), each cluster to line
 // segments (split, merge, share the cut points, fit).
 // --------------------------------------------------------------------------------------
+Eigen::Vector3d sensorVelocity(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                               double interval) {
+  if (!(interval > 0.0)) return Eigen::Vector3d::Zero();
+  const double c = std::cos(from.z()), s = std::sin(from.z());
+  const Eigen::Vector2d d = to.head<2>() - from.head<2>();
+  return Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(),
+                         std::remainder(to.z() - from.z(), 2.0 * kPi)) /
+         interval;
+}
+
 namespace {
 
-// The valid returns as points (deskewed when the sensor moves during the sweep) and their beams.
+// The valid returns as points and their beams. Each point is in the sensor's frame at its own
+// beam's time: the sweep's skew is taken out per box (deskew()), so that the checks along the
+// beams (free space, occlusion) see the rays as they were cast.
 void scanPoints(const Scan& scan, Segmentation& out) {
   const int n = static_cast<int>(scan.ranges.size());
   out.points.reserve(n);
@@ -204,7 +216,6 @@ void scanPoints(const Scan& scan, Segmentation& out) {
   // of a sine and a cosine, most of the segmentation's time on 1081 beams); renewed every 64 beams
   // so that rounding cannot add up.
   const double cd = std::cos(scan.angle_increment), sd = std::sin(scan.angle_increment);
-  const bool deskew = scan.time_increment > 0.0 && !scan.sensor_velocity.isZero();
   double c = 0.0, sn = 0.0;
   for (int i = 0; i < n; ++i) {
     if (i % 64 == 0) {
@@ -220,15 +231,6 @@ void scanPoints(const Scan& scan, Segmentation& out) {
     if (!validRange(scan, r)) continue;
     out.points.emplace_back(r * c, r * sn);
     out.beams.push_back(i);
-    if (deskew) {
-      // The sensor, tau after the stamp, is at (v tau, omega tau) in the stamp's frame (a
-      // constant twist over the sweep, to first order in omega tau).
-      const double tau = i * scan.time_increment, turn = scan.sensor_velocity.z() * tau;
-      const double ct = std::cos(turn), st = std::sin(turn);
-      Eigen::Vector2d& q = out.points.back();
-      q = Eigen::Vector2d(ct * q.x() - st * q.y(), st * q.x() + ct * q.y()) +
-          scan.sensor_velocity.head<2>() * tau;
-    }
   }
 }
 
@@ -826,7 +828,20 @@ bool accept(const Context& cx, int cluster, const std::vector<LineFit>& faces, B
   double beams = 0.0;  // the cluster's mean beam (counted on from its first, across a seam)
   for (int i = cb; i < ce; ++i) beams += (cx.seg.beams[i] - cx.seg.beams[cb] + cx.n) % cx.n;
   cand->time = cx.scan.stamp + cx.scan.time_increment * (cx.seg.beams[cb] + beams / (ce - cb));
-  return scanAgrees(cx, *cand);
+  if (!scanAgrees(cx, *cand)) return false;
+  // De-skew: the box was seen from where the sensor was at its beams' time, tau after the stamp:
+  // at (v tau, omega tau) in the stamp's frame for a constant twist (first order in omega tau;
+  // the box's own beams span a few ms, whose shear is left).
+  const Eigen::Vector3d& w = cx.scan.sensor_velocity;
+  if (cx.scan.time_increment > 0.0 && !w.isZero()) {
+    const double tau = cand->time - cx.scan.stamp, turn = w.z() * tau;
+    const double c = std::cos(turn), s = std::sin(turn);
+    const Eigen::Vector2d q = cand->pose.head<2>();
+    cand->pose.head<2>() =
+        Eigen::Vector2d(c * q.x() - s * q.y(), s * q.x() + c * q.y()) + w.head<2>() * tau;
+    cand->pose.z() += turn;
+  }
+  return true;
 }
 
 }  // namespace
@@ -1173,6 +1188,17 @@ TrackEstimate BoxTracker::update(const Scan& scan) {
       est.pose(i) = x(0);
       est.velocity(i) = x(1);
       est.covariance(i, i) = p(0, 0);
+    }
+    // A measurement of this scan that was de-skewed is already in the stamp's frame: only the
+    // box's own motion over the beams' delay is to be taken back, not the part of the filter's
+    // (scan-frame) velocity that is the sensor's own motion: a static point p seen from a sensor
+    // moving at (v, omega) drifts at -v - omega x p, and turns at -omega.
+    const Eigen::Vector3d& w = scan.sensor_velocity;
+    if (scan.time_increment > 0.0 && !w.isZero() && shown->time >= scan.stamp) {
+      const double ahead = shown->time - scan.stamp;  // the beams' delay after the stamp
+      const Eigen::Vector2d at =
+          shown->f[0].x(0) * Eigen::Vector2d::UnitX() + shown->f[1].x(0) * Eigen::Vector2d::UnitY();
+      est.pose -= ahead * Eigen::Vector3d(w.x() - w.z() * at.y(), w.y() + w.z() * at.x(), w.z());
     }
     est.length = shown->size[0];
     est.width = shown->size[1];

@@ -323,7 +323,20 @@ std::string BoxTrackerNode::summary() const {
 
 void BoxTrackerNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg) {
   ++counts_.scans;
-  const TrackEstimate estimate = tracker_->update(scanFromMessage(*msg));
+  Scan scan = scanFromMessage(*msg);
+  // The laser's pose at the stamp and frame_velocity_interval before it, from tf: placing the
+  // box, and for a scan whose beams are not simultaneous (time_increment > 0) the laser's own
+  // motion first, which the tracker takes out of the sweep (a constant twist over it).
+  tf2::Transform now, before;
+  const bool swept = scan.time_increment > 0.0;
+  bool placed = swept && lookUp(msg->header.frame_id, msg->header.stamp, &now, &before);
+  if (placed) {
+    auto pose = [](const tf2::Transform& t) {
+      return Eigen::Vector3d(t.getOrigin().x(), t.getOrigin().y(), laserYaw(t));
+    };
+    scan.sensor_velocity = sensorVelocity(pose(before), pose(now), params_.frame_velocity_interval);
+  }
+  const TrackEstimate estimate = tracker_->update(scan);
   if (!estimate.error.empty()) {
     // The core left its track untouched: the scan is as good as not received.
     ++counts_.refused;
@@ -349,8 +362,8 @@ void BoxTrackerNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg) {
     return;
   }
 
-  tf2::Transform now, before;
-  if (!lookUp(msg->header.frame_id, stamp, &now, &before)) {
+  if (!swept) placed = lookUp(msg->header.frame_id, stamp, &now, &before);
+  if (!placed) {
     // No box_pose (the controller must not act on a pose it cannot place), but box_state still
     // says the box is tracked, in the one frame the estimate is known in: the scan's own,
     // named by its header (velocity relative to the laser).

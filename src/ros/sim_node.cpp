@@ -240,12 +240,11 @@ void SimNode::publishState(const ros::Time& stamp) {
 
 void SimNode::publishScan(const ros::Time& stamp) {
   const Scan s = world_->scan();
-  const LaserSpec& spec = world_->config().laser.spec;
   sensor_msgs::LaserScan msg;
-  msg.header.stamp = stamp;
+  // With laser.sweep the scan ends now and is stamped with its first beam's time.
+  msg.header.stamp = stamp - ros::Duration(world_->time() - s.stamp);
   msg.header.frame_id = params_.laser_frame;
-  scanToMessage(s, &msg);  // time_increment 0: rendered at one instant (World::scan)
-  msg.scan_time = static_cast<float>(1.0 / spec.rate);
+  scanToMessage(s, &msg);
   scan_pub_.publish(msg);
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -176,7 +177,7 @@ WorldConfig WorldConfig::fromYamlString(const std::string& text, const std::stri
                                  {"dropout_probability", &s.dropout_probability},
                                  {"mixed_pixel_jump", &s.mixed_pixel_jump},
                                  {"mixed_pixel_probability", &s.mixed_pixel_probability}};
-      rejectUnknown(l, "laser", numbers, {"model", "mount", "beams"});
+      rejectUnknown(l, "laser", numbers, {"model", "mount", "beams", "sweep"});
       try {
         c.laser.spec = LaserSpec::preset(yamlString(l["model"], "laser.model", "urg-04lx"));
       } catch (const SimError& e) {
@@ -189,6 +190,11 @@ WorldConfig WorldConfig::fromYamlString(const std::string& text, const std::stri
       }
       readNumbers(l, "laser", numbers);
       s.beams = yamlInt(l["beams"], "laser.beams", s.beams);
+      if (const YAML::Node w = l["sweep"]) {
+        if (!w.IsScalar() || (w.Scalar() != "true" && w.Scalar() != "false"))
+          throw FieldError("laser.sweep: must be true or false");
+        s.sweep = w.Scalar() == "true";
+      }
     }
     if (const YAML::Node b = root["box"]) {
       if (!b.IsMap()) throw FieldError("box: must be a mapping");
@@ -254,6 +260,28 @@ struct World::Impl {
   double v_ref = 0, w_ref = 0;     // ramped reference
   double i_fwd = 0, i_lat = 0, i_yaw = 0;  // servo integrals
   LaserNoise noise;
+  // With laser.sweep: the state (qpos) after each physics step of the last sweep, oldest first,
+  // for casting each beam in the world as it was at the beam's time.
+  struct Past {
+    double time;
+    std::vector<mjtNum> qpos;
+  };
+  std::deque<Past> history;
+  void record() {
+    const LaserSpec& spec = c.laser.spec;
+    if (!spec.sweep) return;
+    const double keep = (spec.beams - 1) * spec.timeIncrement() + 2.0 * m->opt.timestep;
+    while (!history.empty() && history.front().time < d->time - keep) history.pop_front();
+    history.push_back({d->time, std::vector<mjtNum>(d->qpos, d->qpos + m->nq)});
+  }
+  // The recorded step nearest t (history not empty).
+  const Past& nearest(double t) const {
+    auto it = std::lower_bound(history.begin(), history.end(), t,
+                               [](const Past& p, double x) { return p.time < x; });
+    if (it == history.end()) return history.back();
+    if (it != history.begin() && t - std::prev(it)->time < it->time - t) --it;
+    return *it;
+  }
   Impl(const Body& b, const WorldConfig& cfg) : body(b), c(cfg), noise(cfg.laser.spec, cfg.seed) {}
   ~Impl() {
     if (d) mj_deleteData(d);
@@ -392,6 +420,8 @@ void World::placeRobot(const Eigen::Vector3d& pose) {
     for (int k = 0; k < 2; ++k) s.d->qpos[s.mount_q + k] = 0.0, s.d->qvel[s.mount_v + k] = 0.0;
   s.v_cmd = s.w_cmd = s.v_ref = s.w_ref = s.i_fwd = s.i_lat = s.i_yaw = 0.0;
   mj_forward(s.m, s.d);
+  s.history.clear();  // a jump, not a motion: the sweep sees the new pose
+  s.record();
 }
 
 void World::placeBox(const Eigen::Vector3d& pose) {
@@ -401,6 +431,8 @@ void World::placeBox(const Eigen::Vector3d& pose) {
   q[3] = std::cos(pose.z() / 2), q[4] = 0.0, q[5] = 0.0, q[6] = std::sin(pose.z() / 2);
   for (int k = 0; k < 6; ++k) s.d->qvel[s.box_v + k] = 0.0;
   mj_forward(s.m, s.d);
+  s.history.clear();
+  s.record();
 }
 
 void World::setSupportFriction(int i, double mu) {
@@ -467,6 +499,7 @@ void World::step() {
   s.d->qfrc_applied[s.ry] = st * f_fwd + ct * f_lat;
   s.d->qfrc_applied[s.ryaw] = torque;
   mj_step(s.m, s.d);
+  s.record();
 }
 
 void World::advanceTo(double t) {
@@ -509,7 +542,7 @@ Eigen::Vector3d World::laserPose() const {
 bool World::pusherTouchesBox() const { return impl_->touches(impl_->pusher_geom); }
 bool World::bumperTouchesBox() const { return impl_->touches(impl_->bumper_geom); }
 
-std::vector<double> World::trueRanges(std::vector<int>* surfaces) const {
+void World::castBeams(int first, int end, double* ranges, int* surfaces) const {
   const Impl& s = *impl_;
   // mj_step leaves the geoms' poses of the step's start: bring them to the current state.
   mj_kinematics(s.m, s.d);
@@ -517,31 +550,71 @@ std::vector<double> World::trueRanges(std::vector<int>* surfaces) const {
   const Eigen::Vector3d lp = laserPose();
   const mjtNum origin[3] = {lp.x(), lp.y(), s.c.laser.position.z()};
   const mjtByte groups[mjNGROUP] = {1, 0, 0, 0, 0, 0};
-  std::vector<double> ranges(static_cast<size_t>(spec.beams));
-  if (surfaces) surfaces->assign(ranges.size(), -1);
   const double a0 = spec.angleMin(), da = spec.angleIncrement();
-  for (int i = 0; i < spec.beams; ++i) {
+  for (int i = first; i < end; ++i) {
     const double a = lp.z() + a0 + i * da;
     const mjtNum dir[3] = {std::cos(a), std::sin(a), 0.0};
     int geom = -1;
     const mjtNum d = mj_ray(s.m, s.d, origin, dir, groups, 1, s.robot_body, &geom);
-    ranges[static_cast<size_t>(i)] = d < 0 ? std::numeric_limits<double>::infinity() : d;
-    if (surfaces) (*surfaces)[static_cast<size_t>(i)] = geom;
+    ranges[i] = d < 0 ? std::numeric_limits<double>::infinity() : d;
+    surfaces[i] = geom;
   }
+}
+
+std::vector<double> World::trueRanges(std::vector<int>* surfaces) const {
+  const int n = impl_->c.laser.spec.beams;
+  std::vector<double> ranges(static_cast<size_t>(n));
+  std::vector<int> ids(ranges.size(), -1);
+  castBeams(0, n, ranges.data(), ids.data());
+  if (surfaces) *surfaces = std::move(ids);
   return ranges;
 }
 
+Eigen::Vector3d World::laserPoseAt(double t) const {
+  const Impl& s = *impl_;
+  if (s.history.empty()) return laserPose();
+  const double* q = s.nearest(t).qpos.data();
+  const Eigen::Vector3d& p = s.c.laser.position;
+  const double c = std::cos(q[s.ryaw]), sn = std::sin(q[s.ryaw]);
+  return {q[s.rx] + c * p.x() - sn * p.y(), q[s.ry] + sn * p.x() + c * p.y(),
+          q[s.ryaw] + s.c.laser.yaw};
+}
+
 Scan World::scan() {
-  const LaserSpec& spec = impl_->c.laser.spec;
+  Impl& s = *impl_;
+  const LaserSpec& spec = s.c.laser.spec;
   std::vector<int> surfaces;
-  const std::vector<double> truth = trueRanges(&surfaces);
+  std::vector<double> truth;
   Scan out;
   out.stamp = time();
+  if (spec.sweep && !s.history.empty()) {
+    // Beam i at stamp + i dt, the last one now: each run of beams that falls nearest one recorded
+    // step is cast with the world put back in that step's state, then the present is restored.
+    const double dt = spec.timeIncrement();
+    out.stamp = time() - (spec.beams - 1) * dt;
+    out.time_increment = dt;
+    const std::vector<mjtNum> present(s.d->qpos, s.d->qpos + s.m->nq);
+    truth.assign(static_cast<size_t>(spec.beams), 0.0);
+    surfaces.assign(truth.size(), -1);
+    for (int i = 0; i < spec.beams;) {
+      const Impl::Past& p = s.nearest(out.stamp + i * dt);
+      int j = i + 1;
+      while (j < spec.beams && &s.nearest(out.stamp + j * dt) == &p) ++j;
+      std::copy(p.qpos.begin(), p.qpos.end(), s.d->qpos);
+      castBeams(i, j, truth.data(), surfaces.data());
+      i = j;
+    }
+    std::copy(present.begin(), present.end(), s.d->qpos);
+    mj_kinematics(s.m, s.d);
+  } else {
+    truth = trueRanges(&surfaces);
+  }
   out.angle_min = spec.angleMin();
   out.angle_increment = spec.angleIncrement();
   out.angle_max = spec.angleMin() + (spec.beams - 1) * spec.angleIncrement();
   out.range_min = spec.range_min;
   out.range_max = spec.range_max;
+  out.scan_time = 1.0 / spec.rate;
   out.ranges = impl_->noise.measure(truth, surfaces);
   return out;
 }

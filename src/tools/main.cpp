@@ -25,6 +25,8 @@ const char* kUsage =
     "CSV\n"
     "  world-push  one push in the MuJoCo world with the laser tracker and a pushing law -> JSON\n"
     "  campaign    randomized pushes in the MuJoCo world: the delivery rate -> JSON lines\n"
+    "  sweep-study the laser sweep's skew on the tracked box while the robot turns, with and\n"
+    "              without de-skew -> JSON lines\n"
     "  track       the laser box tracker on the LaserScans of a bag (no ROS master) -> CSV\n"
     "  stable-map  stable pushing regions around a box pushed by a round robot -> CSV + PNG\n"
     "  fence       equilibria and stable regions of pushing with a curved fence (Sec. 2.3) -> "
@@ -66,6 +68,7 @@ int main(int argc, char** argv) {
     if (command == "track") return cli::runTrack(args);
     if (command == "world-push") return cli::runWorldPush(args);
     if (command == "campaign") return cli::runCampaign(args);
+    if (command == "sweep-study") return cli::runSweepStudyCommand(args);
     std::cerr << "point_push: unknown command '" << command << "' (see point_push --help)\n";
     return 2;
   } catch (

@@ -73,6 +73,8 @@ struct EpisodeOutcome {
 /// The heading period under which the footprint looks the same to the laser: pi/2 for a square,
 /// pi for any other rectangle.
 double symmetryPeriod(const Body& body);
+/// The nearest-rank q-quantile (q in [0, 1]) of `values` (std::invalid_argument if empty).
+double nearestRankPercentile(std::vector<double> values, double q);
 
 EpisodeOutcome judge(const EpisodeDraw& draw, const EpisodeResult& result, const Body& body);
 

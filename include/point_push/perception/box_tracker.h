@@ -43,6 +43,13 @@ struct Scan {
   std::size_t intensities = 0;
 };
 
+/// [m/s, m/s, rad/s] The constant twist that carries a sensor from the pose `from` to the pose
+/// `to` (x, y, yaw in one fixed frame) in `interval` [s], in the sensor's frame at `from`:
+/// Scan::sensor_velocity from two of the sensor's poses (tf's, the world's). Zero for an
+/// interval <= 0.
+Eigen::Vector3d sensorVelocity(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                               double interval);
+
 /// A Scan from a sensor_msgs/LaserScan (or anything with its fields), without including ROS: the
 /// ROS layer, `point_push track` and the tests share this one copy of the field mapping.
 template <class LaserScan>

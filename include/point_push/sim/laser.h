@@ -37,6 +37,11 @@ struct LaserSpec {
   /// [m] a jump at least this large between neighbouring beams is a depth edge, where ...
   double mixed_pixel_jump = 0.05;
   double mixed_pixel_probability = 0.5;  ///< [-] ... one of the two beams is a mixed pixel
+  /// The beams are taken one after the other as the mirror turns, one turn per scan (1 / rate):
+  /// beam i at angleIncrement() / (2 pi rate) after beam i - 1, as a Hokuyo does (URG-04LX: 66 ms
+  /// from first to last beam, a box at 1 m seen 3 cm and 1.9 deg off if the robot turns at 1 rad/s
+  /// and the tracker does not de-skew). false: every beam at one instant.
+  bool sweep = false;
 
   /// Hokuyo URG-04LX-UG01: 682 beams over 240 deg, 10 Hz, 0.02-5.6 m (the default).
   static LaserSpec urg04lx();
@@ -47,6 +52,10 @@ struct LaserSpec {
 
   double angleMin() const { return -0.5 * fov; }               ///< [rad] beam 0
   double angleIncrement() const { return fov / (beams - 1); }  ///< [rad]
+  /// [s] between beams (LaserScan.time_increment): 0 without a sweep
+  double timeIncrement() const {
+    return sweep ? angleIncrement() / (2.0 * 3.14159265358979323846 * rate) : 0.0;
+  }
   /// What is wrong ("laser.<field>: ..."), or empty.
   std::string validate() const;
 };

@@ -136,11 +136,17 @@ class World {
   bool pusherTouchesBox() const;
   bool bumperTouchesBox() const;
 
-  /// The laser scan now (stamp = time()), in the laser frame. Rendered at one instant (no sweep
-  /// skew: the robot moves at most 7 cm during a 10 Hz sweep), each beam the first surface along
-  /// its ray (box shell, walls; not the robot itself, the floor or the support spheres), then
-  /// the sensor model of laser.h.
+  /// The laser scan that ends now, in the laser frame: each beam the first surface along its ray
+  /// (box shell, walls; not the robot itself, the floor or the support spheres), then the sensor
+  /// model of laser.h. Without laser.sweep every beam is cast at one instant, stamp = time();
+  /// with it beam i is cast in the world as it was at stamp + i time_increment (the state of the
+  /// nearest physics step, recorded since: robot, box and tip), the last beam now, and the stamp
+  /// is the first beam's time (LaserScan's convention). sensor_velocity is left zero (a node
+  /// gets it from tf).
   Scan scan();
+  /// The laser's pose in odom at time t (<= time()): the recorded physics step nearest t, within
+  /// the last sweep (before the history starts, its first entry; without a sweep, now).
+  Eigen::Vector3d laserPoseAt(double t) const;
   /// The noise-free ranges (+inf: nothing hit) and the surface ids they hit.
   std::vector<double> trueRanges(std::vector<int>* surfaces = nullptr) const;
 
@@ -161,6 +167,8 @@ class World {
   const std::string& mjcf() const;
 
  private:
+  /// Beams [first, end) cast in the world's current state into ranges[i], surfaces[i].
+  void castBeams(int first, int end, double* ranges, int* surfaces) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
