@@ -67,6 +67,12 @@ find_package(ompl REQUIRED)
 # its headers directly. Used by the simulated world (src/sim/), behind pimpls.
 find_library(MUJOCO_LIBRARY NAMES mujoco REQUIRED)
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+# OpenCV 4.6 (Debian libopencv-imgproc-dev): bookworm's split packages ship no OpenCVConfig.cmake
+# (only the full libopencv-dev does), so its core and imgproc directly: cv::fitLine, the tracker's
+# robust face fit (src/perception/box_tracker.cpp).
+find_path(OPENCV_INCLUDE_DIR opencv2/imgproc.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(OPENCV_CORE_LIBRARY NAMES opencv_core REQUIRED)
+find_library(OPENCV_IMGPROC_LIBRARY NAMES opencv_imgproc REQUIRED)
 
 # yaml-cpp 0.7 (bookworm) exports the target `yaml-cpp`, 0.8+ `yaml-cpp::yaml-cpp`.
 if(TARGET yaml-cpp::yaml-cpp)
@@ -134,6 +140,8 @@ target_include_directories(point_push_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIR
 # PRIVATE likewise: CGAL is the feedback table's detail (pimpl; checked below), so -frounding-math
 # stays on the control sources.
 target_link_libraries(point_push_control PUBLIC point_push_planning point_push_mechanics PRIVATE CGAL::CGAL)
+target_link_libraries(point_push_perception PRIVATE ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
+target_include_directories(point_push_perception SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(point_push_sim PUBLIC point_push_mechanics point_push_perception PRIVATE ${MUJOCO_LIBRARY})
 target_include_directories(point_push_sim SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
 # The physics-world episodes (campaign/episode.h): the controller's pieces in the MuJoCo world.

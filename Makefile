@@ -33,6 +33,8 @@ DEB_PACKAGES += libtf2-ros-dev libactionlib-dev
 DEB_PACKAGES += libyaml-cpp-dev libeigen3-dev coinor-libipopt-dev libcgal-dev libmujoco-dev libompl-dev
 # LAPACK (the planner's dense KKT solver: Bunch-Kaufman LDL^T for Ipopt's small systems)
 DEB_PACKAGES += liblapack-dev
+# OpenCV's imgproc (the tracker's robust face fit, cv::fitLine; it brings libopencv-core-dev)
+DEB_PACKAGES += libopencv-imgproc-dev
 # unit tests and micro-benchmarks; catkin_lint (package_lint_test); clang-format (format_test,
 # make format)
 DEB_PACKAGES += libgtest-dev libbenchmark-dev catkin-lint clang-format

@@ -37,6 +37,9 @@
   <depend>sensor_msgs</depend>
   <!-- the simulated world: MuJoCo 2.2 (Debian libmujoco-dev) -->
   <depend>libmujoco-dev</depend>
+  <!-- OpenCV's imgproc (cv::fitLine in the tracker), linked privately into the core. -->
+  <build_depend>libopencv-imgproc-dev</build_depend>
+  <exec_depend>libopencv-imgproc-dev</exec_depend>
 
   <!-- ROS layer (src/ros/, src/nodes/): the nodes, the PlanPush service -->
   <build_depend>message_generation</build_depend>

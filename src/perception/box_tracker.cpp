@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -51,6 +52,26 @@ LineFit fitLine(const std::vector<Eigen::Vector2d>& pts, int b, int e) {
   f.direction = Eigen::Vector2d(std::cos(angle), std::sin(angle));
   if (f.direction.dot(pts[e - 1] - pts[b]) < 0.0) f.direction = -f.direction;
   f.mse = f.normal().dot(f.scatter * f.normal()) / n;
+  return f;
+}
+
+// The same line by OpenCV's robust fit (Huber loss, its automatic scale): a face's mean and
+// scatter stay the least-squares ones (the residuals and the corner's joint fit use them), its
+// point and direction are the robust line's.
+LineFit fitLineHuber(const std::vector<Eigen::Vector2d>& pts, int b, int e) {
+  LineFit f = fitLine(pts, b, e);
+  std::vector<cv::Point2f> p;
+  p.reserve(e - b);
+  for (int i = b; i < e; ++i)
+    p.emplace_back(static_cast<float>(pts[i].x()), static_cast<float>(pts[i].y()));
+  cv::Vec4f line;
+  cv::fitLine(p, line, cv::DIST_HUBER, 0.0, 1e-4, 1e-3);
+  Eigen::Vector2d dir(line[0], line[1]);
+  if (dir.dot(pts[e - 1] - pts[b]) < 0.0) dir = -dir;
+  // The robust line through the point on it nearest the least-squares centroid.
+  const Eigen::Vector2d on(line[2], line[3]);
+  f.mean = on + dir * dir.dot(f.mean - on);
+  f.direction = dir.normalized();
   return f;
 }
 
@@ -855,6 +876,9 @@ std::vector<BoxCandidate> findBoxes(const Scan& scan, const Segmentation& seg,
   const double period = std::abs(p.length - p.width) < 1e-9 ? kPi / 2 : kPi;
   const bool square = period < kPi;
   const auto& pts = seg.points;
+  auto faceFit = [&p](const std::vector<Eigen::Vector2d>& q, int b, int e) {
+    return p.face_fit == FaceFit::kHuber ? fitLineHuber(q, b, e) : fitLine(q, b, e);
+  };
   const int ns = static_cast<int>(seg.segments.size());
 
   for (int k = 0; k < ns; ++k) {
@@ -865,7 +889,7 @@ std::vector<BoxCandidate> findBoxes(const Scan& scan, const Segmentation& seg,
       const double side_tol = option == 0 ? p.length_tolerance : p.width_tolerance;
       const double depth = option == 0 ? p.width : p.length;
       if (!lengthMatches(cx, s, side, side_tol)) continue;
-      const LineFit f = fitLine(pts, s.begin, s.end);
+      const LineFit f = faceFit(pts, s.begin, s.end);
       Eigen::Vector2d nrm = f.normal();
       if (nrm.dot(f.mean) < 0.0) nrm = -nrm;
       // Along the face: the middle of the cluster's extent (points of a grazing second face, too
@@ -893,12 +917,18 @@ std::vector<BoxCandidate> findBoxes(const Scan& scan, const Segmentation& seg,
     if (std::abs(s.direction.dot(t.direction)) > std::sin(p.corner_angle_tolerance)) continue;
     // Joint total least squares with the faces exactly perpendicular: normal n of face s,
     // perp(n) of face t, minimising n' S_s n + perp(n)' S_t perp(n) = n' (S_s + R' S_t R) n.
-    const LineFit fs = fitLine(pts, s.begin, s.end), ft = fitLine(pts, t.begin, t.end);
+    const LineFit fs = faceFit(pts, s.begin, s.end), ft = faceFit(pts, t.begin, t.end);
     Eigen::Matrix2d rot;
     rot << 0, -1, 1, 0;
     const Eigen::Matrix2d m = fs.scatter + rot.transpose() * ft.scatter * rot;
-    // Its minimiser is the minor axis of the symmetric 2x2 m (closed form).
-    const double major = 0.5 * std::atan2(2.0 * m(0, 1), m(0, 0) - m(1, 1));
+    // Its minimiser is the minor axis of the symmetric 2x2 m (closed form). With the Huber fit:
+    // the two robust directions averaged, t's turned back by a quarter turn, modulo pi.
+    double major = 0.5 * std::atan2(2.0 * m(0, 1), m(0, 0) - m(1, 1));
+    if (p.face_fit == FaceFit::kHuber) {
+      const double as = std::atan2(fs.direction.y(), fs.direction.x());
+      const double at = std::atan2(ft.direction.y(), ft.direction.x()) - kPi / 2;
+      major = as + 0.5 * std::remainder(at - as, kPi);
+    }
     const Eigen::Vector2d n_s(-std::sin(major), std::cos(major)), n_t = rot * n_s;
     const double cs = n_s.dot(fs.mean), ct = n_t.dot(ft.mean);
     const double residual = std::sqrt(std::max(n_s.dot(m * n_s), 0.0) /

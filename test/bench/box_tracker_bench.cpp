@@ -81,6 +81,23 @@ static void BM_TrackerUpdate360SizeEstimated(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackerUpdate360SizeEstimated)->Unit(benchmark::kMicrosecond);
 
+// BM_TrackerUpdate and BM_TrackerUpdate360 with the faces fitted by OpenCV's cv::fitLine (Huber
+// loss) instead of total least squares: the side-by-side figure in doc/perception.md.
+static void BM_TrackerUpdateHuber(benchmark::State& state) {
+  const int beams = static_cast<int>(state.range(0));
+  Scan scan = benchScan(beams);
+  BoxTrackerParams p;
+  p.face_fit = FaceFit::kHuber;
+  BoxTracker tracker{p};
+  for (auto _ : state) {
+    scan.stamp += beams == 1081 ? 0.025 : 0.079;
+    const TrackEstimate e = tracker.update(scan);
+    benchmark::DoNotOptimize(e.pose);
+  }
+  state.counters["tracking"] = tracker.status() == TrackStatus::TRACKING ? 1 : 0;
+}
+BENCHMARK(BM_TrackerUpdateHuber)->Arg(1081)->Arg(360)->Unit(benchmark::kMicrosecond);
+
 // Segmentation alone (breakpoints, split-and-merge, line fits).
 static void BM_SegmentScan(benchmark::State& state) {
   const Scan scan = benchScan();

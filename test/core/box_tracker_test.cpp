@@ -554,6 +554,63 @@ TEST(BoxTracker, RealRoundedRectangleAgainstMotionCapture) {
   }
 }
 
+// The faces fitted by total least squares (the default) and by OpenCV's cv::fitLine with a Huber
+// loss (FaceFit::kHuber), on the same real recordings: the comparison doc/perception.md reports
+// (µs per scan: box_tracker_bench).
+// - With the corner radius given, each hypothesis is refined by the robust fit of the rounded
+//   outline, which decides the pose: the two agree within 0.5 mm and 0.05 deg (p95).
+// - As a sharp rectangle (no corner radius) the face fit is the pose. Asserted: the default is
+//   at least as accurate in the centre's median and p95 as the Huber fit, to 0.5 mm, and in the
+//   heading's p95, to 0.05 deg (what kept it the default); both detect what the sharp footprint
+//   detects (75 % or more, measured 79 %).
+TEST(BoxTracker, RealRectanglesFaceFitsCompared) {
+  const std::string dir = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/real_rectangles/";
+  const std::pair<const char*, double> bags[] = {{"datmo_overtakes.bag", 0.04805},
+                                                 {"datmo_parallel.bag", 0.05031}};
+  for (const auto& [name, dt] : bags)
+    if (!std::ifstream(dir + name).good()) {
+      ADD_FAILURE() << "MISSING TEST DATA: " << dir + name;
+      return;
+    }
+  for (const double radius : {0.057, 0.0}) {
+    double centre[2][2], heading[2][2], rate[2];
+    for (const FaceFit fit : {FaceFit::kTotalLeastSquares, FaceFit::kHuber}) {
+      BoxTrackerParams p;
+      p.length = 0.444;
+      p.width = 0.194;
+      p.corner_radius = radius;
+      p.face_fit = fit;
+      p.search_x_min = p.search_y_min = -6.0;
+      p.search_x_max = p.search_y_max = 6.0;
+      real::Score sc;
+      for (const auto& [name, dt] : bags) real::score(dir + name, dt, p, &sc);
+      const int k = fit == FaceFit::kHuber;
+      rate[k] = static_cast<double>(sc.detected) / sc.in_view;
+      centre[k][0] = real::percentile(sc.position, 0.5);
+      centre[k][1] = real::percentile(sc.position, 0.95);
+      heading[k][0] = real::percentile(sc.heading, 0.5);
+      heading[k][1] = real::percentile(sc.heading, 0.95);
+      std::printf(
+          "corner radius %.3f, face fit %s: %.1f %% detected, %d false; centre %.2f / "
+          "%.2f mm, heading %.3f / %.3f deg\n",
+          radius, k ? "huber (cv::fitLine)" : "total least squares", 100.0 * rate[k],
+          sc.false_poses, 1e3 * centre[k][0], 1e3 * centre[k][1], heading[k][0], heading[k][1]);
+    }
+    if (radius > 0.0) {
+      for (int q = 0; q < 2; ++q) {
+        EXPECT_NEAR(centre[0][q], centre[1][q], 5e-4);
+        EXPECT_NEAR(heading[0][q], heading[1][q], 0.05);
+      }
+    } else {
+      EXPECT_LE(centre[0][0], centre[1][0] + 5e-4);
+      EXPECT_LE(centre[0][1], centre[1][1] + 5e-4);
+      EXPECT_LE(heading[0][1], heading[1][1] + 0.05);  // measured 4.03 vs 5.88 deg
+      EXPECT_GE(rate[0], 0.75);
+      EXPECT_GE(rate[1], 0.75);
+    }
+  }
+}
+
 // point_push track --frame odom on the simulated bag (bags/sim_tracking.bag: the scans, the tf
 // odom <- base_link <- laser, and the box's true pose in odom at every scan's stamp): the CSV's
 // poses through the bag's tf against the truth. The tracker's simulated accuracy (as

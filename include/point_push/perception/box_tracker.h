@@ -94,6 +94,12 @@ std::string validate(const Scan& scan);
 
 /// Tracker parameters. Defaults (here and only here) are for a 0.3 m x 0.3 m box and a Hokuyo
 /// UTM-30LX / URG class scanner (sigma about 1 cm).
+/// How a box hypothesis's faces are fitted to their returns: total least squares (Eigen, closed
+/// form; a corner's two faces jointly, exactly perpendicular) or OpenCV's cv::fitLine with a Huber
+/// loss (each face robustly on its own; a corner's two directions then averaged to perpendicular).
+/// Measured against each other on the real recordings (doc/perception.md): the default won.
+enum class FaceFit { kTotalLeastSquares, kHuber };
+
 struct BoxTrackerParams {
   // --- the box
   double length = 0.3;  ///< [m] footprint side along theta (nominal, see length_tolerance)
@@ -106,6 +112,7 @@ struct BoxTrackerParams {
   /// rounded box shows its flat part (side - 2 radius) and some of its two arcs, and the fit is
   /// to the rounded outline. 0: a sharp rectangle.
   double corner_radius = 0.0;
+  FaceFit face_fit = FaceFit::kTotalLeastSquares;
   /// [m] a seen face may be this much longer or shorter than the side it matches, on top of the
   /// beam spacing at its ends (a face's ends lie up to one beam spacing inside the true corners).
   /// 0.03: on the empty-room bag (box_tracker_test) 0.04 doubled the single-scan false
