@@ -26,9 +26,10 @@ law: adaptive               # adaptive (default): the table law until the fricti
 replan_period: 0.25         # [s] between re-plans (replan, adaptive); in [0.025, 60]
 replan_deadline: 0.25       # [s] wall-clock limit of one re-plan; a late answer is not used; in (0, 10]
 allow_loops: true           # plan a loop when no direct approach of <= 30 s reaches the goal
-loop_lead_in: 0.5           # [m] a loop comes round to the pose this far behind the goal, lined up
+loop_lead_in: 0.0           # [m] a loop comes round to the pose this far behind the goal, lined up
                             # with it; the direct approach takes over from there; 0: onto the goal
-                            # itself; in [0, 10] (doc/control.md, "The randomized campaign")
+                            # itself; in [0, 10]. 0.5 delivers more of the randomized campaign but
+                            # less precisely (doc/control.md, "The randomized campaign")
 
 # --- goals: the actionlib server push_box (point_push/PushBoxAction)
 transform_timeout: 1.0      # [s] a push_box goal in another frame waits this long for its
@@ -41,7 +42,7 @@ goal_position_tolerance: 0.02   # [m] stop within this of the goal position ...
 goal_angle_tolerance: 0.05      # [rad] ... and of its heading (thesis Sec. 4.2)
 final_position_tolerance: 0.05  # [m] pushing only moves the box on: if it crosses the goal line
 final_angle_tolerance: 0.1      # [rad] first, stop; DONE within these, else STOPPED "passed the goal"
-near_miss_loops: 1              # a law that loops takes a crossing within the final but not the goal
+near_miss_loops: 0              # a law that loops takes a crossing within the final but not the goal
                                 # tolerances round again, this often a push, before it is DONE
 loop_margin: 2.5              # [m] with law replan/adaptive (loops allowed) the goal line does not stop
                               # the push; the box this much farther from the goal than at the start does

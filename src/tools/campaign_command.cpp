@@ -19,6 +19,7 @@ const char* kCampaignHelp =
     "usage: point_push campaign --body B.yaml --table T.table --world W.yaml [--episodes N]\n"
     "                           [--seed S] [--law table|replan|adaptive] [--out DIR]\n"
     "                           [--time-limit T] [--only I,J,..] [--loop-lead-in L]\n"
+    "                           [--near-miss-loops K]\n"
     "\n"
     "Randomized pushes in the physics world (MuJoCo, the simulated laser, the box tracker, the\n"
     "supervisor and the law; as world-push, deterministic and faster than real time). Each\n"
@@ -56,7 +57,8 @@ const char* kCampaignHelp =
     "  --time-limit T     [s] simulated, per episode (default 240)\n"
     "  --only I,J,..      run only these episodes (the JSON's 0-based \"episode\" numbers, each\n"
     "                     below --episodes): a missed episode rerun alone, as in the campaign\n"
-    "  --loop-lead-in L   [m] as world-push's (default 0.5, the node's)\n";
+    "  --loop-lead-in L   [m] as world-push's (default 0, the node's)\n"
+    "  --near-miss-loops K  as world-push's (default 0, the node's)\n";
 
 std::string vec(const Eigen::Vector3d& v) {
   return "[" + jsonNumber(v.x()) + ", " + jsonNumber(v.y()) + ", " + jsonNumber(v.z()) + "]";
@@ -120,6 +122,7 @@ int runCampaign(const std::vector<std::string>& args) {
                          {"time-limit", true},
                          {"only", true},
                          {"loop-lead-in", true},
+                         {"near-miss-loops", true},
                          {"help", false}});
   if (o.has("help")) {
     std::cout << kCampaignHelp;
@@ -155,7 +158,7 @@ int runCampaign(const std::vector<std::string>& args) {
   const std::optional<std::string> out = o.optionalText("out");
   if (out) makeDirectory(*out);
   world.walls = campaignRoom(params);
-  const SupervisorParams supervisor;
+  const SupervisorParams supervisor = readSupervisorParams(o);
 
   std::vector<EpisodeOutcome> outcomes;
   const auto began = std::chrono::steady_clock::now();

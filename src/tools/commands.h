@@ -9,6 +9,7 @@
 
 #include "point_push/control/feedback_table.h"
 #include "point_push/control/law_factory.h"
+#include "point_push/control/push_supervisor.h"
 #include "point_push/mechanics/friction_disturbance.h"
 #include "point_push/sim/world.h"
 
@@ -48,6 +49,9 @@ struct WorldRunInputs {
   PushPlanner planner;
 };
 WorldRunInputs readWorldRunInputs(const Options& o);
+/// The supervisor as the controller node's defaults, with --near-miss-loops (a whole number in
+/// [0, 100]); throws UsageError.
+SupervisorParams readSupervisorParams(const Options& o);
 /// --support-friction-scale's I:F[@T0-T1],... (control_command.cpp); throws UsageError.
 std::vector<FrictionDisturbance> parseDisturbances(const std::string& text);
 /// `reproduce planning`: Figs. 3.3-3.6, 3.8, 3.12 and Tables 3.1-3.7 into dir

@@ -18,7 +18,7 @@ const char* kWorldPushHelp =
     "                             [--goal X,Y,THETA] [--law table|replan|adaptive]\n"
     "                             [--robot X,Y,THETA] [--support-friction-scale I:F[@T0-T1],...]\n"
     "                             [--seed S] [--max-time T] [--replan-period DT] [--loops yes|no]\n"
-    "                             [--loop-lead-in L] [--trace F.csv]\n"
+    "                             [--loop-lead-in L] [--near-miss-loops K] [--trace F.csv]\n"
     "\n"
     "One push in the physics world (MuJoCo; config/world.yaml), with the box seen only through\n"
     "the simulated laser and the box tracker, and the supervisor driving the robot with the law\n"
@@ -43,8 +43,11 @@ const char* kWorldPushHelp =
     "  --replan-period DT      [s] between re-plans (default 0.25, the node's)\n"
     "  --loops yes|no          plan loops when no direct approach reaches the goal (default yes)\n"
     "  --loop-lead-in L        [m] a loop comes round to the pose L behind the goal, lined up,\n"
-    "                          and the direct approach takes over (default 0.5, the node's\n"
-    "                          ~loop_lead_in; 0: loops onto the goal)\n"
+    "                          and the direct approach takes over (default 0, the node's\n"
+    "                          ~loop_lead_in: loops onto the goal)\n"
+    "  --near-miss-loops K     a crossing within the final tolerances (5 cm, 0.1 rad) but not the\n"
+    "                          goal's (2 cm, 0.05 rad) is taken round again up to K times, by a\n"
+    "                          law that loops (default 0, the node's ~near_miss_loops)\n"
     "  --trace F.csv           every control tick: t, true and tracked box, robot, phase, phi,\n"
     "                          law, friction excess\n";
 
@@ -72,6 +75,15 @@ WorldRunInputs readWorldRunInputs(const Options& o) {
   return {std::move(body), std::move(table), std::move(world), seed, law, std::move(planner)};
 }
 
+SupervisorParams readSupervisorParams(const Options& o) {
+  SupervisorParams s;
+  const double k = o.optionalNumber("near-miss-loops").value_or(s.near_miss_loops);
+  if (!(k >= 0 && k <= 100 && k == std::floor(k)))
+    throw UsageError("--near-miss-loops: must be a whole number in [0, 100]");
+  s.near_miss_loops = static_cast<int>(k);
+  return s;
+}
+
 int runWorldPush(const std::vector<std::string>& args) {
   const Options o(args, {{"body", true},
                          {"table", true},
@@ -86,6 +98,7 @@ int runWorldPush(const std::vector<std::string>& args) {
                          {"replan-period", true},
                          {"loops", true},
                          {"loop-lead-in", true},
+                         {"near-miss-loops", true},
                          {"trace", true},
                          {"help", false}});
   if (o.has("help")) {
@@ -114,7 +127,7 @@ int runWorldPush(const std::vector<std::string>& args) {
   spec.time_limit = o.optionalNumber("max-time").value_or(spec.time_limit);
   requireRange("max-time", spec.time_limit, 1.0, kMaxDuration, "s");
   spec.disturbances = parseDisturbances(o.optionalText("support-friction-scale").value_or(""));
-  const SupervisorParams supervisor;
+  const SupervisorParams supervisor = readSupervisorParams(o);
   if (const auto robot = o.optionalList("robot", 3)) {
     requirePose("robot", *robot);
     spec.robot_start = *robot;

@@ -990,6 +990,30 @@ TEST_F(PushSupervisorTest, ChoosesTheFaceThatSuitsTheGoal) {
   EXPECT_DOUBLE_EQ(lopsided.rotationalSymmetry(), 2 * M_PI);
 }
 
+// The default near_miss_loops, 0: a law that may bring the box back ends the push at a crossing
+// within the final tolerances, as a law that cannot does.
+TEST_F(PushSupervisorTest, ANearMissIsDoneByDefault) {
+  params_.choose_face = false;
+  ASSERT_EQ(SupervisorParams{}.near_miss_loops, 0);
+  PushSupervisor s(
+      body_, *table_, params_,
+      [&](const Eigen::Vector3d&, const Eigen::Vector3d&, bool) -> std::unique_ptr<PushLaw> {
+        return std::make_unique<RecordingLaw>(0.0, true);
+      });
+  SupervisorInput in = reachPush(s);
+  auto tick = [&](const Eigen::Vector3d& rel) {
+    in.time += kDt;
+    in.box_stamp = in.time;
+    in.box = fromGoal(rel);
+    in.robot = touching(s, in.box);
+    return s.update(in);
+  };
+  ASSERT_EQ(tick({-0.2, 0.0, 0.0}).phase, PushPhase::PUSH);
+  const SupervisorOutput done = tick({0.01, 0.04, 0.08});  // 4 cm, 0.08 rad: within final
+  EXPECT_EQ(done.phase, PushPhase::DONE);
+  EXPECT_NE(done.reason.find("within the final tolerances"), std::string::npos) << done.reason;
+}
+
 // A law that may bring the box back across the goal line (a re-planning law with loops) is not
 // stopped when the box crosses it off the goal, nor while the box is beyond it; a crossing within
 // the final tolerances is taken round again near_miss_loops times and then ends the push (DONE);
@@ -997,6 +1021,7 @@ TEST_F(PushSupervisorTest, ChoosesTheFaceThatSuitsTheGoal) {
 // beyond its start distance stops the push.
 TEST_F(PushSupervisorTest, ALawThatMayRecrossTheGoalLineIsNotStoppedThere) {
   params_.choose_face = false;  // the box jumps by up to 1 rad between ticks here
+  params_.near_miss_loops = 1;  // (the default, 0, is the next test's)
   for (const bool may_recross : {false, true}) {
     PushSupervisor s(
         body_, *table_, params_,
@@ -1024,7 +1049,6 @@ TEST_F(PushSupervisorTest, ALawThatMayRecrossTheGoalLineIsNotStoppedThere) {
     EXPECT_EQ(tick({0.4, 0.01, 0.0}).phase, PushPhase::PUSH);
     // Back before the line, then a crossing within the final tolerances (4 cm, 0.08 rad) but not
     // the goal's: taken round again near_miss_loops (1) times, and DONE at the next one.
-    ASSERT_EQ(params_.near_miss_loops, 1);
     EXPECT_EQ(tick({-0.3, 0.2, 1.0}).phase, PushPhase::PUSH);
     const SupervisorOutput near_miss = tick({0.01, 0.04, 0.08});
     EXPECT_EQ(near_miss.phase, PushPhase::PUSH) << near_miss.reason;

@@ -22,9 +22,13 @@ struct LawSettings {
   double deadline = 0.25;       ///< [s] wall-clock limit of one re-plan (0: none, with synchronous)
   bool allow_loops = true;      ///< plan a loop when no direct approach reaches the goal
   /// [m] a loop comes round to the pose this far behind the goal, lined up with it, and the direct
-  /// approach takes over from there (ReplanQuery::loop_lead_in; 0: loops onto the goal, which
-  /// ends in a turn: a body unlike the model comes in off in heading and loops again).
-  double loop_lead_in = 0.5;
+  /// approach takes over from there (ReplanQuery::loop_lead_in; 0: loops onto the goal). Off by
+  /// default: 0.5 m delivers more of the campaign's episodes (doc/control.md, "The randomized
+  /// campaign"), but brings the box in from the lead-in less precisely: the thesis's Fig. 4.8
+  /// case from A ends at its goal-line crossing 3 cm off, outside that case's 2 cm, and taking
+  /// such a near miss round again (SupervisorParams::near_miss_loops) loses the sustained +50 %
+  /// case from A to the time limit.
+  double loop_lead_in = 0.0;
   /// Solve each re-plan inside the control step instead of on the worker thread: for runs faster
   /// than real time (the episode runner), where a wall-clock solve would arrive late in simulated
   /// time. The robot runs false.

@@ -129,11 +129,13 @@ struct SupervisorParams {
   /// stops; DONE if the box is then within these, else STOPPED ("passed the goal").
   double final_position_tolerance = 0.05;
   double final_angle_tolerance = 0.1;
-  /// A law that may bring the box back (PushDecision::may_recross) aims for the goal tolerances:
-  /// a crossing within the final tolerances but outside push.goal_*_tolerance is taken round
-  /// again, up to this many times a push, before it is accepted as DONE (0: at once, as for a law
-  /// that cannot come back).
-  int near_miss_loops = 1;
+  /// A law that may bring the box back (PushDecision::may_recross) can aim for the goal
+  /// tolerances: a crossing within the final tolerances but outside push.goal_*_tolerance is
+  /// taken round again, up to this many times a push, before it is accepted as DONE. 0 (the
+  /// default): at once, as for a law that cannot come back; another loop is a minute's push that
+  /// may itself miss (1 lost the thesis's start A under a sustained +50 % disturbance: 3.2 cm
+  /// off at 83 s, then a missed loop to the time limit).
+  int near_miss_loops = 0;
   /// [m] A law that may bring the box back across the goal line (PushDecision::may_recross: a
   /// re-planning law with loops) is not stopped there; the push stops when the box is farther
   /// than this beyond its distance to the goal at the start (a loop gone astray). A loop at
