@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "point_push/control/adaptive_law.h"
 #include "point_push/util/error.h"
@@ -86,6 +87,7 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
   Eigen::Vector3d last_robot = world.robotPose();
   const std::string fallback = law.law;
   double off_the_box = 0.0;  // [s] of the current push stretch with the tip off the box
+  std::optional<Eigen::Vector3d> last_stamp_laser;  // a swept scan's: the laser at its stamp
   for (long k = 1; k * dt <= spec.time_limit; ++k) {
     world.step();
     knocks.update(world);
@@ -107,7 +109,11 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
       // With a swept laser, the laser's pose at the stamp and its motion over the sweep (perfect
       // odometry), as the node takes them from tf.
       const Eigen::Vector3d laser = world.laserPoseAt(scan.stamp);
-      scan.sensor_velocity = sensorVelocity(laser, world.laserPose(), t - scan.stamp);
+      if (scan.time_increment > 0.0) {
+        scan.sensor_velocity = sensorVelocity(laser, world.laserPose(), t - scan.stamp);
+        if (last_stamp_laser) scan.sensor_motion = sensorMotion(*last_stamp_laser, laser);
+        last_stamp_laser = laser;
+      }
       const TrackEstimate e = tracker.update(scan);
       in.box_lost = e.status == TrackStatus::LOST;
       if (e.status == TrackStatus::TRACKING && e.has_pose) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "point_push/campaign/campaign.h"
@@ -12,7 +13,7 @@ namespace point_push {
 
 std::string SweepStudyParams::validate() const {
   if (!(turn_rate > 0.0 && turn_rate <= 10.0)) return "turn_rate: must be in (0, 10] rad/s";
-  if (!(swing > 0.0 && swing <= 1.5)) return "swing: must be in (0, 1.5] rad";
+  if (!(swing >= 0.0 && swing <= 1.5)) return "swing: must be in [0, 1.5] rad";
   if (!(distance >= 0.3 && distance <= 5.0)) return "distance: must be in [0.3, 5] m";
   if (!(duration > 0.0 && duration <= 3600.0)) return "duration: must be in (0, 3600] s";
   if (!(settle >= 0.0 && settle < duration)) return "settle: must be in [0, duration) s";
@@ -38,19 +39,24 @@ SweepStudyResult runSweepStudy(const Body& body, const WorldConfig& config,
   const double bearing = world.laserPose().z();
   double omega = p.turn_rate;
   std::vector<double> centre, heading, measured_centre, measured_heading;
+  std::optional<Eigen::Vector3d> last_stamp_pose;  // the laser at the previous scan's stamp
   SweepStudyResult r;
   for (long k = 1; k * dt <= p.duration; ++k) {
-    // Back and forth across the box: the turn reverses at +-swing from facing it.
+    // Back and forth across the box: the turn reverses at +-swing from facing it (0: on and on,
+    // the box in view part of each turn).
     const double off = std::remainder(world.laserPose().z() - bearing, 2.0 * M_PI);
-    if (off > p.swing) omega = -p.turn_rate;
-    if (off < -p.swing) omega = p.turn_rate;
+    if (p.swing > 0.0 && off > p.swing) omega = -p.turn_rate;
+    if (p.swing > 0.0 && off < -p.swing) omega = p.turn_rate;
     world.command(0.0, omega);
     world.step();
     if (k % scan_every != 0) continue;
     Scan s = world.scan();
     const Eigen::Vector3d at_stamp = world.laserPoseAt(s.stamp);
-    if (p.deskew)
+    if (p.deskew) {
       s.sensor_velocity = sensorVelocity(at_stamp, world.laserPose(), world.time() - s.stamp);
+      if (last_stamp_pose) s.sensor_motion = sensorMotion(*last_stamp_pose, at_stamp);
+      last_stamp_pose = at_stamp;
+    }
     const TrackEstimate e = tracker.update(s);
     if (world.time() < p.settle) continue;
     ++r.scans;

@@ -112,6 +112,7 @@ std::string validate(const Scan& scan) {
   if (!std::isfinite(scan.scan_time) || scan.scan_time < 0.0)
     return describe("scan_time", scan.scan_time, "must be finite and >= 0");
   if (!scan.sensor_velocity.allFinite()) return "sensor_velocity: not finite";
+  if (scan.sensor_motion && !scan.sensor_motion->allFinite()) return "sensor_motion: not finite";
   if (scan.ranges.empty()) return "ranges: empty (no beams)";
   const double span = scan.angle_increment * static_cast<double>(scan.ranges.size() - 1);
   if (span > 2.0 * kPi + 1e-6) {
@@ -214,14 +215,17 @@ const char* toString(TrackStatus status) {
 // Segmentation: returns to points, points to clusters (breakpoints), each cluster to line
 // segments (split, merge, share the cut points, fit).
 // --------------------------------------------------------------------------------------
+Eigen::Vector3d sensorMotion(const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+  const double c = std::cos(from.z()), s = std::sin(from.z());
+  const Eigen::Vector2d d = to.head<2>() - from.head<2>();
+  return {c * d.x() + s * d.y(), -s * d.x() + c * d.y(),
+          std::remainder(to.z() - from.z(), 2.0 * kPi)};
+}
+
 Eigen::Vector3d sensorVelocity(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                                double interval) {
   if (!(interval > 0.0)) return Eigen::Vector3d::Zero();
-  const double c = std::cos(from.z()), s = std::sin(from.z());
-  const Eigen::Vector2d d = to.head<2>() - from.head<2>();
-  return Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(),
-                         std::remainder(to.z() - from.z(), 2.0 * kPi)) /
-         interval;
+  return sensorMotion(from, to) / interval;
 }
 
 namespace {
@@ -1067,6 +1071,23 @@ TrackEstimate BoxTracker::update(const Scan& scan) {
     return est;
   }
   if (have_time_ && scan.stamp < last_stamp_) reset();
+  // The sensor's own motion since the last scan (its twist, taken as constant since then): the
+  // tracks are carried into this scan's frame, so that their filters follow the boxes' own motion,
+  // not the sensor's (a laser turning at 1 rad/s makes a box 1 m away move at 1 m/s in its frame,
+  // and a filter that had to follow that lags by centimetres where the turn reverses).
+  const Eigen::Vector3d& w = scan.sensor_velocity;
+  if (have_time_ && (scan.sensor_motion || !w.isZero())) {
+    const Eigen::Vector3d m =
+        scan.sensor_motion ? *scan.sensor_motion : Eigen::Vector3d(w * (scan.stamp - last_stamp_));
+    const double ct = std::cos(m.z()), st = std::sin(m.z());
+    for (Track& t : tracks_) {
+      const Eigen::Vector2d pos = Eigen::Vector2d(t.f[0].x(0), t.f[1].x(0)) - m.head<2>();
+      const Eigen::Vector2d vel(t.f[0].x(1), t.f[1].x(1));
+      t.f[0].x << ct * pos.x() + st * pos.y(), ct * vel.x() + st * vel.y();
+      t.f[1].x << -st * pos.x() + ct * pos.y(), -st * vel.x() + ct * vel.y();
+      t.f[2].x(0) -= m.z();
+    }
+  }
   have_time_ = true;
   last_stamp_ = scan.stamp;
 
@@ -1218,17 +1239,6 @@ TrackEstimate BoxTracker::update(const Scan& scan) {
       est.pose(i) = x(0);
       est.velocity(i) = x(1);
       est.covariance(i, i) = p(0, 0);
-    }
-    // A measurement of this scan that was de-skewed is already in the stamp's frame: only the
-    // box's own motion over the beams' delay is to be taken back, not the part of the filter's
-    // (scan-frame) velocity that is the sensor's own motion: a static point p seen from a sensor
-    // moving at (v, omega) drifts at -v - omega x p, and turns at -omega.
-    const Eigen::Vector3d& w = scan.sensor_velocity;
-    if (scan.time_increment > 0.0 && !w.isZero() && shown->time >= scan.stamp) {
-      const double ahead = shown->time - scan.stamp;  // the beams' delay after the stamp
-      const Eigen::Vector2d at =
-          shown->f[0].x(0) * Eigen::Vector2d::UnitX() + shown->f[1].x(0) * Eigen::Vector2d::UnitY();
-      est.pose -= ahead * Eigen::Vector3d(w.x() - w.z() * at.y(), w.y() + w.z() * at.x(), w.z());
     }
     est.length = shown->size[0];
     est.width = shown->size[1];

@@ -335,6 +335,8 @@ void BoxTrackerNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg) {
       return Eigen::Vector3d(t.getOrigin().x(), t.getOrigin().y(), laserYaw(t));
     };
     scan.sensor_velocity = sensorVelocity(pose(before), pose(now), params_.frame_velocity_interval);
+    if (last_laser_) scan.sensor_motion = sensorMotion(pose(*last_laser_), pose(now));
+    last_laser_ = now;
   }
   const TrackEstimate estimate = tracker_->update(scan);
   if (!estimate.error.empty()) {

@@ -45,14 +45,14 @@ TEST(Sweep, AWorldAtRestSweepsToTheInstantScan) {
 //   33 ms into the 67 ms sweep) without de-skew: above 2 cm at the median;
 // - de-skewed it is within the 1 cm and 1 deg (p95; the noise-free skew left is the
 //   box's own few-ms shear);
-// - the tracker's published pose: its filter's scan-frame velocity takes most of the skew out
-//   either way, and with de-skew the median is within 1 cm (its p95 is the filter's lag where
-//   the turn reverses, doc/perception.md).
+// - the tracker's published pose, de-skewed and carried by the laser's motion between scans, is
+//   within 1 cm and 1 deg too (p95), also where the turn reverses.
 TEST(Sweep, DeskewTakesTheTurnOutOfTheScan) {
   const Body body = Body::fromYamlFile(kRoot + "/config/box.yaml");
   const WorldConfig c = WorldConfig::fromYamlFile(kRoot + "/config/world.yaml");
   SweepStudyParams p;
   p.turn_rate = 1.0;
+  p.swing = 0.6;
   p.duration = 6.0;
   p.deskew = false;
   const SweepStudyResult raw = runSweepStudy(body, c, p);
@@ -60,12 +60,13 @@ TEST(Sweep, DeskewTakesTheTurnOutOfTheScan) {
   const SweepStudyResult fixed = runSweepStudy(body, c, p);
   std::printf(
       "1 rad/s: scan alone %.1f / %.1f mm, %.2f / %.2f deg as swept; %.1f / %.1f mm, "
-      "%.2f / %.2f deg de-skewed; tracker %.1f / %.1f mm de-skewed\n",
+      "%.2f / %.2f deg de-skewed; tracker %.1f / %.1f mm, %.2f / %.2f deg de-skewed\n",
       1e3 * raw.measured_centre.median, 1e3 * raw.measured_centre.p95,
       raw.measured_heading.median / kDeg, raw.measured_heading.p95 / kDeg,
       1e3 * fixed.measured_centre.median, 1e3 * fixed.measured_centre.p95,
       fixed.measured_heading.median / kDeg, fixed.measured_heading.p95 / kDeg,
-      1e3 * fixed.centre.median, 1e3 * fixed.centre.p95);
+      1e3 * fixed.centre.median, 1e3 * fixed.centre.p95, fixed.heading.median / kDeg,
+      fixed.heading.p95 / kDeg);
   ASSERT_GT(raw.scans, 40);
   // Every scored scan sees the box (it never leaves the field of view), either way.
   EXPECT_EQ(raw.measured, raw.scans);
@@ -74,7 +75,35 @@ TEST(Sweep, DeskewTakesTheTurnOutOfTheScan) {
   EXPECT_GT(raw.measured_centre.median, 0.02);
   EXPECT_LT(fixed.measured_centre.p95, 0.01);
   EXPECT_LT(fixed.measured_heading.p95, 1.0 * kDeg);
-  EXPECT_LT(fixed.centre.median, 0.01);
+  EXPECT_LT(fixed.centre.p95, 0.01);
+  EXPECT_LT(fixed.heading.p95, 1.0 * kDeg);
+}
+
+// Turning on and on at 1 rad/s (10 s): the box is in view for part of each turn and tracked again
+// each time it comes in (at least a third of the scans); de-skewed, the tracker's poses are
+// within 1 cm and 1 deg (p95), and without the laser's motion its p95 is above 1 cm (the filter
+// has to follow the box round at 1 m/s).
+TEST(Sweep, ATurningRobotTracksTheBoxWithin1cm) {
+  const Body body = Body::fromYamlFile(kRoot + "/config/box.yaml");
+  const WorldConfig c = WorldConfig::fromYamlFile(kRoot + "/config/world.yaml");
+  SweepStudyParams p;
+  p.turn_rate = 1.0;
+  p.swing = 0.0;
+  p.duration = 10.0;
+  p.deskew = true;
+  const SweepStudyResult fixed = runSweepStudy(body, c, p);
+  p.deskew = false;
+  const SweepStudyResult raw = runSweepStudy(body, c, p);
+  std::printf(
+      "turning on at 1 rad/s: tracker %d of %d scans, %.1f / %.1f mm, %.2f / %.2f deg "
+      "de-skewed; %.1f / %.1f mm as swept\n",
+      fixed.tracked, fixed.scans, 1e3 * fixed.centre.median, 1e3 * fixed.centre.p95,
+      fixed.heading.median / kDeg, fixed.heading.p95 / kDeg, 1e3 * raw.centre.median,
+      1e3 * raw.centre.p95);
+  EXPECT_GE(3 * fixed.tracked, fixed.scans);
+  EXPECT_LT(fixed.centre.p95, 0.01);
+  EXPECT_LT(fixed.heading.p95, 1.0 * kDeg);
+  EXPECT_GT(raw.centre.p95, 0.01);
 }
 
 TEST(Sweep, BadStudyParamsAreNamed) {

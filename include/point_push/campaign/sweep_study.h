@@ -1,8 +1,9 @@
 // How much the laser's sweep skews the tracked box while the robot turns, and how much of it the
-// tracker's de-skew (Scan::sensor_velocity) takes out: the robot turns in place back and forth in
-// the MuJoCo world, facing a box at rest, with the simulated Hokuyo's beams taken one after the
-// other (LaserSpec::sweep); every tracked pose is placed in odom through the laser's pose at the
-// scan's stamp and scored against the world's ground truth.
+// tracker's de-skew and ego-motion (Scan::sensor_velocity, sensor_motion) take out: the robot
+// turns in place (on and on, or back and forth) in the MuJoCo world near a box at rest, with the
+// simulated Hokuyo's beams taken one after the other (LaserSpec::sweep); every tracked pose is
+// placed in odom through the laser's pose at the scan's stamp and scored against the world's
+// ground truth.
 #pragma once
 
 #include <string>
@@ -13,9 +14,10 @@
 namespace point_push {
 
 struct SweepStudyParams {
-  double turn_rate = 1.0;  ///< [rad/s] the base's commanded turn, alternating in sign
-  /// [rad] the turn reverses when the laser's heading is this far either side of the box
-  double swing = 0.6;
+  double turn_rate = 1.0;  ///< [rad/s] the base's commanded turn
+  /// [rad] the turn reverses when the laser's heading is this far either side of the box; 0: it
+  /// never does (the box is in view for part of each turn)
+  double swing = 0.0;
   double distance = 1.0;         ///< [m] box centre ahead of the laser at the start
   bool deskew = true;            ///< the tracker gets the laser's motion over the sweep (else zero)
   double duration = 20.0;        ///< [s] simulated

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,16 +38,23 @@ struct Scan {
   /// time_increment > 0 every beam's point is moved into the frame at the stamp (de-skewed): a
   /// scanner turning at 1 rad/s would otherwise see a box late in a 25 ms sweep 1.4 deg turned.
   Eigen::Vector3d sensor_velocity = Eigen::Vector3d::Zero();
+  /// The sensor's pose at this scan's stamp in its frame at the previous scan's stamp (x [m],
+  /// y [m], yaw [rad]; sensorMotion()), if the caller knows it (tf): the tracks are carried into
+  /// this scan's frame by it, so that their filters follow the boxes' own motion. Without it, by
+  /// sensor_velocity times the time since the previous scan (when that is not zero).
+  std::optional<Eigen::Vector3d> sensor_motion;
   std::vector<float> ranges;  ///< [m]
   /// Number of intensities the message carried: 0 (the scanner gives none) or one per range. Only
   /// checked (the tracker does not use them): any other count is a malformed message.
   std::size_t intensities = 0;
 };
 
+/// The pose `to` in the frame of the pose `from` (x, y, yaw; both in one fixed frame):
+/// Scan::sensor_motion from the sensor's poses at two stamps (tf's, the world's).
+Eigen::Vector3d sensorMotion(const Eigen::Vector3d& from, const Eigen::Vector3d& to);
 /// [m/s, m/s, rad/s] The constant twist that carries a sensor from the pose `from` to the pose
-/// `to` (x, y, yaw in one fixed frame) in `interval` [s], in the sensor's frame at `from`:
-/// Scan::sensor_velocity from two of the sensor's poses (tf's, the world's). Zero for an
-/// interval <= 0.
+/// `to` in `interval` [s] (sensorMotion / interval, to first order), in the sensor's frame at
+/// `from`: Scan::sensor_velocity from two of the sensor's poses. Zero for an interval <= 0.
 Eigen::Vector3d sensorVelocity(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                                double interval);
 

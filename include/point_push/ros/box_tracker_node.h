@@ -147,6 +147,8 @@ class BoxTrackerNode {
   ros::Publisher marker_pub_;
   /// The last box shown in rviz (drawn red when the track is LOST); empty when none is shown.
   std::optional<FixedFrameEstimate> shown_;
+  /// The laser in the fixed frame at the last swept scan's stamp (Scan::sensor_motion).
+  std::optional<tf2::Transform> last_laser_;
   struct Counts {
     long scans = 0, refused = 0, poses = 0, untransformed = 0, searching = 0, lost = 0;
   } counts_;  ///< for summary()
