@@ -1,5 +1,6 @@
 // point_push track: the laser box tracker (perception/box_tracker.h) run offline on a bag of
 // sensor_msgs/LaserScan, without a ROS master (rosbag's C++ API reads the file directly).
+#include <geometry_msgs/TransformStamped.h>
 #include <ros/exception.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -14,10 +15,12 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <optional>
 
 #include "cli.h"
 #include "commands.h"
@@ -31,7 +34,8 @@ namespace {
 const char* kTrackHelp =
     "usage: point_push track --bag F.bag --topic /scan --out poses.csv [--footprint L,W]\n"
     "                        [--region XMIN,XMAX,YMIN,YMAX] [--corner-radius R]\n"
-    "                        [--size-tolerance DL,DW] [--frame F]\n"
+    "                        [--size-tolerance DL,DW] [--frame F] [--odom F]\n"
+    "                        [--mount P:X,Y,YAW]\n"
     "\n"
     "Runs the box tracker on every sensor_msgs/LaserScan of one topic of a bag, in bag order,\n"
     "without a ROS master, and writes poses.csv with header stamp,x,y,theta,status,length,width:\n"
@@ -50,6 +54,14 @@ const char* kTrackHelp =
     "  --frame F              write the poses in frame F (x, y, theta of the box in F) through\n"
     "                         the bag's /tf and /tf_static at each scan's stamp; a scan without\n"
     "                         that transform gets status `no_transform` (counted on stderr)\n"
+    "  --odom F               the fixed frame of the laser's own motion (the node's fixed_frame,\n"
+    "                         default: --frame's): for scans whose beams are not simultaneous\n"
+    "                         (time_increment > 0) the tracker gets the laser's motion between\n"
+    "                         scans from the bag's tf, as the node does, and its tracks follow\n"
+    "                         the box's own motion; the poses stay in the scan's frame unless\n"
+    "                         --frame is given\n"
+    "  --mount P:X,Y,YAW      the scan's frame is at x, y [m], yaw [rad] in frame P (a static\n"
+    "                         transform, for a bag whose tf lacks the laser's mount)\n"
     "  --out poses.csv        output\n"
     "\n"
     "A corrupted bag is refused (exit code 2) with no output, also when it crashes the bag "
@@ -58,8 +70,14 @@ const char* kTrackHelp =
 
 // Reads the bag and writes the CSV (the child's work). Returns the exit code; throws like any
 // command. `frame`: "" for the scan's own frame, else the fixed frame the poses are written in.
+struct Mount {
+  std::string parent;
+  double x = 0.0, y = 0.0, yaw = 0.0;
+};
+
 int trackBag(const std::string& bag_path, const std::string& topic, const std::string& out,
-             const BoxTrackerParams& p, const std::string& frame) {
+             const BoxTrackerParams& p, const std::string& frame, const std::string& odom,
+             const std::optional<Mount>& mount) {
   rosbag::Bag bag;
   try {
     bag.open(bag_path, rosbag::bagmode::Read);
@@ -68,6 +86,7 @@ int trackBag(const std::string& bag_path, const std::string& topic, const std::s
   }
   BoxTracker tracker(p);
   long scans = 0, refused = 0, found = 0, no_transform = 0;
+  double last_stamp = 0.0;
   // rosbag reads chunks and deserialises messages lazily, while iterating: a corrupted bag that
   // opened fine throws here (rosbag::BagFormatException, ros::serialization's
   // StreamOverrunException, both ros::Exception).
@@ -77,10 +96,11 @@ int trackBag(const std::string& bag_path, const std::string& topic, const std::s
     // --frame: the bag's whole tf history, so a scan finds its transform wherever it lies.
     tf2::BufferCore tf(
         ros::Duration(std::max(1.0, (view.getEndTime() - view.getBeginTime()).toSec() + 10.0)));
-    if (!frame.empty()) {
+    if (!frame.empty() || !odom.empty()) {
       rosbag::View tf_view(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
       if (tf_view.size() == 0)
-        throw UsageError(bag_path + ": --frame " + frame + ": no /tf or /tf_static in the bag");
+        throw UsageError(bag_path + ": --" + (frame.empty() ? "odom " + odom : "frame " + frame) +
+                         ": no /tf or /tf_static in the bag");
       for (const rosbag::MessageInstance& m : tf_view) {
         const tf2_msgs::TFMessage::ConstPtr t = m.instantiate<tf2_msgs::TFMessage>();
         if (!t)
@@ -91,11 +111,52 @@ int trackBag(const std::string& bag_path, const std::string& topic, const std::s
     }
     AtomicFile f(out);
     f.stream() << "stamp,x,y,theta,status,length,width\n";
+    bool mounted = false;
+    // The laser in F at a stamp: x, y, yaw, and whether it is upright (an upside-down laser
+    // counts theta clockwise); nullopt without a transform.
+    struct Placed {
+      Eigen::Vector3d pose;
+      bool upright;
+    };
+    auto laserIn = [&](const std::string& laser, const ros::Time& stamp) -> std::optional<Placed> {
+      try {
+        const auto t = tf.lookupTransform(odom, laser, stamp).transform;
+        const auto& q = t.rotation;
+        const double xx = 1 - 2 * (q.y * q.y + q.z * q.z), yx = 2 * (q.x * q.y + q.w * q.z);
+        return Placed{Eigen::Vector3d(t.translation.x, t.translation.y, std::atan2(yx, xx)),
+                      1 - 2 * (q.x * q.x + q.y * q.y) >= 0.0};
+      } catch (const tf2::TransformException&) {
+        return std::nullopt;
+      }
+    };
+    std::optional<Placed> last_laser;
     for (const rosbag::MessageInstance& m : view) {
       const sensor_msgs::LaserScan::ConstPtr msg = m.instantiate<sensor_msgs::LaserScan>();
       if (!msg)
         throw UsageError(bag_path + ": topic " + topic + " does not hold sensor_msgs/LaserScan");
-      const Scan s = scanFromMessage(*msg);
+      if (mount && !mounted) {  // --mount: a static transform parent <- the scan's frame
+        geometry_msgs::TransformStamped t;
+        t.header.frame_id = mount->parent;
+        t.child_frame_id = msg->header.frame_id;
+        t.transform.translation.x = mount->x;
+        t.transform.translation.y = mount->y;
+        t.transform.rotation.z = std::sin(0.5 * mount->yaw);
+        t.transform.rotation.w = std::cos(0.5 * mount->yaw);
+        tf.setTransform(t, "--mount", true);
+        mounted = true;
+      }
+      Scan s = scanFromMessage(*msg);
+      // A swept scan: the laser's motion since the last one, from tf (Scan::sensor_motion).
+      std::optional<Placed> laser;
+      if (!odom.empty() && s.time_increment > 0.0) {
+        laser = laserIn(msg->header.frame_id, msg->header.stamp);
+        if (laser && last_laser && laser->upright && last_laser->upright && s.stamp > last_stamp) {
+          s.sensor_motion = sensorMotion(last_laser->pose, laser->pose);
+          s.sensor_velocity = *s.sensor_motion / (s.stamp - last_stamp);
+        }
+        last_laser = laser;
+        last_stamp = s.stamp;
+      }
       const TrackEstimate e = tracker.update(s);
       ++scans;
       if (!e.error.empty()) ++refused;
@@ -162,6 +223,8 @@ int runTrack(const std::vector<std::string>& args) {
                          {"corner-radius", true},
                          {"size-tolerance", true},
                          {"frame", true},
+                         {"odom", true},
+                         {"mount", true},
                          {"help", false}});
   if (o.has("help")) {
     std::cout << kTrackHelp;
@@ -186,6 +249,30 @@ int runTrack(const std::vector<std::string>& args) {
   }
 
   const std::string frame = o.has("frame") ? o.text("frame") : "";
+  const std::string odom = o.has("odom") ? o.text("odom") : frame;
+  std::optional<Mount> mount;
+  if (o.has("mount")) {
+    if (odom.empty()) throw UsageError("--mount: only with --frame or --odom");
+    const std::string m = o.text("mount");
+    const size_t colon = m.find(':');
+    Mount k;
+    char* end = nullptr;
+    if (colon == std::string::npos || colon == 0)
+      throw UsageError("--mount: must be P:X,Y,YAW (a frame, then three numbers)");
+    k.parent = m.substr(0, colon);
+    const std::string nums = m.substr(colon + 1);
+    double v[3];
+    const char* c = nums.c_str();
+    for (int i = 0; i < 3; ++i) {
+      v[i] = std::strtod(c, &end);
+      if (end == c || !std::isfinite(v[i]) || std::abs(v[i]) > 1000.0 ||
+          (i < 2 ? *end != ',' : *end != '\0'))
+        throw UsageError("--mount: must be P:X,Y,YAW (a frame, then three finite numbers)");
+      c = end + 1;
+    }
+    k.x = v[0], k.y = v[1], k.yaw = v[2];
+    mount = k;
+  }
   // rosbag trusts the file: some corruptions crash it where no exception can be caught (a
   // segfault on a damaged chunk header, a failed assertion on a huge record length). So the bag
   // is read in a child process whose stderr comes through a pipe: its messages are passed on
@@ -205,7 +292,7 @@ int runTrack(const std::vector<std::string>& args) {
     ::close(pipe_fd[1]);
     int code = 2;
     try {
-      code = trackBag(bag_path, topic, out, p, frame);
+      code = trackBag(bag_path, topic, out, p, frame, odom, mount);
     } catch (const std::bad_alloc&) {
       std::cerr << "point_push track: " << bag_path
                 << ": corrupted bag (out of memory reading it)\n";

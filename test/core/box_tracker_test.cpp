@@ -17,6 +17,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -471,11 +472,22 @@ struct Score {
   std::vector<double> length, width;      // [m] the track's size at each detection
 };
 
-void score(const std::string& path, double dt, const BoxTrackerParams& p, Score* out) {
+// `ego`: each scan carries the laser's motion since the last one (Scan::sensor_motion), from the
+// scanning car's motion capture and the laser's mount, as the node gets it from tf (and `track
+// --odom map --mount ego_pose:..` from the bag's).
+void score(const std::string& path, double dt, const BoxTrackerParams& p, Score* out,
+           bool ego = false) {
   const Recording r = read(path);
   BoxTracker tracker(p);
-  for (const Scan& s : r.scans) {
+  std::optional<Eigen::Vector3d> last;
+  for (Scan s : r.scans) {
     ASSERT_EQ(validate(s), "");
+    if (ego) {
+      const Pose l = laserAt(r, s.stamp);
+      const Eigen::Vector3d now(l.x, l.y, l.yaw);
+      if (last) s.sensor_motion = sensorMotion(*last, now);
+      last = now;
+    }
     bool in_view = false;
     const Eigen::Vector3d t = truth(r, s, dt, &in_view);
     const TrackEstimate e = tracker.update(s);
@@ -551,6 +563,46 @@ TEST(BoxTracker, RealRoundedRectangleAgainstMotionCapture) {
       EXPECT_NEAR(real::percentile(sc.length, 0.5), 0.444, 0.02);
       EXPECT_NEAR(real::percentile(sc.width, 0.5), 0.194, 0.005);
     }
+  }
+}
+
+// The same with the laser's own motion between scans (score()'s `ego`, as the node takes it from
+// tf): the tracks follow the car's own motion, not the scanning car's turns. The centre's p95 then
+// meets the 40 mm (measured 28.3-30.0 mm, against 39.2-42.3 without); the heading's p95
+// does not (7.2-8.0 deg: the end-on views), asserted at its measured level.
+TEST(BoxTracker, RealRoundedRectangleWithTheLasersMotion) {
+  const std::string dir = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/real_rectangles/";
+  const std::pair<const char*, double> bags[] = {{"datmo_overtakes.bag", 0.04805},
+                                                 {"datmo_parallel.bag", 0.05031}};
+  for (const auto& [name, dt] : bags)
+    if (!std::ifstream(dir + name).good()) {
+      ADD_FAILURE() << "MISSING TEST DATA: " << dir + name;
+      return;
+    }
+  for (const bool estimate_size : {false, true}) {
+    BoxTrackerParams p;
+    p.length = 0.444;
+    p.width = 0.194;
+    p.corner_radius = 0.057;
+    if (estimate_size) p.length_tolerance = 0.05, p.width_tolerance = 0.03;
+    p.search_x_min = p.search_y_min = -6.0;
+    p.search_x_max = p.search_y_max = 6.0;
+    real::Score sc;
+    for (const auto& [name, dt] : bags) real::score(dir + name, dt, p, &sc, true);
+    const double rate = static_cast<double>(sc.detected) / sc.in_view;
+    const double pm = real::percentile(sc.position, 0.5), p95 = real::percentile(sc.position, 0.95);
+    const double hm = real::percentile(sc.heading, 0.5), h95 = real::percentile(sc.heading, 0.95);
+    std::printf(
+        "real rectangles with the laser's motion (%s): %d detected (%.1f %%), %d false; "
+        "centre %.1f / %.1f mm; heading %.2f / %.2f deg\n",
+        estimate_size ? "size estimated" : "size given", sc.detected, 100.0 * rate, sc.false_poses,
+        1e3 * pm, 1e3 * p95, hm, h95);
+    EXPECT_GE(rate, 0.94);                       // measured 94.9-95.0 %; target >= 90 %
+    EXPECT_LE(sc.false_poses, 0.01 * sc.scans);  // measured 0; target <= 1 %
+    EXPECT_LE(pm, 0.012);                        // measured 9.3-9.4 mm; target <= 15 mm
+    EXPECT_LE(p95, 0.040);                       // measured 28.3-30.0 mm; target <= 40 mm
+    EXPECT_LE(hm, 1.5);                          // measured 0.97-1.02 deg; target <= 1.5 deg
+    EXPECT_LE(h95, 8.5);                         // measured 7.2-8.0 deg; target <= 5 deg (not met)
   }
 }
 
@@ -672,4 +724,17 @@ TEST(BoxTracker, TrackCommandWritesPosesInTheBagsFixedFrame) {
   }
   EXPECT_EQ(placed, 0);
   EXPECT_GT(unplaced, 100);
+  // --odom map with the laser's mount: the laser's motion from the bag's tf (map <- ego_pose,
+  // motion capture), the poses still in the scan's frame; the car tracked in at least 90 % of
+  // the 219 scans (RealRoundedRectangleWithTheLasersMotion scores them).
+  const std::string cmd3 =
+      std::string(POINT_PUSH_CLI) + " track --bag " + real +
+      " --topic /scan --footprint 0.444,0.194 --corner-radius 0.057 --region "
+      "-6,6,-6,6 --odom map --mount ego_pose:-0.16482,-0.00798,0.006103 --out " +
+      out + " 2> /dev/null";
+  ASSERT_EQ(std::system(cmd3.c_str()), 0) << cmd3;
+  std::ifstream in3(out);
+  int tracking = 0;
+  while (std::getline(in3, line)) tracking += line.find(",tracking,") != std::string::npos;
+  EXPECT_GE(tracking, 0.9 * 219);
 }

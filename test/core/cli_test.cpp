@@ -433,6 +433,15 @@ TEST(Cli, TrackRunsOnABag) {
   expectUserError(
       "track --bag " + bag + " --topic /left_scan --size-tolerance 0.01 --out " + temp("t6.csv"),
       "size-tolerance", temp("t6.csv"));
+  expectUserError(
+      "track --bag " + bag + " --topic /left_scan --mount base:0.1,0,0 --out " + temp("t7.csv"),
+      "--mount: only with --frame or --odom", temp("t7.csv"));
+  expectUserError("track --bag " + bag +
+                      " --topic /left_scan --odom odom --mount base:0.1,0 --out " + temp("t8.csv"),
+                  "--mount: must be P:X,Y,YAW", temp("t8.csv"));
+  expectUserError("track --bag " + bag + " --topic /left_scan --odom odom --mount 0.1,0,0 --out " +
+                      temp("t9.csv"),
+                  "--mount: must be P:X,Y,YAW", temp("t9.csv"));
 }
 
 // ---------------------------------------------------------------------------------------------
