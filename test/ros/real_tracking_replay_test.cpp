@@ -1,18 +1,20 @@
 // real_tracking_replay.test: the tracker node on a real recording, datmo_parallel.bag of
 // ../shared/data/real_rectangles/ (an RPLidar on a moving car, a rounded 0.444 x 0.194 m RC car
 // beside it, motion capture of both), played with rosbag and its clock. The node's box_pose comes
-// out in the scanning car's frame (ego_pose) through tf: the laser's mount, published by our
-// static_frames node from the recordings' calibration. Each pose is brought back into the laser
-// frame (the same mount) and scored against the truth at the time the car's beams were taken
+// out in the motion capture's frame (map) through tf: the bag's map <- ego_pose and the laser's
+// mount, published by our static_frames node from the recordings' calibration; so the node also
+// gives the tracker the laser's own motion between scans (Scan::sensor_motion). Each pose is
+// brought back into the laser frame (the scanning car's motion capture and the same mount, at the
+// scan's stamp) and scored against the truth at the time the car's beams were taken
 // (../real_rectangles.h, score_track.py's), as the core tracker is scored offline on the same bag
 // (box_tracker_test): a pose within 0.25 m of the truth is a detection, any other a false pose.
 //
-// Tolerances: the tracker issue's targets, all of which the core tracker meets offline on this bag
-// (219 scans, all with the car in view: 94.5 % detected, no false pose, centre median 10.7 mm and
-// p95 28.0 mm, heading median 0.98 deg and p95 2.44 deg): detected >= 90 % of the scans with the
-// car in view, false poses <= 1 % of the scans, centre median <= 15 mm and p95 <= 40 mm, heading
-// median
-// <= 1.5 deg and p95 <= 5 deg. The node sees the same scans (at most 2 lost in the replay).
+// Tolerances: the tracker issue's targets, all of which the tracker meets on this bag (219 scans,
+// all with the car in view; measured through the node with the laser's motion: 94.5 % detected,
+// no false pose, centre median 9.2 mm and p95 23.9 mm, heading median 0.88 deg and p95
+// 2.49 deg): detected >= 90 % of the scans with the car in view, false poses <= 1 % of the scans,
+// centre median <= 15 mm and p95 <= 40 mm, heading median <= 1.5 deg and p95 <= 5 deg. The node
+// sees the same scans (at most 2 lost in the replay).
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <gtest/gtest.h>
@@ -35,10 +37,10 @@ using namespace point_push::real_rectangles;
 constexpr double kBeamDelay = 0.05031;  // [s] this bag's beam time offset (README, score_track.py)
 constexpr int kScans = 219;             // in datmo_parallel.bag (rosbag info)
 
-TEST(RealTrackingReplay, PosesInTheRobotsFrameMatchTheMotionCapture) {
+TEST(RealTrackingReplay, PosesInTheMotionCaptureFrameMatchIt) {
   ros::NodeHandle nh;
   Recording r;
-  std::map<long, Eigen::Vector3d> tracked;  // by scan stamp [ms], ego_pose frame
+  std::map<long, Eigen::Vector3d> tracked;  // by scan stamp [ms], map frame
   auto key = [](const ros::Time& t) { return std::lround(t.toSec() * 1000.0); };
   ros::WallTime last_scan;
   ros::Subscriber scans = nh.subscribe<sensor_msgs::LaserScan>(
@@ -56,7 +58,7 @@ TEST(RealTrackingReplay, PosesInTheRobotsFrameMatchTheMotionCapture) {
   ros::Subscriber red = nh.subscribe<geometry_msgs::PoseStamped>("red_pose", 500, poses(&r.red));
   ros::Subscriber box = nh.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
       "box_pose", 100, [&](const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
-        EXPECT_EQ(m->header.frame_id, "ego_pose");
+        EXPECT_EQ(m->header.frame_id, "map");
         tracked[key(m->header.stamp)] = {m->pose.pose.position.x, m->pose.pose.position.y,
                                          quaternionToYaw(m->pose.pose.orientation)};
       });
@@ -73,16 +75,18 @@ TEST(RealTrackingReplay, PosesInTheRobotsFrameMatchTheMotionCapture) {
 
   int in_view = 0, detected = 0, false_poses = 0;
   std::vector<double> position, heading;  // [m], [deg]
-  const double c = std::cos(kLaserYaw), s = std::sin(kLaserYaw);
   for (const Scan& scan : r.scans) {
     bool seen = false;
     const Eigen::Vector3d truth_now = truth(r, scan, kBeamDelay, &seen);
     in_view += seen;
     const auto t = tracked.find(std::lround(scan.stamp * 1000.0));
     if (t == tracked.end()) continue;
-    // ego_pose frame -> laser frame: the inverse of the mount static_frames publishes.
-    const double dx = t->second.x() - kLaserX, dy = t->second.y() - kLaserY;
-    const Eigen::Vector3d in_laser(c * dx + s * dy, -s * dx + c * dy, t->second.z() - kLaserYaw);
+    // map -> laser frame: the laser's pose at the stamp (the scanning car's motion capture and
+    // the mount static_frames publishes).
+    const Pose l = laserAt(r, scan.stamp);
+    const double c = std::cos(l.yaw), s = std::sin(l.yaw);
+    const double dx = t->second.x() - l.x, dy = t->second.y() - l.y;
+    const Eigen::Vector3d in_laser(c * dx + s * dy, -s * dx + c * dy, t->second.z() - l.yaw);
     const double err = (in_laser.head<2>() - truth_now.head<2>()).norm();
     if (err >= 0.25) {
       ++false_poses;
