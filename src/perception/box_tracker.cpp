@@ -211,10 +211,6 @@ const char* toString(TrackStatus status) {
   return "?";
 }
 
-// --------------------------------------------------------------------------------------
-// Segmentation: returns to points, points to clusters (breakpoints), each cluster to line
-// segments (split, merge, share the cut points, fit).
-// --------------------------------------------------------------------------------------
 Eigen::Vector3d sensorMotion(const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
   const double c = std::cos(from.z()), s = std::sin(from.z());
   const Eigen::Vector2d d = to.head<2>() - from.head<2>();
@@ -228,10 +224,14 @@ Eigen::Vector3d sensorVelocity(const Eigen::Vector3d& from, const Eigen::Vector3
   return sensorMotion(from, to) / interval;
 }
 
+// --------------------------------------------------------------------------------------
+// Segmentation: returns to points, points to clusters (breakpoints), each cluster to line
+// segments (split, merge, share the cut points, fit).
+// --------------------------------------------------------------------------------------
 namespace {
 
 // The valid returns as points and their beams. Each point is in the sensor's frame at its own
-// beam's time: the sweep's skew is taken out per box (deskew()), so that the checks along the
+// beam's time: the sweep's skew is taken out per box (accept()), so that the checks along the
 // beams (free space, occlusion) see the rays as they were cast.
 void scanPoints(const Scan& scan, Segmentation& out) {
   const int n = static_cast<int>(scan.ranges.size());
