@@ -336,9 +336,14 @@ void BoxTrackerNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg) {
     };
     scan.sensor_velocity = sensorVelocity(pose(before), pose(now), params_.frame_velocity_interval);
     if (last_laser_) scan.sensor_motion = sensorMotion(pose(*last_laser_), pose(now));
-    last_laser_ = now;
   }
+  // The motion is since the last scan the tracker took: none after one it refused or one that
+  // could not be placed (it falls back on sensor_velocity).
   const TrackEstimate estimate = tracker_->update(scan);
+  if (placed && estimate.error.empty())
+    last_laser_ = now;
+  else
+    last_laser_.reset();
   if (!estimate.error.empty()) {
     // The core left its track untouched: the scan is as good as not received.
     ++counts_.refused;

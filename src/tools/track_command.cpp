@@ -154,10 +154,13 @@ int trackBag(const std::string& bag_path, const std::string& topic, const std::s
           s.sensor_motion = sensorMotion(last_laser->pose, laser->pose);
           s.sensor_velocity = *s.sensor_motion / (s.stamp - last_stamp);
         }
-        last_laser = laser;
-        last_stamp = s.stamp;
       }
       const TrackEstimate e = tracker.update(s);
+      if (!odom.empty() && s.time_increment > 0.0) {
+        // The motion is since the last scan the tracker took (none after a refused one).
+        last_laser = e.error.empty() ? laser : std::nullopt;
+        last_stamp = s.stamp;
+      }
       ++scans;
       if (!e.error.empty()) ++refused;
       // The message's own sec.nsec: a double (or 10 digits) would round an epoch stamp.
