@@ -509,6 +509,35 @@ void score(const std::string& path, double dt, const BoxTrackerParams& p, Score*
   }
 }
 
+const std::string kDir = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/real_rectangles/";
+// The recordings and the beam time offset of each (README there, score_track.py).
+const std::pair<const char*, double> kBags[] = {{"datmo_overtakes.bag", 0.04805},
+                                                {"datmo_parallel.bag", 0.05031}};
+
+// False, after a failure naming the file, if a recording is missing.
+bool recordingsPresent() {
+  for (const auto& [name, dt] : kBags)
+    if (!std::ifstream(kDir + name).good()) {
+      ADD_FAILURE() << "MISSING TEST DATA: " << kDir + name
+                    << " (see ../shared/data/real_rectangles/README.md)";
+      return false;
+    }
+  return true;
+}
+
+// The RC car's footprint (0.444 x 0.194 m) with this corner radius, its size estimated within
+// +-5 cm, +-3 cm or given, searched for in score_track.py's region.
+BoxTrackerParams carParams(double corner_radius, bool estimate_size) {
+  BoxTrackerParams p;
+  p.length = 0.444;
+  p.width = 0.194;
+  p.corner_radius = corner_radius;
+  if (estimate_size) p.length_tolerance = 0.05, p.width_tolerance = 0.03;
+  p.search_x_min = p.search_y_min = -6.0;
+  p.search_x_max = p.search_y_max = 6.0;
+  return p;
+}
+
 }  // namespace real
 
 }  // namespace
@@ -521,25 +550,11 @@ void score(const std::string& path, double dt, const BoxTrackerParams& p, Score*
 // car seen end-on, its rounded short face alone, fixes its heading poorly), so they are asserted
 // at the measured level, not the target's.
 TEST(BoxTracker, RealRoundedRectangleAgainstMotionCapture) {
-  const std::string dir = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/real_rectangles/";
-  const std::pair<const char*, double> bags[] = {{"datmo_overtakes.bag", 0.04805},
-                                                 {"datmo_parallel.bag", 0.05031}};
-  for (const auto& [name, dt] : bags)
-    if (!std::ifstream(dir + name).good()) {
-      ADD_FAILURE() << "MISSING TEST DATA: " << dir + name
-                    << " (see ../shared/data/real_rectangles/README.md)";
-      return;
-    }
+  if (!real::recordingsPresent()) return;
   for (const bool estimate_size : {false, true}) {
-    BoxTrackerParams p;
-    p.length = 0.444;
-    p.width = 0.194;
-    p.corner_radius = 0.057;
-    if (estimate_size) p.length_tolerance = 0.05, p.width_tolerance = 0.03;
-    p.search_x_min = p.search_y_min = -6.0;  // score_track.py's region
-    p.search_x_max = p.search_y_max = 6.0;
+    const BoxTrackerParams p = real::carParams(0.057, estimate_size);
     real::Score sc;
-    for (const auto& [name, dt] : bags) real::score(dir + name, dt, p, &sc);
+    for (const auto& [name, dt] : real::kBags) real::score(real::kDir + name, dt, p, &sc);
     const double rate = static_cast<double>(sc.detected) / sc.in_view;
     const double pm = real::percentile(sc.position, 0.5), p95 = real::percentile(sc.position, 0.95);
     const double hm = real::percentile(sc.heading, 0.5), h95 = real::percentile(sc.heading, 0.95);
@@ -571,24 +586,11 @@ TEST(BoxTracker, RealRoundedRectangleAgainstMotionCapture) {
 // meets the 40 mm (measured 28.3-30.0 mm, against 39.2-42.3 without); the heading's p95
 // does not (7.2-8.0 deg: the end-on views), asserted at its measured level.
 TEST(BoxTracker, RealRoundedRectangleWithTheLasersMotion) {
-  const std::string dir = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/real_rectangles/";
-  const std::pair<const char*, double> bags[] = {{"datmo_overtakes.bag", 0.04805},
-                                                 {"datmo_parallel.bag", 0.05031}};
-  for (const auto& [name, dt] : bags)
-    if (!std::ifstream(dir + name).good()) {
-      ADD_FAILURE() << "MISSING TEST DATA: " << dir + name;
-      return;
-    }
+  if (!real::recordingsPresent()) return;
   for (const bool estimate_size : {false, true}) {
-    BoxTrackerParams p;
-    p.length = 0.444;
-    p.width = 0.194;
-    p.corner_radius = 0.057;
-    if (estimate_size) p.length_tolerance = 0.05, p.width_tolerance = 0.03;
-    p.search_x_min = p.search_y_min = -6.0;
-    p.search_x_max = p.search_y_max = 6.0;
+    const BoxTrackerParams p = real::carParams(0.057, estimate_size);
     real::Score sc;
-    for (const auto& [name, dt] : bags) real::score(dir + name, dt, p, &sc, true);
+    for (const auto& [name, dt] : real::kBags) real::score(real::kDir + name, dt, p, &sc, true);
     const double rate = static_cast<double>(sc.detected) / sc.in_view;
     const double pm = real::percentile(sc.position, 0.5), p95 = real::percentile(sc.position, 0.95);
     const double hm = real::percentile(sc.heading, 0.5), h95 = real::percentile(sc.heading, 0.95);
@@ -616,26 +618,14 @@ TEST(BoxTracker, RealRoundedRectangleWithTheLasersMotion) {
 //   heading's p95, to 0.05 deg (what kept it the default); both detect what the sharp footprint
 //   detects (75 % or more, measured 79 %).
 TEST(BoxTracker, RealRectanglesFaceFitsCompared) {
-  const std::string dir = std::string(POINT_PUSH_SOURCE_DIR) + "/../shared/data/real_rectangles/";
-  const std::pair<const char*, double> bags[] = {{"datmo_overtakes.bag", 0.04805},
-                                                 {"datmo_parallel.bag", 0.05031}};
-  for (const auto& [name, dt] : bags)
-    if (!std::ifstream(dir + name).good()) {
-      ADD_FAILURE() << "MISSING TEST DATA: " << dir + name;
-      return;
-    }
+  if (!real::recordingsPresent()) return;
   for (const double radius : {0.057, 0.0}) {
     double centre[2][2], heading[2][2], rate[2];
     for (const FaceFit fit : {FaceFit::kTotalLeastSquares, FaceFit::kHuber}) {
-      BoxTrackerParams p;
-      p.length = 0.444;
-      p.width = 0.194;
-      p.corner_radius = radius;
+      BoxTrackerParams p = real::carParams(radius, false);
       p.face_fit = fit;
-      p.search_x_min = p.search_y_min = -6.0;
-      p.search_x_max = p.search_y_max = 6.0;
       real::Score sc;
-      for (const auto& [name, dt] : bags) real::score(dir + name, dt, p, &sc);
+      for (const auto& [name, dt] : real::kBags) real::score(real::kDir + name, dt, p, &sc);
       const int k = fit == FaceFit::kHuber;
       rate[k] = static_cast<double>(sc.detected) / sc.in_view;
       centre[k][0] = real::percentile(sc.position, 0.5);
