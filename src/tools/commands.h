@@ -49,6 +49,8 @@ struct WorldRunInputs {
   PushPlanner planner;
 };
 WorldRunInputs readWorldRunInputs(const Options& o);
+/// --seed, the laser noise's seed: a whole number >= 0 (UsageError otherwise), or nullopt.
+std::optional<std::uint64_t> optionalSeed(const Options& o);
 /// The supervisor as the controller node's defaults, with --near-miss-loops (a whole number in
 /// [0, 100]); throws UsageError.
 SupervisorParams readSupervisorParams(const Options& o);

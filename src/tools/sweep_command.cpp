@@ -51,11 +51,7 @@ int runSweepStudyCommand(const std::vector<std::string>& args) {
   }
   const Body body = Body::fromYamlFile(o.text("body"));
   WorldConfig world = WorldConfig::fromYamlFile(o.text("world"));
-  if (const auto s = o.optionalNumber("seed")) {
-    if (!(*s >= 0 && *s == std::floor(*s) && *s < 9e15))
-      throw UsageError("--seed: must be a whole number >= 0");
-    world.seed = static_cast<std::uint64_t>(*s);
-  }
+  if (const auto seed = optionalSeed(o)) world.seed = *seed;
   const std::vector<double> rates =
       o.optionalNumbers("rates").value_or(std::vector<double>{0.5, 1.0});
   SweepStudyParams p;

@@ -58,12 +58,7 @@ WorldRunInputs readWorldRunInputs(const Options& o) {
   FeedbackTable table = FeedbackTable::load(o.text("table"));
   table.checkBuiltFor(body);
   WorldConfig world = WorldConfig::fromYamlFile(o.text("world"));
-  std::optional<std::uint64_t> seed;
-  if (const auto s = o.optionalNumber("seed")) {
-    if (!(*s >= 0 && *s == std::floor(*s) && *s < 9e15))
-      throw UsageError("--seed: must be a whole number >= 0");
-    seed = static_cast<std::uint64_t>(*s);
-  }
+  const std::optional<std::uint64_t> seed = optionalSeed(o);
   LawSettings law;
   law.law = o.optionalText("law").value_or(law.law);
   law.synchronous = true;
@@ -73,6 +68,14 @@ WorldRunInputs readWorldRunInputs(const Options& o) {
   if (const std::string bad = law.validate(); !bad.empty()) throw UsageError("--" + bad);
   PushPlanner planner(body, replannerOptions());
   return {std::move(body), std::move(table), std::move(world), seed, law, std::move(planner)};
+}
+
+std::optional<std::uint64_t> optionalSeed(const Options& o) {
+  const auto s = o.optionalNumber("seed");
+  if (!s) return std::nullopt;
+  if (!(*s >= 0 && *s == std::floor(*s) && *s < 9e15))
+    throw UsageError("--seed: must be a whole number >= 0");
+  return static_cast<std::uint64_t>(*s);
 }
 
 SupervisorParams readSupervisorParams(const Options& o) {
