@@ -73,6 +73,9 @@ find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 find_path(OPENCV_INCLUDE_DIR opencv2/imgproc.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(OPENCV_CORE_LIBRARY NAMES opencv_core REQUIRED)
 find_library(OPENCV_IMGPROC_LIBRARY NAMES opencv_imgproc REQUIRED)
+# Ceres Solver 2.1 (Debian libceres-dev, with its CMake config): the friction identification's
+# robust least squares and its covariance (src/identify/friction_identification.cpp).
+find_package(Ceres 2.1 REQUIRED)
 
 # yaml-cpp 0.7 (bookworm) exports the target `yaml-cpp`, 0.8+ `yaml-cpp::yaml-cpp`.
 if(TARGET yaml-cpp::yaml-cpp)
@@ -94,7 +97,7 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs nav_msgs std_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES point_push_mechanics point_push_planning point_push_control point_push_perception point_push_sim point_push_campaign
-    point_push_ros
+    point_push_identify point_push_ros
   CATKIN_DEPENDS message_runtime roscpp geometry_msgs nav_msgs std_msgs visualization_msgs
     sensor_msgs rosgraph_msgs tf2 tf2_ros std_srvs actionlib actionlib_msgs
 )
@@ -102,11 +105,12 @@ catkin_package(
 # --------------------------------------------------------------------------------------
 # Core libraries (no ROS): one per area, each linking only what it uses, so that the link
 # graph holds the layering (util <- mechanics <- planning <- control; perception alone;
-# sim <- mechanics, perception). point_push_core is all of them, for the tools and tests.
+# sim <- mechanics, perception; identify <- mechanics). point_push_core is all of them, for the
+# tools and tests.
 # Sources are globbed on purpose (CONFIGURE_DEPENDS re-globs when files come or go), so a
 # new .cpp in an area needs no change here.
 # --------------------------------------------------------------------------------------
-set(POINT_PUSH_AREAS mechanics planning control perception sim campaign)
+set(POINT_PUSH_AREAS mechanics planning control perception sim campaign identify)
 set(POINT_PUSH_CORE_SOURCES)
 foreach(_area ${POINT_PUSH_AREAS})
   file(GLOB _sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${_area}/*.cpp)
@@ -146,6 +150,9 @@ target_link_libraries(point_push_sim PUBLIC point_push_mechanics point_push_perc
 target_include_directories(point_push_sim SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
 # The physics-world episodes (campaign/episode.h): the controller's pieces in the MuJoCo world.
 target_link_libraries(point_push_campaign PUBLIC point_push_control point_push_sim point_push_perception)
+# The friction identification: the contact dynamics fitted to a log by Ceres (its detail: no Ceres
+# type in the public header).
+target_link_libraries(point_push_identify PUBLIC point_push_mechanics PRIVATE Ceres::ceres)
 add_library(point_push_core INTERFACE)
 foreach(_area ${POINT_PUSH_AREAS})
   target_link_libraries(point_push_core INTERFACE point_push_${_area})
@@ -153,12 +160,13 @@ endforeach()
 
 # The layering, checked at configure time: each area's direct links against what it must not
 # use (the link options above make the declared links the used ones).
-set(_forbidden_mechanics "ompl|IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|opencv|point_push_(planning|control|perception|sim)")
-set(_forbidden_planning "CGAL|gmp|mpfr|mujoco|opencv|point_push_(control|perception|sim)")
-set(_forbidden_control "mujoco|opencv|point_push_(perception|sim)")
-set(_forbidden_perception "ompl|IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|point_push_(mechanics|planning|control|sim)")
-set(_forbidden_sim "ompl|IPOPT|ipopt|CGAL|gmp|mpfr|LAPACK|lapack|point_push_(planning|control)")
-set(_forbidden_campaign "IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|opencv")
+set(_forbidden_mechanics "ompl|IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|opencv|point_push_(planning|control|perception|sim)|[Cc]eres")
+set(_forbidden_planning "CGAL|gmp|mpfr|mujoco|opencv|point_push_(control|perception|sim)|[Cc]eres")
+set(_forbidden_control "mujoco|opencv|point_push_(perception|sim)|[Cc]eres")
+set(_forbidden_perception "ompl|IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|point_push_(mechanics|planning|control|sim)|[Cc]eres")
+set(_forbidden_sim "ompl|IPOPT|ipopt|CGAL|gmp|mpfr|LAPACK|lapack|point_push_(planning|control)|[Cc]eres")
+set(_forbidden_campaign "IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|LAPACK|lapack|opencv|[Cc]eres")
+set(_forbidden_identify "ompl|IPOPT|ipopt|CGAL|gmp|mpfr|mujoco|opencv|point_push_(planning|control|perception|sim|campaign)")
 foreach(_area ${POINT_PUSH_AREAS})
   get_target_property(_links point_push_${_area} LINK_LIBRARIES)
   foreach(_link ${_links})
@@ -350,6 +358,7 @@ endif()
 # Install
 # --------------------------------------------------------------------------------------
 install(TARGETS point_push_mechanics point_push_planning point_push_control point_push_perception point_push_sim point_push_campaign
+  point_push_identify
   point_push_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -35,6 +35,8 @@ DEB_PACKAGES += libyaml-cpp-dev libeigen3-dev coinor-libipopt-dev libcgal-dev li
 DEB_PACKAGES += liblapack-dev
 # OpenCV's imgproc (the tracker's robust face fit, cv::fitLine; it brings libopencv-core-dev)
 DEB_PACKAGES += libopencv-imgproc-dev
+# Ceres Solver (identify: the friction fit's robust least squares and its covariance)
+DEB_PACKAGES += libceres-dev
 # unit tests and micro-benchmarks; catkin_lint (package_lint_test); clang-format (format_test,
 # make format)
 DEB_PACKAGES += libgtest-dev libbenchmark-dev catkin-lint clang-format

@@ -40,6 +40,10 @@
   <!-- OpenCV's imgproc (cv::fitLine in the tracker), linked privately into the core. -->
   <build_depend>libopencv-imgproc-dev</build_depend>
   <exec_depend>libopencv-imgproc-dev</exec_depend>
+  <!-- Ceres Solver 2.1 (identify's least squares); private to the core, hence no
+       build_export_depend. -->
+  <build_depend>libceres-dev</build_depend>
+  <exec_depend>libceres-dev</exec_depend>
 
   <!-- ROS layer (src/ros/, src/nodes/): the nodes, the PlanPush service -->
   <build_depend>message_generation</build_depend>

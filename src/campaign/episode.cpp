@@ -63,9 +63,15 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
   WorldConfig config = world_config;
   config.box_start = spec.box_start;
   config.robot_start = spec.robot_start;
+  // The same box as the controller's, its centre of mass possibly elsewhere: the footprint, and
+  // the contact about the footprint's centre.
   if (spec.world_body && (spec.world_body->footprint() != body.footprint() ||
-                          spec.world_body->contact() != body.contact()))
-    throw SimError("episode: world_body: must have the controller's footprint and contact");
+                          (spec.world_body->contact() - spec.world_body->footprintCentre() -
+                           (body.contact() - body.footprintCentre()))
+                                  .norm() > 1e-9))
+    throw SimError(
+        "episode: world_body: must have the controller's footprint and contact (about the "
+        "footprint's centre)");
   World world(spec.world_body ? *spec.world_body : body, config);
   KnockScript knocks(spec.knocks);
   BoxTracker tracker{BoxTrackerParams{}};
@@ -159,6 +165,7 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
     if (const auto* adaptive = dynamic_cast<const AdaptiveLaw*>(supervisor.law()))
       sample.friction_excess = adaptive->status().estimate;
     sample.pusher_touches = world.pusherTouchesBox();
+    sample.tip = world.pusherTip();
     if (options.on_tick) options.on_tick(sample);
     r.phase = out.phase;
     r.recontacts = out.recontacts;

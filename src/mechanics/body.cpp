@@ -376,4 +376,25 @@ Body Body::fromYamlFile(const std::string& path) {
   return fromYamlString(text, path);
 }
 
+std::string bodyYaml(const Body& body, const std::string& comment) {
+  std::ostringstream os;
+  os.precision(12);
+  std::istringstream lines(comment);
+  for (std::string line; std::getline(lines, line);) os << "# " << line << "\n";
+  os << "mass: " << body.mass() << "  # [kg]\n";
+  os << "inertia: " << body.inertia() << "  # [kg m^2]\n";
+  os << "footprint: [" << body.footprint().x() << ", " << body.footprint().y() << "]  # [m]\n";
+  if (body.footprintCentre() != Eigen::Vector2d::Zero())
+    os << "footprint_center: [" << body.footprintCentre().x() << ", " << body.footprintCentre().y()
+       << "]  # [m]\n";
+  os << "contact: [" << body.contact().x() << ", " << body.contact().y() << "]  # [m]\n";
+  os << "supports:  # body frame [m], mu\n";
+  for (const SupportSpec& s : body.supportSpecs()) {
+    os << "  - {x: " << s.position.x() << ", y: " << s.position.y() << ", mu: " << s.mu;
+    if (s.weight) os << ", weight: " << *s.weight;
+    os << "}\n";
+  }
+  return os.str();
+}
+
 }  // namespace point_push

@@ -539,6 +539,11 @@ Eigen::Vector3d World::laserPose() const {
   return {r.x() + c * p.x() - s * p.y(), r.y() + s * p.x() + c * p.y(), r.z() + impl_->c.laser.yaw};
 }
 
+Eigen::Vector2d World::pusherTip() const {
+  const mjtNum* p = impl_->d->geom_xpos + 3 * impl_->pusher_geom;
+  return {p[0], p[1]};
+}
+
 bool World::pusherTouchesBox() const { return impl_->touches(impl_->pusher_geom); }
 bool World::bumperTouchesBox() const { return impl_->touches(impl_->bumper_geom); }
 

@@ -36,6 +36,7 @@ int runTrack(const std::vector<std::string>& args);
 int runWorldPush(const std::vector<std::string>& args);
 int runCampaign(const std::vector<std::string>& args);
 int runSweepStudyCommand(const std::vector<std::string>& args);
+int runIdentify(const std::vector<std::string>& args);
 class Options;
 /// What world-push and campaign read alike (world_command.cpp): --body, --table (checked against
 /// the body), --world, --seed (a whole number >= 0), --law, and the controller node's re-planner

@@ -27,6 +27,7 @@ const char* kUsage =
     "  campaign    randomized pushes in the MuJoCo world: the delivery rate -> JSON lines\n"
     "  sweep-study the laser sweep's skew on the tracked box while the robot turns, with and\n"
     "              without de-skew -> JSON lines\n"
+    "  identify    a body's support friction fitted to a logged push (Ceres) -> body YAML + JSON\n"
     "  track       the laser box tracker on the LaserScans of a bag (no ROS master) -> CSV\n"
     "  stable-map  stable pushing regions around a box pushed by a round robot -> CSV + PNG\n"
     "  fence       equilibria and stable regions of pushing with a curved fence (Sec. 2.3) -> "
@@ -69,6 +70,7 @@ int main(int argc, char** argv) {
     if (command == "world-push") return cli::runWorldPush(args);
     if (command == "campaign") return cli::runCampaign(args);
     if (command == "sweep-study") return cli::runSweepStudyCommand(args);
+    if (command == "identify") return cli::runIdentify(args);
     std::cerr << "point_push: unknown command '" << command << "' (see point_push --help)\n";
     return 2;
   } catch (

@@ -19,6 +19,7 @@ const char* kWorldPushHelp =
     "                             [--robot X,Y,THETA] [--support-friction-scale I:F[@T0-T1],...]\n"
     "                             [--seed S] [--max-time T] [--replan-period DT] [--loops yes|no]\n"
     "                             [--loop-lead-in L] [--near-miss-loops K] [--trace F.csv]\n"
+    "                             [--world-body H.yaml] [--push-log DIR]\n"
     "\n"
     "One push in the physics world (MuJoCo; config/world.yaml), with the box seen only through\n"
     "the simulated laser and the box tracker, and the supervisor driving the robot with the law\n"
@@ -49,7 +50,15 @@ const char* kWorldPushHelp =
     "                          goal's (2 cm, 0.05 rad) is taken round again up to K times, by a\n"
     "                          law that loops (default 0, the node's ~near_miss_loops)\n"
     "  --trace F.csv           every control tick: t, true and tracked box, robot, phase, phi,\n"
-    "                          law, friction excess\n";
+    "                          law, friction excess, touch, the tip's centre (tip_x, tip_y)\n"
+    "  --world-body H.yaml     the box the world simulates, if not --body: one whose friction\n"
+    "                          or centre of mass the controller does not know (the same footprint\n"
+    "                          and contact about the footprint's centre). The poses and errors\n"
+    "                          above are then of --body's frame placed on the box's footprint.\n"
+    "  --push-log DIR          the push as identify reads it, every control tick: DIR/tip.csv\n"
+    "                          (t,x,y: the tip's centre), DIR/poses.csv (t,x,y,theta: the true\n"
+    "                          pose, as motion capture gives it) and DIR/tracked_poses.csv (the\n"
+    "                          laser tracker's), in --body's frame\n";
 
 }  // namespace
 
@@ -103,6 +112,8 @@ int runWorldPush(const std::vector<std::string>& args) {
                          {"loop-lead-in", true},
                          {"near-miss-loops", true},
                          {"trace", true},
+                         {"world-body", true},
+                         {"push-log", true},
                          {"help", false}});
   if (o.has("help")) {
     std::cout << kWorldPushHelp;
@@ -138,23 +149,54 @@ int runWorldPush(const std::vector<std::string>& args) {
     spec.robot_start = robotStartBehind(body, table, supervisor, spec.box_start);
   }
   const PushPlanner& planner = in.planner;
+  if (const auto file = o.optionalText("world-body")) spec.world_body = Body::fromYamlFile(*file);
+  // The world's box frame -> --body's frame on the same footprint.
+  const Eigen::Vector3d frame_shift =
+      spec.world_body ? composePose(Eigen::Vector3d(spec.world_body->footprintCentre().x(),
+                                                    spec.world_body->footprintCentre().y(), 0.0),
+                                    Eigen::Vector3d(-body.footprintCentre().x(),
+                                                    -body.footprintCentre().y(), 0.0))
+                      : Eigen::Vector3d::Zero();
 
   std::unique_ptr<AtomicFile> trace;
   if (const auto path = o.optionalText("trace")) {
     trace = std::make_unique<AtomicFile>(*path);
     trace->stream() << "t,x,y,theta,tracked_x,tracked_y,tracked_theta,robot_x,robot_y,robot_theta,"
-                       "phase,phi,law,friction_excess,touch\n";
+                       "phase,phi,law,friction_excess,touch,tip_x,tip_y\n";
+  }
+  std::unique_ptr<AtomicFile> tip_log, pose_log, tracked_log;
+  if (const auto dir = o.optionalText("push-log")) {
+    makeDirectory(*dir);
+    tip_log = std::make_unique<AtomicFile>(*dir + "/tip.csv");
+    pose_log = std::make_unique<AtomicFile>(*dir + "/poses.csv");
+    tracked_log = std::make_unique<AtomicFile>(*dir + "/tracked_poses.csv");
+    tip_log->stream() << "t,x,y\n";
+    pose_log->stream() << "t,x,y,theta\n";
+    tracked_log->stream() << "t,x,y,theta\n";
   }
   EpisodeOptions eo;
   double next_progress = 10.0;
   eo.on_tick = [&](const EpisodeSample& s) {
+    const Eigen::Vector3d box = composePose(s.box, frame_shift);
     if (trace) {
       std::ostream& f = trace->stream();
       f << csvNumber(s.t);
-      for (const Eigen::Vector3d* v : {&s.box, &s.tracked, &s.robot})
+      for (const Eigen::Vector3d* v : {&box, &s.tracked, &s.robot})
         for (int i = 0; i < 3; ++i) f << ',' << csvNumber((*v)(i));
       f << ',' << phaseName(s.phase) << ',' << csvNumber(s.phi) << ',' << s.law << ','
-        << csvNumber(s.friction_excess) << ',' << s.pusher_touches << '\n';
+        << csvNumber(s.friction_excess) << ',' << s.pusher_touches << ',' << csvNumber(s.tip.x())
+        << ',' << csvNumber(s.tip.y()) << '\n';
+    }
+    if (tip_log) {
+      tip_log->stream() << csvNumber(s.t) << ',' << csvNumber(s.tip.x()) << ','
+                        << csvNumber(s.tip.y()) << '\n';
+      pose_log->stream() << csvNumber(s.t) << ',' << csvNumber(box.x()) << ',' << csvNumber(box.y())
+                         << ',' << csvNumber(box.z()) << '\n';
+      // Before the tracker's first pose the tracked pose is zero: not a measurement.
+      if (s.tracked != Eigen::Vector3d::Zero())
+        tracked_log->stream() << csvNumber(s.t) << ',' << csvNumber(s.tracked.x()) << ','
+                              << csvNumber(s.tracked.y()) << ',' << csvNumber(s.tracked.z())
+                              << '\n';
     }
     if (s.t >= next_progress) {
       std::fprintf(stderr, "world-push: t %.0f s, %s, %s\n", s.t, phaseName(s.phase),
@@ -164,6 +206,11 @@ int runWorldPush(const std::vector<std::string>& args) {
   };
   const EpisodeResult r = runEpisode(body, table, world, planner, law, supervisor, spec, eo);
   if (trace) trace->commit();
+  if (tip_log) {
+    tip_log->commit();
+    pose_log->commit();
+    tracked_log->commit();
+  }
   // The heading modulo the footprint's symmetry, as the campaign judges (campaign.h's judge()).
   const EpisodeDraw as_given{};
   const bool reached = judge(as_given, r, body).delivered;

@@ -151,8 +151,74 @@ TEST(Cli, SteadyPrintsJson) {
   EXPECT_NEAR(jsonNumber(r.out, "settling_time"), s.settling_time, 1e-8 * s.settling_time);
 }
 
+// identify on a push the model itself made (simulate --pusher-path with a body whose friction is
+// heavier toward +x, +y): it writes a body file that simulate reads, and its JSON says the centre
+// of friction moved that way (how close it comes is measured in identify_test).
+TEST(Cli, IdentifyFitsALoggedPush) {
+  const std::string hidden =
+      writeTemp("hidden.yaml",
+                "mass: 2\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0]\nsupports:\n"
+                "  - {x: 0.15, y: 0.15, mu: 0.5}\n  - {x: -0.15, y: 0.15, mu: 0.3}\n"
+                "  - {x: -0.15, y: -0.15, mu: 0.2}\n  - {x: 0.15, y: -0.15, mu: 0.3}\n");
+  std::ostringstream tip;
+  tip << "t,x,y\n";
+  for (int k = 0; k <= 60; ++k)
+    tip << 0.1 * k << ',' << -0.16 + 0.01 * k << ',' << 0.02 * std::sin(0.5 * k * 0.1) << '\n';
+  const std::string tip_file = writeTemp("id_tip.csv", tip.str());
+  const std::string traj = temp("id_traj.csv");
+  ASSERT_EQ(run("simulate --body " + hidden + " --pusher-path " + tip_file +
+                " --pusher-radius 0.01 --contact-friction 0.5 --dt 0.02 --out " + traj)
+                .code,
+            0);
+  // simulate's t,x,y,theta,... -> identify's t,x,y,theta.
+  std::ifstream in(traj);
+  std::ostringstream poses;
+  std::string line;
+  std::getline(in, line);
+  poses << "t,x,y,theta\n";
+  while (std::getline(in, line)) {
+    size_t cut = 0;
+    for (int c = 0; c < 4; ++c) cut = line.find(',', cut) + 1;
+    poses << line.substr(0, cut - 1) << '\n';
+  }
+  const std::string pose_file = writeTemp("id_poses.csv", poses.str());
+  const std::string out = temp("identified.yaml");
+  fs::remove(out);
+  const CliRun r = run("identify --body " + kBox + " --pusher-path " + tip_file + " --poses " +
+                       pose_file + " --pusher-radius 0.01 --contact-friction 0.5 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(jsonNumber(r.out, "windows"), 3.0) << r.out;
+  const size_t at = r.out.find("\"friction_centre\": [");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_GT(std::stod(r.out.substr(at + 20)), 0.01) << r.out;  // toward the heavier +x side
+  EXPECT_NE(r.err.find("identify: iteration"), std::string::npos) << r.err;  // progress
+  EXPECT_EQ(
+      run("simulate --body " + out + " --speed 0.1 --angle 0 --duration 0.1 --out " + traj).code,
+      0);
+
+  // Bad input: exit 2, one line naming it, nothing written.
+  const std::string base = "identify --body " + kBox + " --pusher-radius 0.01 --out " + out;
+  const std::string unsorted =
+      writeTemp("id_unsorted.csv", "t,x,y,theta\n0,0,0,0\n1,0.1,0,0\n0.5,0.2,0,0\n");
+  expectUserError(base + " --pusher-path " + tip_file + " --poses " + unsorted, "out of time order",
+                  out);
+  const std::string nan = writeTemp("id_nan.csv", "t,x,y,theta\n0,0,0,0\n1,nan,0,0\n");
+  expectUserError(base + " --pusher-path " + tip_file + " --poses " + nan, "not finite", out);
+  const std::string later = writeTemp("id_later.csv", "t,x,y,theta\n100,0,0,0\n101,0.1,0,0\n");
+  expectUserError(base + " --pusher-path " + tip_file + " --poses " + later, "do not overlap", out);
+  const std::string bare = writeTemp(
+      "id_bare.yaml", "mass: 2\ninertia: 0.03\nfootprint: [0.3, 0.3]\ncontact: [-0.15, 0]\n");
+  expectUserError("identify --body " + bare + " --pusher-path " + tip_file + " --poses " +
+                      pose_file + " --out " + out,
+                  "supports", out);
+  expectUserError(base + " --pusher-path " + tip_file + "," + tip_file + " --poses " + pose_file,
+                  "one pose log per pusher log", out);
+  expectUserError(base + " --pusher-path " + tip_file + " --poses " + pose_file + " --holdout 1",
+                  "--holdout", out);
+}
+
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* c : {"simulate", "steady", "reproduce", "world-push"}) {
+  for (const char* c : {"simulate", "steady", "reproduce", "world-push", "identify"}) {
     const CliRun r = run(std::string(c) + " --help");
     EXPECT_EQ(r.code, 0) << c;
     EXPECT_NE(r.out.find("usage: point_push " + std::string(c)), std::string::npos) << r.out;

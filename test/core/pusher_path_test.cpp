@@ -70,7 +70,7 @@ TEST(PusherPath, MalformedFilesNameTheLine) {
   expectError("t,x,y\n0,0,0\n", "at least 2");
   expectError("", "empty");
   EXPECT_THROW(PusherPath::fromCsv("/nonexistent.csv"), PathError);
-  expectError("t,x,y\n0,0,0\n1,0.1,0\n1,0.2,0\n", "a second position at time");
+  expectError("t,x,y\n0,0,0\n1,0.1,0\n1,0.2,0\n", "a second sample at time");
   expectError("t,x,y\n0,0,0\n1,0.1,0\n1,0.2,0\n", "line 3 has another");
 }
 

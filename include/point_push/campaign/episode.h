@@ -32,7 +32,9 @@ struct EpisodeSpec {
   std::vector<FrictionDisturbance> disturbances;
   std::vector<BoxKnock> knocks;  ///< scripted knocks of the box (sim/world.h)
   /// The body the world simulates, if not the controller's: a box whose mass and friction the
-  /// controller does not know (the campaign's hidden bodies). Same footprint and contact.
+  /// controller does not know (the campaign's hidden bodies). Same footprint and contact about
+  /// the footprint's centre; its centre of mass may be elsewhere (the poses of EpisodeSample::box
+  /// and EpisodeResult::error are then of its own frame).
   std::optional<Body> world_body;
   /// [rad/s] the supervisor's search_turn_rate: the goal is given at once, and while the box is
   /// not tracked the robot turns in place at this rate, one turn at most (0: the goal is given
@@ -54,6 +56,7 @@ struct EpisodeSample {
   std::string law;  ///< the law in use ("table", "replan", "adaptive: table", ...)
   double friction_excess = 0.0;
   bool pusher_touches = false;
+  Eigen::Vector2d tip = Eigen::Vector2d::Zero();  ///< [m] the pushing tip's centre (true)
 };
 
 struct EpisodeResult {

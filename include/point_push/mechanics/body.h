@@ -126,4 +126,9 @@ class Body {
   std::vector<SupportPoint> supports_;
 };
 
+/// The body as a body YAML (config/box.yaml's schema: the supports listed with their mu, and
+/// their weights if the body was given weights), numbers to 12 digits; `comment` (may be empty)
+/// heads the file as "#" lines.
+std::string bodyYaml(const Body& body, const std::string& comment = "");
+
 }  // namespace point_push

@@ -23,6 +23,21 @@ struct PathLogReport {
   double largest_gap_time = 0.0;  ///< [s] ... and when it began
 };
 
+/// A time-stamped numeric log (header `t,<columns>`), as read by readTimedLog.
+struct TimedLog {
+  std::vector<double> t;                ///< [s] strictly increasing
+  std::vector<Eigen::VectorXd> values;  ///< the columns after t, one vector per sample kept
+};
+
+/// Reads a CSV log with header `t,<columns...>` and cleans it as a real logger's output needs:
+/// a repeated line is dropped, and so are a zero-order-hold logger's repeats of the values (a
+/// run of one value shorter than `hold_time` [s]; a longer one is a standstill, whose last
+/// sample is kept too); two different samples at one time, a time before the previous line's, a
+/// non-number or a non-finite value are refused (PathError naming the file and line). At least 2
+/// samples.
+TimedLog readTimedLog(const std::string& path, const std::vector<std::string>& columns,
+                      double hold_time, PathLogReport* report = nullptr);
+
 class PusherPath {
  public:
   /// Samples must have strictly increasing, finite times and finite positions (>= 2 samples).
@@ -35,6 +50,10 @@ class PusherPath {
   static PusherPath fromCsv(const std::string& path, PathLogReport* report = nullptr);
   /// [s] a run of one position that lasts this long is the pusher standing, not a logger's repeats
   static constexpr double kHoldTime = 0.1;
+
+  /// The part of the path between t0 and t1 (inside its times, t0 < t1): the knots in between
+  /// and the spline's positions at both ends (a replay window starting at t0).
+  PusherPath window(double t0, double t1) const;
 
   double startTime() const { return t_.front(); }
   double endTime() const { return t_.back(); }

@@ -132,6 +132,9 @@ class World {
   Eigen::Vector3d boxPose() const;        ///< body frame in odom
   Eigen::Vector3d boxVelocity() const;    ///< [m/s, m/s, rad/s] in odom
   Eigen::Vector3d laserPose() const;      ///< laser in odom
+  /// [m] The pushing tip's centre in odom (x, y), where its spring mount holds it (as of the last
+  /// step's kinematics: one timestep behind the poses above).
+  Eigen::Vector2d pusherTip() const;
   /// The pushing tip / the bumper (the robot's body) touches the box.
   bool pusherTouchesBox() const;
   bool bumperTouchesBox() const;
