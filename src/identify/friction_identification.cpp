@@ -399,7 +399,7 @@ IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecor
                                 const IdentifyParams& params,
                                 const std::function<void(const std::string&)>& progress) {
   if (const std::string bad = params.validate(); !bad.empty())
-    throw ControlError("identify: " + bad);
+    throw IdentifyError("identify: " + bad);
   const FrictionFamily family(nominal);
   IdentifyResult result(nominal);
   result.names = family.names();
@@ -460,7 +460,7 @@ IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecor
   result.iterations = static_cast<int>(summary.iterations.size());
   result.solver_report = summary.BriefReport();
   if (!summary.IsSolutionUsable())
-    throw ControlError("identify: the solver found no usable solution: " + summary.message);
+    throw IdentifyError("identify: the solver found no usable solution: " + summary.message);
 
   // Uncertainties: the Gauss-Newton covariance (J^T J)^-1 at the solution, scaled by the
   // residual variance (Ceres's is for unit-variance residuals). SVD: a direction the log cannot

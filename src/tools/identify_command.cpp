@@ -121,9 +121,8 @@ void writeWindows(const std::string& dir, const Body& nominal, const IdentifyRes
     const Eigen::Vector3d s = rec.poses.at(t0);
     const std::string head = std::to_string(w) + ',' + std::to_string(r.before[w].recording + 1) +
                              ',' + (r.before[w].held_out ? "1" : "0") + ',';
-    f.stream() << head << ',' << csvNumber(t0) << ',' << s(0) << ',' << s(1) << ',' << s(2) << ','
-               << s(0) << ',' << s(1) << ',' << s(2) << ',' << s(0) << ',' << s(1) << ',' << s(2)
-               << '\n';
+    f.stream() << head << csvNumber(t0) << ',' << s(0) << ',' << s(1) << ',' << s(2) << ',' << s(0)
+               << ',' << s(1) << ',' << s(2) << ',' << s(0) << ',' << s(1) << ',' << s(2) << '\n';
     for (int k = 0; k < k_max; ++k) {
       const double t = t0 + (k + 1) * p.window / k_max;
       const Eigen::Vector3d m = rec.poses.at(t);

@@ -8,6 +8,7 @@
 
 #include "point_push/control/adaptive_law.h"
 #include "point_push/control/feedback_table.h"
+#include "point_push/identify/friction_identification.h"
 #include "point_push/mechanics/body.h"
 #include "point_push/mechanics/fence_stability.h"
 #include "point_push/perception/box_tracker.h"
@@ -25,7 +26,7 @@ static_assert(std::is_base_of_v<Error, FieldError> && std::is_base_of_v<Error, F
               std::is_base_of_v<Error, NoSteadyStateError> &&
               std::is_base_of_v<Error, PlanningError> && std::is_base_of_v<Error, TableError> &&
               std::is_base_of_v<Error, ControlError> && std::is_base_of_v<Error, PerceptionError> &&
-              std::is_base_of_v<Error, SimError>);
+              std::is_base_of_v<Error, SimError> && std::is_base_of_v<Error, IdentifyError>);
 
 // One bad input per area, each thrown as its area's type (and so as an Error). These were
 // std::invalid_argument (planning, perception, sim, the supervisor) or BodyError (the laws, the
@@ -47,6 +48,11 @@ TEST(Errors, EachAreaThrowsItsOwnType) {
   tracker.length = -1.0;
   EXPECT_THROW(BoxTracker{tracker}, PerceptionError);
   EXPECT_THROW(LaserSpec::preset("no-such-scanner"), SimError);
+  IdentifyParams identify;
+  identify.window = -1.0;
+  const PushRecording push{PusherPath({0.0, 1.0}, {{-0.2, 0.0}, {-0.1, 0.0}}),
+                           PoseLog({0.0, 1.0}, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()})};
+  EXPECT_THROW(identifyFriction(box, {push}, identify), IdentifyError);
   // And all of them as the base, the way main() catches them.
   EXPECT_THROW(LaserSpec::preset("no-such-scanner"), Error);
   EXPECT_THROW(ReplanningLaw(planner, p, Eigen::Vector3d::Zero(), 0, 0.25), Error);

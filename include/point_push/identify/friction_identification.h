@@ -146,7 +146,7 @@ Eigen::Vector2d medianWindowError(const std::vector<WindowError>& windows, bool 
 /// Fits the family to the recordings (pushes on different faces tell the centre of friction in
 /// both directions; one face's pushes tell mostly its offset across the push). Throws PathError
 /// when a recording's logs do not overlap by a window or no window has contact and motion,
-/// BodyError / ControlError for bad parameters. `progress` (may be empty) gets one line per
+/// IdentifyError for bad parameters or a fit without a usable solution. `progress` (may be empty) gets one line per
 /// solver iteration.
 IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecording>& recordings,
                                 const IdentifyParams& params,

@@ -78,4 +78,11 @@ class SimError : public Error {
   using Error::Error;
 };
 
+// identify/
+/// The friction identification's parameters, or a fit that found no usable solution.
+class IdentifyError : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace point_push
