@@ -146,8 +146,8 @@ Eigen::Vector2d medianWindowError(const std::vector<WindowError>& windows, bool 
 /// Fits the family to the recordings (pushes on different faces tell the centre of friction in
 /// both directions; one face's pushes tell mostly its offset across the push). Throws PathError
 /// when a recording's logs do not overlap by a window or no window has contact and motion,
-/// IdentifyError for bad parameters or a fit without a usable solution. `progress` (may be empty) gets one line per
-/// solver iteration.
+/// IdentifyError for bad parameters or a fit without a usable solution. `progress` (may be empty)
+/// gets one line per solver iteration.
 IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecording>& recordings,
                                 const IdentifyParams& params,
                                 const std::function<void(const std::string&)>& progress = {});
