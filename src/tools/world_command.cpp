@@ -204,7 +204,9 @@ int runWorldPush(const std::vector<std::string>& args) {
       next_progress += 10.0;
     }
   };
-  const EpisodeResult r = runEpisode(body, table, world, planner, law, supervisor, spec, eo);
+  EpisodeResult r = runEpisode(body, table, world, planner, law, supervisor, spec, eo);
+  // The error of --body's frame on the box (the world's is the world body's, its centre of mass).
+  r.error = composePose(r.error, frame_shift);
   if (trace) trace->commit();
   if (tip_log) {
     tip_log->commit();
