@@ -253,6 +253,8 @@ find_package(rosbag REQUIRED)
 # tf2_msgs are catkin components above).
 target_include_directories(point_push SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 target_link_libraries(point_push PRIVATE ${rosbag_LIBRARIES} ${tf2_LIBRARIES})
+# `identify --bag` reads the tracker's point_push/BoxState: the generated header first.
+add_dependencies(point_push ${PROJECT_NAME}_generate_messages_cpp)
 
 # --------------------------------------------------------------------------------------
 # Micro-benchmarks (Google Benchmark): one executable per test/bench/<name>_bench.cpp,

@@ -5,7 +5,9 @@
        roslaunch point_push record_push_bag.launch disturbed:=true      # bags/sim_push_disturbed.bag
      (disturbed: Fig. 4.8's temporary disturbance at its largest, the +y supports' friction doubled from 9 s to
      13 s, i.e. 2-6 s into the push). Topics: scan, tf, tf_static, ground_truth/box_pose, box_pose,
-     box_state, cmd_vel, push_status. The recording ends when push_goal does. -->
+     box_state, cmd_vel, push_status. The recording ends when push_goal does. point_push identify
+     reads such a bag for a body file (its bag option: the box from box_state or
+     ground_truth/box_pose, the tip from tf; doc/cli.md, "identify"). -->
 <launch>
   <arg name="disturbed" default="false"/>
   <arg name="bag" default="$(eval find('point_push') + '/bags/sim_push' + ('_disturbed' if str(arg('disturbed')).lower() == 'true' else '') + '.bag')"/>

@@ -1,4 +1,14 @@
-// point_push identify: a body's support friction from a logged push (identify/).
+// point_push identify: a body's support friction from a logged push (identify/), from CSV logs or
+// from bags the system recorded (rosbag's C++ API, no master).
+#include <geometry_msgs/PoseStamped.h>
+#include <point_push/BoxState.h>
+#include <ros/exception.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <tf2/buffer_core.h>
+#include <tf2/exceptions.h>
+#include <tf2_msgs/TFMessage.h>
+
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -8,6 +18,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "point_push/identify/friction_identification.h"
+#include "point_push/mechanics/pusher.h"
 #include "point_push/util/files.h"
 
 namespace point_push {
@@ -16,6 +27,8 @@ namespace {
 
 const char* kIdentifyHelp =
     "usage: point_push identify --body B.yaml --pusher-path P.csv --poses Q.csv --out OUT.yaml\n"
+    "       point_push identify --body B.yaml --bag B.bag [--box-topic T] [--frame F]\n"
+    "                           [--base-frame F] [--tip X,Y] --out OUT.yaml\n"
     "                           [--pusher-radius R] [--window T] [--sample-period DT]\n"
     "                           [--contact-friction MU] [--fit-contact-friction]\n"
     "                           [--holdout F] [--penetration-tolerance D] [--max-iterations N]\n"
@@ -66,17 +79,118 @@ const char* kIdentifyHelp =
     "                            (default 0.001); a window starting deeper is left out, counted\n"
     "  --max-iterations N        Levenberg-Marquardt iterations (default 30)\n"
     "  --plot DIR                windows.csv (measured, nominal and identified poses of every\n"
-    "                            window) and identify.png there\n";
+    "                            window) and identify.png there\n"
+    "\n"
+    "From the robot's own recordings (launch/record_push_bag.launch; several bags "
+    "comma-separated):\n"
+    "  --bag B.bag               the object's poses from --box-topic, the tip from the bag's tf\n"
+    "  --box-topic T             point_push/BoxState (the tracker's: TRACKING and matched poses\n"
+    "                            only) or geometry_msgs/PoseStamped (e.g. /ground_truth/box_pose)\n"
+    "                            (default /box_state)\n"
+    "  --frame F                 the fixed frame the poses are in (default odom); others refused\n"
+    "  --base-frame F            the robot's frame in tf (default base_link)\n"
+    "  --tip X,Y                 the tip's centre in --base-frame [m] (default 0.215,0: the\n"
+    "                            simulated robot's)\n";
 
 // [bytes] a log file: 64 MiB is hours of a 250 Hz motion-capture log.
 constexpr std::size_t kMaxLogFileBytes = std::size_t{64} << 20;
 
+// [bytes] a bag: 4 GiB, hours of scans and tf.
+constexpr std::size_t kMaxBagBytes = std::size_t{4} << 30;
+
 void checkLog(const std::string& option, const std::string& path) {
   try {
-    checkInputFile(path, kMaxLogFileBytes);
+    checkInputFile(path, option == "bag" ? kMaxBagBytes : kMaxLogFileBytes);
   } catch (const FileError& e) {
     throw UsageError("--" + option + ": " + e.what());
   }
+}
+
+double yawOf(const geometry_msgs::Quaternion& q) {
+  return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
+}
+
+// One push from a bag: the poses on box_topic in `frame`, the tip at each pose's stamp from tf.
+// Writes the logs' reports (no cleaning needed: a bag has no repeated lines; a pose without a
+// transform at its stamp is left out, counted in `repeats`).
+PushRecording readBag(const std::string& path, const std::string& box_topic,
+                      const std::string& frame, const std::string& base_frame,
+                      const Eigen::Vector2d& tip_offset, PathLogReport& tip_log,
+                      PathLogReport& pose_log) {
+  rosbag::Bag bag;
+  try {
+    bag.open(path, rosbag::bagmode::Read);
+  } catch (const std::exception& e) {
+    throw UsageError(path + ": cannot be read as a bag (" + e.what() + ")");
+  }
+  std::vector<double> t;
+  std::vector<Eigen::Vector3d> poses;
+  std::vector<Eigen::Vector2d> tips;
+  try {
+    rosbag::View view(bag, rosbag::TopicQuery(box_topic));
+    if (view.size() == 0) throw UsageError(path + ": no messages on topic " + box_topic);
+    tf2::BufferCore tf(
+        ros::Duration(std::max(1.0, (view.getEndTime() - view.getBeginTime()).toSec() + 10.0)));
+    rosbag::View tf_view(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
+    if (tf_view.size() == 0) throw UsageError(path + ": no /tf or /tf_static: no tip");
+    for (const rosbag::MessageInstance& m : tf_view) {
+      const tf2_msgs::TFMessage::ConstPtr msg = m.instantiate<tf2_msgs::TFMessage>();
+      if (!msg) throw UsageError(path + ": " + m.getTopic() + " does not hold tf2_msgs/TFMessage");
+      for (const auto& transform : msg->transforms)
+        tf.setTransform(transform, "bag", m.getTopic() == "/tf_static");
+    }
+    int other_frames = 0, no_transform = 0;
+    for (const rosbag::MessageInstance& m : view) {
+      std_msgs::Header header;
+      Eigen::Vector3d pose;
+      if (const auto s = m.instantiate<point_push::BoxState>()) {
+        if (s->status != point_push::BoxState::TRACKING || !s->matched) continue;
+        header = s->header;
+        pose = {s->pose.x, s->pose.y, s->pose.theta};
+      } else if (const auto p = m.instantiate<geometry_msgs::PoseStamped>()) {
+        header = p->header;
+        pose = {p->pose.position.x, p->pose.position.y, yawOf(p->pose.orientation)};
+      } else {
+        throw UsageError(path + ": " + box_topic + " holds " + m.getDataType() +
+                         ", not point_push/BoxState or geometry_msgs/PoseStamped");
+      }
+      if (header.frame_id != frame) {
+        ++other_frames;
+        continue;
+      }
+      Eigen::Vector2d tip;
+      try {
+        const auto b = tf.lookupTransform(frame, base_frame, header.stamp).transform;
+        const double yaw = yawOf(b.rotation), c = std::cos(yaw), sn = std::sin(yaw);
+        tip = {b.translation.x + c * tip_offset.x() - sn * tip_offset.y(),
+               b.translation.y + sn * tip_offset.x() + c * tip_offset.y()};
+      } catch (const tf2::TransformException&) {
+        ++no_transform;
+        continue;
+      }
+      const double stamp = header.stamp.toSec();
+      if (!t.empty() && !(stamp > t.back())) continue;  // a repeated stamp: the first is kept
+      t.push_back(stamp);
+      poses.push_back(pose);
+      tips.push_back(tip);
+    }
+    std::ostringstream left_out;
+    left_out << other_frames << " poses not in frame " << frame << " and " << no_transform
+             << " without a transform " << frame << " -> " << base_frame << " at their stamp";
+    if (t.size() < 2)
+      throw UsageError(path + ": fewer than 2 poses on " + box_topic + " in frame " + frame +
+                       " with the tip in tf (" + left_out.str() + ")");
+    if (other_frames > 0 || no_transform > 0)
+      std::cerr << "point_push identify: " << path << ": " << left_out.str() << ", left out\n";
+  } catch (const ros::Exception& e) {
+    throw UsageError(path + ": corrupted bag (" + e.what() + ")");
+  }
+  tip_log.samples = pose_log.samples = static_cast<int>(t.size());
+  for (size_t i = 1; i < t.size(); ++i)
+    if (t[i] - t[i - 1] > pose_log.largest_gap)
+      pose_log.largest_gap = tip_log.largest_gap = t[i] - t[i - 1],
+      pose_log.largest_gap_time = tip_log.largest_gap_time = t[i - 1];
+  return {PusherPath(t, tips), PoseLog(t, poses)};
 }
 
 std::string logJson(const PathLogReport& r) {
@@ -150,6 +264,11 @@ int runIdentify(const std::vector<std::string>& args) {
                          {"penetration-tolerance", true},
                          {"max-iterations", true},
                          {"plot", true},
+                         {"bag", true},
+                         {"box-topic", true},
+                         {"frame", true},
+                         {"base-frame", true},
+                         {"tip", true},
                          {"help", false}});
   if (o.has("help")) {
     std::cout << kIdentifyHelp;
@@ -182,18 +301,45 @@ int runIdentify(const std::vector<std::string>& args) {
   p.max_iterations = static_cast<int>(iterations);
   const std::optional<std::string> plot = o.optionalText("plot");
 
-  const std::vector<std::string> tip_files = splitList(o.text("pusher-path"));
-  const std::vector<std::string> pose_files = splitList(o.text("poses"));
-  if (tip_files.size() != pose_files.size())
-    throw UsageError("--pusher-path and --poses: " + std::to_string(tip_files.size()) + " and " +
-                     std::to_string(pose_files.size()) + " files: one pose log per pusher log");
   std::vector<PushRecording> recordings;
-  std::vector<PathLogReport> tip_logs(tip_files.size()), pose_logs(tip_files.size());
-  for (size_t i = 0; i < tip_files.size(); ++i) {
-    checkLog("pusher-path", tip_files[i]);
-    checkLog("poses", pose_files[i]);
-    recordings.push_back({PusherPath::fromCsv(tip_files[i], &tip_logs[i]),
-                          PoseLog::fromCsv(pose_files[i], &pose_logs[i])});
+  std::vector<PathLogReport> tip_logs, pose_logs;
+  std::string source;
+  if (const auto bags = o.optionalText("bag")) {
+    for (const char* csv : {"pusher-path", "poses"})
+      if (o.has(csv)) throw UsageError(std::string("--") + csv + " does not go with --bag");
+    const std::string topic = o.optionalText("box-topic").value_or("/box_state");
+    const std::string frame = o.optionalText("frame").value_or("odom");
+    const std::string base = o.optionalText("base-frame").value_or("base_link");
+    const auto tip = o.optionalList("tip", 2);
+    const Eigen::Vector2d offset =
+        tip ? Eigen::Vector2d((*tip)(0), (*tip)(1)) : Eigen::Vector2d(kDefaultPusherX, 0.0);
+    if (!offset.allFinite() || offset.norm() > 10.0)
+      throw UsageError("--tip: within 10 m of the robot's frame");
+    for (const std::string& b : splitList(*bags)) {
+      checkLog("bag", b);
+      tip_logs.emplace_back();
+      pose_logs.emplace_back();
+      recordings.push_back(
+          readBag(b, topic, frame, base, offset, tip_logs.back(), pose_logs.back()));
+    }
+    source = *bags + " (" + topic + ")";
+  } else {
+    for (const char* ros : {"box-topic", "frame", "base-frame", "tip"})
+      if (o.has(ros)) throw UsageError(std::string("--") + ros + " goes with --bag");
+    const std::vector<std::string> tip_files = splitList(o.text("pusher-path"));
+    const std::vector<std::string> pose_files = splitList(o.text("poses"));
+    if (tip_files.size() != pose_files.size())
+      throw UsageError("--pusher-path and --poses: " + std::to_string(tip_files.size()) + " and " +
+                       std::to_string(pose_files.size()) + " files: one pose log per pusher log");
+    tip_logs.resize(tip_files.size());
+    pose_logs.resize(tip_files.size());
+    for (size_t i = 0; i < tip_files.size(); ++i) {
+      checkLog("pusher-path", tip_files[i]);
+      checkLog("poses", pose_files[i]);
+      recordings.push_back({PusherPath::fromCsv(tip_files[i], &tip_logs[i]),
+                            PoseLog::fromCsv(pose_files[i], &pose_logs[i])});
+    }
+    source = o.text("pusher-path") + " and " + o.text("poses");
   }
 
   const IdentifyResult r = identifyFriction(nominal, recordings, p, [](const std::string& line) {
@@ -204,8 +350,7 @@ int runIdentify(const std::vector<std::string>& args) {
               << " window(s) left out: " << r.first_refusal << "\n";
 
   std::ostringstream comment;
-  comment << "Identified by point_push identify from " << o.text("pusher-path") << " and "
-          << o.text("poses") << "\n(nominal: " << o.text("body")
+  comment << "Identified by point_push identify from " << source << "\n(nominal: " << o.text("body")
           << "). The support friction reshaped; mass,"
           << " inertia and the\nfriction's overall scale are the nominal's.";
   if (r.contact_friction) comment << "\nThe tip's contact friction mu_c: " << *r.contact_friction;

@@ -217,6 +217,34 @@ TEST(Cli, IdentifyFitsALoggedPush) {
                   "--holdout", out);
 }
 
+// identify --bag on a push the system recorded (bags/sim_push.bag, launch/record_push_bag.launch):
+// the box's poses from a topic, the tip from tf; one short push on one face tells the centre of
+// friction along the push poorly, and its sigma says so (doc/mechanics.md).
+TEST(Cli, IdentifyReadsARecordedBag) {
+  const std::string bag = std::string(POINT_PUSH_SOURCE_DIR) + "/bags/sim_push.bag";
+  const std::string out = temp("bag_identified.yaml");
+  fs::remove(out);
+  const std::string base = "identify --body " + kBox + " --bag " + bag +
+                           " --pusher-radius 0.01 --contact-friction 0.5"
+                           " --penetration-tolerance 0.01 --max-iterations 3 --out " +
+                           out;
+  const CliRun r = run(base + " --box-topic /ground_truth/box_pose");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(jsonNumber(r.out, "windows"), 5.0) << r.out;
+  EXPECT_TRUE(fs::exists(out));
+  const CliRun tracked = run(base);  // the tracker's box_state, the default
+  ASSERT_EQ(tracked.code, 0) << tracked.err;
+  EXPECT_GT(jsonNumber(tracked.out, "windows"), 5.0) << tracked.out;
+
+  expectUserError(base + " --box-topic /nothing", "no messages on topic /nothing", out);
+  expectUserError(base + " --box-topic /cmd_vel", "geometry_msgs/Twist", out);
+  expectUserError(base + " --frame map", "fewer than 2 poses", out);
+  expectUserError(base + " --poses x.csv", "--poses does not go with --bag", out);
+  const std::string notabag = writeTemp("notabag.bag", "hello");
+  expectUserError("identify --body " + kBox + " --bag " + notabag + " --out " + out,
+                  "cannot be read as a bag", out);
+}
+
 TEST(Cli, HelpOnEverySubcommand) {
   for (const char* c : {"simulate", "steady", "reproduce", "world-push", "identify"}) {
     const CliRun r = run(std::string(c) + " --help");
