@@ -94,6 +94,7 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
   const std::string fallback = law.law;
   double off_the_box = 0.0;  // [s] of the current push stretch with the tip off the box
   std::optional<Eigen::Vector3d> last_stamp_laser;  // a swept scan's: the laser at its stamp
+  double matched_time = -1.0;  // [s] the last scan whose box the tracker matched
   for (long k = 1; k * dt <= spec.time_limit; ++k) {
     world.step();
     knocks.update(world);
@@ -130,7 +131,7 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
         r.max_tracking_error =
             std::max(r.max_tracking_error, (in.box.head<2>() - world.boxPose().head<2>()).norm());
         // The node feeds the law the matched poses (box_state: TRACKING and matched).
-        if (e.matched) supervisor.observe(t, in.box);
+        if (e.matched) supervisor.observe(t, in.box), matched_time = t;
       }
     }
     if (k % control_every != 0) continue;
@@ -158,6 +159,7 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
     sample.t = t;
     sample.box = world.boxPose();
     sample.tracked = in.box;
+    sample.tracked_matched = matched_time == in.box_stamp && in.have_box;
     sample.robot = in.robot;
     sample.phase = out.phase;
     sample.phi = out.phi;

@@ -171,6 +171,9 @@ ContactParams contactParams(const IdentifyParams& p, double contact_friction) {
   ContactParams cp;
   cp.pusher_radius = p.pusher_radius;
   cp.contact_friction = contact_friction;
+  // 2 ms steps, not the contact model's default 1 ms: the fitted centres and the windows' errors
+  // agree to 0.1 mm (identify_test), at half the cost of every replay.
+  cp.max_step = 2e-3;
   return cp;
 }
 

@@ -58,7 +58,7 @@ const char* kWorldPushHelp =
     "  --push-log DIR          the push as identify reads it, every control tick: DIR/tip.csv\n"
     "                          (t,x,y: the tip's centre), DIR/poses.csv (t,x,y,theta: the true\n"
     "                          pose, as motion capture gives it) and DIR/tracked_poses.csv (the\n"
-    "                          laser tracker's), in --body's frame\n";
+    "                          laser tracker's matched poses), in --body's frame\n";
 
 }  // namespace
 
@@ -192,8 +192,8 @@ int runWorldPush(const std::vector<std::string>& args) {
                         << csvNumber(s.tip.y()) << '\n';
       pose_log->stream() << csvNumber(s.t) << ',' << csvNumber(box.x()) << ',' << csvNumber(box.y())
                          << ',' << csvNumber(box.z()) << '\n';
-      // Before the tracker's first pose the tracked pose is zero: not a measurement.
-      if (s.tracked != Eigen::Vector3d::Zero())
+      // The tracker's matched poses only (as identify --bag takes them from box_state).
+      if (s.tracked_matched)
         tracked_log->stream() << csvNumber(s.t) << ',' << csvNumber(s.tracked.x()) << ','
                               << csvNumber(s.tracked.y()) << ',' << csvNumber(s.tracked.z())
                               << '\n';

@@ -161,13 +161,13 @@ Body hiddenBody(unsigned seed) {
 }
 
 struct WorldPushes {
-  std::vector<PushRecording> truth;
+  std::vector<PushRecording> truth, tracked;
 };
 
 // Two pushes of `hidden` by the controller (which knows only the nominal box) in the MuJoCo world:
 // from the thesis's start A, and from a start turned a quarter, so that another face is pushed.
-// Logged every control tick as identify reads them: the tip's true centre, and the box's true pose
-// in the nominal's frame (the footprint's centre).
+// Logged every control tick as identify reads them: the tip's true centre, and the box's pose in
+// the nominal's frame (the footprint's centre) — true, and the laser tracker's matched poses.
 WorldPushes pushInTheWorld(const Body& hidden) {
   const Body nominal = nominalBox();
   const FeedbackTable table = FeedbackTable::load(kRoot + "/config/default.table");
@@ -186,19 +186,22 @@ WorldPushes pushInTheWorld(const Body& hidden) {
     spec.time_limit = 30.0;  // ~25 s of pushing each: the held-out 30 % are 5-8 windows
     const SupervisorParams supervisor;
     spec.robot_start = robotStartBehind(nominal, table, supervisor, spec.box_start);
-    std::vector<double> t;
+    std::vector<double> t, tt;
     std::vector<Eigen::Vector2d> tip;
-    std::vector<Eigen::Vector3d> truth;
+    std::vector<Eigen::Vector3d> truth, tracked;
     EpisodeOptions options;
     options.on_tick = [&](const EpisodeSample& s) {
       const Eigen::Vector2d c = hidden.footprintCentre();
       t.push_back(s.t);
       tip.push_back(s.tip);
       truth.push_back(composePose(s.box, Eigen::Vector3d(c.x(), c.y(), 0.0)));
+      if (s.tracked_matched && (tt.empty() || s.tracked != tracked.back()))
+        tt.push_back(s.t), tracked.push_back(s.tracked);
     };
     runEpisode(nominal, table, world, planner, law, supervisor, spec, options);
     const PusherPath path(t, tip);
     out.truth.push_back({path, PoseLog(t, truth)});
+    out.tracked.push_back({path, PoseLog(tt, tracked)});
   }
   return out;
 }
@@ -241,6 +244,10 @@ TEST_P(HiddenBody, IsIdentifiedFromItsPushes) {
   const std::string seed = "seed " + std::to_string(GetParam());
   // Motion capture: the poses are exact, the tip touches within MuJoCo's contact softness.
   expectIdentified(hidden, pushes.truth, 1e-3, seed + ", true poses");
+  // The laser tracker's matched poses: a few millimetres off toward the faces it sees (a tip may
+  // seem up to 1 cm inside), and noisy. The same criteria; seed 1 meets the centre's with the
+  // least margin (8.8 mm; doc/mechanics.md).
+  expectIdentified(hidden, pushes.tracked, 0.01, seed + ", tracked poses");
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, HiddenBody, ::testing::Values(1u, 2u, 3u));

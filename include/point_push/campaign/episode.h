@@ -50,6 +50,9 @@ struct EpisodeSample {
   double t = 0.0;
   Eigen::Vector3d box = Eigen::Vector3d::Zero();      ///< true
   Eigen::Vector3d tracked = Eigen::Vector3d::Zero();  ///< the tracker's latest (odom)
+  /// `tracked` is a matched pose (from the scan's points), not one the tracker predicted through
+  /// a gap
+  bool tracked_matched = false;
   Eigen::Vector3d robot = Eigen::Vector3d::Zero();
   PushPhase phase = PushPhase::IDLE;
   double phi = 0.0;
