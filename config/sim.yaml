@@ -3,6 +3,7 @@
 
 # world_file: required, the world YAML (config/world.yaml documents it); set by the launch files
 # body_file: required, the body YAML (config/box.yaml); set by the launch files
+world_body_file: ""   # the body the world simulates, if not body_file's (e.g. config/hidden_box.yaml)
 
 rate_factor: 1.0      # simulated seconds per wall-clock second; 0 = as fast as it can (headless tests)
 odom_rate: 50.0       # [Hz] odom, tf odom -> base_link and ground_truth/box_pose (also at every scan)

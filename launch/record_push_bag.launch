@@ -12,9 +12,15 @@
   <arg name="disturbed" default="false"/>
   <arg name="bag" default="$(eval find('point_push') + '/bags/sim_push' + ('_disturbed' if str(arg('disturbed')).lower() == 'true' else '') + '.bag')"/>
   <arg name="rate_factor" default="1.0"/>
+  <arg name="world_body_file" default="" doc="the body the world simulates, if not the controller's (config/hidden_box.yaml)"/>
+  <arg name="box_start" default="[0.3, -0.7, 0.5]" doc="box start [x, y, theta] in odom"/>
+  <arg name="robot_start" default="[-0.398, -1.081, 0.5]" doc="robot start [x, y, theta] in odom"/>
 
   <include file="$(find point_push)/launch/sim.launch">
     <arg name="rate_factor" value="$(arg rate_factor)"/>
+    <arg name="world_body_file" value="$(arg world_body_file)"/>
+    <arg name="box_start" value="$(arg box_start)"/>
+    <arg name="robot_start" value="$(arg robot_start)"/>
     <arg name="exit_when_done" value="true"/>
     <arg name="wait_for_subscribers" value="true"/>
     <arg name="friction_disturbance" value="$(eval '[[0, 2.0, 9.0, 13.0], [1, 2.0, 9.0, 13.0]]' if str(arg('disturbed')).lower() == 'true' else '[]')"/>

@@ -27,12 +27,14 @@
   <arg name="wait_for_subscribers" default="false" doc="the sim waits for a scan subscriber (rosbag record) before t = 0"/>
   <arg name="world_file" default="$(find point_push)/config/world.yaml"/>
   <arg name="body_file" default="$(find point_push)/config/box.yaml"/>
+  <arg name="world_body_file" default="" doc="the body the world simulates, if not body_file's (config/hidden_box.yaml)"/>
 
   <param name="/use_sim_time" value="true"/>
   <node pkg="point_push" type="sim_node" name="sim" output="screen" clear_params="true">
     <rosparam command="load" file="$(find point_push)/config/sim.yaml"/>
     <param name="world_file" value="$(arg world_file)"/>
     <param name="body_file" value="$(arg body_file)"/>
+    <param name="world_body_file" value="$(arg world_body_file)"/>
     <param name="rate_factor" value="$(arg rate_factor)"/>
     <param name="wait_for_subscribers" value="$(arg wait_for_subscribers)"/>
     <rosparam param="robot_start" subst_value="true">$(arg robot_start)</rosparam>

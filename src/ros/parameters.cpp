@@ -155,12 +155,14 @@ std::string readFields(const XmlRpc::XmlRpcValue& all, const ParameterFields& fi
   return "";
 }
 
-std::optional<Body> loadBodyParameter(const ros::NodeHandle& private_nh, const std::string& file) {
+std::optional<Body> loadBodyParameter(const ros::NodeHandle& private_nh, const std::string& file,
+                                      const std::string& name) {
   try {
     return Body::fromYamlFile(file);
   } catch (const Error& e) {
     // what() names the file and the field.
-    ROS_FATAL_STREAM("bad parameter " << private_nh.getNamespace() << "/body_file: " << e.what());
+    ROS_FATAL_STREAM("bad parameter " << private_nh.getNamespace() << "/" << name << ": "
+                                      << e.what());
     return std::nullopt;
   }
 }

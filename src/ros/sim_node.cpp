@@ -97,12 +97,12 @@ std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) 
   const std::string error = readFields(
       all,
       {field("world_file", &p->world_file), field("body_file", &p->body_file),
-       field("rate_factor", &p->rate_factor), field("odom_rate", &p->odom_rate),
-       field("clock_rate", &p->clock_rate), field("cmd_vel_timeout", &p->cmd_vel_timeout),
-       field("duration", &p->duration), field("wait_for_subscribers", &p->wait_for_subscribers),
-       field("odom_frame", &p->odom_frame), field("base_frame", &p->base_frame),
-       field("laser_frame", &p->laser_frame), field("robot_start", &robot_start, 3),
-       field("box_start", &box_start, 3),
+       field("world_body_file", &p->world_body_file), field("rate_factor", &p->rate_factor),
+       field("odom_rate", &p->odom_rate), field("clock_rate", &p->clock_rate),
+       field("cmd_vel_timeout", &p->cmd_vel_timeout), field("duration", &p->duration),
+       field("wait_for_subscribers", &p->wait_for_subscribers), field("odom_frame", &p->odom_frame),
+       field("base_frame", &p->base_frame), field("laser_frame", &p->laser_frame),
+       field("robot_start", &robot_start, 3), field("box_start", &box_start, 3),
        rows("friction_disturbance", 4, "[support, scale, t_start, t_end]", &disturbances),
        rows("script", 3, "[duration, v, omega]", &script),
        rows("box_knocks", 4, "[after, dx, dy, turn]", &knocks),
@@ -151,6 +151,23 @@ bool SimNode::initialize() {
     if (params_.robot_start) config.robot_start = *params_.robot_start;
     if (params_.box_start) config.box_start = *params_.box_start;
     const Body* simulated = body_.get();
+    if (!params_.world_body_file.empty()) {
+      if (params_.episode_seed >= 0)
+        throw SimError(
+            "world_body_file: does not go with episode_seed (the episode draws its own)");
+      std::optional<Body> hidden =
+          loadBodyParameter(private_nh_, params_.world_body_file, "world_body_file");
+      if (!hidden) return false;
+      if (hidden->footprint() != body_->footprint() ||
+          (hidden->contact() - hidden->footprintCentre() -
+           (body_->contact() - body_->footprintCentre()))
+                  .norm() > 1e-9)
+        throw SimError("world_body_file: " + params_.world_body_file +
+                       ": must have body_file's footprint and contact (about the footprint's "
+                       "centre)");
+      world_body_ = std::make_unique<Body>(std::move(*hidden));
+      simulated = world_body_.get();
+    }
     if (params_.episode_seed >= 0) {
       CampaignParams campaign;
       campaign.seed = static_cast<std::uint64_t>(params_.episode_seed);
@@ -190,10 +207,11 @@ bool SimNode::initialize() {
   const LaserMount& l = world_->config().laser;
   static_tf_.sendTransform(transform(params_.base_frame, params_.laser_frame, ros::Time(0),
                                      l.position.x(), l.position.y(), l.position.z(), l.yaw));
-  ROS_INFO_STREAM("simulated world: body " << params_.body_file << ", world " << params_.world_file
-                                           << ", laser " << l.spec.model << " at " << l.spec.rate
-                                           << " Hz, rate factor " << params_.rate_factor
-                                           << (params_.script.empty() ? "" : ", scripted"));
+  ROS_INFO_STREAM("simulated world: body "
+                  << (params_.world_body_file.empty() ? params_.body_file : params_.world_body_file)
+                  << ", world " << params_.world_file << ", laser " << l.spec.model << " at "
+                  << l.spec.rate << " Hz, rate factor " << params_.rate_factor
+                  << (params_.script.empty() ? "" : ", scripted"));
   return true;
 }
 

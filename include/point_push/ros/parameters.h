@@ -67,8 +67,9 @@ ParameterField field(const std::string& name, std::vector<double>* value, int si
 /// message, or "" (every parameter given has been read).
 std::string readFields(const XmlRpc::XmlRpcValue& all, const ParameterFields& fields);
 
-/// The body file named by the node's `body_file` parameter (`file`), or nullopt after a
-/// ROS_FATAL "bad parameter <ns>/body_file: <what is wrong with the file>".
-std::optional<Body> loadBodyParameter(const ros::NodeHandle& private_nh, const std::string& file);
+/// The body file named by the node's parameter `name` (`file`), or nullopt after a
+/// ROS_FATAL "bad parameter <ns>/<name>: <what is wrong with the file>".
+std::optional<Body> loadBodyParameter(const ros::NodeHandle& private_nh, const std::string& file,
+                                      const std::string& name = "body_file");
 
 }  // namespace point_push

@@ -28,8 +28,12 @@
 namespace point_push {
 
 struct SimNodeParams {
-  std::string world_file;     ///< ~world_file: the world YAML (config/world.yaml); required
-  std::string body_file;      ///< ~body_file: the body YAML (config/box.yaml); required
+  std::string world_file;  ///< ~world_file: the world YAML (config/world.yaml); required
+  std::string body_file;   ///< ~body_file: the body YAML (config/box.yaml); required
+  /// ~world_body_file: the body the world simulates, if not body_file's (the controller's): a box
+  /// whose friction or centre of mass the controller does not know, with the same footprint and
+  /// contact about the footprint's centre (EpisodeSpec::world_body). Empty: body_file's.
+  std::string world_body_file;
   double rate_factor = 1.0;   ///< ~rate_factor: simulated seconds per wall second; 0 = unpaced
   double odom_rate = 50.0;    ///< ~odom_rate [Hz] odom, tf and ground truth
   double clock_rate = 200.0;  ///< ~clock_rate [Hz] /clock (and how often cmd_vel is read)
