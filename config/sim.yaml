@@ -21,3 +21,4 @@ duration: 0.0         # [s] simulated time after which the node exits; 0 = run u
 odom_frame: odom      # REP 105
 base_frame: base_link
 laser_frame: laser
+tip_frame: pusher_tip  # the pushing tip's centre where its spring holds it (a tip sensor's frame)

@@ -366,6 +366,67 @@ std::vector<Window> cutWindows(const Body& body, const PushRecording& rec, int i
   return out;
 }
 
+// Fits over the recordings' frame turns (identifyFriction): 4 recordings of a square box.
+constexpr long kMaxTurnCombinations = 64;
+
+// The body frame turned by `angle` about its origin (the footprint's centre for a symmetric
+// nominal): the same box, its faces renamed.
+void turn(Window& w, double angle) {
+  w.start(2) += angle;
+  for (Eigen::Vector3d& m : w.measured) m(2) += angle;
+}
+
+// Fits the shape (and mu_c with params.fit_contact_friction) to the windows that are not held out,
+// of one recording or of all (-1), in place. `problem` (may be null) keeps the problem, for the
+// covariance.
+ceres::Solver::Summary solveFit(const FrictionFamily& family, const IdentifyParams& params,
+                                const std::vector<Window>& windows, int recording,
+                                std::vector<double>& shape, double& mu_c,
+                                const std::function<void(const std::string&)>& progress,
+                                ceres::Problem* problem = nullptr) {
+  ceres::Problem local;
+  ceres::Problem& pr = problem ? *problem : local;
+  const bool fit_mu_c = params.fit_contact_friction;
+  for (const Window& w : windows) {
+    if (w.held_out || (recording >= 0 && w.recording != recording)) continue;
+    const int m = 3 * samplesPerWindow(params);
+    // Huber on the window's squared residual norm: a window whose RMS error exceeds
+    // robust_scale counts linearly, not quadratically.
+    auto* loss = new ceres::HuberLoss(params.robust_scale * std::sqrt(m));
+    if (fit_mu_c)
+      pr.AddResidualBlock(new WindowCost(family, params, w, true), loss, shape.data(), &mu_c);
+    else
+      pr.AddResidualBlock(new WindowCost(family, params, w, false), loss, shape.data());
+  }
+  ceres::Solver::Summary summary;
+  if (pr.NumResidualBlocks() == 0) return summary;  // a recording whose windows are all held out
+  // The exponent's range: weights up to e^8 apart across the footprint — far beyond any real
+  // box, yet bounded so that no trial body has a support without friction.
+  for (int k = 0; k < family.size(); ++k) {
+    pr.SetParameterLowerBound(shape.data(), k, -4.0);
+    pr.SetParameterUpperBound(shape.data(), k, 4.0);
+  }
+  if (fit_mu_c) {
+    pr.SetParameterLowerBound(&mu_c, 0, 0.01);
+    pr.SetParameterUpperBound(&mu_c, 0, 10.0);
+  }
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = params.max_iterations;
+  // Converged when an iteration lowers the cost by less than 0.01 %: the windows' errors are then
+  // settled to far below their spread.
+  options.function_tolerance = 1e-4;
+  options.num_threads = std::max(1u, std::thread::hardware_concurrency());
+  options.logging_type = ceres::SILENT;
+  ProgressCallback callback(progress);
+  if (progress) {
+    options.callbacks.push_back(&callback);
+    options.update_state_every_iteration = false;
+  }
+  ceres::Solve(options, &pr, &summary);
+  return summary;
+}
+
 WindowError errorOf(const Window& w, const std::vector<Eigen::Vector3d>& predicted) {
   WindowError e;
   e.recording = w.recording;
@@ -422,44 +483,59 @@ IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecor
     result.before.push_back(e);
   }
 
-  ceres::Problem problem;
+  // Pushes recorded apart may each have the box's frame turned by a symmetry of its footprint: a
+  // laser tells a square box's faces apart only by tracking them, so two recordings' trackers may
+  // call different faces x. The nominal body, symmetric, cannot tell; a fitted one can. So every
+  // combination of turns of the recordings after the first (multiples of the symmetry; at most
+  // kMaxTurnCombinations) is fitted, and the one that fits best is kept (recording_turns).
+  const double symmetry = nominal.rotationalSymmetry();
+  result.recording_turns.assign(recordings.size(), 0.0);
+  const int turns = params.search_turns && symmetry < 2 * M_PI - 1e-9
+                        ? static_cast<int>(std::lround(2 * M_PI / symmetry))
+                        : 1;
+  long combinations = 1;
+  for (size_t i = 1; i < recordings.size() && combinations <= kMaxTurnCombinations; ++i)
+    combinations *= turns;
+  if (combinations > kMaxTurnCombinations)
+    throw IdentifyError("identify: " + std::to_string(recordings.size()) +
+                        " recordings of a box with a symmetric footprint: at most " +
+                        std::to_string(kMaxTurnCombinations) +
+                        " combinations of their frames' turns are tried (fewer recordings)");
+  if (combinations > 1) {
+    double best_cost = INFINITY;
+    std::vector<double> best_shape = shape, best_turns;
+    double best_mu = mu_c;
+    for (long c = 0; c < combinations; ++c) {
+      std::vector<double> turn_of(recordings.size(), 0.0);
+      for (long rest = c, i = 1; i < static_cast<long>(recordings.size()); ++i, rest /= turns)
+        turn_of[i] = (rest % turns) * symmetry;
+      std::vector<Window> turned = windows;
+      for (Window& w : turned) turn(w, turn_of[w.recording]);
+      std::vector<double> trial = shape;
+      double trial_mu = mu_c;
+      const ceres::Solver::Summary fit = solveFit(family, params, turned, -1, trial, trial_mu, {});
+      if (progress) {
+        std::ostringstream os;
+        os << "identify: frames turned by";
+        for (size_t i = 1; i < turn_of.size(); ++i) os << " " << turn_of[i];
+        os << " rad: cost " << fit.final_cost;
+        progress(os.str());
+      }
+      if (fit.IsSolutionUsable() && fit.final_cost < best_cost)
+        best_cost = fit.final_cost, best_shape = trial, best_mu = trial_mu, best_turns = turn_of;
+    }
+    if (best_turns.empty())
+      throw IdentifyError("identify: the solver found no usable solution for any turn");
+    result.recording_turns = best_turns;
+    for (Window& w : windows) turn(w, best_turns[w.recording]);
+    shape = best_shape;
+    mu_c = best_mu;
+  }
+
   const double* blocks[2] = {shape.data(), &mu_c};
-  for (const Window& w : windows) {
-    if (w.held_out) continue;
-    const int m = 3 * samplesPerWindow(params);
-    // Huber on the window's squared residual norm: a window whose RMS error exceeds
-    // robust_scale counts linearly, not quadratically.
-    auto* loss = new ceres::HuberLoss(params.robust_scale * std::sqrt(m));
-    if (fit_mu_c)
-      problem.AddResidualBlock(new WindowCost(family, params, w, true), loss, shape.data(), &mu_c);
-    else
-      problem.AddResidualBlock(new WindowCost(family, params, w, false), loss, shape.data());
-  }
-  // The exponent's range: weights up to e^8 apart across the footprint — far beyond any real
-  // box, yet bounded so that no trial body has a support without friction.
-  for (int k = 0; k < family.size(); ++k) {
-    problem.SetParameterLowerBound(shape.data(), k, -4.0);
-    problem.SetParameterUpperBound(shape.data(), k, 4.0);
-  }
-  if (fit_mu_c) {
-    problem.SetParameterLowerBound(&mu_c, 0, 0.01);
-    problem.SetParameterUpperBound(&mu_c, 0, 10.0);
-  }
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = params.max_iterations;
-  // Converged when an iteration lowers the cost by less than 0.01 %: the windows' errors are then
-  // settled to far below their spread.
-  options.function_tolerance = 1e-4;
-  options.num_threads = std::max(1u, std::thread::hardware_concurrency());
-  options.logging_type = ceres::SILENT;
-  ProgressCallback callback(progress);
-  if (progress) {
-    options.callbacks.push_back(&callback);
-    options.update_state_every_iteration = false;
-  }
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
+  ceres::Problem problem;
+  const ceres::Solver::Summary summary =
+      solveFit(family, params, windows, -1, shape, mu_c, progress, &problem);
   result.iterations = static_cast<int>(summary.iterations.size());
   result.solver_report = summary.BriefReport();
   if (!summary.IsSolutionUsable())

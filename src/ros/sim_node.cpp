@@ -79,7 +79,8 @@ std::string SimNodeParams::validate() const {
       return "script[" + std::to_string(i) + "]: must be [duration > 0, v, omega], finite";
   for (const auto& [name, frame] : {std::pair<std::string, std::string>{"odom_frame", odom_frame},
                                     {"base_frame", base_frame},
-                                    {"laser_frame", laser_frame}})
+                                    {"laser_frame", laser_frame},
+                                    {"tip_frame", tip_frame}})
     if (const std::string e = checkFrame(name, frame); !e.empty()) return e;
   return "";
 }
@@ -95,18 +96,26 @@ std::string readParameters(const ros::NodeHandle& private_nh, SimNodeParams* p) 
                           }};
   };
   const std::string error = readFields(
-      all,
-      {field("world_file", &p->world_file), field("body_file", &p->body_file),
-       field("world_body_file", &p->world_body_file), field("rate_factor", &p->rate_factor),
-       field("odom_rate", &p->odom_rate), field("clock_rate", &p->clock_rate),
-       field("cmd_vel_timeout", &p->cmd_vel_timeout), field("duration", &p->duration),
-       field("wait_for_subscribers", &p->wait_for_subscribers), field("odom_frame", &p->odom_frame),
-       field("base_frame", &p->base_frame), field("laser_frame", &p->laser_frame),
-       field("robot_start", &robot_start, 3), field("box_start", &box_start, 3),
-       rows("friction_disturbance", 4, "[support, scale, t_start, t_end]", &disturbances),
-       rows("script", 3, "[duration, v, omega]", &script),
-       rows("box_knocks", 4, "[after, dx, dy, turn]", &knocks),
-       field("episode_seed", &p->episode_seed), field("episode", &p->episode)});
+      all, {field("world_file", &p->world_file),
+            field("body_file", &p->body_file),
+            field("world_body_file", &p->world_body_file),
+            field("rate_factor", &p->rate_factor),
+            field("odom_rate", &p->odom_rate),
+            field("clock_rate", &p->clock_rate),
+            field("cmd_vel_timeout", &p->cmd_vel_timeout),
+            field("duration", &p->duration),
+            field("wait_for_subscribers", &p->wait_for_subscribers),
+            field("odom_frame", &p->odom_frame),
+            field("base_frame", &p->base_frame),
+            field("laser_frame", &p->laser_frame),
+            field("tip_frame", &p->tip_frame),
+            field("robot_start", &robot_start, 3),
+            field("box_start", &box_start, 3),
+            rows("friction_disturbance", 4, "[support, scale, t_start, t_end]", &disturbances),
+            rows("script", 3, "[duration, v, omega]", &script),
+            rows("box_knocks", 4, "[after, dx, dy, turn]", &knocks),
+            field("episode_seed", &p->episode_seed),
+            field("episode", &p->episode)});
   if (!error.empty()) return error;
   if (!robot_start.empty())
     p->robot_start = Eigen::Vector3d(robot_start[0], robot_start[1], robot_start[2]);
@@ -228,8 +237,12 @@ void SimNode::commandCallback(const geometry_msgs::Twist& msg) {
 void SimNode::publishState(const ros::Time& stamp) {
   const Eigen::Vector3d r = world_->robotPose();
   const Eigen::Vector2d v = world_->robotVelocity();
-  tf_.sendTransform(
-      transform(params_.odom_frame, params_.base_frame, stamp, r.x(), r.y(), 0.0, r.z()));
+  const Eigen::Vector2d tip = world_->pusherTip() - r.head<2>();
+  const double c = std::cos(r.z()), s = std::sin(r.z());
+  tf_.sendTransform(std::vector<geometry_msgs::TransformStamped>{
+      transform(params_.odom_frame, params_.base_frame, stamp, r.x(), r.y(), 0.0, r.z()),
+      transform(params_.base_frame, params_.tip_frame, stamp, c * tip.x() + s * tip.y(),
+                -s * tip.x() + c * tip.y(), 0.0, 0.0)});
   nav_msgs::Odometry odom;
   odom.header.stamp = stamp;
   odom.header.frame_id = params_.odom_frame;

@@ -52,12 +52,15 @@ const char* kIdentifyHelp =
     "{\"parameters\": {name: {\"value\": .., \"sigma\": ..}}, \"contact_friction\": {..} (if "
     "fitted),\n"
     " \"friction_centre\": [x, y], \"friction_centre_sigma\": [..], \"nominal_friction_centre\":\n"
-    " [..], \"windows\": n, \"held_out\": k, \"windows_skipped\": .., \"windows_refused\": ..,\n"
-    " \"fit_error_before\": [m, rad], \"fit_error_after\": [..], \"holdout_error_before\": [..],\n"
-    " \"holdout_error_after\": [..], \"iterations\": .., \"pusher_logs\": [{..}], \"pose_logs\": "
-    "[{..}]}\n"
-    "The errors are the medians over the windows of the position and heading error at a window's\n"
-    "end; sigma the standard deviations from the Gauss-Newton Hessian. Progress on stderr. Bad\n"
+    " [..], \"windows\": n, \"held_out\": k, \"recording_turns\": [rad], \"windows_skipped\": ..,\n"
+    " \"windows_refused\": .., \"fit_error_before\": [m, rad], \"fit_error_after\": [..],\n"
+    " \"holdout_error_before\": [..], \"holdout_error_after\": [..], \"iterations\": ..,\n"
+    " \"pusher_logs\": [{..}], \"pose_logs\": [{..}]}\n"
+    "recording_turns: each push's box frame turned by a multiple of the footprint's symmetry (a\n"
+    "laser tracker's frame of a square box is one of four), as the first push's fit predicts it\n"
+    "best. The errors are the medians over the windows of the position and heading error at a\n"
+    "window's end; sigma the standard deviations from the Gauss-Newton Hessian. Progress on\n"
+    "stderr. Bad\n"
     "input (unsorted times, NaN, logs that do not overlap, a body without friction): exit 2,\n"
     "nothing written.\n"
     "\n"
@@ -78,6 +81,11 @@ const char* kIdentifyHelp =
     "  --penetration-tolerance D [m] a tip starting up to D inside is taken as touching\n"
     "                            (default 0.001); a window starting deeper is left out, counted\n"
     "  --max-iterations N        Levenberg-Marquardt iterations (default 30)\n"
+    "  --turn-search             several pushes of a box with a symmetric footprint: fit each\n"
+    "                            combination of their frames' turns by the symmetry, keep the\n"
+    "                            best (a tracker may call another face x in each push; the\n"
+    "                            default with --bag)\n"
+    "  --same-frame              no turn search with --bag: the poses are of one frame\n"
     "  --plot DIR                windows.csv (measured, nominal and identified poses of every\n"
     "                            window) and identify.png there\n"
     "\n"
@@ -90,7 +98,9 @@ const char* kIdentifyHelp =
     "  --frame F                 the fixed frame the poses are in (default odom); others refused\n"
     "  --base-frame F            the robot's frame in tf (default base_link)\n"
     "  --tip X,Y                 the tip's centre in --base-frame [m] (default 0.215,0: the\n"
-    "                            simulated robot's)\n";
+    "                            simulated robot's)\n"
+    "  --tip-frame F             the tip's centre is the origin of tf frame F instead (the sim\n"
+    "                            node's pusher_tip: where the spring mount holds it)\n";
 
 // [bytes] a log file: 64 MiB is hours of a 250 Hz motion-capture log.
 constexpr std::size_t kMaxLogFileBytes = std::size_t{64} << 20;
@@ -269,6 +279,9 @@ int runIdentify(const std::vector<std::string>& args) {
                          {"frame", true},
                          {"base-frame", true},
                          {"tip", true},
+                         {"tip-frame", true},
+                         {"same-frame", false},
+                         {"turn-search", false},
                          {"help", false}});
   if (o.has("help")) {
     std::cout << kIdentifyHelp;
@@ -299,6 +312,11 @@ int runIdentify(const std::vector<std::string>& args) {
   if (!(iterations >= 1 && iterations <= 1000 && iterations == std::floor(iterations)))
     throw UsageError("--max-iterations: a whole number in [1, 1000]");
   p.max_iterations = static_cast<int>(iterations);
+  // A bag's poses are a tracker's, whose face naming may differ between recordings; CSV logs are
+  // taken to be one frame (motion capture) unless --turn-search.
+  p.search_turns = (o.has("bag") || o.has("turn-search")) && !o.has("same-frame");
+  if (o.has("turn-search") && o.has("same-frame"))
+    throw UsageError("--turn-search does not go with --same-frame");
   const std::optional<std::string> plot = o.optionalText("plot");
 
   std::vector<PushRecording> recordings;
@@ -309,10 +327,17 @@ int runIdentify(const std::vector<std::string>& args) {
       if (o.has(csv)) throw UsageError(std::string("--") + csv + " does not go with --bag");
     const std::string topic = o.optionalText("box-topic").value_or("/box_state");
     const std::string frame = o.optionalText("frame").value_or("odom");
-    const std::string base = o.optionalText("base-frame").value_or("base_link");
+    const auto tip_frame = o.optionalText("tip-frame");
+    for (const char* other : {"tip", "base-frame"})
+      if (tip_frame && o.has(other))
+        throw UsageError(std::string("--") + other + " does not go with --tip-frame");
+    // With --tip-frame the tip is that frame's origin: the "robot's frame" is the tip's own.
+    const std::string base =
+        tip_frame ? *tip_frame : o.optionalText("base-frame").value_or("base_link");
     const auto tip = o.optionalList("tip", 2);
-    const Eigen::Vector2d offset =
-        tip ? Eigen::Vector2d((*tip)(0), (*tip)(1)) : Eigen::Vector2d(kDefaultPusherX, 0.0);
+    const Eigen::Vector2d offset = tip_frame ? Eigen::Vector2d::Zero()
+                                   : tip     ? Eigen::Vector2d((*tip)(0), (*tip)(1))
+                                             : Eigen::Vector2d(kDefaultPusherX, 0.0);
     if (!offset.allFinite() || offset.norm() > 10.0)
       throw UsageError("--tip: within 10 m of the robot's frame");
     for (const std::string& b : splitList(*bags)) {
@@ -324,7 +349,7 @@ int runIdentify(const std::vector<std::string>& args) {
     }
     source = *bags + " (" + topic + ")";
   } else {
-    for (const char* ros : {"box-topic", "frame", "base-frame", "tip"})
+    for (const char* ros : {"box-topic", "frame", "base-frame", "tip", "tip-frame"})
       if (o.has(ros)) throw UsageError(std::string("--") + ros + " goes with --bag");
     const std::vector<std::string> tip_files = splitList(o.text("pusher-path"));
     const std::vector<std::string> pose_files = splitList(o.text("poses"));
@@ -377,6 +402,10 @@ int runIdentify(const std::vector<std::string>& args) {
      << ", \"friction_centre_sigma\": " << pairJson(r.friction_centre_sigma)
      << ", \"nominal_friction_centre\": " << pairJson(r.nominal_friction_centre)
      << ", \"windows\": " << r.before.size() << ", \"held_out\": " << held
+     << ", \"recording_turns\": [";
+  for (size_t i = 0; i < r.recording_turns.size(); ++i)
+    js << (i ? ", " : "") << jsonNumber(r.recording_turns[i]);
+  js << "]"
      << ", \"windows_skipped\": " << r.windows_skipped
      << ", \"windows_refused\": " << r.windows_refused
      << ", \"fit_error_before\": " << pairJson(medianWindowError(r.before, false))

@@ -110,7 +110,7 @@ TEST(IdentifyFriction, RecoversAShapeOfItsOwnModel) {
     for (const auto& s : r.samples) pt.push_back(s.t), poses.push_back(s.state.head<3>());
     recordings.push_back({path, PoseLog(pt, poses)});
   }
-  const IdentifyResult id = identifyFriction(nominalBox(), recordings, p);
+  const IdentifyResult id = identifyFriction(nominalBox(), recordings, p);  // one frame
   const Eigen::Vector2d before = medianWindowError(id.before, true);
   const Eigen::Vector2d after = medianWindowError(id.after, true);
   std::printf(
@@ -123,6 +123,21 @@ TEST(IdentifyFriction, RecoversAShapeOfItsOwnModel) {
   EXPECT_LT(after.x(), 0.1 * before.x());
   EXPECT_LT(after.y(), 0.1 * before.y());
   EXPECT_GT(before.x(), 1e-3);  // the nominal body does predict worse: the test has teeth
+
+  // The second push's poses as a laser tracker may give them: the box frame turned a quarter
+  // (another face called x). The fit over the four turns finds the one that undoes it.
+  std::vector<Eigen::Vector3d> turned;
+  std::vector<double> times;
+  for (int k = 0; k <= 800; ++k) {
+    times.push_back(0.01 * k);
+    turned.push_back(recordings[1].poses.at(0.01 * k) + Eigen::Vector3d(0.0, 0.0, M_PI / 2));
+  }
+  recordings[1].poses = PoseLog(times, turned);
+  p.search_turns = true;
+  const IdentifyResult again = identifyFriction(nominalBox(), recordings, p);
+  ASSERT_EQ(again.recording_turns.size(), 2u);
+  EXPECT_NEAR(std::remainder(again.recording_turns[1] + M_PI / 2, 2 * M_PI), 0.0, 1e-9);
+  EXPECT_LT((again.friction_centre - hidden.frictionCentre()).norm(), 1e-3);
 }
 
 TEST(IdentifyFriction, RefusesLogsThatDoNotOverlap) {

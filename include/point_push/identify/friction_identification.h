@@ -110,6 +110,12 @@ struct IdentifyParams {
   /// [m] per window, the RMS residual beyond which the Huber loss weighs it linearly.
   double robust_scale = 0.01;
   int max_iterations = 30;
+  /// Recordings of a box with a symmetric footprint: fit every combination of their frames' turns
+  /// by the symmetry and keep the best (a laser tracker may name another face x in each push).
+  /// False: the poses are of one frame throughout (motion capture), fit once. Only where the
+  /// frames may differ: the lowest cost can also pick a wrong turn of frames that agreed
+  /// (doc/mechanics.md).
+  bool search_turns = false;
   std::string validate() const;  ///< what is wrong, or empty
 };
 
@@ -133,9 +139,12 @@ struct IdentifyResult {
   Eigen::Vector2d friction_centre_sigma = Eigen::Vector2d::Zero();
   Eigen::Vector2d nominal_friction_centre = Eigen::Vector2d::Zero();
   std::vector<WindowError> before, after;  ///< every window used, nominal and identified body
-  int windows_skipped = 0;                 ///< windows without contact or motion
-  int windows_refused = 0;                 ///< windows whose tip starts deeper than the tolerance
-  std::string first_refusal;               ///< the first of those, why
+  /// [rad] per recording, the turn of its box frame (a multiple of the footprint's symmetry) under
+  /// which it was fitted: a laser tracker's frame of a square box is one of four
+  std::vector<double> recording_turns;
+  int windows_skipped = 0;    ///< windows without contact or motion
+  int windows_refused = 0;    ///< windows whose tip starts deeper than the tolerance
+  std::string first_refusal;  ///< the first of those, why
   int iterations = 0;
   std::string solver_report;  ///< Ceres's one-line summary
 };

@@ -1,10 +1,11 @@
 // The sim node: the simulated world (sim/world.h, MuJoCo) on ROS. Publishes /clock (run the other
 // nodes with use_sim_time), `scan` (sensor_msgs/LaserScan, frame ~laser_frame, at the scanner's
-// rate), `odom` (nav_msgs/Odometry) and the tf odom -> base_link (at ~odom_rate), the static tf
-// base_link -> laser, the true box pose on `ground_truth/box_pose` (geometry_msgs/PoseStamped,
-// at ~odom_rate and at every scan's stamp) and rviz markers on `~markers` (robot, true box,
-// walls); subscribes `cmd_vel` (geometry_msgs/Twist). Runs headless at ~rate_factor times real
-// time (0: as fast as it can). Parameters: config/sim.yaml is their reference.
+// rate), `odom` (nav_msgs/Odometry) and the tf odom -> base_link -> pusher_tip (at ~odom_rate), the
+// static tf base_link -> laser, the true box pose on `ground_truth/box_pose`
+// (geometry_msgs/PoseStamped, at ~odom_rate and at every scan's stamp) and rviz markers on
+// `~markers` (robot, true box, walls); subscribes `cmd_vel` (geometry_msgs/Twist). Runs headless at
+// ~rate_factor times real time (0: as fast as it can). Parameters: config/sim.yaml is their
+// reference.
 #pragma once
 
 #include <geometry_msgs/Twist.h>
@@ -66,6 +67,9 @@ struct SimNodeParams {
   std::string odom_frame = "odom";       ///< ~odom_frame
   std::string base_frame = "base_link";  ///< ~base_frame
   std::string laser_frame = "laser";     ///< ~laser_frame
+  /// ~tip_frame: the pushing tip's centre as a tf frame under base_frame (at ~odom_rate), where
+  /// its spring mount holds it: what a tip sensor would give (identify --bag --tip-frame).
+  std::string tip_frame = "pusher_tip";
   /// "" or "<name>: <what is wrong>" (files are not opened here).
   std::string validate() const;
 };
