@@ -156,8 +156,11 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
     sample.phase = out.phase;
     sample.phi = out.phi;
     sample.law = lawInUse(supervisor.law(), fallback);
-    if (const auto* adaptive = dynamic_cast<const AdaptiveLaw*>(supervisor.law()))
-      sample.friction_excess = adaptive->status().estimate;
+    if (const auto* adaptive = dynamic_cast<const AdaptiveLaw*>(supervisor.law())) {
+      const AdaptiveLawStatus st = adaptive->status();
+      sample.friction_excess = st.estimate;
+      sample.support_spread = st.spread;
+    }
     sample.pusher_touches = world.pusherTouchesBox();
     if (options.on_tick) options.on_tick(sample);
     r.phase = out.phase;

@@ -60,6 +60,7 @@ AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams&
       gate_(params_.gate),
       replanning_(table == nullptr),
       body_(planner.body()),
+      spread_body_(planner.body()),
       p_(p),
       goal_(goal) {}
 
@@ -118,7 +119,9 @@ void AdaptiveLaw::reset() {
   replanning_ = table_law_ == nullptr;
   last_phi_ = 0.0;
   excess_ = 0.0;
+  spread_ = 0.0;
   body_ = planner_.body();
+  spread_body_ = planner_.body();
 }
 
 void AdaptiveLaw::resume() {
@@ -144,6 +147,7 @@ void AdaptiveLaw::observe(double t, const Eigen::Vector3d& box) {
 AdaptiveLawStatus AdaptiveLaw::status() const {
   AdaptiveLawStatus s;
   s.estimate = estimate();
+  if (laser_) s.spread = laser_->estimate().spread;
   if (laser_) s.sigma = laser_->estimate().sigma, s.confidence = laser_->estimate().confidence;
   s.disturbance_seen = laser_ ? gate_.open() : replanning_;
   s.replanning = replanning_;
@@ -152,8 +156,11 @@ AdaptiveLawStatus AdaptiveLaw::status() const {
 }
 
 PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
-  double c = 0.0;
+  double c = 0.0, spread = 0.0;
   if (laser_) {
+    // The support spread (laser_estimator.max_spread > 0) is the body's own, not a disturbance
+    // that may end: it is used whenever the law re-plans, shrunk to ~0 until the fit can tell it.
+    spread = laser_->estimate().spread;
     // Until the gate opens the estimate is noise as far as the law is concerned; after, the
     // newest fit (outside the dead band) is the body planned on.
     if (gate_.open()) {
@@ -177,11 +184,14 @@ PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
   } else {
     // Asynchronously the body changes only between solves: a solve's answer is used only for the
     // body it was asked for, and the estimate moves with every scan.
-    if (c != excess_ && !(async_ && async_->solving())) {
+    if ((c != excess_ || spread != spread_) && !(async_ && async_->solving())) {
       excess_ = c;
-      body_ = withSideFriction(planner_.body(), c);
+      if (spread != spread_) spread_body_ = withSupportSpread(planner_.body(), spread);
+      spread_ = spread;
+      body_ = withSideFriction(spread_body_, c);
     }
-    const Body* optimistic = excess_ != 0.0 ? &planner_.body() : nullptr;
+    // The disturbance may end any moment: the direct approach is also tried without it.
+    const Body* optimistic = excess_ != 0.0 ? &spread_body_ : nullptr;
     if (!async_) {
       d = follower_.step(body_, planner_.options(), optimistic, t, box);
     } else {

@@ -18,6 +18,15 @@ Body withSideFriction(const Body& body, double c) {
   return body.withSupports(s);
 }
 
+Body withSupportSpread(const Body& body, double s) {
+  if (!std::isfinite(s) || !(s > -0.9))
+    throw ControlError("support spread: s must be finite and > -0.9");
+  if (s == 0.0) return body;
+  std::vector<SupportSpec> specs = body.supportSpecs();
+  for (auto& sp : specs) sp.position *= 1.0 + s;  // body frame: about the centre of mass
+  return body.withSupports(specs);
+}
+
 std::string SideFrictionEstimatorParams::validate() const {
   if (!(window >= 0.1) || !std::isfinite(window)) return "window: must be >= 0.1 s";
   if (!(max_excess > 0.0) || !std::isfinite(max_excess)) return "max_excess: must be > 0";

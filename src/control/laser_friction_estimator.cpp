@@ -61,6 +61,16 @@ std::string LaserFrictionEstimatorParams::validate() const {
   if (!(heading_sigma > 0.0) || !std::isfinite(heading_sigma))
     return "heading_sigma: must be > 0 [rad]";
   if (!(correlation >= 1.0) || !std::isfinite(correlation)) return "correlation: must be >= 1";
+  if (!(max_spread >= 0.0 && max_spread <= 0.8)) return "max_spread: must be in [0, 0.8]";
+  if (max_spread > 0.0) {
+    if (!(spread_step > 0.0) || !(spread_step <= max_spread))
+      return "spread_step: must be in (0, max_spread]";
+    if (!(spread_window >= window) || !std::isfinite(spread_window))
+      return "spread_window: must be >= window";
+    if (!(spread_period > 0.0) || !std::isfinite(spread_period))
+      return "spread_period: must be > 0 [s]";
+    if (!(spread_prior > 0.0) || !std::isfinite(spread_prior)) return "spread_prior: must be > 0";
+  }
   return "";
 }
 
@@ -75,16 +85,27 @@ LaserFrictionEstimator::LaserFrictionEstimator(const Body& body, double speed,
   const int half = static_cast<int>(std::ceil(params.max_excess / params.excess_step - 1e-9));
   step_ = params.max_excess / half;
   for (int j = -half; j <= half; ++j) excess_nodes_.push_back(j * step_);
-  const size_t nc = excess_nodes_.size();
-  table_.resize(params.angle_points * nc);
-  for (size_t j = 0; j < nc; ++j) {
-    const PointContactModel model(withSideFriction(body, excess_nodes_[j]));
-    for (int i = 0; i < params.angle_points; ++i) {
-      const double phi = -params.max_angle + 2.0 * params.max_angle * i / (params.angle_points - 1);
-      try {
-        table_[i * nc + j] = dynamicSteadyOmega(model, speed, phi);
-      } catch (const NoSteadyStateError& e) {
-        throw ControlError(std::string("laser friction estimator: ") + e.what());
+  if (params.max_spread > 0.0) {
+    const int sh = static_cast<int>(std::ceil(params.max_spread / params.spread_step - 1e-9));
+    spread_step_ = params.max_spread / sh;
+    for (int k = -sh; k <= sh; ++k) spread_nodes_.push_back(k * spread_step_);
+  } else {
+    spread_nodes_ = {0.0};
+  }
+  const size_t nc = excess_nodes_.size(), ns = spread_nodes_.size(), nodes = nc * ns;
+  table_.resize(params.angle_points * nodes);
+  for (size_t k = 0; k < ns; ++k) {
+    const Body spread = withSupportSpread(body, spread_nodes_[k]);
+    for (size_t j = 0; j < nc; ++j) {
+      const PointContactModel model(withSideFriction(spread, excess_nodes_[j]));
+      for (int i = 0; i < params.angle_points; ++i) {
+        const double phi =
+            -params.max_angle + 2.0 * params.max_angle * i / (params.angle_points - 1);
+        try {
+          table_[i * nodes + j * ns + k] = dynamicSteadyOmega(model, speed, phi);
+        } catch (const NoSteadyStateError& e) {
+          throw ControlError(std::string("laser friction estimator: ") + e.what());
+        }
       }
     }
   }
@@ -94,16 +115,19 @@ void LaserFrictionEstimator::reset() {
   commands_.clear();
   poses_.clear();
   estimate_ = FrictionEstimate();
+  spread_ = spread_fit_ = 0.0;
+  spread_sigma_ = std::numeric_limits<double>::infinity();
+  last_spread_fit_ = -std::numeric_limits<double>::infinity();
 }
 
-double LaserFrictionEstimator::rate(double phi, int j) const {
+double LaserFrictionEstimator::rate(double phi, size_t node) const {
   const int n = params_.angle_points;
   const double u =
       std::clamp((phi + params_.max_angle) / (2.0 * params_.max_angle) * (n - 1), 0.0, n - 1.0);
   const int i = std::min(static_cast<int>(u), n - 2);
   const double w = u - i;
-  const size_t nc = excess_nodes_.size();
-  return (1.0 - w) * table_[i * nc + j] + w * table_[(i + 1) * nc + j];
+  const size_t nodes = excess_nodes_.size() * spread_nodes_.size();
+  return (1.0 - w) * table_[i * nodes + node] + w * table_[(i + 1) * nodes + node];
 }
 
 void LaserFrictionEstimator::command(double t, double phi) {
@@ -127,8 +151,8 @@ bool LaserFrictionEstimator::measure(double t, const Eigen::Vector3d& pose) {
   if (!poses_.empty() && !(t > poses_.back().t))
     throw ControlError("laser friction estimator: pose times must increase");
   if (commands_.empty() || t < commands_.front().first) return false;  // before the push
-  const size_t nc = excess_nodes_.size();
-  Pose p{t, pose(2), std::vector<double>(nc, 0.0)};
+  const size_t nodes = excess_nodes_.size() * spread_nodes_.size();
+  Pose p{t, pose(2), std::vector<double>(nodes, 0.0)};
   if (!poses_.empty()) {
     // A tracker knows a symmetric footprint's heading only modulo its symmetry (pi/2 for a square,
     // pi otherwise), and a new track may start on another branch; the box itself turns far less
@@ -142,31 +166,133 @@ bool LaserFrictionEstimator::measure(double t, const Eigen::Vector3d& pose) {
       const double a = std::max(t0, commands_[i].first);
       const double b = std::min(t, i + 1 < commands_.size() ? commands_[i + 1].first : t);
       if (b <= a) continue;
-      for (size_t j = 0; j < nc; ++j)
-        p.turn[j] += (b - a) * rate(commands_[i].second, static_cast<int>(j));
+      for (size_t j = 0; j < nodes; ++j) p.turn[j] += (b - a) * rate(commands_[i].second, j);
     }
   }
   poses_.push_back(std::move(p));
-  while (poses_.front().t < t - params_.window - 1e-9) poses_.pop_front();
+  const bool two = spread_nodes_.size() > 1;
+  const double kept = two ? params_.spread_window : params_.window;
+  while (poses_.front().t < t - kept - 1e-9) poses_.pop_front();
   while (commands_.size() > 1 && commands_[1].first <= t) commands_.pop_front();
-  if (static_cast<int>(poses_.size()) < params_.min_poses) return false;
-  fit();
+  size_t first = 0;  // the short window's first pose
+  while (poses_[first].t < t - params_.window - 1e-9) ++first;
+  if (static_cast<int>(poses_.size() - first) < params_.min_poses) return false;
+  if (two && t - last_spread_fit_ >= params_.spread_period - 1e-9) {
+    fitSpread();
+    last_spread_fit_ = t;
+  }
+  fit(first);
   return true;
 }
 
-void LaserFrictionEstimator::fit() {
-  const size_t n = poses_.size(), nc = excess_nodes_.size();
+// The joint fit of (c, s) over every pose kept (spread_window): the Huber cost on the grid of
+// both, refined by a parabola along each axis through the best node, and the standard error of
+// s from the 2 x 2 information of the centred sensitivities (c fitted too).
+void LaserFrictionEstimator::fitSpread() {
+  const size_t n = poses_.size(), nc = excess_nodes_.size(), ns = spread_nodes_.size(),
+               nodes = nc * ns;
+  std::vector<double> cum(n * nodes, 0.0);
+  for (size_t k = 1; k < n; ++k)
+    for (size_t j = 0; j < nodes; ++j)
+      cum[k * nodes + j] = cum[(k - 1) * nodes + j] + poses_[k].turn[j];
+  // Residuals at (c, s), bilinear in the grid.
+  auto cell = [](double v, double lo, double step, size_t count, size_t& i, double& w) {
+    const double u = std::clamp((v - lo) / step, 0.0, count - 1.0);
+    i = std::min(static_cast<size_t>(u), count - 2);
+    w = u - i;
+  };
+  std::vector<double> r(n);
+  auto residuals = [&](double c, double sp) {
+    size_t j, k;
+    double wc, ws;
+    cell(c, excess_nodes_.front(), step_, nc, j, wc);
+    cell(sp, spread_nodes_.front(), spread_step_, ns, k, ws);
+    for (size_t q = 0; q < n; ++q) {
+      const double* row = &cum[q * nodes];
+      const double lo = (1.0 - wc) * row[j * ns + k] + wc * row[(j + 1) * ns + k];
+      const double hi = (1.0 - wc) * row[j * ns + k + 1] + wc * row[(j + 1) * ns + k + 1];
+      r[q] = poses_[q].theta - ((1.0 - ws) * lo + ws * hi);
+    }
+  };
+  double best_l1 = std::numeric_limits<double>::infinity();
+  size_t l1_node = 0;
+  for (size_t node = 0; node < nodes; ++node) {
+    for (size_t q = 0; q < n; ++q) r[q] = poses_[q].theta - cum[q * nodes + node];
+    const double m = median(r);
+    double l1 = 0.0;
+    for (double x : r) l1 += std::abs(x - m);
+    if (l1 < best_l1) best_l1 = l1, l1_node = node;
+  }
+  for (size_t q = 0; q < n; ++q) r[q] = poses_[q].theta - cum[q * nodes + l1_node];
+  const double h = kHuber * robustScale(r, params_.heading_sigma);
+  std::vector<double> costs(nodes);
+  size_t best = 0;
+  for (size_t node = 0; node < nodes; ++node) {
+    for (size_t q = 0; q < n; ++q) r[q] = poses_[q].theta - cum[q * nodes + node];
+    costs[node] = huberCost(r, h);
+    if (costs[node] < costs[best]) best = node;
+  }
+  const size_t bj = best / ns, bk = best % ns;
+  double c = excess_nodes_[bj], sp = spread_nodes_[bk];
+  auto vertex = [](double f0, double f1, double f2) {
+    const double den = f0 - 2.0 * f1 + f2;
+    return den > 0.0 ? std::clamp(0.5 * (f0 - f2) / den, -0.5, 0.5) : 0.0;
+  };
+  if (bj > 0 && bj + 1 < nc) c += vertex(costs[best - ns], costs[best], costs[best + ns]) * step_;
+  if (bk > 0 && bk + 1 < ns)
+    sp += vertex(costs[best - 1], costs[best], costs[best + 1]) * spread_step_;
+  residuals(c, sp);
+  const double scale = robustScale(r, params_.heading_sigma);
+  // Sensitivities to c and s at the best node (one grid step, inside the grid).
+  const size_t jc = std::min(bj, nc - 2), ks = std::min(bk, ns - 2);
+  std::vector<double> dc(n), ds(n);
+  double mc = 0.0, ms = 0.0;
+  for (size_t q = 0; q < n; ++q) {
+    const double* row = &cum[q * nodes];
+    mc += (dc[q] = (row[(jc + 1) * ns + bk] - row[jc * ns + bk]) / step_);
+    ms += (ds[q] = (row[bj * ns + ks + 1] - row[bj * ns + ks]) / spread_step_);
+  }
+  mc /= static_cast<double>(n), ms /= static_cast<double>(n);
+  double scc = 0.0, sss = 0.0, scs = 0.0;
+  for (size_t q = 0; q < n; ++q) {
+    scc += (dc[q] - mc) * (dc[q] - mc);
+    sss += (ds[q] - ms) * (ds[q] - ms);
+    scs += (dc[q] - mc) * (ds[q] - ms);
+  }
+  const double det = scc * sss - scs * scs;
+  spread_fit_ = sp;
+  spread_sigma_ = det > 1e-12 * std::max(scc * sss, 1e-300)
+                      ? scale * std::sqrt(params_.correlation * scc / det)
+                      : std::numeric_limits<double>::infinity();
+  const double p2 = params_.spread_prior * params_.spread_prior;
+  spread_ = std::isfinite(spread_sigma_) ? sp * p2 / (p2 + spread_sigma_ * spread_sigma_) : 0.0;
+}
+
+void LaserFrictionEstimator::fit(size_t first) {
+  const size_t n = poses_.size() - first, nc = excess_nodes_.size(), ns = spread_nodes_.size();
+  // The turn of each c node on the body with the spread in use (linear in s between its nodes).
+  size_t ks = 0;
+  double ws = 0.0;
+  if (ns > 1) {
+    const double u = std::clamp((spread_ - spread_nodes_.front()) / spread_step_, 0.0, ns - 1.0);
+    ks = std::min(static_cast<size_t>(u), ns - 2);
+    ws = u - ks;
+  }
+  auto turn = [&](const Pose& p, size_t j) {
+    return ns == 1 ? p.turn[j] : (1.0 - ws) * p.turn[j * ns + ks] + ws * p.turn[j * ns + ks + 1];
+  };
   // Theta_k(c_j): the model's turn since the window's first pose.
   std::vector<double> cum(n * nc, 0.0);
   for (size_t k = 1; k < n; ++k)
-    for (size_t j = 0; j < nc; ++j) cum[k * nc + j] = cum[(k - 1) * nc + j] + poses_[k].turn[j];
+    for (size_t j = 0; j < nc; ++j)
+      cum[k * nc + j] = cum[(k - 1) * nc + j] + turn(poses_[first + k], j);
   auto residuals = [&](double c, std::vector<double>& r) {
     const double u = std::clamp((c - excess_nodes_.front()) / step_, 0.0, nc - 1.0);
     const size_t j = std::min(static_cast<size_t>(u), nc - 2);
     const double w = u - j;
     r.resize(n);
     for (size_t k = 0; k < n; ++k)
-      r[k] = poses_[k].theta - ((1.0 - w) * cum[k * nc + j] + w * cum[k * nc + j + 1]);
+      r[k] = poses_[first + k].theta - ((1.0 - w) * cum[k * nc + j] + w * cum[k * nc + j + 1]);
   };
   // The Huber cost on each grid node, at one scale for all (costs at different scales do not
   // compare): the robust scale of the residuals at the node with the least absolute deviation.
@@ -219,6 +345,9 @@ void LaserFrictionEstimator::fit() {
       ss > 0.0 ? s * std::sqrt(params_.correlation / ss) : std::numeric_limits<double>::infinity();
   e.confidence = std::isfinite(e.sigma) && e.sigma > 0.0 ? std::abs(c) / e.sigma : 0.0;
   e.poses = static_cast<int>(n);
+  e.spread = spread_;
+  e.spread_fit = spread_fit_;
+  e.spread_sigma = spread_sigma_;
   e.time = poses_.back().t;
   estimate_ = e;
 }

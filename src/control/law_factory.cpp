@@ -1,5 +1,6 @@
 #include "point_push/control/law_factory.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -17,6 +18,11 @@ std::string LawSettings::validate() const {
   if (!(deadline >= 0.0 && deadline <= 10.0) || (!synchronous && deadline == 0.0))
     return "deadline: must be in (0, 10] s (0, no limit, only with synchronous solves)";
   if (!(loop_lead_in >= 0.0 && loop_lead_in <= 10.0)) return "loop_lead_in: must be in [0, 10] m";
+  if (!(support_spread >= 0.0 && support_spread <= 0.8))
+    return "support_spread: must be in [0, 0.8]";
+  if (!(spread_window >= 2.0 && spread_window <= 600.0))
+    return "spread_window: must be in [2, 600] s";
+  if (!(spread_prior > 0.0 && spread_prior <= 10.0)) return "spread_prior: must be in (0, 10]";
   return "";
 }
 
@@ -44,6 +50,10 @@ PushLawFactory makeLawFactory(const LawSettings& settings, const PushPlanner& pl
   adaptive.allow_loops = settings.allow_loops;
   adaptive.loop_lead_in = settings.loop_lead_in;
   adaptive.laser_poses = true;  // the tracker's poses, through PushSupervisor::observe
+  adaptive.laser_estimator.max_spread = settings.support_spread;
+  adaptive.laser_estimator.spread_window =
+      std::max(settings.spread_window, adaptive.laser_estimator.window);
+  adaptive.laser_estimator.spread_prior = settings.spread_prior;
   adaptive.asynchronous = !settings.synchronous;
   adaptive.deadline = settings.deadline > 0.0 ? settings.deadline : adaptive.deadline;
   adaptive.check_direct = settings.allow_loops;

@@ -19,7 +19,8 @@ const char* kCampaignHelp =
     "usage: point_push campaign --body B.yaml --table T.table --world W.yaml [--episodes N]\n"
     "                           [--seed S] [--law table|replan|adaptive] [--out DIR]\n"
     "                           [--time-limit T] [--only I,J,..] [--loop-lead-in L]\n"
-    "                           [--near-miss-loops K]\n"
+    "                           [--near-miss-loops K] [--support-spread S] [--spread-window W]\n"
+    "                           [--spread-prior P]\n"
     "\n"
     "Randomized pushes in the physics world (MuJoCo, the simulated laser, the box tracker, the\n"
     "supervisor and the law; as world-push, deterministic and faster than real time). Each\n"
@@ -58,7 +59,8 @@ const char* kCampaignHelp =
     "  --only I,J,..      run only these episodes (the JSON's 0-based \"episode\" numbers, each\n"
     "                     below --episodes): a missed episode rerun alone, as in the campaign\n"
     "  --loop-lead-in L   [m] as world-push's (default 0, the node's)\n"
-    "  --near-miss-loops K  as world-push's (default 0, the node's)\n";
+    "  --near-miss-loops K  as world-push's (default 0, the node's)\n"
+    "  --support-spread S, --spread-window W, --spread-prior P  as world-push's\n";
 
 std::string vec(const Eigen::Vector3d& v) {
   return "[" + jsonNumber(v.x()) + ", " + jsonNumber(v.y()) + ", " + jsonNumber(v.z()) + "]";
@@ -122,6 +124,9 @@ int runCampaign(const std::vector<std::string>& args) {
                          {"time-limit", true},
                          {"only", true},
                          {"loop-lead-in", true},
+                         {"support-spread", true},
+                         {"spread-window", true},
+                         {"spread-prior", true},
                          {"near-miss-loops", true},
                          {"help", false}});
   if (o.has("help")) {
@@ -174,7 +179,8 @@ int runCampaign(const std::vector<std::string>& args) {
       char name[32];
       std::snprintf(name, sizeof name, "/episode_%03d.csv", i);
       path = std::make_unique<AtomicFile>(*out + name);
-      path->stream() << "t,x,y,theta,robot_x,robot_y,robot_theta,phase,phi,law,friction_excess\n";
+      path->stream() << "t,x,y,theta,robot_x,robot_y,robot_theta,phase,phi,law,friction_excess,"
+                        "support_spread\n";
       eo.on_tick = [&, next = 0.0](const EpisodeSample& s) mutable {
         if (s.t < next) return;
         next = s.t + 0.1;
@@ -183,7 +189,7 @@ int runCampaign(const std::vector<std::string>& args) {
         for (const Eigen::Vector3d* v : {&s.box, &s.robot})
           for (int k = 0; k < 3; ++k) f << ',' << csvNumber((*v)(k));
         f << ',' << phaseName(s.phase) << ',' << csvNumber(s.phi) << ',' << s.law << ','
-          << csvNumber(s.friction_excess) << '\n';
+          << csvNumber(s.friction_excess) << ',' << csvNumber(s.support_spread) << '\n';
       };
     }
     const EpisodeResult r = runEpisode(body, table, w, planner, law, supervisor, draw.spec, eo);

@@ -19,6 +19,7 @@ const char* kWorldPushHelp =
     "                             [--robot X,Y,THETA] [--support-friction-scale I:F[@T0-T1],...]\n"
     "                             [--seed S] [--max-time T] [--replan-period DT] [--loops yes|no]\n"
     "                             [--loop-lead-in L] [--near-miss-loops K] [--trace F.csv]\n"
+    "                             [--support-spread S] [--spread-window W] [--spread-prior P]\n"
     "\n"
     "One push in the physics world (MuJoCo; config/world.yaml), with the box seen only through\n"
     "the simulated laser and the box tracker, and the supervisor driving the robot with the law\n"
@@ -48,6 +49,10 @@ const char* kWorldPushHelp =
     "  --near-miss-loops K     a crossing within the final tolerances (5 cm, 0.1 rad) but not the\n"
     "                          goal's (2 cm, 0.05 rad) is taken round again up to K times, by a\n"
     "                          law that loops (default 0, the node's ~near_miss_loops)\n"
+    "  --support-spread S      the adaptive law also estimates the support friction spread s in\n"
+    "                          [-S, S] (a symmetric turning change; 0, the default: c alone)\n"
+    "  --spread-window W       [s] the poses s is fitted over (default 30)\n"
+    "  --spread-prior P        sigma of the prior that shrinks s towards 0 (default 0.3)\n"
     "  --trace F.csv           every control tick: t, true and tracked box, robot, phase, phi,\n"
     "                          law, friction excess\n";
 
@@ -65,6 +70,12 @@ WorldRunInputs readWorldRunInputs(const Options& o) {
   law.deadline = 0.0;  // deterministic: no wall-clock limit on a solve
   law.loop_lead_in = o.optionalNumber("loop-lead-in").value_or(law.loop_lead_in);
   requireRange("loop-lead-in", law.loop_lead_in, 0.0, 10.0, "m");
+  law.support_spread = o.optionalNumber("support-spread").value_or(law.support_spread);
+  requireRange("support-spread", law.support_spread, 0.0, 0.8, "");
+  law.spread_window = o.optionalNumber("spread-window").value_or(law.spread_window);
+  requireRange("spread-window", law.spread_window, 2.0, 600.0, "s");
+  law.spread_prior = o.optionalNumber("spread-prior").value_or(law.spread_prior);
+  requireRange("spread-prior", law.spread_prior, 1e-3, 10.0, "");
   if (const std::string bad = law.validate(); !bad.empty()) throw UsageError("--" + bad);
   PushPlanner planner(body, replannerOptions());
   return {std::move(body), std::move(table), std::move(world), seed, law, std::move(planner)};
@@ -101,6 +112,9 @@ int runWorldPush(const std::vector<std::string>& args) {
                          {"replan-period", true},
                          {"loops", true},
                          {"loop-lead-in", true},
+                         {"support-spread", true},
+                         {"spread-window", true},
+                         {"spread-prior", true},
                          {"near-miss-loops", true},
                          {"trace", true},
                          {"help", false}});
@@ -143,7 +157,7 @@ int runWorldPush(const std::vector<std::string>& args) {
   if (const auto path = o.optionalText("trace")) {
     trace = std::make_unique<AtomicFile>(*path);
     trace->stream() << "t,x,y,theta,tracked_x,tracked_y,tracked_theta,robot_x,robot_y,robot_theta,"
-                       "phase,phi,law,friction_excess,touch\n";
+                       "phase,phi,law,friction_excess,touch,support_spread\n";
   }
   EpisodeOptions eo;
   double next_progress = 10.0;
@@ -154,7 +168,8 @@ int runWorldPush(const std::vector<std::string>& args) {
       for (const Eigen::Vector3d* v : {&s.box, &s.tracked, &s.robot})
         for (int i = 0; i < 3; ++i) f << ',' << csvNumber((*v)(i));
       f << ',' << phaseName(s.phase) << ',' << csvNumber(s.phi) << ',' << s.law << ','
-        << csvNumber(s.friction_excess) << ',' << s.pusher_touches << '\n';
+        << csvNumber(s.friction_excess) << ',' << s.pusher_touches << ','
+        << csvNumber(s.support_spread) << '\n';
     }
     if (s.t >= next_progress) {
       std::fprintf(stderr, "world-push: t %.0f s, %s, %s\n", s.t, phaseName(s.phase),

@@ -18,6 +18,7 @@
 #include "point_push/control/table_law.h"
 #include "point_push/mechanics/integrators.h"
 #include "point_push/mechanics/point_contact_model.h"
+#include "point_push/mechanics/steady_state.h"
 #include "point_push/perception/box_tracker.h"
 #include "point_push/planning/push_planner.h"
 #include "point_push/sim/world.h"
@@ -284,6 +285,110 @@ TEST(LaserFrictionEstimator, WaitsForPosesAndCommandsAndRefusesBadInput) {
   bad.correlation = 0.5;
   EXPECT_THROW(LaserFrictionEstimator(box, 0.1, bad), ControlError);
   EXPECT_THROW(LaserFrictionEstimator(box, 0.0), ControlError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The second parameter, the support spread s (withSupportSpread).
+
+// Clean model poses of `truth` at 10 Hz, 1 ms RK4 steps as observeModel: the angle a slow sine
+// (amplitude 0.3 rad) until `loop_from` [s], then held at `loop_phi` (a loop one way round);
+// the estimate at `duration`.
+FrictionEstimate observeBody(const Body& nominal, const Body& truth, double duration,
+                             const LaserFrictionEstimatorParams& params,
+                             double loop_from = INFINITY, double loop_phi = 0.0) {
+  LaserFrictionEstimator e(nominal, 0.1, params);
+  const PointContactModel model(truth);
+  PushState s(-0.9, 0.3, 0.2, 0.0);
+  for (int k = 0; k * 0.025 <= duration + 1e-9; ++k) {
+    const double t = k * 0.025, phi = t < loop_from ? 0.3 * std::sin(1.3 * t) : loop_phi;
+    if (k % 4 == 0) e.measure(t, s.head<3>());
+    e.command(t, phi);
+    auto f = [&](double, const PushState& y) { return model.derivative(y, 0.1, phi); };
+    for (int i = 0; i < 25; ++i) s = rk4Step(f, t + i * 0.001, s, 0.001);
+  }
+  return e.estimate();
+}
+
+LaserFrictionEstimatorParams withSpread(double max_spread = 0.4) {
+  LaserFrictionEstimatorParams p;
+  p.max_spread = max_spread;
+  return p;
+}
+
+// The supports' spread scales the turn alike for both signs of the angle (it is symmetric), and
+// the one-sided excess does not.
+TEST(SupportSpread, TurnsLessForEitherSignAndKeepsTheLoads) {
+  const Body box = Body::thesisBox();
+  auto omega = [](const Body& b, double phi) {
+    return dynamicSteadyOmega(PointContactModel(b), 0.1, phi);
+  };
+  const Body wide = withSupportSpread(box, 0.2);
+  EXPECT_NEAR(omega(wide, 0.45), -omega(wide, -0.45), 1e-9);
+  EXPECT_LT(std::abs(omega(wide, 0.45)), 0.9 * std::abs(omega(box, 0.45)));
+  EXPECT_GT(std::abs(omega(withSupportSpread(box, -0.2), 0.45)), 1.1 * std::abs(omega(box, 0.45)));
+  EXPECT_NEAR(wide.supports()[0].position.x(), 1.2 * box.supports()[0].position.x(), 1e-12);
+  EXPECT_NEAR(wide.supports()[0].normal_force, box.supports()[0].normal_force, 1e-9);
+  EXPECT_THROW(withSupportSpread(box, NAN), ControlError);
+  EXPECT_THROW(withSupportSpread(box, -0.95), ControlError);
+}
+
+// A known (c, s) comes out of 30 s of clean poses with a varying angle: s within 0.03 (a tenth
+// of the range searched on either side, and an eighth of the 0.25 the world's mismatch reaches;
+// the left-out transient and the grid's bilinear interpolation bias it by about 0.01), c within
+// 0.05 as before, and the shrinkage by the prior negligible (its standard error is far below the
+// prior's 0.3). With s = 0 the two-parameter fit gives c as the one-parameter one.
+TEST(LaserFrictionEstimator, RecoversAKnownExcessAndSpreadFromCleanPoses) {
+  const Body box = Body::thesisBox();
+  for (const auto& [c, sp] : std::vector<std::pair<double, double>>{
+           {0.0, 0.2}, {0.5, -0.2}, {-0.5, 0.3}, {0.6, 0.0}, {0.0, -0.3}}) {
+    const Body truth = withSideFriction(withSupportSpread(box, sp), c);
+    const FrictionEstimate e = observeBody(box, truth, 32.0, withSpread());
+    ASSERT_TRUE(e.valid);
+    EXPECT_NEAR(e.spread_fit, sp, 0.03) << "true (c, s) " << c << ", " << sp;
+    EXPECT_NEAR(e.spread, e.spread_fit, 0.01) << "true (c, s) " << c << ", " << sp;
+    EXPECT_LT(e.spread_sigma, 0.05) << "true (c, s) " << c << ", " << sp;
+    EXPECT_NEAR(e.excess, c, 0.05) << "true (c, s) " << c << ", " << sp;
+  }
+  // Off (max_spread 0): s stays 0, and the estimate is the one-parameter estimator's.
+  const FrictionEstimate off = observeBody(box, withSideFriction(box, 0.5), 32.0, {});
+  EXPECT_EQ(off.spread, 0.0);
+  EXPECT_NEAR(off.excess, 0.5, 0.03);
+}
+
+// The reason for s: a body that turns less than the model (s = 0.2) under a one-sided +50 % (the
+// thesis's sustained case). After 10 s of a varying angle (the direct push) the box is looped,
+// 15 s at phi = +0.45 or -0.45. With c alone the estimate at the end of the loop depends on its
+// direction, by 0.4 or more (the symmetric deficit reads as excess on the side the loop turns
+// away from); with (c, s) it is within 0.1 of the truth in both.
+TEST(LaserFrictionEstimator, TheExcessNoLongerFlipsWithTheLoopsDirection) {
+  const Body box = Body::thesisBox();
+  const Body truth = withSideFriction(withSupportSpread(box, 0.2), 0.5);
+  const double one_plus = observeBody(box, truth, 25.0, {}, 10.0, 0.45).excess;
+  const double one_minus = observeBody(box, truth, 25.0, {}, 10.0, -0.45).excess;
+  EXPECT_GT(std::abs(one_plus - one_minus), 0.4) << one_plus << " vs " << one_minus;
+  const FrictionEstimate two_plus = observeBody(box, truth, 25.0, withSpread(), 10.0, 0.45);
+  const FrictionEstimate two_minus = observeBody(box, truth, 25.0, withSpread(), 10.0, -0.45);
+  EXPECT_NEAR(two_plus.excess, 0.5, 0.1) << "s " << two_plus.spread;
+  EXPECT_NEAR(two_minus.excess, 0.5, 0.1) << "s " << two_minus.spread;
+  std::printf(
+      "[ info ] c alone: %.3f (phi +0.45), %.3f (phi -0.45); (c, s): (%.3f, %.3f), "
+      "(%.3f, %.3f)\n",
+      one_plus, one_minus, two_plus.excess, two_plus.spread, two_minus.excess, two_minus.spread);
+}
+
+TEST(LaserFrictionEstimator, RefusesBadSpreadParameters) {
+  const Body box = Body::thesisBox();
+  LaserFrictionEstimatorParams bad = withSpread(0.9);
+  EXPECT_THROW(LaserFrictionEstimator(box, 0.1, bad), ControlError);
+  bad = withSpread();
+  bad.spread_window = 1.0;  // below the window
+  EXPECT_THROW(LaserFrictionEstimator(box, 0.1, bad), ControlError);
+  bad = withSpread();
+  bad.spread_prior = 0.0;
+  EXPECT_THROW(LaserFrictionEstimator(box, 0.1, bad), ControlError);
+  bad = withSpread();
+  bad.spread_period = -1.0;
+  EXPECT_THROW(LaserFrictionEstimator(box, 0.1, bad), ControlError);
 }
 
 // The gate opens on `confirmations` passing fits in a row of one sign, not on fewer, not across a

@@ -53,6 +53,7 @@ struct EpisodeSample {
   double phi = 0.0;
   std::string law;  ///< the law in use ("table", "replan", "adaptive: table", ...)
   double friction_excess = 0.0;
+  double support_spread = 0.0;  ///< the adaptive law's estimated support spread s (0: not fitted)
   bool pusher_touches = false;
 };
 

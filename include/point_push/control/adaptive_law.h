@@ -62,6 +62,7 @@ struct AdaptiveLawStatus {
   double estimate = 0.0;    ///< the one-sided excess c (friction_estimator.h), 0 until a fit
   double sigma = 0.0;       ///< its standard error (laser_poses; 0 otherwise)
   double confidence = 0.0;  ///< |c| / sigma (laser_poses; 0 otherwise)
+  double spread = 0.0;      ///< the support spread s in use (laser_poses with max_spread; else 0)
   /// laser_poses: the gate has opened (a disturbance is seen); the next decide() leaves the table
   /// phase. Without laser_poses: as replanning.
   bool disturbance_seen = false;
@@ -112,7 +113,9 @@ class AdaptiveLaw : public PushLaw {
   bool replanning_;  ///< a disturbance has been seen: the optimizer decides from then on
   double last_phi_ = 0.0;
   double excess_ = 0.0;  ///< the excess body_ was built with
+  double spread_ = 0.0;  ///< the support spread spread_body_ and body_ were built with
   Body body_;
+  Body spread_body_;  ///< the nominal body with spread_ (withSupportSpread)
   PushControllerParams p_;
   Eigen::Vector3d goal_;
   bool direct_checked_ = false;

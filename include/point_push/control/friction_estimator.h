@@ -27,6 +27,17 @@ namespace point_push {
 /// `body` with the one-sided friction disturbance c applied (see above).
 Body withSideFriction(const Body& body, double c);
 
+/// `body` with its support friction spread s applied: a symmetric change of how readily the body
+/// turns about the contact, the same for either turn direction (LaserFrictionEstimator's second
+/// parameter). Every support's position is scaled by 1 + s about the centre of mass (its mu and
+/// normal load kept): the friction's moment about the centre grows with s against its force, so
+/// the body turns less for a pushing angle (default box, phi = 0.45 rad at 0.1 m/s: omega 0.138
+/// rad/s at s = 0, 0.113 at s = 0.2, 0.169 at s = -0.2, on both sides alike). Not a mu pattern:
+/// the default box's four supports are all at one distance from the centre, a uniform scale of
+/// every mu changes nothing in the quasi-static motion, and a front/back mu ratio changes omega by
+/// 1-2 % for +-50 %. Throws ControlError for a non-finite s or s <= -0.9.
+Body withSupportSpread(const Body& body, double s);
+
 struct SideFrictionEstimatorParams {
   double window = 0.5;  ///< [s] of measured poses fitted (the estimate lags a change by about this)
   double max_excess = 1.5;       ///< c is searched in [-max_excess, max_excess]

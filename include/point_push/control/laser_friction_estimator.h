@@ -23,10 +23,23 @@
 // samples than poses). FrictionGate turns it into the decision: a disturbance is taken as seen
 // only when |c| is outside the dead band and z above min_confidence in `confirmations` fits in a
 // row; noise alone almost never does that (see doc/control.md for the measured rates).
+//
+// The second parameter (max_spread > 0): the support spread s (withSupportSpread: the supports'
+// distance from the centre scaled by 1 + s), a symmetric change of how fast the body turns for a
+// pushing angle, the same for either turn direction. With c alone, a body that turns less than the
+// model for both signs of phi (the world's own mismatch, the hidden per-support mu) reads as c > 0
+// while phi < 0 and c < 0 while phi > 0: c flips sign with the direction of a loop. Within one 2 s
+// window phi hardly changes in a loop, so c and s cannot be told apart there (their sensitivities
+// are nearly collinear): s is fitted jointly with c over a longer window (spread_window, every
+// spread_period), where phi has varied, and its standard error comes from the 2 x 2 information of
+// both; the s used is that fit shrunk towards 0 by a Gaussian prior (spread_prior), so an s the
+// window cannot tell is ~0. Then c is fitted over the short window on the body with that s, as
+// before.
 #pragma once
 
 #include <Eigen/Core>
 #include <deque>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -55,6 +68,13 @@ struct LaserFrictionEstimatorParams {
   /// inflation of a slope's variance under AR(1) errors, for the lag-1 correlation rho = 0.48
   /// measured in the world (laser_friction_estimator_test, MeasuredTrackerNoise).
   double correlation = 3.0;
+  /// s (withSupportSpread) is searched in [-max_spread, max_spread]; 0: c alone (the
+  /// one-parameter estimator).
+  double max_spread = 0.0;
+  double spread_step = 0.1;      ///< grid spacing of the rate table in s
+  double spread_window = 30.0;   ///< [s] of poses the joint (c, s) fit uses (>= window)
+  double spread_period = 1.0;    ///< [s] between joint fits
+  double spread_prior = 0.3;     ///< [-] sigma of the zero-mean prior the fitted s is shrunk by
   std::string validate() const;  ///< what is wrong ("<field>: ..."), or empty
 };
 
@@ -65,8 +85,13 @@ struct FrictionEstimate {
   double sigma = 0.0;       ///< [-] standard error of c (infinite when the window cannot tell c)
   double confidence = 0.0;  ///< |c| / sigma (0 without a fit)
   double residual = 0.0;    ///< [rad] robust scale of the heading residuals at c
-  int poses = 0;            ///< in the window
-  double time = 0.0;        ///< [s] of the newest pose fitted
+  /// The support spread s the short-window fit of c was made on (the joint fit's, shrunk by the
+  /// prior; 0 with max_spread 0 or before the first joint fit).
+  double spread = 0.0;
+  double spread_fit = 0.0;  ///< the joint fit's s, before shrinking
+  double spread_sigma = std::numeric_limits<double>::infinity();  ///< its standard error
+  int poses = 0;                                                  ///< in the window
+  double time = 0.0;                                              ///< [s] of the newest pose fitted
 };
 
 class LaserFrictionEstimator {
@@ -95,15 +120,23 @@ class LaserFrictionEstimator {
   struct Pose {
     double t;
     double theta;
-    std::vector<double> turn;  ///< integral of omega*(phi, c_j) from the previous pose, per c node
+    /// integral of omega*(phi, c_j, s_k) from the previous pose, per node j * spread nodes + k
+    std::vector<double> turn;
   };
-  double rate(double phi, int j) const;  ///< omega*(phi, c_j) from the table
-  void fit();
+  double rate(double phi, size_t node) const;  ///< omega*(phi, c_j, s_k) from the table
+  void fitSpread();
+  void fit(size_t first);
+
+  double spread_step_ = 0.0;  ///< spacing of spread_nodes_ (0 with one node)
+  std::vector<double> spread_nodes_;
+  double spread_ = 0.0, spread_fit_ = 0.0, spread_sigma_ = std::numeric_limits<double>::infinity();
+  double last_spread_fit_ = -std::numeric_limits<double>::infinity();
 
   LaserFrictionEstimatorParams params_;
   double step_ = 0.0;  ///< spacing of excess_nodes_ (at most excess_step)
   std::vector<double> excess_nodes_;
-  std::vector<double> table_;  ///< omega*[i * excess_nodes + j] for angle node i, excess node j
+  /// omega*[i * nodes + j * spread nodes + k] for angle node i, excess node j, spread node k
+  std::vector<double> table_;
   std::deque<std::pair<double, double>>
       commands_;  ///< (t, phi), the first one in force at the newest pose
   std::deque<Pose> poses_;

@@ -29,6 +29,12 @@ struct LawSettings {
   /// such a near miss round again (SupervisorParams::near_miss_loops) loses the sustained +50 %
   /// case from A to the time limit.
   double loop_lead_in = 0.0;
+  /// The adaptive law's second estimated parameter, the support friction spread s
+  /// (withSupportSpread, LaserFrictionEstimatorParams::max_spread): searched in
+  /// [-support_spread, support_spread]; 0: the one-sided excess c alone.
+  double support_spread = 0.0;
+  double spread_window = 30.0;  ///< [s] LaserFrictionEstimatorParams::spread_window
+  double spread_prior = 0.3;    ///< LaserFrictionEstimatorParams::spread_prior
   /// Solve each re-plan inside the control step instead of on the worker thread: for runs faster
   /// than real time (the episode runner), where a wall-clock solve would arrive late in simulated
   /// time. The robot runs false.
