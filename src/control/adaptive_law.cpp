@@ -1,5 +1,6 @@
 #include "point_push/control/adaptive_law.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -17,6 +18,10 @@ std::string AdaptiveLawParams::validate() const {
   if (const std::string bad = laser_estimator.validate(); laser_poses && !bad.empty())
     return "laser_estimator." + bad;
   if (const std::string bad = gate.validate(); laser_poses && !bad.empty()) return "gate." + bad;
+  if (contact_offset && !(laser_poses && laser_estimator.max_offset > 0.0))
+    return "contact_offset: needs laser_poses and laser_estimator.max_offset > 0";
+  if (contact_offset && !(offset_filter > 0.0 && offset_filter <= 60.0))
+    return "offset_filter: must be in (0, 60] s";
   return estimator.validate();
 }
 
@@ -38,6 +43,13 @@ AsyncReplanParams asyncParams(const AdaptiveLawParams& a) {
   r.deadline = a.deadline;
   r.loop_lead_in = a.loop_lead_in;
   return r;
+}
+
+// `body` with its contact moved `offset` [m] along its face (the face's direction: body y for a
+// contact on the -x face), kept on the face.
+Body contactBody(const Body& body, double offset) {
+  const Eigen::Vector2d n = -body.contact().normalized();
+  return body.withContact(body.contact() + offset * Eigen::Vector2d(-n.y(), n.x()));
 }
 
 }  // namespace
@@ -120,6 +132,8 @@ void AdaptiveLaw::reset() {
   last_phi_ = 0.0;
   excess_ = 0.0;
   spread_ = 0.0;
+  measured_offset_ = offset_ = 0.0;
+  offset_t_ = NAN;
   body_ = planner_.body();
   spread_body_ = planner_.body();
 }
@@ -137,6 +151,7 @@ void AdaptiveLaw::resume() {
   }
   direct_checked_ = false;
   last_phi_ = 0.0;
+  offset_t_ = NAN;  // the tip is on the box again: the offset is measured afresh
 }
 
 void AdaptiveLaw::observe(double t, const Eigen::Vector3d& box) {
@@ -157,10 +172,20 @@ AdaptiveLawStatus AdaptiveLaw::status() const {
 
 PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
   double c = 0.0, spread = 0.0;
+  if (params_.contact_offset) {
+    const double m = std::clamp(measured_offset_, -params_.laser_estimator.max_offset,
+                                params_.laser_estimator.max_offset);
+    const double a =
+        std::isfinite(offset_t_) ? 1.0 - std::exp(-(t - offset_t_) / params_.offset_filter) : 1.0;
+    offset_ += a * (m - offset_);
+    offset_t_ = t;
+    // The contact's offset takes the second parameter's place (to the mm: no body for noise).
+    spread = 1e-3 * std::round(offset_ / 1e-3);
+  }
   if (laser_) {
     // The support spread (laser_estimator.max_spread > 0) is the body's own, not a disturbance
     // that may end: it is used whenever the law re-plans, shrunk to ~0 until the fit can tell it.
-    spread = laser_->estimate().spread;
+    if (!params_.contact_offset) spread = laser_->estimate().spread;
     // Until the gate opens the estimate is noise as far as the law is concerned; after, the
     // newest fit (outside the dead band) is the body planned on.
     if (gate_.open()) {
@@ -186,7 +211,9 @@ PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
     // body it was asked for, and the estimate moves with every scan.
     if ((c != excess_ || spread != spread_) && !(async_ && async_->solving())) {
       excess_ = c;
-      if (spread != spread_) spread_body_ = withSupportSpread(planner_.body(), spread);
+      if (spread != spread_)
+        spread_body_ = params_.contact_offset ? contactBody(planner_.body(), spread)
+                                              : withSupportSpread(planner_.body(), spread);
       spread_ = spread;
       body_ = withSideFriction(spread_body_, c);
     }
@@ -202,7 +229,7 @@ PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
   // With loops the law brings back whatever crosses the line (above), in either phase.
   d.may_recross = d.may_recross || params_.allow_loops;
   last_phi_ = d.phi;
-  if (laser_) laser_->command(t, d.phi);
+  if (laser_) laser_->command(t, d.phi, params_.contact_offset ? offset_ : 0.0);
   return d;
 }
 

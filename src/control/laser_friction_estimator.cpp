@@ -71,6 +71,12 @@ std::string LaserFrictionEstimatorParams::validate() const {
       return "spread_period: must be > 0 [s]";
     if (!(spread_prior > 0.0) || !std::isfinite(spread_prior)) return "spread_prior: must be > 0";
   }
+  if (!(max_offset >= 0.0 && max_offset <= 0.15)) return "max_offset: must be in [0, 0.15] m";
+  if (max_offset > 0.0) {
+    if (max_spread > 0.0) return "max_offset: not with max_spread";
+    if (!(offset_step > 0.0) || !(offset_step <= max_offset))
+      return "offset_step: must be in (0, max_offset]";
+  }
   return "";
 }
 
@@ -85,7 +91,14 @@ LaserFrictionEstimator::LaserFrictionEstimator(const Body& body, double speed,
   const int half = static_cast<int>(std::ceil(params.max_excess / params.excess_step - 1e-9));
   step_ = params.max_excess / half;
   for (int j = -half; j <= half; ++j) excess_nodes_.push_back(j * step_);
-  if (params.max_spread > 0.0) {
+  offset_mode_ = params.max_offset > 0.0;
+  if (offset_mode_) {
+    const int sh = static_cast<int>(std::ceil(params.max_offset / params.offset_step - 1e-9));
+    spread_step_ = params.max_offset / sh;
+    for (int k = -sh; k <= sh; ++k) spread_nodes_.push_back(k * spread_step_);
+    const Eigen::Vector2d n = -body.contact().normalized();  // inward, for a centred contact
+    tangent_ = Eigen::Vector2d(-n.y(), n.x());
+  } else if (params.max_spread > 0.0) {
     const int sh = static_cast<int>(std::ceil(params.max_spread / params.spread_step - 1e-9));
     spread_step_ = params.max_spread / sh;
     for (int k = -sh; k <= sh; ++k) spread_nodes_.push_back(k * spread_step_);
@@ -95,7 +108,9 @@ LaserFrictionEstimator::LaserFrictionEstimator(const Body& body, double speed,
   const size_t nc = excess_nodes_.size(), ns = spread_nodes_.size(), nodes = nc * ns;
   table_.resize(params.angle_points * nodes);
   for (size_t k = 0; k < ns; ++k) {
-    const Body spread = withSupportSpread(body, spread_nodes_[k]);
+    const Body spread = offset_mode_
+                            ? body.withContact(body.contact() + spread_nodes_[k] * tangent_)
+                            : withSupportSpread(body, spread_nodes_[k]);
     for (size_t j = 0; j < nc; ++j) {
       const PointContactModel model(withSideFriction(spread, excess_nodes_[j]));
       for (int i = 0; i < params.angle_points; ++i) {
@@ -130,19 +145,19 @@ double LaserFrictionEstimator::rate(double phi, size_t node) const {
   return (1.0 - w) * table_[i * nodes + node] + w * table_[(i + 1) * nodes + node];
 }
 
-void LaserFrictionEstimator::command(double t, double phi) {
-  if (!std::isfinite(t) || !std::isfinite(phi))
+void LaserFrictionEstimator::command(double t, double phi, double offset) {
+  if (!std::isfinite(t) || !std::isfinite(phi) || !std::isfinite(offset))
     throw ControlError("laser friction estimator: a command is not finite");
-  if (!commands_.empty() && t < commands_.back().first)
+  if (!commands_.empty() && t < commands_.back().t)
     throw ControlError("laser friction estimator: command times must not decrease");
-  if (!commands_.empty() && t == commands_.back().first)
-    commands_.back().second = phi;
+  if (!commands_.empty() && t == commands_.back().t)
+    commands_.back().phi = phi, commands_.back().offset = offset;
   else
-    commands_.emplace_back(t, phi);
+    commands_.push_back({t, phi, offset});
   // The turns of the poses already in are stored: only the command in force at the newest pose
   // and the later ones are needed (without a pose, a window's worth for a pose that comes late).
   const double keep = poses_.empty() ? t - params_.window : poses_.back().t;
-  while (commands_.size() > 1 && commands_[1].first <= keep) commands_.pop_front();
+  while (commands_.size() > 1 && commands_[1].t <= keep) commands_.pop_front();
 }
 
 bool LaserFrictionEstimator::measure(double t, const Eigen::Vector3d& pose) {
@@ -150,8 +165,9 @@ bool LaserFrictionEstimator::measure(double t, const Eigen::Vector3d& pose) {
     throw ControlError("laser friction estimator: a pose is not finite");
   if (!poses_.empty() && !(t > poses_.back().t))
     throw ControlError("laser friction estimator: pose times must increase");
-  if (commands_.empty() || t < commands_.front().first) return false;  // before the push
-  const size_t nodes = excess_nodes_.size() * spread_nodes_.size();
+  if (commands_.empty() || t < commands_.front().t) return false;  // before the push
+  const size_t nc = excess_nodes_.size(), ns = spread_nodes_.size();
+  const size_t nodes = offset_mode_ ? nc : nc * ns;
   Pose p{t, pose(2), std::vector<double>(nodes, 0.0)};
   if (!poses_.empty()) {
     // A tracker knows a symmetric footprint's heading only modulo its symmetry (pi/2 for a square,
@@ -163,17 +179,27 @@ bool LaserFrictionEstimator::measure(double t, const Eigen::Vector3d& pose) {
     // from its time to the next command's).
     const double t0 = poses_.back().t;
     for (size_t i = 0; i < commands_.size(); ++i) {
-      const double a = std::max(t0, commands_[i].first);
-      const double b = std::min(t, i + 1 < commands_.size() ? commands_[i + 1].first : t);
+      const double a = std::max(t0, commands_[i].t);
+      const double b = std::min(t, i + 1 < commands_.size() ? commands_[i + 1].t : t);
       if (b <= a) continue;
-      for (size_t j = 0; j < nodes; ++j) p.turn[j] += (b - a) * rate(commands_[i].second, j);
+      if (offset_mode_) {  // at the command's offset, linear between the offset nodes
+        const double u =
+            std::clamp((commands_[i].offset - spread_nodes_.front()) / spread_step_, 0.0, ns - 1.0);
+        const size_t k = std::min(static_cast<size_t>(u), ns - 2);
+        const double w = u - k;
+        for (size_t j = 0; j < nc; ++j)
+          p.turn[j] += (b - a) * ((1.0 - w) * rate(commands_[i].phi, j * ns + k) +
+                                  w * rate(commands_[i].phi, j * ns + k + 1));
+      } else {
+        for (size_t j = 0; j < nodes; ++j) p.turn[j] += (b - a) * rate(commands_[i].phi, j);
+      }
     }
   }
   poses_.push_back(std::move(p));
-  const bool two = spread_nodes_.size() > 1;
+  const bool two = !offset_mode_ && spread_nodes_.size() > 1;
   const double kept = two ? params_.spread_window : params_.window;
   while (poses_.front().t < t - kept - 1e-9) poses_.pop_front();
-  while (commands_.size() > 1 && commands_[1].first <= t) commands_.pop_front();
+  while (commands_.size() > 1 && commands_[1].t <= t) commands_.pop_front();
   size_t first = 0;  // the short window's first pose
   while (poses_[first].t < t - params_.window - 1e-9) ++first;
   if (static_cast<int>(poses_.size() - first) < params_.min_poses) return false;
@@ -269,7 +295,8 @@ void LaserFrictionEstimator::fitSpread() {
 }
 
 void LaserFrictionEstimator::fit(size_t first) {
-  const size_t n = poses_.size() - first, nc = excess_nodes_.size(), ns = spread_nodes_.size();
+  const size_t n = poses_.size() - first, nc = excess_nodes_.size(),
+               ns = offset_mode_ ? 1 : spread_nodes_.size();
   // The turn of each c node on the body with the spread in use (linear in s between its nodes).
   size_t ks = 0;
   double ws = 0.0;

@@ -23,6 +23,7 @@ std::string LawSettings::validate() const {
   if (!(spread_window >= 2.0 && spread_window <= 600.0))
     return "spread_window: must be in [2, 600] s";
   if (!(spread_prior > 0.0 && spread_prior <= 10.0)) return "spread_prior: must be in (0, 10]";
+  if (!(max_offset > 0.0 && max_offset <= 0.15)) return "max_offset: must be in (0, 0.15] m";
   return "";
 }
 
@@ -54,6 +55,11 @@ PushLawFactory makeLawFactory(const LawSettings& settings, const PushPlanner& pl
   adaptive.laser_estimator.spread_window =
       std::max(settings.spread_window, adaptive.laser_estimator.window);
   adaptive.laser_estimator.spread_prior = settings.spread_prior;
+  if (settings.contact_offset) {
+    adaptive.contact_offset = true;
+    adaptive.laser_estimator.max_offset = settings.max_offset;
+    adaptive.laser_estimator.max_spread = 0.0;
+  }
   adaptive.asynchronous = !settings.synchronous;
   adaptive.deadline = settings.deadline > 0.0 ? settings.deadline : adaptive.deadline;
   adaptive.check_direct = settings.allow_loops;

@@ -780,6 +780,8 @@ bool PushSupervisor::pushStep(const SupervisorInput& in, SupervisorOutput& out, 
   PushDecision d;
   if (law_) {
     if (!law_started_) law_t0_ = in.time, law_started_ = true;
+    const Eigen::Vector2d face = rotation(in.box.z()) * Eigen::Vector2d(-normal_.y(), normal_.x());
+    law_->observeContact((pusherPoint(in.robot, in.box) - contactPoint(in.box)).dot(face));
     d = law_->decide(in.time - law_t0_, in.box);
     if (!std::isfinite(d.phi)) {
       out = stop(out, PushPhase::STOPPED,

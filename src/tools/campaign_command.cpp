@@ -60,7 +60,8 @@ const char* kCampaignHelp =
     "                     below --episodes): a missed episode rerun alone, as in the campaign\n"
     "  --loop-lead-in L   [m] as world-push's (default 0, the node's)\n"
     "  --near-miss-loops K  as world-push's (default 0, the node's)\n"
-    "  --support-spread S, --spread-window W, --spread-prior P  as world-push's\n";
+    "  --support-spread S, --spread-window W, --spread-prior P, --contact-offset yes|no  as\n"
+    "                     world-push's\n";
 
 std::string vec(const Eigen::Vector3d& v) {
   return "[" + jsonNumber(v.x()) + ", " + jsonNumber(v.y()) + ", " + jsonNumber(v.z()) + "]";
@@ -127,6 +128,7 @@ int runCampaign(const std::vector<std::string>& args) {
                          {"support-spread", true},
                          {"spread-window", true},
                          {"spread-prior", true},
+                         {"contact-offset", true},
                          {"near-miss-loops", true},
                          {"help", false}});
   if (o.has("help")) {

@@ -53,6 +53,8 @@ const char* kWorldPushHelp =
     "                          [-S, S] (a symmetric turning change; 0, the default: c alone)\n"
     "  --spread-window W       [s] the poses s is fitted over (default 30)\n"
     "  --spread-prior P        sigma of the prior that shrinks s towards 0 (default 0.3)\n"
+    "  --contact-offset yes|no the adaptive law plans on the contact where the tip is along the\n"
+    "                          face, and estimates c there (default no)\n"
     "  --trace F.csv           every control tick: t, true and tracked box, robot, phase, phi,\n"
     "                          law, friction excess\n";
 
@@ -75,6 +77,10 @@ WorldRunInputs readWorldRunInputs(const Options& o) {
   law.spread_window = o.optionalNumber("spread-window").value_or(law.spread_window);
   requireRange("spread-window", law.spread_window, 2.0, 600.0, "s");
   law.spread_prior = o.optionalNumber("spread-prior").value_or(law.spread_prior);
+  if (const auto v = o.optionalText("contact-offset")) {
+    if (*v != "yes" && *v != "no") throw UsageError("--contact-offset: must be yes or no");
+    law.contact_offset = *v == "yes";
+  }
   requireRange("spread-prior", law.spread_prior, 1e-3, 10.0, "");
   if (const std::string bad = law.validate(); !bad.empty()) throw UsageError("--" + bad);
   PushPlanner planner(body, replannerOptions());
@@ -99,25 +105,16 @@ SupervisorParams readSupervisorParams(const Options& o) {
 }
 
 int runWorldPush(const std::vector<std::string>& args) {
-  const Options o(args, {{"body", true},
-                         {"table", true},
-                         {"world", true},
-                         {"start", true},
-                         {"goal", true},
-                         {"law", true},
-                         {"robot", true},
-                         {"support-friction-scale", true},
-                         {"seed", true},
-                         {"max-time", true},
-                         {"replan-period", true},
-                         {"loops", true},
-                         {"loop-lead-in", true},
-                         {"support-spread", true},
-                         {"spread-window", true},
-                         {"spread-prior", true},
-                         {"near-miss-loops", true},
-                         {"trace", true},
-                         {"help", false}});
+  const Options o(args, {{"body", true},           {"table", true},
+                         {"world", true},          {"start", true},
+                         {"goal", true},           {"law", true},
+                         {"robot", true},          {"support-friction-scale", true},
+                         {"seed", true},           {"max-time", true},
+                         {"replan-period", true},  {"loops", true},
+                         {"loop-lead-in", true},   {"support-spread", true},
+                         {"spread-window", true},  {"spread-prior", true},
+                         {"contact-offset", true}, {"near-miss-loops", true},
+                         {"trace", true},          {"help", false}});
   if (o.has("help")) {
     std::cout << kWorldPushHelp;
     return 0;

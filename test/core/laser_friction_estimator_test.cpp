@@ -376,6 +376,46 @@ TEST(LaserFrictionEstimator, TheExcessNoLongerFlipsWithTheLoopsDirection) {
       one_plus, one_minus, two_plus.excess, two_plus.spread, two_minus.excess, two_minus.spread);
 }
 
+// The contact's offset along the face (the tip slides along it in the world): the model with the
+// contact 2 cm off the centre under a known excess, the offset given with each command. c alone on
+// the centred body reads the offset as an excess (2 cm: about -0.28, beyond the gate's dead band);
+// with the offset c comes out within 0.05 (as the excess alone above), and so does the offset's
+// model with the offset varying (1 to 3 cm over the window, linear between the table's nodes).
+TEST(LaserFrictionEstimator, TakesTheMeasuredContactOffset) {
+  const Body box = Body::thesisBox();
+  LaserFrictionEstimatorParams with_offset;
+  with_offset.max_offset = 0.06;
+  auto run = [&](double c, double d0, double d1, const LaserFrictionEstimatorParams& params) {
+    LaserFrictionEstimator e(box, 0.1, params);
+    PushState s(-0.9, 0.3, 0.2, 0.0);
+    const double duration = 3.0;
+    for (int k = 0; k * 0.025 <= duration + 1e-9; ++k) {
+      const double t = k * 0.025, phi = 0.3 * std::sin(1.3 * t);
+      const double d = d0 + (d1 - d0) * t / duration;
+      const PointContactModel model(
+          withSideFriction(box.withContact(Eigen::Vector2d(-0.15, d)), c));
+      if (k % 4 == 0) e.measure(t, s.head<3>());
+      e.command(t, phi, d);
+      auto f = [&](double, const PushState& y) { return model.derivative(y, 0.1, phi); };
+      for (int i = 0; i < 25; ++i) s = rk4Step(f, t + i * 0.001, s, 0.001);
+    }
+    return e.estimate().excess;
+  };
+  const double alone = run(0.0, 0.02, 0.02, {});
+  EXPECT_LT(alone, -0.2) << "c alone reads the offset as an excess";
+  for (double c : {0.0, 0.5, -0.5}) {
+    EXPECT_NEAR(run(c, 0.02, 0.02, with_offset), c, 0.05) << "true excess " << c;
+    EXPECT_NEAR(run(c, 0.01, 0.03, with_offset), c, 0.05) << "true excess " << c;
+  }
+  LaserFrictionEstimatorParams bad = with_offset;
+  bad.max_spread = 0.4;  // one second parameter at a time
+  EXPECT_THROW(LaserFrictionEstimator(box, 0.1, bad), ControlError);
+  bad = with_offset;
+  bad.offset_step = 0.1;  // beyond max_offset
+  EXPECT_THROW(LaserFrictionEstimator(box, 0.1, bad), ControlError);
+  std::printf("[ info ] c alone with the contact 2 cm off: %.3f\n", alone);
+}
+
 TEST(LaserFrictionEstimator, RefusesBadSpreadParameters) {
   const Body box = Body::thesisBox();
   LaserFrictionEstimatorParams bad = withSpread(0.9);

@@ -42,6 +42,12 @@ struct AdaptiveLawParams {
   bool laser_poses = false;
   LaserFrictionEstimatorParams laser_estimator;  ///< with laser_poses
   FrictionGateParams gate;                       ///< with laser_poses
+  /// Plan on the body with its contact where the tip is (observeContact(), low-passed over
+  /// offset_filter, within +-laser_estimator.max_offset), and estimate c on it (laser_poses,
+  /// laser_estimator.max_offset > 0 is then required). In the world the tip slides along the
+  /// face in a loop, 1-5 cm; 1 cm turns the default box as c = 0.14 would.
+  bool contact_offset = false;
+  double offset_filter = 1.0;  ///< [s] time constant of the offset's low-pass
   /// Re-plan on a worker thread (AsyncPlanFollower, async_replanning_law.h) so that decide()
   /// never waits for Ipopt: the controller node's setting. Until the first plan arrives the table
   /// law (or phi = 0 without a table) decides. Off: each re-plan is solved inside decide(), which
@@ -94,6 +100,7 @@ class AdaptiveLaw : public PushLaw {
   /// gate; the phase changes at the next decide(). ControlError without laser_poses or for a
   /// non-finite pose or a time that does not increase.
   void observe(double t, const Eigen::Vector3d& box) override;
+  void observeContact(double offset) override { measured_offset_ = offset; }
   AdaptiveLawStatus status() const;
   /// Cancels the direct-plan check if it is still running, and waits for its thread.
   ~AdaptiveLaw() override;
@@ -112,8 +119,11 @@ class AdaptiveLaw : public PushLaw {
   FrictionGate gate_;
   bool replanning_;  ///< a disturbance has been seen: the optimizer decides from then on
   double last_phi_ = 0.0;
-  double excess_ = 0.0;  ///< the excess body_ was built with
-  double spread_ = 0.0;  ///< the support spread spread_body_ and body_ were built with
+  double excess_ = 0.0;           ///< the excess body_ was built with
+  double spread_ = 0.0;           ///< the support spread spread_body_ and body_ were built with
+  double measured_offset_ = 0.0;  ///< the latest observeContact()
+  double offset_ = 0.0;           ///< its low-pass (contact_offset)
+  double offset_t_ = NAN;         ///< [s] decide()'s time of offset_
   Body body_;
   Body spread_body_;  ///< the nominal body with spread_ (withSupportSpread)
   PushControllerParams p_;

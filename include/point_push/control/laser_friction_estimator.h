@@ -71,10 +71,16 @@ struct LaserFrictionEstimatorParams {
   /// s (withSupportSpread) is searched in [-max_spread, max_spread]; 0: c alone (the
   /// one-parameter estimator).
   double max_spread = 0.0;
-  double spread_step = 0.1;      ///< grid spacing of the rate table in s
-  double spread_window = 30.0;   ///< [s] of poses the joint (c, s) fit uses (>= window)
-  double spread_period = 1.0;    ///< [s] between joint fits
-  double spread_prior = 0.3;     ///< [-] sigma of the zero-mean prior the fitted s is shrunk by
+  double spread_step = 0.1;     ///< grid spacing of the rate table in s
+  double spread_window = 30.0;  ///< [s] of poses the joint (c, s) fit uses (>= window)
+  double spread_period = 1.0;   ///< [s] between joint fits
+  double spread_prior = 0.3;    ///< [-] sigma of the zero-mean prior the fitted s is shrunk by
+  /// [m] > 0: the rates are tabulated also over the contact's offset along the face (the tip
+  /// slides along it in the world), in [-max_offset, max_offset], and each command's turn is
+  /// taken at the offset given with it (command()'s `offset`: measured, not fitted). 0: the
+  /// contact where the body has it. Not with max_spread.
+  double max_offset = 0.0;
+  double offset_step = 0.005;    ///< [m] grid spacing of the rate table in the offset
   std::string validate() const;  ///< what is wrong ("<field>: ..."), or empty
 };
 
@@ -103,7 +109,7 @@ class LaserFrictionEstimator {
 
   /// The controller commands angle phi [rad] (box frame) from time t [s] on. Times must not
   /// decrease; ControlError otherwise or for a non-finite value.
-  void command(double t, double phi);
+  void command(double t, double phi, double offset = 0.0);
   /// A pose measured at time t [s] (increasing; only poses the tracker matched in a scan, not
   /// predictions). Refits; returns whether a fit was made. ControlError for a non-finite value
   /// or a time that does not increase. Poses before the first command are not used. The heading
@@ -137,8 +143,12 @@ class LaserFrictionEstimator {
   std::vector<double> excess_nodes_;
   /// omega*[i * nodes + j * spread nodes + k] for angle node i, excess node j, spread node k
   std::vector<double> table_;
-  std::deque<std::pair<double, double>>
-      commands_;  ///< (t, phi), the first one in force at the newest pose
+  struct Command {
+    double t, phi, offset;
+  };
+  std::deque<Command> commands_;       ///< the first one in force at the newest pose
+  bool offset_mode_ = false;           ///< max_offset > 0: spread_nodes_ are contact offsets [m]
+  Eigen::Vector2d tangent_{0.0, 1.0};  ///< body frame: the contact face's direction
   std::deque<Pose> poses_;
   FrictionEstimate estimate_;
 };

@@ -35,6 +35,10 @@ struct LawSettings {
   double support_spread = 0.0;
   double spread_window = 30.0;  ///< [s] LaserFrictionEstimatorParams::spread_window
   double spread_prior = 0.3;    ///< LaserFrictionEstimatorParams::spread_prior
+  /// The adaptive law plans on, and estimates c on, the body with its contact where the tip is
+  /// measured along the face (AdaptiveLawParams::contact_offset), within +-max_offset [m].
+  bool contact_offset = false;
+  double max_offset = 0.06;  ///< [m] the supervisor's contact_loss_offset
   /// Solve each re-plan inside the control step instead of on the worker thread: for runs faster
   /// than real time (the episode runner), where a wall-clock solve would arrive late in simulated
   /// time. The robot runs false.

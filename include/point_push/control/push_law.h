@@ -24,6 +24,11 @@ class PushLaw {
   /// tracker's matched poses, at their scan stamps), for a law that estimates from measurements
   /// rather than from the poses decide() is given (AdaptiveLaw with laser_poses). Others ignore it.
   virtual void observe(double t, const Eigen::Vector3d& box) { (void)t, (void)box; }
+  /// The tip's measured offset [m] from the body's contact point along the contact's face (the
+  /// face's direction: body y for the default contact on the -x face), given by the supervisor
+  /// before each decide() while it pushes. A law that models where the contact really is uses it
+  /// (AdaptiveLaw with contact_offset); others ignore it.
+  virtual void observeContact(double offset) { (void)offset; }
   /// Forgets what the law learned or planned: the next decide() starts a new push.
   virtual void reset() = 0;
   /// The push goes on after a pause (the supervisor backed off and approached again: the box
