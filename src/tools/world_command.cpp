@@ -20,6 +20,7 @@ const char* kWorldPushHelp =
     "                             [--seed S] [--max-time T] [--replan-period DT] [--loops yes|no]\n"
     "                             [--loop-lead-in L] [--near-miss-loops K] [--trace F.csv]\n"
     "                             [--world-body H.yaml] [--push-log DIR]\n"
+    "                             [--support-spread S] [--spread-window W] [--spread-prior P]\n"
     "\n"
     "One push in the physics world (MuJoCo; config/world.yaml), with the box seen only through\n"
     "the simulated laser and the box tracker, and the supervisor driving the robot with the law\n"
@@ -49,8 +50,15 @@ const char* kWorldPushHelp =
     "  --near-miss-loops K     a crossing within the final tolerances (5 cm, 0.1 rad) but not the\n"
     "                          goal's (2 cm, 0.05 rad) is taken round again up to K times, by a\n"
     "                          law that loops (default 0, the node's ~near_miss_loops)\n"
+    "  --support-spread S      the adaptive law also estimates the support friction spread s in\n"
+    "                          [-S, S] (a symmetric turning change; 0, the default: c alone)\n"
+    "  --spread-window W       [s] the poses s is fitted over (default 30)\n"
+    "  --spread-prior P        sigma of the prior that shrinks s towards 0 (default 0.3)\n"
+    "  --contact-offset yes|no the adaptive law plans on the contact where the tip is along the\n"
+    "                          face, and estimates c there (default no)\n"
     "  --trace F.csv           every control tick: t, true and tracked box, robot, phase, phi,\n"
-    "                          law, friction excess, touch, the tip's centre (tip_x, tip_y)\n"
+    "                          law, friction excess, touch, support spread, the tip's centre\n"
+    "                          (tip_x, tip_y)\n"
     "  --world-body H.yaml     the box the world simulates, if not --body: one whose friction\n"
     "                          or centre of mass the controller does not know (the same footprint\n"
     "                          and contact about the footprint's centre). The poses and errors\n"
@@ -74,6 +82,16 @@ WorldRunInputs readWorldRunInputs(const Options& o) {
   law.deadline = 0.0;  // deterministic: no wall-clock limit on a solve
   law.loop_lead_in = o.optionalNumber("loop-lead-in").value_or(law.loop_lead_in);
   requireRange("loop-lead-in", law.loop_lead_in, 0.0, 10.0, "m");
+  law.support_spread = o.optionalNumber("support-spread").value_or(law.support_spread);
+  requireRange("support-spread", law.support_spread, 0.0, 0.8, "");
+  law.spread_window = o.optionalNumber("spread-window").value_or(law.spread_window);
+  requireRange("spread-window", law.spread_window, 2.0, 600.0, "s");
+  law.spread_prior = o.optionalNumber("spread-prior").value_or(law.spread_prior);
+  if (const auto v = o.optionalText("contact-offset")) {
+    if (*v != "yes" && *v != "no") throw UsageError("--contact-offset: must be yes or no");
+    law.contact_offset = *v == "yes";
+  }
+  requireRange("spread-prior", law.spread_prior, 1e-3, 10.0, "");
   if (const std::string bad = law.validate(); !bad.empty()) throw UsageError("--" + bad);
   PushPlanner planner(body, replannerOptions());
   return {std::move(body), std::move(table), std::move(world), seed, law, std::move(planner)};
@@ -97,24 +115,17 @@ SupervisorParams readSupervisorParams(const Options& o) {
 }
 
 int runWorldPush(const std::vector<std::string>& args) {
-  const Options o(args, {{"body", true},
-                         {"table", true},
-                         {"world", true},
-                         {"start", true},
-                         {"goal", true},
-                         {"law", true},
-                         {"robot", true},
-                         {"support-friction-scale", true},
-                         {"seed", true},
-                         {"max-time", true},
-                         {"replan-period", true},
-                         {"loops", true},
-                         {"loop-lead-in", true},
-                         {"near-miss-loops", true},
-                         {"trace", true},
-                         {"world-body", true},
-                         {"push-log", true},
-                         {"help", false}});
+  const Options o(args, {{"body", true},           {"table", true},
+                         {"world", true},          {"start", true},
+                         {"goal", true},           {"law", true},
+                         {"robot", true},          {"support-friction-scale", true},
+                         {"seed", true},           {"max-time", true},
+                         {"replan-period", true},  {"loops", true},
+                         {"loop-lead-in", true},   {"support-spread", true},
+                         {"spread-window", true},  {"spread-prior", true},
+                         {"contact-offset", true}, {"near-miss-loops", true},
+                         {"trace", true},          {"world-body", true},
+                         {"push-log", true},       {"help", false}});
   if (o.has("help")) {
     std::cout << kWorldPushHelp;
     return 0;
@@ -162,7 +173,7 @@ int runWorldPush(const std::vector<std::string>& args) {
   if (const auto path = o.optionalText("trace")) {
     trace = std::make_unique<AtomicFile>(*path);
     trace->stream() << "t,x,y,theta,tracked_x,tracked_y,tracked_theta,robot_x,robot_y,robot_theta,"
-                       "phase,phi,law,friction_excess,touch,tip_x,tip_y\n";
+                       "phase,phi,law,friction_excess,touch,support_spread,tip_x,tip_y\n";
   }
   std::unique_ptr<AtomicFile> tip_log, pose_log, tracked_log;
   if (const auto dir = o.optionalText("push-log")) {
@@ -184,8 +195,9 @@ int runWorldPush(const std::vector<std::string>& args) {
       for (const Eigen::Vector3d* v : {&box, &s.tracked, &s.robot})
         for (int i = 0; i < 3; ++i) f << ',' << csvNumber((*v)(i));
       f << ',' << phaseName(s.phase) << ',' << csvNumber(s.phi) << ',' << s.law << ','
-        << csvNumber(s.friction_excess) << ',' << s.pusher_touches << ',' << csvNumber(s.tip.x())
-        << ',' << csvNumber(s.tip.y()) << '\n';
+        << csvNumber(s.friction_excess) << ',' << s.pusher_touches << ','
+        << csvNumber(s.support_spread) << ',' << csvNumber(s.tip.x()) << ',' << csvNumber(s.tip.y())
+        << '\n';
     }
     if (tip_log) {
       tip_log->stream() << csvNumber(s.t) << ',' << csvNumber(s.tip.x()) << ','

@@ -29,6 +29,16 @@ struct LawSettings {
   /// such a near miss round again (SupervisorParams::near_miss_loops) loses the sustained +50 %
   /// case from A to the time limit.
   double loop_lead_in = 0.0;
+  /// The adaptive law's second estimated parameter, the support friction spread s
+  /// (withSupportSpread, LaserFrictionEstimatorParams::max_spread): searched in
+  /// [-support_spread, support_spread]; 0: the one-sided excess c alone.
+  double support_spread = 0.0;
+  double spread_window = 30.0;  ///< [s] LaserFrictionEstimatorParams::spread_window
+  double spread_prior = 0.3;    ///< LaserFrictionEstimatorParams::spread_prior
+  /// The adaptive law plans on, and estimates c on, the body with its contact where the tip is
+  /// measured along the face (AdaptiveLawParams::contact_offset), within +-max_offset [m].
+  bool contact_offset = false;
+  double max_offset = 0.06;  ///< [m] the supervisor's contact_loss_offset
   /// Solve each re-plan inside the control step instead of on the worker thread: for runs faster
   /// than real time (the episode runner), where a wall-clock solve would arrive late in simulated
   /// time. The robot runs false.
