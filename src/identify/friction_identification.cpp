@@ -237,7 +237,7 @@ void residualsOf(const std::vector<Eigen::Vector3d>& predicted, const Window& w,
 // contact_dynamics.h, written for doubles; automatic differentiation would need that whole
 // integrator templated on Ceres's Jet. Its derivatives are forward differences with a step (kStep)
 // far above round-off: Ceres's own numeric differentiation steps relative to the value, down to
-// 1.5e-8 at a coefficient of 0, where the replay's mode switches (resolved to the 1 ms integration
+// 1.5e-8 at a coefficient of 0, where the replay's mode switches (resolved to the integration
 // step) would make the difference quotient noise. Forward, not central: one replay per parameter
 // instead of two, and an O(kStep) error in a Levenberg-Marquardt step's direction costs at most an
 // iteration.
