@@ -253,8 +253,10 @@ find_package(rosbag REQUIRED)
 # tf2_msgs are catkin components above).
 target_include_directories(point_push SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 target_link_libraries(point_push PRIVATE ${rosbag_LIBRARIES} ${tf2_LIBRARIES})
-# `identify --bag` reads the tracker's point_push/BoxState: the generated header first.
+# `identify --bag` reads the tracker's point_push/BoxState (the generated header first) and turns
+# quaternions to headings as the nodes do (the ROS layer's conversions).
 add_dependencies(point_push ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(point_push PRIVATE point_push_ros)
 
 # --------------------------------------------------------------------------------------
 # Micro-benchmarks (Google Benchmark): one executable per test/bench/<name>_bench.cpp,

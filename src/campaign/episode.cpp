@@ -63,12 +63,8 @@ EpisodeResult runEpisode(const Body& body, const FeedbackTable& table,
   WorldConfig config = world_config;
   config.box_start = spec.box_start;
   config.robot_start = spec.robot_start;
-  // The same box as the controller's, its centre of mass possibly elsewhere: the footprint, and
-  // the contact about the footprint's centre.
-  if (spec.world_body && (spec.world_body->footprint() != body.footprint() ||
-                          (spec.world_body->contact() - spec.world_body->footprintCentre() -
-                           (body.contact() - body.footprintCentre()))
-                                  .norm() > 1e-9))
+  // The same box as the controller's, its centre of mass possibly elsewhere.
+  if (spec.world_body && !spec.world_body->sameShapeAs(body))
     throw SimError(
         "episode: world_body: must have the controller's footprint and contact (about the "
         "footprint's centre)");

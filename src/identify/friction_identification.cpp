@@ -434,6 +434,9 @@ WindowError errorOf(const Window& w, const std::vector<Eigen::Vector3d>& predict
   e.held_out = w.held_out;
   e.position = (predicted.back().head<2>() - w.measured.back().head<2>()).norm();
   e.heading = std::abs(predicted.back()(2) - w.measured.back()(2));
+  e.start_pose = w.start;
+  e.measured = w.measured;
+  e.predicted = predicted;
   return e;
 }
 
@@ -450,13 +453,6 @@ Eigen::Vector2d medianWindowError(const std::vector<WindowError>& windows, bool 
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
   };
   return {median(pos), median(head)};
-}
-
-std::vector<Eigen::Vector3d> predictWindow(const Body& body, const PushRecording& recording,
-                                           const IdentifyParams& p, double t0) {
-  const PusherPath path = recording.tip.window(t0, t0 + p.window);
-  return replay(body, p.contact_friction, p, path, recording.poses.at(t0),
-                velocityAt(recording.poses, t0));
 }
 
 IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecording>& recordings,
@@ -478,11 +474,6 @@ IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecor
   double mu_c = params.contact_friction;
   const bool fit_mu_c = params.fit_contact_friction;
   result.nominal_friction_centre = family.frictionCentre(shape.data());
-  for (const Window& w : windows) {
-    WindowError e = errorOf(w, replay(nominal, mu_c, params, w.path, w.start, w.velocity));
-    result.before.push_back(e);
-  }
-
   // Pushes recorded apart may each have the box's frame turned by a symmetry of its footprint: a
   // laser tells a square box's faces apart only by tracking them, so two recordings' trackers may
   // call different faces x. The nominal body, symmetric, cannot tell; a fitted one can. So every
@@ -531,6 +522,12 @@ IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecor
     shape = best_shape;
     mu_c = best_mu;
   }
+
+  // The nominal body's errors, in the frames fitted (the same as in the logs': the turns are
+  // symmetries of the nominal).
+  for (const Window& w : windows)
+    result.before.push_back(
+        errorOf(w, replay(nominal, params.contact_friction, params, w.path, w.start, w.velocity)));
 
   const double* blocks[2] = {shape.data(), &mu_c};
   ceres::Problem problem;

@@ -376,6 +376,11 @@ Body Body::fromYamlFile(const std::string& path) {
   return fromYamlString(text, path);
 }
 
+bool Body::sameShapeAs(const Body& other) const {
+  return footprint_ == other.footprint_ &&
+         (contact_ - footprint_centre_ - (other.contact_ - other.footprint_centre_)).norm() <= 1e-9;
+}
+
 std::string bodyYaml(const Body& body, const std::string& comment) {
   std::ostringstream os;
   os.precision(12);

@@ -167,10 +167,7 @@ bool SimNode::initialize() {
       std::optional<Body> hidden =
           loadBodyParameter(private_nh_, params_.world_body_file, "world_body_file");
       if (!hidden) return false;
-      if (hidden->footprint() != body_->footprint() ||
-          (hidden->contact() - hidden->footprintCentre() -
-           (body_->contact() - body_->footprintCentre()))
-                  .norm() > 1e-9)
+      if (!hidden->sameShapeAs(*body_))
         throw SimError("world_body_file: " + params_.world_body_file +
                        ": must have body_file's footprint and contact (about the footprint's "
                        "centre)");

@@ -19,6 +19,7 @@
 #include "commands.h"
 #include "point_push/identify/friction_identification.h"
 #include "point_push/mechanics/pusher.h"
+#include "point_push/ros/conversions.h"
 #include "point_push/util/files.h"
 
 namespace point_push {
@@ -116,10 +117,6 @@ void checkLog(const std::string& option, const std::string& path) {
   }
 }
 
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
-}
-
 // One push from a bag: the poses on box_topic in `frame`, the tip at each pose's stamp from tf.
 // Writes the logs' reports (no cleaning needed: a bag has no repeated lines; a pose without a
 // transform at its stamp is left out, counted in `repeats`).
@@ -159,7 +156,7 @@ PushRecording readBag(const std::string& path, const std::string& box_topic,
         pose = {s->pose.x, s->pose.y, s->pose.theta};
       } else if (const auto p = m.instantiate<geometry_msgs::PoseStamped>()) {
         header = p->header;
-        pose = {p->pose.position.x, p->pose.position.y, yawOf(p->pose.orientation)};
+        pose = {p->pose.position.x, p->pose.position.y, quaternionToYaw(p->pose.orientation)};
       } else {
         throw UsageError(path + ": " + box_topic + " holds " + m.getDataType() +
                          ", not point_push/BoxState or geometry_msgs/PoseStamped");
@@ -171,7 +168,7 @@ PushRecording readBag(const std::string& path, const std::string& box_topic,
       Eigen::Vector2d tip;
       try {
         const auto b = tf.lookupTransform(frame, base_frame, header.stamp).transform;
-        const double yaw = yawOf(b.rotation), c = std::cos(yaw), sn = std::sin(yaw);
+        const double yaw = quaternionToYaw(b.rotation), c = std::cos(yaw), sn = std::sin(yaw);
         tip = {b.translation.x + c * tip_offset.x() - sn * tip_offset.y(),
                b.translation.y + sn * tip_offset.x() + c * tip_offset.y()};
       } catch (const tf2::TransformException&) {
@@ -227,29 +224,26 @@ std::string pairJson(const Eigen::Vector2d& v) {
   return "[" + jsonNumber(v.x()) + ", " + jsonNumber(v.y()) + "]";
 }
 
-void writeWindows(const std::string& dir, const Body& nominal, const IdentifyResult& r,
-                  const std::vector<PushRecording>& recordings, const IdentifyParams& p) {
+// Every window's poses as the fit compared them: measured, nominal body's and identified body's.
+void writeWindows(const std::string& dir, const IdentifyResult& r, const IdentifyParams& p) {
   makeDirectory(dir);
   AtomicFile f(dir + "/windows.csv");
   f.stream()
       << "window,recording,held_out,t,measured_x,measured_y,measured_theta,nominal_x,nominal_y,"
          "nominal_theta,identified_x,identified_y,identified_theta\n";
-  IdentifyParams q = p;
-  if (r.contact_friction) q.contact_friction = *r.contact_friction;
-  const int k_max = std::max(1, static_cast<int>(std::lround(p.window / p.sample_period)));
   for (size_t w = 0; w < r.before.size(); ++w) {
     const double t0 = r.before[w].start;
-    const PushRecording& rec = recordings[r.before[w].recording];
-    const auto before = predictWindow(nominal, rec, p, t0);
-    const auto after = predictWindow(r.body, rec, q, t0);
-    const Eigen::Vector3d s = rec.poses.at(t0);
+    const auto& before = r.before[w].predicted;
+    const auto& after = r.after[w].predicted;
+    const Eigen::Vector3d& s = r.before[w].start_pose;
+    const int k_max = static_cast<int>(before.size());
     const std::string head = std::to_string(w) + ',' + std::to_string(r.before[w].recording + 1) +
                              ',' + (r.before[w].held_out ? "1" : "0") + ',';
     f.stream() << head << csvNumber(t0) << ',' << s(0) << ',' << s(1) << ',' << s(2) << ',' << s(0)
                << ',' << s(1) << ',' << s(2) << ',' << s(0) << ',' << s(1) << ',' << s(2) << '\n';
     for (int k = 0; k < k_max; ++k) {
       const double t = t0 + (k + 1) * p.window / k_max;
-      const Eigen::Vector3d m = rec.poses.at(t);
+      const Eigen::Vector3d& m = r.before[w].measured[k];
       f.stream() << head << csvNumber(t) << ',' << m(0) << ',' << m(1) << ',' << m(2) << ','
                  << before[k](0) << ',' << before[k](1) << ',' << before[k](2) << ',' << after[k](0)
                  << ',' << after[k](1) << ',' << after[k](2) << '\n';
@@ -382,7 +376,7 @@ int runIdentify(const std::vector<std::string>& args) {
   AtomicFile yaml(out);
   yaml.stream() << bodyYaml(r.body, comment.str());
   if (plot) {
-    writeWindows(*plot, nominal, r, recordings, p);
+    writeWindows(*plot, r, p);
     runPlotScript("plot_identify.py", *plot);
   }
   yaml.commit();

@@ -119,14 +119,18 @@ struct IdentifyParams {
   std::string validate() const;  ///< what is wrong, or empty
 };
 
-/// One replayed window's error at its end.
+/// One replayed window: its poses and its error at its end.
 struct WindowError {
-  int recording = 0;         ///< which of the recordings
-  double start = 0.0;        ///< [s]
-  double position = 0.0;     ///< [m] predicted vs measured centre at the window's end
-  double heading = 0.0;      ///< [rad] |predicted - measured| heading at the end
-  double penetration = 0.0;  ///< [m] the tip's initial penetration taken as touching
+  int recording = 0;      ///< which of the recordings
+  double start = 0.0;     ///< [s]
+  double position = 0.0;  ///< [m] predicted vs measured centre at the window's end
+  double heading = 0.0;   ///< [rad] |predicted - measured| heading at the end
   bool held_out = false;
+  /// The measured pose at the start and the measured and predicted ones every sample_period
+  /// after it, in the frame the window was fitted in (a recording's turn applied: headings may
+  /// differ from its log's by it); for figures.
+  Eigen::Vector3d start_pose = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> measured, predicted;
 };
 
 struct IdentifyResult {
@@ -160,11 +164,5 @@ Eigen::Vector2d medianWindowError(const std::vector<WindowError>& windows, bool 
 IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecording>& recordings,
                                 const IdentifyParams& params,
                                 const std::function<void(const std::string&)>& progress = {});
-
-/// The predicted poses of one window replayed with `body` (every sample_period, from `t0`), as
-/// identifyFriction compares them; for figures. Throws PathError as identifyFriction would refuse
-/// the window.
-std::vector<Eigen::Vector3d> predictWindow(const Body& body, const PushRecording& recording,
-                                           const IdentifyParams& params, double t0);
 
 }  // namespace point_push

@@ -113,6 +113,11 @@ class Body {
   /// any of its four faces with one feedback table.
   double rotationalSymmetry() const;
 
+  /// The same box as `other` but for where its mass (and so its body frame) is: the same footprint,
+  /// and the same contact about the footprint's centre (a box whose load the controller does not
+  /// know: EpisodeSpec::world_body, the sim node's ~world_body_file).
+  bool sameShapeAs(const Body& other) const;
+
   /// Inward unit normal of the footprint face that holds the contact point, or nullopt at a corner.
   std::optional<Eigen::Vector2d> contactFaceNormal() const;
 
