@@ -5,7 +5,8 @@
        roslaunch point_push record_push_bag.launch disturbed:=true      # bags/sim_push_disturbed.bag
      (disturbed: Fig. 4.8's temporary disturbance at its largest, the +y supports' friction doubled from 9 s to
      13 s, i.e. 2-6 s into the push). Topics: scan, tf, tf_static, ground_truth/box_pose, box_pose,
-     box_state, cmd_vel, push_status. The recording ends when push_goal does. point_push identify
+     box_state, cmd_vel, push_status (for_identify:=true: only what identify reads, compressed).
+     The recording ends when push_goal does. point_push identify
      reads such a bag for a body file (its bag option: the box from box_state or
      ground_truth/box_pose, the tip from tf; doc/cli.md, "identify"). -->
 <launch>
@@ -25,6 +26,7 @@
     <arg name="wait_for_subscribers" value="true"/>
     <arg name="friction_disturbance" value="$(eval '[[0, 2.0, 9.0, 13.0], [1, 2.0, 9.0, 13.0]]' if str(arg('disturbed')).lower() == 'true' else '[]')"/>
   </include>
-  <node pkg="rosbag" type="record" name="record" output="screen"
-        args="-O $(arg bag) /scan /tf /tf_static /ground_truth/box_pose /box_pose /box_state /cmd_vel /push_status"/>
+  <arg name="for_identify" default="false" doc="record only what point_push identify reads (tf, tf_static, box_state, ground_truth/box_pose, push_status), LZ4-compressed: a few MB for a 3 min push"/>
+  <arg name="topics" value="$(eval '/tf /tf_static /ground_truth/box_pose /box_state /push_status --lz4' if str(arg('for_identify')).lower() == 'true' else '/scan /tf /tf_static /ground_truth/box_pose /box_pose /box_state /cmd_vel /push_status')"/>
+  <node pkg="rosbag" type="record" name="record" output="screen" args="-O $(arg bag) $(arg topics)"/>
 </launch>

@@ -4,7 +4,7 @@
 # start and from a start turned a quarter (so that the tracker pushes another face and calls it
 # x), then identified from the tracker's box_state and the tip's tf frame. Prints identify's JSON.
 #   scripts/identify_bag_study.sh [--out DIR] [--rate R]   (after make build; source build/ws/devel/setup.bash)
-# About 4 minutes of wall time at rate 1.5 (the pushes run to 104 s and 180 s of simulated time).
+# About 5 minutes of wall time at rate 1.5; the pushes run 20-180 s of simulated time (bags/README.md).
 set -eu
 out=${TMPDIR:-/tmp}/point_push_identify_bags
 rate=1.5
@@ -23,10 +23,10 @@ mkdir -p "$out"
 export ROS_HOME="${ROS_HOME:-$out/ros}"
 hidden=$(pwd)/config/hidden_box.yaml
 echo "identify_bag_study: recording the first push" >&2
-roslaunch point_push record_push_bag.launch world_body_file:="$hidden" bag:="$out/first.bag" \
+roslaunch point_push record_push_bag.launch world_body_file:="$hidden" for_identify:=true bag:="$out/first.bag" \
   rate_factor:="$rate" > "$out/first.log" 2>&1
 echo "identify_bag_study: recording the second push (the box turned a quarter)" >&2
-roslaunch point_push record_push_bag.launch world_body_file:="$hidden" bag:="$out/second.bag" \
+roslaunch point_push record_push_bag.launch world_body_file:="$hidden" for_identify:=true bag:="$out/second.bag" \
   rate_factor:="$rate" "box_start:=[0.3, -0.3, 1.5708]" "robot_start:=[-0.45, -0.3, 0.0]" \
   > "$out/second.log" 2>&1
 echo "identify_bag_study: identify (the truth's centre of friction: 0.0458, 0.0448 m)" >&2

@@ -334,7 +334,11 @@ std::vector<Window> cutWindows(const Body& body, const PushRecording& rec, int i
     const double gap = tipGap(body, start, q, p.pusher_radius);
     const double motion =
         (finish.head<2>() - start.head<2>()).norm() + arm * std::abs(finish(2) - start(2));
-    if (gap > p.contact_gap || motion < p.min_motion) {
+    // The tip must move too: a resting robot's tracked box seems to move by the tracker's noise.
+    Eigen::Vector2d q1;
+    tip.evaluate(std::min(t1, end), q1, v, a);
+    const double tip_motion = (q1 - q).norm();
+    if (gap > p.contact_gap || motion < p.min_motion || tip_motion < p.min_motion) {
       ++result.windows_skipped;
       continue;
     }
@@ -348,7 +352,20 @@ std::vector<Window> cutWindows(const Body& body, const PushRecording& rec, int i
       continue;
     }
     Window w{index, t0, tip.window(t0, std::min(t1, end)), start, velocityAt(poses, t0), {}, false};
-    for (int k = 1; k <= k_max; ++k) w.measured.push_back(poses.at(t0 + k * dt));
+    // The tip must stay on the body throughout: a window in which it slides off a corner or backs
+    // away moves the object a little without a push the model can replay, and both bodies miss it
+    // alike (a push ending in a contact loss, the robot's re-approaches).
+    bool touching = true;
+    for (int k = 1; k <= k_max && touching; ++k) {
+      const double tk = t0 + k * dt;
+      w.measured.push_back(poses.at(tk));
+      tip.evaluate(std::min(tk, end), q, v, a);
+      touching = tipGap(body, w.measured.back(), q, p.pusher_radius) <= p.contact_gap;
+    }
+    if (!touching) {
+      ++result.windows_skipped;
+      continue;
+    }
     out.push_back(std::move(w));
   }
   if (out.empty()) {
@@ -368,6 +385,8 @@ std::vector<Window> cutWindows(const Body& body, const PushRecording& rec, int i
 
 // Fits over the recordings' frame turns (identifyFriction): 4 recordings of a square box.
 constexpr long kMaxTurnCombinations = 64;
+// Levenberg-Marquardt iterations per combination in that search.
+constexpr int kTurnSearchIterations = 5;
 
 // The body frame turned by `angle` about its origin (the footprint's centre for a symmetric
 // nominal): the same box, its faces renamed.
@@ -504,7 +523,11 @@ IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecor
       for (Window& w : turned) turn(w, turn_of[w.recording]);
       std::vector<double> trial = shape;
       double trial_mu = mu_c;
-      const ceres::Solver::Summary fit = solveFit(family, params, turned, -1, trial, trial_mu, {});
+      // A few iterations tell the turns apart (their costs differ severalfold); the final fit
+      // below goes on from the best.
+      IdentifyParams search = params;
+      search.max_iterations = std::min(params.max_iterations, kTurnSearchIterations);
+      const ceres::Solver::Summary fit = solveFit(family, search, turned, -1, trial, trial_mu, {});
       if (progress) {
         std::ostringstream os;
         os << "identify: frames turned by";

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -67,6 +68,14 @@ double jsonNumber(const std::string& json, const std::string& key) {
   const size_t at = json.find("\"" + key + "\":");
   if (at == std::string::npos) throw std::runtime_error("no key " + key + " in " + json);
   return std::stod(json.substr(at + key.size() + 3));
+}
+
+// A JSON line's "key": [x, y].
+Eigen::Vector2d jsonPair(const std::string& json, const std::string& key) {
+  const size_t at = json.find("\"" + key + "\": [");
+  if (at == std::string::npos) throw std::runtime_error("no pair " + key + " in " + json);
+  const std::string rest = json.substr(at + key.size() + 5);
+  return {std::stod(rest), std::stod(rest.substr(rest.find(',') + 1))};
 }
 
 }  // namespace
@@ -243,6 +252,36 @@ TEST(Cli, IdentifyReadsARecordedBag) {
   const std::string notabag = writeTemp("notabag.bag", "hello");
   expectUserError("identify --body " + kBox + " --bag " + notabag + " --out " + out,
                   "cannot be read as a bag", out);
+}
+
+// Issue 18's bag route: two pushes of config/hidden_box.yaml (a box the controller does not know)
+// recorded by launch/record_push_bag.launch through scripts/identify_bag_study.sh (bags/README.md),
+// the box from the tracker's box_state, the tip from tf. The issue's criteria: the held-out windows
+// (the last 30 % of each push) predicted at least 2x better than by the nominal body, in position
+// and in heading, and the centre of friction within 1 cm of the truth, with the tracker's noise.
+TEST(Cli, IdentifyFindsTheHiddenBoxInRecordedBags) {
+  const std::string bags = std::string(POINT_PUSH_SOURCE_DIR) + "/bags/hidden_push_first.bag," +
+                           POINT_PUSH_SOURCE_DIR + "/bags/hidden_push_turned.bag";
+  const std::string out = temp("hidden_identified.yaml");
+  fs::remove(out);
+  const CliRun r = run("identify --body " + kBox + " --bag " + bags +
+                       " --tip-frame pusher_tip --pusher-radius 0.01 --contact-friction 0.5"
+                       " --penetration-tolerance 0.01 --holdout 0.3 --out " +
+                       out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out));
+  // config/hidden_box.yaml's centre of friction about its footprint's centre (doc/mechanics.md).
+  const Eigen::Vector2d truth(0.0458, 0.0448);
+  const Eigen::Vector2d centre = jsonPair(r.out, "friction_centre");
+  const Eigen::Vector2d before = jsonPair(r.out, "holdout_error_before");
+  const Eigen::Vector2d after = jsonPair(r.out, "holdout_error_after");
+  std::printf(
+      "hidden box from bags: centre (%.4f, %.4f), held out %.2f mm / %.4f rad nominal, "
+      "%.2f mm / %.4f rad identified\n",
+      centre.x(), centre.y(), 1e3 * before.x(), before.y(), 1e3 * after.x(), after.y());
+  EXPECT_LT((centre - truth).norm(), 0.01) << r.out;
+  EXPECT_LT(after.x(), 0.5 * before.x()) << r.out;
+  EXPECT_LT(after.y(), 0.5 * before.y()) << r.out;
 }
 
 TEST(Cli, HelpOnEverySubcommand) {

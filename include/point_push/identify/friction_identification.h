@@ -96,7 +96,8 @@ struct IdentifyParams {
   /// [m] a tip starting up to this far inside the body is taken as touching (simulate's
   /// --penetration-tolerance); a window starting deeper is left out and reported.
   double penetration_tolerance = 1e-3;
-  /// [m] a window is replayed only if the tip starts within this of the body's faces ...
+  /// [m] a window is replayed only if the tip stays within this of the body's faces throughout it
+  /// (at every sample_period) ...
   double contact_gap = 3e-3;
   /// [m] ... and the measured object moves at least this far (or turns this far times the lever)
   /// over it: windows without a push carry no information about the friction.
