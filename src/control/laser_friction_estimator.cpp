@@ -7,19 +7,13 @@
 #include "point_push/control/friction_estimator.h"
 #include "point_push/mechanics/point_contact_model.h"
 #include "point_push/mechanics/steady_state.h"
+#include "point_push/util/statistics.h"
 
 namespace point_push {
 
 namespace {
 constexpr double kHuber = 1.5;  // Huber's k in robust sigmas (95 % efficiency under Gaussian noise)
 constexpr double kMadToSigma = 1.4826;  // MAD of a Gaussian to its sigma
-
-double median(std::vector<double> v) {
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  if (v.size() % 2) return v[m];
-  return 0.5 * (v[m] + *std::max_element(v.begin(), v.begin() + m));
-}
 
 // Robust sigma of r about its median (1.4826 MAD), at least `floor`.
 double robustScale(const std::vector<double>& r, double floor) {

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "point_push/mechanics/contact_dynamics.h"
+#include "point_push/util/statistics.h"
 
 namespace point_push {
 
@@ -465,12 +466,6 @@ Eigen::Vector2d medianWindowError(const std::vector<WindowError>& windows, bool 
   std::vector<double> pos, head;
   for (const auto& w : windows)
     if (w.held_out == held_out) pos.push_back(w.position), head.push_back(w.heading);
-  if (pos.empty()) return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
-  auto median = [](std::vector<double>& v) {
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  };
   return {median(pos), median(head)};
 }
 
