@@ -7,7 +7,6 @@
 #include <rosbag/view.h>
 #include <tf2/buffer_core.h>
 #include <tf2/exceptions.h>
-#include <tf2_msgs/TFMessage.h>
 
 #include <algorithm>
 #include <cmath>
@@ -15,6 +14,7 @@
 #include <limits>
 #include <sstream>
 
+#include "bag_tf.h"
 #include "cli.h"
 #include "commands.h"
 #include "point_push/identify/friction_identification.h"
@@ -136,16 +136,9 @@ PushRecording readBag(const std::string& path, const std::string& box_topic,
   try {
     rosbag::View view(bag, rosbag::TopicQuery(box_topic));
     if (view.size() == 0) throw UsageError(path + ": no messages on topic " + box_topic);
-    tf2::BufferCore tf(
-        ros::Duration(std::max(1.0, (view.getEndTime() - view.getBeginTime()).toSec() + 10.0)));
-    rosbag::View tf_view(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
-    if (tf_view.size() == 0) throw UsageError(path + ": no /tf or /tf_static: no tip");
-    for (const rosbag::MessageInstance& m : tf_view) {
-      const tf2_msgs::TFMessage::ConstPtr msg = m.instantiate<tf2_msgs::TFMessage>();
-      if (!msg) throw UsageError(path + ": " + m.getTopic() + " does not hold tf2_msgs/TFMessage");
-      for (const auto& transform : msg->transforms)
-        tf.setTransform(transform, "bag", m.getTopic() == "/tf_static");
-    }
+    const std::unique_ptr<tf2::BufferCore> tf_history =
+        bagTransforms(bag, view, path, "the tip (--tip-frame, --base-frame)");
+    tf2::BufferCore& tf = *tf_history;
     int other_frames = 0, no_transform = 0;
     for (const rosbag::MessageInstance& m : view) {
       std_msgs::Header header;

@@ -9,7 +9,6 @@
 #include <sys/wait.h>
 #include <tf2/buffer_core.h>
 #include <tf2/exceptions.h>
-#include <tf2_msgs/TFMessage.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -22,6 +21,7 @@
 #include <limits>
 #include <optional>
 
+#include "bag_tf.h"
 #include "cli.h"
 #include "commands.h"
 #include "point_push/perception/box_tracker.h"
@@ -94,21 +94,12 @@ int trackBag(const std::string& bag_path, const std::string& topic, const std::s
     rosbag::View view(bag, rosbag::TopicQuery(topic));
     if (view.size() == 0) throw UsageError(bag_path + ": no messages on topic " + topic);
     // --frame: the bag's whole tf history, so a scan finds its transform wherever it lies.
-    tf2::BufferCore tf(
-        ros::Duration(std::max(1.0, (view.getEndTime() - view.getBeginTime()).toSec() + 10.0)));
-    if (!frame.empty() || !odom.empty()) {
-      rosbag::View tf_view(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
-      if (tf_view.size() == 0)
-        throw UsageError(bag_path + ": --" + (frame.empty() ? "odom " + odom : "frame " + frame) +
-                         ": no /tf or /tf_static in the bag");
-      for (const rosbag::MessageInstance& m : tf_view) {
-        const tf2_msgs::TFMessage::ConstPtr t = m.instantiate<tf2_msgs::TFMessage>();
-        if (!t)
-          throw UsageError(bag_path + ": " + m.getTopic() + " does not hold tf2_msgs/TFMessage");
-        for (const auto& transform : t->transforms)
-          tf.setTransform(transform, "bag", m.getTopic() == "/tf_static");
-      }
-    }
+    const std::unique_ptr<tf2::BufferCore> tf_history =
+        !frame.empty() || !odom.empty()
+            ? bagTransforms(bag, view, bag_path,
+                            "--" + (frame.empty() ? "odom " + odom : "frame " + frame))
+            : std::make_unique<tf2::BufferCore>();
+    tf2::BufferCore& tf = *tf_history;
     AtomicFile f(out);
     f.stream() << "stamp,x,y,theta,status,length,width\n";
     bool mounted = false;
