@@ -30,6 +30,8 @@ loop_lead_in: 0.0           # [m] a loop comes round to the pose this far behind
                             # with it; the direct approach takes over from there; 0: onto the goal
                             # itself; in [0, 10]. 0.5 delivers more of the randomized campaign but
                             # less precisely (doc/control.md, "The randomized campaign")
+contact_offset: false       # adaptive: plan with the contact where the tip is along the face (it
+                            # slides 1-5 cm in loops), and estimate c with each turn at that offset
 
 # --- goals: the actionlib server push_box (point_push/PushBoxAction)
 transform_timeout: 1.0      # [s] a push_box goal in another frame waits this long for its

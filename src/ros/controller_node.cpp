@@ -100,6 +100,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, ControllerNodePara
                   field("replan_deadline", &p->replan_deadline),
                   field("allow_loops", &p->allow_loops),
                   field("loop_lead_in", &p->loop_lead_in),
+                  field("contact_offset", &p->contact_offset),
                   field("fixed_frame", &p->fixed_frame),
                   field("base_frame", &p->base_frame),
                   field("goal_position_tolerance", &c.goal_position_tolerance),
@@ -188,6 +189,7 @@ PushLawFactory ControllerNode::lawFactory(const FeedbackTable& table) const {
   settings.deadline = params_.replan_deadline;
   settings.allow_loops = params_.allow_loops;
   settings.loop_lead_in = params_.loop_lead_in;
+  settings.contact_offset = params_.contact_offset;
   return makeLawFactory(settings, *replanner_, table, params_.supervisor.push);
 }
 

@@ -74,6 +74,9 @@ struct ControllerNodeParams {
   bool allow_loops = true;  ///< ~allow_loops: plan a loop when no direct approach reaches the goal
   /// ~loop_lead_in [m]: a loop comes round to the pose this far behind the goal (LawSettings')
   double loop_lead_in = LawSettings{}.loop_lead_in;
+  /// ~contact_offset: the adaptive law plans with the contact where the tip is along the face
+  /// (LawSettings')
+  bool contact_offset = LawSettings{}.contact_offset;
   SupervisorParams supervisor;  ///< the rest (see config/controller.yaml)
   std::string validate() const;
 };
