@@ -95,6 +95,10 @@ angular_accel_sigma: 3.0
 measurement_sigma_xy: 0.01
 # [rad] std dev of one scan's fitted theta, > 0.
 measurement_sigma_theta: 0.02
+# [innovation sigmas] >= 0: a heading farther than this from the track's prediction is weighed
+# down as by a Huber loss (0: off). A real car at close range gives fits 10-36 deg off for a few
+# scans; taken in full they set a false turn rate (doc/perception.md).
+heading_huber: 3.0
 # [m/s] velocity std dev of a new track, > 0: 1.5 takes targets up to 3 m/s (2 sigma) from their
 # second scan on (every gate is gate_distance / gate_angle plus 3 predicted sigmas).
 initial_speed_sigma: 1.5

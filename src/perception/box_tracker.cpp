@@ -191,6 +191,8 @@ std::string BoxTrackerParams::validate() const {
     return describe("measurement_sigma_xy", measurement_sigma_xy, "must be > 0 [m]");
   if (!positive(measurement_sigma_theta))
     return describe("measurement_sigma_theta", measurement_sigma_theta, "must be > 0 [rad]");
+  if (!(heading_huber >= 0.0 && std::isfinite(heading_huber)))
+    return describe("heading_huber", heading_huber, "must be >= 0 [sigmas] (0: off)");
   if (!positive(initial_speed_sigma))
     return describe("initial_speed_sigma", initial_speed_sigma, "must be > 0 [m/s]");
   if (!positive(initial_angular_speed_sigma))
@@ -1031,7 +1033,11 @@ void BoxTracker::correct(Track& t, const Eigen::Vector3d& z) const {
   const double r[3] = {params_.measurement_sigma_xy, params_.measurement_sigma_xy,
                        params_.measurement_sigma_theta};
   for (int i = 0; i < 3; ++i) {
-    const double s = t.f[i].p(0, 0) + r[i] * r[i];
+    double s = t.f[i].p(0, 0) + r[i] * r[i];
+    // The heading's Huber weight w = k sqrt(S) / |nu| beyond k innovation sigmas: the update of a
+    // measurement with its variance S / w in place of S (an M-estimator's Kalman step).
+    const double nu = std::abs(z(i) - t.f[i].x(0)), bound = params_.heading_huber * std::sqrt(s);
+    if (i == 2 && params_.heading_huber > 0.0 && nu > bound) s *= nu / bound;
     const Eigen::Vector2d k = t.f[i].p.col(0) / s;
     t.f[i].x += k * (z(i) - t.f[i].x(0));
     t.f[i].p -= k * t.f[i].p.row(0);

@@ -113,6 +113,7 @@ std::string readParameters(const ros::NodeHandle& private_nh, BoxTrackerNodePara
                   field("angular_accel_sigma", &t.angular_accel_sigma),
                   field("measurement_sigma_xy", &t.measurement_sigma_xy),
                   field("measurement_sigma_theta", &t.measurement_sigma_theta),
+                  field("heading_huber", &t.heading_huber),
                   field("initial_speed_sigma", &t.initial_speed_sigma),
                   field("initial_angular_speed_sigma", &t.initial_angular_speed_sigma),
                   field("transform_timeout", &params->transform_timeout),

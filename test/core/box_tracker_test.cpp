@@ -546,9 +546,9 @@ BoxTrackerParams carParams(double corner_radius, bool estimate_size) {
 // unknown within +-5 cm, +-3 cm (estimated by the track). The targets: >= 90 % of the
 // in-view scans detected, centre error median <= 15 mm and p95 <= 40 mm, heading median <= 1.5 deg
 // and p95 <= 5 deg, false poses <= 1 % of the scans. Asserted: what this tracker reaches, with a
-// small margin over the measured figures (printed); the two p95s are short of the targets (the
-// car seen end-on, its rounded short face alone, fixes its heading poorly), so they are asserted
-// at the measured level, not the target's.
+// small margin over the measured figures (printed); the heading's p95 is short of its target
+// (fits of the car at close range or end-on that are wrong for a few scans: doc/perception.md), so
+// it is asserted at the measured level, not the target's.
 TEST(BoxTracker, RealRoundedRectangleAgainstMotionCapture) {
   if (!real::recordingsPresent()) return;
   for (const bool estimate_size : {false, true}) {
@@ -568,10 +568,10 @@ TEST(BoxTracker, RealRoundedRectangleAgainstMotionCapture) {
         real::percentile(sc.length, 0.5), real::percentile(sc.width, 0.5));
     EXPECT_GE(rate, 0.94);                       // measured 95.2-95.4 %; target >= 90 %
     EXPECT_LE(sc.false_poses, 0.01 * sc.scans);  // measured 0 of 558; target <= 1 %
-    EXPECT_LE(pm, 0.012);                        // measured 10.3-10.4 mm; target <= 15 mm
-    EXPECT_LE(hm, 1.2);                          // measured 0.96-1.04 deg; target <= 1.5 deg
-    EXPECT_LE(p95, 0.045);  // measured 39.2-42.3 mm; target <= 40 mm (not always met)
-    EXPECT_LE(h95, 8.5);    // measured 7.0-8.0 deg; target <= 5 deg (not met)
+    EXPECT_LE(pm, 0.012);                        // measured 10.2-10.3 mm; target <= 15 mm
+    EXPECT_LE(hm, 1.2);                          // measured 0.99-1.02 deg; target <= 1.5 deg
+    EXPECT_LE(p95, 0.041);                       // measured 39.2-39.9 mm; target <= 40 mm
+    EXPECT_LE(h95, 7.0);  // measured 6.4 deg (7.0-8.0 without heading_huber); target <= 5 deg
     if (estimate_size) {
       // Measured 0.429 x 0.194 m (truth 0.444 x 0.194 +- 5 mm): the length comes out short, the
       // long face's ends often hidden in dropouts.
@@ -583,8 +583,8 @@ TEST(BoxTracker, RealRoundedRectangleAgainstMotionCapture) {
 
 // The same with the laser's own motion between scans (score()'s `ego`, as the node takes it from
 // tf): the tracks follow the car's own motion, not the scanning car's turns. The centre's p95 then
-// meets the 40 mm (measured 28.3-30.0 mm, against 39.2-42.3 without); the heading's p95
-// does not (7.2-8.0 deg: the end-on views), asserted at its measured level.
+// meets the 40 mm (measured 28.2-28.7 mm, against 39.2-39.9 without); the heading's p95
+// does not (6.6-6.9 deg), asserted at its measured level.
 TEST(BoxTracker, RealRoundedRectangleWithTheLasersMotion) {
   if (!real::recordingsPresent()) return;
   for (const bool estimate_size : {false, true}) {
@@ -599,12 +599,12 @@ TEST(BoxTracker, RealRoundedRectangleWithTheLasersMotion) {
         "centre %.1f / %.1f mm; heading %.2f / %.2f deg\n",
         estimate_size ? "size estimated" : "size given", sc.detected, 100.0 * rate, sc.false_poses,
         1e3 * pm, 1e3 * p95, hm, h95);
-    EXPECT_GE(rate, 0.94);                       // measured 94.9-95.0 %; target >= 90 %
+    EXPECT_GE(rate, 0.94);                       // measured 95.2-95.4 %; target >= 90 %
     EXPECT_LE(sc.false_poses, 0.01 * sc.scans);  // measured 0; target <= 1 %
     EXPECT_LE(pm, 0.012);                        // measured 9.3-9.4 mm; target <= 15 mm
     EXPECT_LE(p95, 0.040);                       // measured 28.3-30.0 mm; target <= 40 mm
-    EXPECT_LE(hm, 1.5);                          // measured 0.97-1.02 deg; target <= 1.5 deg
-    EXPECT_LE(h95, 8.5);                         // measured 7.2-8.0 deg; target <= 5 deg (not met)
+    EXPECT_LE(hm, 1.5);                          // measured 0.99-1.03 deg; target <= 1.5 deg
+    EXPECT_LE(h95, 7.5);                         // measured 6.6-6.9 deg; target <= 5 deg (not met)
   }
 }
 
@@ -646,7 +646,7 @@ TEST(BoxTracker, RealRectanglesFaceFitsCompared) {
     } else {
       EXPECT_LE(centre[0][0], centre[1][0] + 5e-4);
       EXPECT_LE(centre[0][1], centre[1][1] + 5e-4);
-      EXPECT_LE(heading[0][1], heading[1][1] + 0.05);  // measured 4.03 vs 5.88 deg
+      EXPECT_LE(heading[0][1], heading[1][1] + 0.05);  // measured 4.53 vs 5.68 deg
       EXPECT_GE(rate[0], 0.75);
       EXPECT_GE(rate[1], 0.75);
     }

@@ -174,6 +174,13 @@ struct BoxTrackerParams {
   double angular_accel_sigma = 3.0;       ///< [rad/s^2] likewise for theta
   double measurement_sigma_xy = 0.01;     ///< [m] std dev of a fitted centre
   double measurement_sigma_theta = 0.02;  ///< [rad] std dev of a fitted theta
+  /// [innovation sigmas] a heading measurement further than this from the prediction is weighed
+  /// as a Huber loss would weigh it, by this many sigmas over its distance (0: every measurement
+  /// in full). 3: a real car seen at close range gives one-face fits 10-36 deg off for a few scans
+  /// (its shell is not a rectangle); taken in full they drive the turn rate to 1.5-3 rad/s, on
+  /// which the scans without a match coast (doc/perception.md, "Where the heading's tail comes
+  /// from").
+  double heading_huber = 3.0;
   /// [m/s] velocity std dev of a new track. 1.5: targets up to 3 m/s (2 sigma) are gated from
   /// their second scan on (the gate grows with the predicted covariance, see gate_distance).
   double initial_speed_sigma = 1.5;
