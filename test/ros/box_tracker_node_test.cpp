@@ -579,6 +579,7 @@ TEST_F(BoxTrackerNodeTest, LaunchedParametersAreCompleteAndTheCoreDefaults) {
                     &t.angular_accel_sigma,
                     &t.measurement_sigma_xy,
                     &t.measurement_sigma_theta,
+                    &t.heading_huber,
                     &t.initial_speed_sigma,
                     &t.initial_angular_speed_sigma,
                     &read.transform_timeout,
@@ -617,6 +618,7 @@ TEST_F(BoxTrackerNodeTest, LaunchedParametersAreCompleteAndTheCoreDefaults) {
   EXPECT_DOUBLE_EQ(t.angular_accel_sigma, c.angular_accel_sigma);
   EXPECT_DOUBLE_EQ(t.measurement_sigma_xy, c.measurement_sigma_xy);
   EXPECT_DOUBLE_EQ(t.measurement_sigma_theta, c.measurement_sigma_theta);
+  EXPECT_DOUBLE_EQ(t.heading_huber, c.heading_huber);
   EXPECT_DOUBLE_EQ(t.initial_speed_sigma, c.initial_speed_sigma);
   EXPECT_DOUBLE_EQ(t.initial_angular_speed_sigma, c.initial_angular_speed_sigma);
   EXPECT_EQ(read.fixed_frame, fixed_frame_);  // the launch file's argument

@@ -297,6 +297,7 @@ TEST_F(ReadParameters, TrackerReadsEveryParameter) {
       {"angular_accel_sigma", &BoxTrackerParams::angular_accel_sigma},
       {"measurement_sigma_xy", &BoxTrackerParams::measurement_sigma_xy},
       {"measurement_sigma_theta", &BoxTrackerParams::measurement_sigma_theta},
+      {"heading_huber", &BoxTrackerParams::heading_huber},
       {"initial_speed_sigma", &BoxTrackerParams::initial_speed_sigma},
       {"initial_angular_speed_sigma", &BoxTrackerParams::initial_angular_speed_sigma}};
   const std::vector<std::pair<const char*, double BoxTrackerNodeParams::*>> node = {
