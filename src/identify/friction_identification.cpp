@@ -397,18 +397,17 @@ void turn(Window& w, double angle) {
 }
 
 // Fits the shape (and mu_c with params.fit_contact_friction) to the windows that are not held out,
-// of one recording or of all (-1), in place. `problem` (may be null) keeps the problem, for the
-// covariance.
+// in place. `problem` (may be null) keeps the problem, for the covariance.
 ceres::Solver::Summary solveFit(const FrictionFamily& family, const IdentifyParams& params,
-                                const std::vector<Window>& windows, int recording,
-                                std::vector<double>& shape, double& mu_c,
+                                const std::vector<Window>& windows, std::vector<double>& shape,
+                                double& mu_c,
                                 const std::function<void(const std::string&)>& progress,
                                 ceres::Problem* problem = nullptr) {
   ceres::Problem local;
   ceres::Problem& pr = problem ? *problem : local;
   const bool fit_mu_c = params.fit_contact_friction;
   for (const Window& w : windows) {
-    if (w.held_out || (recording >= 0 && w.recording != recording)) continue;
+    if (w.held_out) continue;
     const int m = 3 * samplesPerWindow(params);
     // Huber on the window's squared residual norm: a window whose RMS error exceeds
     // robust_scale counts linearly, not quadratically.
@@ -419,7 +418,7 @@ ceres::Solver::Summary solveFit(const FrictionFamily& family, const IdentifyPara
       pr.AddResidualBlock(new WindowCost(family, params, w, false), loss, shape.data());
   }
   ceres::Solver::Summary summary;
-  if (pr.NumResidualBlocks() == 0) return summary;  // a recording whose windows are all held out
+  if (pr.NumResidualBlocks() == 0) return summary;  // nothing to fit: not usable
   // The exponent's range: weights up to e^8 apart across the footprint — far beyond any real
   // box, yet bounded so that no trial body has a support without friction.
   for (int k = 0; k < family.size(); ++k) {
@@ -522,7 +521,7 @@ IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecor
       // below goes on from the best.
       IdentifyParams search = params;
       search.max_iterations = std::min(params.max_iterations, kTurnSearchIterations);
-      const ceres::Solver::Summary fit = solveFit(family, search, turned, -1, trial, trial_mu, {});
+      const ceres::Solver::Summary fit = solveFit(family, search, turned, trial, trial_mu, {});
       if (progress) {
         std::ostringstream os;
         os << "identify: frames turned by";
@@ -550,7 +549,7 @@ IdentifyResult identifyFriction(const Body& nominal, const std::vector<PushRecor
   const double* blocks[2] = {shape.data(), &mu_c};
   ceres::Problem problem;
   const ceres::Solver::Summary summary =
-      solveFit(family, params, windows, -1, shape, mu_c, progress, &problem);
+      solveFit(family, params, windows, shape, mu_c, progress, &problem);
   result.iterations = static_cast<int>(summary.iterations.size());
   result.solver_report = summary.BriefReport();
   if (!summary.IsSolutionUsable())
