@@ -45,13 +45,6 @@ AsyncReplanParams asyncParams(const AdaptiveLawParams& a) {
   return r;
 }
 
-// `body` with its contact moved `offset` [m] along its face (the face's direction: body y for a
-// contact on the -x face), kept on the face.
-Body contactBody(const Body& body, double offset) {
-  const Eigen::Vector2d n = -body.contact().normalized();
-  return body.withContact(body.contact() + offset * Eigen::Vector2d(-n.y(), n.x()));
-}
-
 }  // namespace
 
 AdaptiveLaw::AdaptiveLaw(const PushPlanner& planner, const PushControllerParams& p,
@@ -212,7 +205,7 @@ PushDecision AdaptiveLaw::decide(double t, const Eigen::Vector3d& box) {
     if ((c != excess_ || spread != spread_) && !(async_ && async_->solving())) {
       excess_ = c;
       if (spread != spread_)
-        spread_body_ = params_.contact_offset ? contactBody(planner_.body(), spread)
+        spread_body_ = params_.contact_offset ? withContactOffset(planner_.body(), spread)
                                               : withSupportSpread(planner_.body(), spread);
       spread_ = spread;
       body_ = withSideFriction(spread_body_, c);

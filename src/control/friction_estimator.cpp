@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "point_push/mechanics/integrators.h"
 #include "point_push/mechanics/point_contact_model.h"
@@ -25,6 +26,13 @@ Body withSupportSpread(const Body& body, double s) {
   std::vector<SupportSpec> specs = body.supportSpecs();
   for (auto& sp : specs) sp.position *= 1.0 + s;  // body frame: about the centre of mass
   return body.withSupports(specs);
+}
+
+Body withContactOffset(const Body& body, double offset) {
+  if (!std::isfinite(offset)) throw ControlError("contact offset: must be finite");
+  const std::optional<Eigen::Vector2d> n = body.contactFaceNormal();
+  if (!n) throw ControlError("contact offset: the contact is at a corner, on no one face");
+  return body.withContact(body.contact() + offset * Eigen::Vector2d(-n->y(), n->x()));
 }
 
 std::string SideFrictionEstimatorParams::validate() const {

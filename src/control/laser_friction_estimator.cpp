@@ -90,8 +90,6 @@ LaserFrictionEstimator::LaserFrictionEstimator(const Body& body, double speed,
     const int sh = static_cast<int>(std::ceil(params.max_offset / params.offset_step - 1e-9));
     spread_step_ = params.max_offset / sh;
     for (int k = -sh; k <= sh; ++k) spread_nodes_.push_back(k * spread_step_);
-    const Eigen::Vector2d n = -body.contact().normalized();  // inward, for a centred contact
-    tangent_ = Eigen::Vector2d(-n.y(), n.x());
   } else if (params.max_spread > 0.0) {
     const int sh = static_cast<int>(std::ceil(params.max_spread / params.spread_step - 1e-9));
     spread_step_ = params.max_spread / sh;
@@ -102,9 +100,8 @@ LaserFrictionEstimator::LaserFrictionEstimator(const Body& body, double speed,
   const size_t nc = excess_nodes_.size(), ns = spread_nodes_.size(), nodes = nc * ns;
   table_.resize(params.angle_points * nodes);
   for (size_t k = 0; k < ns; ++k) {
-    const Body spread = offset_mode_
-                            ? body.withContact(body.contact() + spread_nodes_[k] * tangent_)
-                            : withSupportSpread(body, spread_nodes_[k]);
+    const Body spread = offset_mode_ ? withContactOffset(body, spread_nodes_[k])
+                                     : withSupportSpread(body, spread_nodes_[k]);
     for (size_t j = 0; j < nc; ++j) {
       const PointContactModel model(withSideFriction(spread, excess_nodes_[j]));
       for (int i = 0; i < params.angle_points; ++i) {

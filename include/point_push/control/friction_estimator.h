@@ -38,6 +38,12 @@ Body withSideFriction(const Body& body, double c);
 /// 1-2 % for +-50 %. Throws ControlError for a non-finite s or s <= -0.9.
 Body withSupportSpread(const Body& body, double s);
 
+/// `body` with its contact moved `offset` [m] along its face, in the direction the supervisor
+/// measures the tip's offset (PushLaw::observeContact: the face's inward normal turned a quarter
+/// anticlockwise, body y for a contact on the -x face). Throws ControlError for a contact at a
+/// corner or a non-finite offset.
+Body withContactOffset(const Body& body, double offset);
+
 struct SideFrictionEstimatorParams {
   double window = 0.5;  ///< [s] of measured poses fitted (the estimate lags a change by about this)
   double max_excess = 1.5;       ///< c is searched in [-max_excess, max_excess]

@@ -146,9 +146,8 @@ class LaserFrictionEstimator {
   struct Command {
     double t, phi, offset;
   };
-  std::deque<Command> commands_;       ///< the first one in force at the newest pose
-  bool offset_mode_ = false;           ///< max_offset > 0: spread_nodes_ are contact offsets [m]
-  Eigen::Vector2d tangent_{0.0, 1.0};  ///< body frame: the contact face's direction
+  std::deque<Command> commands_;  ///< the first one in force at the newest pose
+  bool offset_mode_ = false;      ///< max_offset > 0: spread_nodes_ are contact offsets [m]
   std::deque<Pose> poses_;
   FrictionEstimate estimate_;
 };
