@@ -87,11 +87,11 @@ WorldRunInputs readWorldRunInputs(const Options& o) {
   law.spread_window = o.optionalNumber("spread-window").value_or(law.spread_window);
   requireRange("spread-window", law.spread_window, 2.0, 600.0, "s");
   law.spread_prior = o.optionalNumber("spread-prior").value_or(law.spread_prior);
+  requireRange("spread-prior", law.spread_prior, 1e-3, 10.0, "");
   if (const auto v = o.optionalText("contact-offset")) {
     if (*v != "yes" && *v != "no") throw UsageError("--contact-offset: must be yes or no");
     law.contact_offset = *v == "yes";
   }
-  requireRange("spread-prior", law.spread_prior, 1e-3, 10.0, "");
   if (const std::string bad = law.validate(); !bad.empty()) throw UsageError("--" + bad);
   PushPlanner planner(body, replannerOptions());
   return {std::move(body), std::move(table), std::move(world), seed, law, std::move(planner)};
