@@ -15,6 +15,15 @@ namespace {
 constexpr double kHuber = 1.5;  // Huber's k in robust sigmas (95 % efficiency under Gaussian noise)
 constexpr double kMadToSigma = 1.4826;  // MAD of a Gaussian to its sigma
 
+// Evenly spaced nodes from -max to max, no further apart than `step`; their spacing in *spacing.
+std::vector<double> symmetricNodes(double max, double step, double* spacing) {
+  const int half = static_cast<int>(std::ceil(max / step - 1e-9));
+  *spacing = max / half;
+  std::vector<double> nodes;
+  for (int k = -half; k <= half; ++k) nodes.push_back(k * *spacing);
+  return nodes;
+}
+
 // Robust sigma of r about its median (1.4826 MAD), at least `floor`.
 double robustScale(const std::vector<double>& r, double floor) {
   const double m = median(r);
@@ -81,22 +90,14 @@ LaserFrictionEstimator::LaserFrictionEstimator(const Body& body, double speed,
     throw ControlError("laser friction estimator: " + bad);
   if (!(speed > 0.0) || !std::isfinite(speed))
     throw ControlError("laser friction estimator: speed must be > 0 [m/s]");
-  // Evenly spaced nodes from -max_excess to max_excess, no further apart than excess_step.
-  const int half = static_cast<int>(std::ceil(params.max_excess / params.excess_step - 1e-9));
-  step_ = params.max_excess / half;
-  for (int j = -half; j <= half; ++j) excess_nodes_.push_back(j * step_);
+  excess_nodes_ = symmetricNodes(params.max_excess, params.excess_step, &step_);
   offset_mode_ = params.max_offset > 0.0;
-  if (offset_mode_) {
-    const int sh = static_cast<int>(std::ceil(params.max_offset / params.offset_step - 1e-9));
-    spread_step_ = params.max_offset / sh;
-    for (int k = -sh; k <= sh; ++k) spread_nodes_.push_back(k * spread_step_);
-  } else if (params.max_spread > 0.0) {
-    const int sh = static_cast<int>(std::ceil(params.max_spread / params.spread_step - 1e-9));
-    spread_step_ = params.max_spread / sh;
-    for (int k = -sh; k <= sh; ++k) spread_nodes_.push_back(k * spread_step_);
-  } else {
+  if (offset_mode_)
+    spread_nodes_ = symmetricNodes(params.max_offset, params.offset_step, &spread_step_);
+  else if (params.max_spread > 0.0)
+    spread_nodes_ = symmetricNodes(params.max_spread, params.spread_step, &spread_step_);
+  else
     spread_nodes_ = {0.0};
-  }
   const size_t nc = excess_nodes_.size(), ns = spread_nodes_.size(), nodes = nc * ns;
   table_.resize(params.angle_points * nodes);
   for (size_t k = 0; k < ns; ++k) {
